@@ -1,0 +1,315 @@
+//! The sampled-data controller: disturbance observer per link (Fig. 3's P_n),
+//! compliance feedback through `J^T` and `K^-1`, the position loop that follows
+//! Eq. (5), and the force-generation loop of Fig. 4.
+
+use nalgebra::Matrix6;
+
+use crate::field::StiffnessField;
+use crate::kinematics::{Geometry, Hand, Links};
+use crate::pneumatics::CylinderParams;
+use crate::sensors::Quantizer;
+
+/// Controller settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ControlParams {
+    /// Sampling period T_s (s).
+    pub sample_period_s: f64,
+    /// Time constant the force loop imposes on f_c, T_pn (s).
+    pub force_time_constant_s: f64,
+    /// Real poles of the reference model Eq. (5) (rad/s, positive).
+    pub reference_poles_rad_per_s: [f64; 3],
+    /// Observer filter time constant T_q (s).
+    pub observer_time_constant_s: f64,
+    /// Compliance feedback on (off: a plain position servo at `h_0`).
+    pub compliance_enabled: bool,
+    /// Observer feed-forward of the estimated load into the force reference.
+    pub feedforward_enabled: bool,
+}
+
+impl Default for ControlParams {
+    fn default() -> Self {
+        Self {
+            sample_period_s: 0.010,
+            force_time_constant_s: 0.020,
+            reference_poles_rad_per_s: [30.0; 3],
+            observer_time_constant_s: 0.030,
+            compliance_enabled: true,
+            feedforward_enabled: true,
+        }
+    }
+}
+
+impl ControlParams {
+    /// Coefficients `(A, B, C)` of `s^3 + A s^2 + B s + C` from the poles.
+    pub fn reference_coefficients(&self) -> (f64, f64, f64) {
+        let [p1, p2, p3] = self.reference_poles_rad_per_s;
+        (p1 + p2 + p3, p1 * p2 + p2 * p3 + p1 * p3, p1 * p2 * p3)
+    }
+}
+
+/// State-feedback gains of the position loop:
+/// `f_ref = k1 (l_r - l) - k2 l' - k3 (f_c - f_e_hat) + f_e_hat`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PositionGains {
+    /// Position gain k1 (N/m).
+    pub k1_n_per_m: f64,
+    /// Velocity gain k2 (N s/m).
+    pub k2_n_s_per_m: f64,
+    /// Force gain k3 (dimensionless).
+    pub k3: f64,
+}
+
+impl PositionGains {
+    /// Matches the closed loop to `s^3 + A s^2 + B s + C` for nominal `m`, `b`, `T_pn`.
+    pub fn design(control: &ControlParams, nominal: &CylinderParams) -> Self {
+        let (a, b_coef, c) = control.reference_coefficients();
+        let m = nominal.mass_kg;
+        let b = nominal.viscous_n_s_per_m;
+        let t = control.force_time_constant_s;
+        let k3 = (a - b / m) * t - 1.0;
+        let k2 = b_coef * t * m - b * (1.0 + k3);
+        let k1 = c * t * m;
+        Self { k1_n_per_m: k1, k2_n_s_per_m: k2, k3 }
+    }
+}
+
+/// One link's disturbance observer: `f_e_hat = Q(s) [f_c - (m_n s^2 + b_n s) l]`
+/// with `Q = 1/(T_q s + 1)`, realised without a second derivative as
+/// `Q[f_c - b_n v] - (m_n/T_q) v + (m_n/T_q) Q[v]`.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct DisturbanceObserver {
+    filtered_force_n: f64,
+    filtered_velocity_m_per_s: f64,
+    /// Latest estimate of the link load f_e (N).
+    pub estimate_n: f64,
+}
+
+impl DisturbanceObserver {
+    /// Updates with measured `f_c` and velocity; `alpha = exp(-T_s/T_q)`.
+    pub fn update(&mut self, f_c_n: f64, v_m_per_s: f64, nominal: &CylinderParams, t_q_s: f64, alpha: f64) -> f64 {
+        let x = f_c_n - nominal.viscous_n_s_per_m * v_m_per_s;
+        self.filtered_force_n = alpha * self.filtered_force_n + (1.0 - alpha) * x;
+        self.filtered_velocity_m_per_s = alpha * self.filtered_velocity_m_per_s + (1.0 - alpha) * v_m_per_s;
+        let g = nominal.mass_kg / t_q_s;
+        self.estimate_n = self.filtered_force_n - g * v_m_per_s + g * self.filtered_velocity_m_per_s;
+        self.estimate_n
+    }
+}
+
+/// What the controller reads every tick (already through the A/D).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Measurement {
+    /// Rod displacements (m); NaN where a channel dropped out.
+    pub displacement_m: Links,
+    /// Head-chamber pressures (Pa).
+    pub p1_pa: Links,
+    /// Rod-chamber pressures (Pa).
+    pub p2_pa: Links,
+}
+
+/// Faults the controller noticed this tick.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ControlFlags {
+    /// Per leg: the valve command hit its limit.
+    pub valve_saturated: [bool; 6],
+    /// Per leg: a sensor reading was invalid and the last valid one was held.
+    pub sensor_invalid: [bool; 6],
+    /// Per leg: the reference displacement was clamped to the stroke.
+    pub reference_clamped: [bool; 6],
+    /// Forward kinematics failed; the last valid pose was held.
+    pub fk_failed: bool,
+}
+
+/// The controller's internal state and latest outputs.
+#[derive(Debug, Clone)]
+pub struct Controller {
+    /// Settings.
+    pub params: ControlParams,
+    /// The nominal plant model P_n.
+    pub nominal: CylinderParams,
+    /// Position-loop gains.
+    pub gains: PositionGains,
+    /// Unloaded posture h_0.
+    pub home: Hand,
+    observers: [DisturbanceObserver; 6],
+    last_valid: Measurement,
+    previous_displacement_m: Option<Links>,
+    /// Estimated pose from FK of the measured links.
+    pub pose_estimate: Hand,
+    /// Velocity estimate per link (m/s).
+    pub velocity_estimate_m_per_s: Links,
+    /// Estimated link loads f_e_hat (N).
+    pub link_load_estimate_n: Links,
+    /// Estimated fingertip wrench f_m_hat = -J^T f_e_hat (N, N m).
+    pub wrench_estimate: Hand,
+    /// Reference pose h_r.
+    pub pose_reference: Hand,
+    /// Reference link displacements l_r (m).
+    pub displacement_reference_m: Links,
+    /// Force reference per link (N).
+    pub force_reference_n: Links,
+    /// Valve command after the D/A (V).
+    pub valve_command_v: Links,
+    /// Faults noticed on the latest tick.
+    pub flags: ControlFlags,
+    dac: Quantizer,
+}
+
+impl Controller {
+    /// A controller at rest in the standard posture.
+    pub fn new(params: ControlParams, nominal: CylinderParams, dac_bits: u32) -> Self {
+        let gains = PositionGains::design(&params, &nominal);
+        let zero = Measurement { displacement_m: Links::zeros(), p1_pa: Links::zeros(), p2_pa: Links::zeros() };
+        Self {
+            params,
+            nominal,
+            gains,
+            home: Hand::zeros(),
+            observers: Default::default(),
+            last_valid: zero,
+            previous_displacement_m: None,
+            pose_estimate: Hand::zeros(),
+            velocity_estimate_m_per_s: Links::zeros(),
+            link_load_estimate_n: Links::zeros(),
+            wrench_estimate: Hand::zeros(),
+            pose_reference: Hand::zeros(),
+            displacement_reference_m: Links::zeros(),
+            force_reference_n: Links::zeros(),
+            valve_command_v: Links::zeros(),
+            flags: ControlFlags::default(),
+            dac: Quantizer { min: -nominal.valve_limit_v, max: nominal.valve_limit_v, bits: dac_bits },
+        }
+    }
+
+    /// Replaces the nominal model (and re-designs the gains).
+    pub fn set_nominal(&mut self, nominal: CylinderParams) {
+        self.nominal = nominal;
+        self.gains = PositionGains::design(&self.params, &nominal);
+    }
+
+    /// One control tick: returns the valve voltages to hold until the next tick.
+    pub fn tick(&mut self, geometry: &Geometry, field: &StiffnessField, meas: &Measurement) -> Links {
+        let ts = self.params.sample_period_s;
+        let n = self.nominal;
+        let mut flags = ControlFlags::default();
+
+        // Hold the last valid reading of any channel that reads NaN.
+        let mut m = *meas;
+        for i in 0..6 {
+            let ok = m.displacement_m[i].is_finite() && m.p1_pa[i].is_finite() && m.p2_pa[i].is_finite();
+            if ok {
+                self.last_valid.displacement_m[i] = m.displacement_m[i];
+                self.last_valid.p1_pa[i] = m.p1_pa[i];
+                self.last_valid.p2_pa[i] = m.p2_pa[i];
+            } else {
+                flags.sensor_invalid[i] = true;
+                m.displacement_m[i] = self.last_valid.displacement_m[i];
+                m.p1_pa[i] = self.last_valid.p1_pa[i];
+                m.p2_pa[i] = self.last_valid.p2_pa[i];
+            }
+        }
+        let l = m.displacement_m;
+        let v = match self.previous_displacement_m {
+            Some(prev) => (l - prev) / ts,
+            None => Links::zeros(),
+        };
+        self.previous_displacement_m = Some(l);
+        self.velocity_estimate_m_per_s = v;
+
+        match geometry.forward(&l, &self.pose_estimate, 1e-10, 20) {
+            Ok(h) => self.pose_estimate = h,
+            Err(_) => flags.fk_failed = true,
+        }
+        let h = self.pose_estimate;
+        let j = geometry.jacobian(&h);
+
+        // Disturbance observer per link.
+        let alpha = (-ts / self.params.observer_time_constant_s).exp();
+        let f_c = Links::from_fn(|i, _| n.generated_force(m.p1_pa[i], m.p2_pa[i]));
+        for i in 0..6 {
+            self.link_load_estimate_n[i] =
+                self.observers[i].update(f_c[i], v[i], &n, self.params.observer_time_constant_s, alpha);
+        }
+        // Eq. (1) with the sign of the paper's D = -F_e: the fingertip wrench.
+        self.wrench_estimate = -(j.transpose() * self.link_load_estimate_n);
+
+        // Compliance: h_r = h_0 + K(h)^-1 f_m_hat.
+        self.pose_reference = if self.params.compliance_enabled {
+            let k = field.matrix_at(&h);
+            self.home + compliance_solve(&k, &self.wrench_estimate)
+        } else {
+            self.home
+        };
+        let mut l_r = geometry.inverse_unchecked(&self.pose_reference);
+        for i in 0..6 {
+            let lo = geometry.stroke_min_m * 0.98;
+            let hi = geometry.stroke_max_m * 0.98;
+            if !l_r[i].is_finite() {
+                l_r[i] = l[i];
+                flags.reference_clamped[i] = true;
+            } else if l_r[i] < lo || l_r[i] > hi {
+                l_r[i] = l_r[i].clamp(lo, hi);
+                flags.reference_clamped[i] = true;
+            }
+        }
+        self.displacement_reference_m = l_r;
+
+        // Position loop and force-generation loop.
+        let g = self.gains;
+        let area = n.area_head_m2 + n.area_rod_m2;
+        for i in 0..6 {
+            let ff = if self.params.feedforward_enabled { self.link_load_estimate_n[i] } else { 0.0 };
+            let f_ref = g.k1_n_per_m * (l_r[i] - l[i]) - g.k2_n_s_per_m * v[i] - g.k3 * (f_c[i] - ff) + ff;
+            self.force_reference_n[i] = f_ref;
+            let u = ((n.pressure_time_constant_s / self.params.force_time_constant_s) * (f_ref - f_c[i])
+                + f_c[i]
+                + n.velocity_coefficient_pa_s_per_m * area * v[i])
+                / (n.pressure_gain_pa_per_v * area);
+            flags.valve_saturated[i] = self.dac.saturates(u);
+            self.valve_command_v[i] = self.dac.quantize(u);
+        }
+        self.flags = flags;
+        self.valve_command_v
+    }
+}
+
+/// Solves `K x = w` for SPD `K` (Cholesky), falling back to LU.
+pub fn compliance_solve(k: &Matrix6<f64>, w: &Hand) -> Hand {
+    match k.cholesky() {
+        Some(c) => c.solve(w),
+        None => k.lu().solve(w).unwrap_or_else(Hand::zeros),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn design_gains_match_design_md() {
+        let c = ControlParams { reference_poles_rad_per_s: [20.0; 3], ..Default::default() };
+        let g = PositionGains::design(&c, &CylinderParams::design());
+        assert!((g.k1_n_per_m - 48.0).abs() < 1e-9);
+        assert!((g.k2_n_s_per_m - 4.2).abs() < 1e-9);
+        assert!(g.k3.abs() < 1e-12);
+    }
+
+    #[test]
+    fn observer_converges_with_time_constant() {
+        // Constant f_c with the rod at rest: the estimate is a first-order lag.
+        let n = CylinderParams::design();
+        let mut obs = DisturbanceObserver::default();
+        let ts: f64 = 0.001;
+        let tq = 0.030;
+        let alpha = (-ts / tq).exp();
+        let mut at_tq = 0.0;
+        for k in 1..=300 {
+            let e = obs.update(1.0, 0.0, &n, tq, alpha);
+            if k == 30 {
+                at_tq = e;
+            }
+        }
+        assert!((at_tq - (1.0 - (-1.0f64).exp())).abs() < 0.02, "{at_tq}");
+        assert!((obs.estimate_n - 1.0).abs() < 1e-4);
+    }
+}

@@ -1,0 +1,26 @@
+//! Simulation core of the compliance display (no GPU, no windowing).
+//!
+//! A six-cylinder pneumatic Stewart platform ([`kinematics`], [`pneumatics`]),
+//! sensed through 12-bit converters ([`sensors`]), driven by the paper's
+//! observer-based compliance controller ([`control`]) so that a virtual fingertip
+//! ([`operator`]) feels a stiffness field ([`field`]). [`simulation`] ties it
+//! together; [`snapshot`] is the plain data a renderer reads each frame;
+//! [`scenario`] loads and checks TOML scenarios; [`experiment`] runs and measures.
+#![warn(missing_docs)]
+
+pub mod control;
+pub mod experiment;
+pub mod field;
+pub mod kinematics;
+pub mod operator;
+pub mod pneumatics;
+pub mod scenario;
+pub mod sensors;
+pub mod simulation;
+pub mod snapshot;
+
+pub use field::{Axis, Plane, StiffnessField};
+pub use kinematics::{Geometry, Hand, Links};
+pub use scenario::{Scenario, ScenarioError};
+pub use simulation::{Sample, Simulation};
+pub use snapshot::{Fault, FieldGrid, Snapshot};

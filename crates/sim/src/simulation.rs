@@ -1,0 +1,498 @@
+//! The whole simulated device: true plant, sensors, controller, operator.
+//!
+//! One [`Simulation::tick`] is one control period: sample the sensors, run the
+//! controller, then integrate the plant over the period (valve voltages held,
+//! zero-order hold) with fixed-step RK4 substeps. Simulated time only: runs are
+//! deterministic for a given scenario and seed.
+
+use std::collections::VecDeque;
+
+use nalgebra::{Matrix6, Vector3};
+
+use crate::control::Controller;
+use crate::field::{Axis, StiffnessField};
+use crate::kinematics::{Geometry, Hand, Links};
+use crate::operator::Operator;
+use crate::pneumatics::{self, CylinderParams, CylinderState};
+use crate::scenario::Scenario;
+use crate::sensors::{Quantizer, SensorChannel, SensorFault, SensorRng};
+use crate::snapshot::{Fault, FieldGrid, Snapshot};
+
+/// Which sensor of a leg a fault is injected into.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SensorKind {
+    /// The rod potentiometer.
+    Position,
+    /// Head-chamber pressure.
+    PressureHead,
+    /// Rod-chamber pressure.
+    PressureRod,
+}
+
+/// Number of contact points kept in the trail.
+const TRAIL_CAPACITY: usize = 2400;
+/// Control ticks between two trail points.
+const TRAIL_EVERY_TICKS: u64 = 5;
+/// Samples per side of the field grid.
+const GRID_SAMPLES: usize = 64;
+/// Half-extent of the field grid around the operator's centre (m).
+const GRID_HALF_EXTENT_M: f64 = 0.016;
+
+/// One sampled row of a run: what the CSV and the plots show.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Sample {
+    /// Simulated time (s).
+    pub t_s: f64,
+    /// True hand pose (m, rad).
+    pub pose: [f64; 6],
+    /// True fingertip force (N).
+    pub force_true_n: [f64; 3],
+    /// Estimated fingertip force (N).
+    pub force_est_n: [f64; 3],
+    /// Model stiffness along the displayed axis (N/mm).
+    pub k_model_n_per_mm: f64,
+    /// Realised stiffness from the true force (N/mm), NaN when undefined.
+    pub k_realized_true_n_per_mm: f64,
+    /// Realised stiffness from the estimated force (N/mm), NaN when undefined.
+    pub k_realized_est_n_per_mm: f64,
+}
+
+/// The simulated compliance display.
+#[derive(Debug, Clone)]
+pub struct Simulation {
+    /// The scenario it was built from.
+    pub scenario: Scenario,
+    /// Kinematic geometry.
+    pub geometry: Geometry,
+    /// The true plant (all six cylinders alike).
+    pub plant: CylinderParams,
+    /// The controller.
+    pub controller: Controller,
+    /// The operator (fingertip).
+    pub operator: Operator,
+    field: StiffnessField,
+    field_revision: u64,
+    cylinders: [CylinderState; 6],
+    valve_v: Links,
+    time_s: f64,
+    ticks: u64,
+    pose_true: Hand,
+    velocity_true: Hand,
+    wrench_true: Hand,
+    link_load_true_n: Links,
+    end_stop: [bool; 6],
+    plant_fk_failed: bool,
+    supply_scale: f64,
+    position_sensors: [SensorChannel; 6],
+    head_sensors: [SensorChannel; 6],
+    rod_sensors: [SensorChannel; 6],
+    rng: SensorRng,
+    trail: VecDeque<[f32; 3]>,
+    grid_cache: Option<(u64, i64, FieldGrid)>,
+}
+
+impl Simulation {
+    /// Builds a simulation at rest in the standard posture.
+    pub fn new(scenario: Scenario) -> Self {
+        let geometry = Geometry::new(&scenario.geometry);
+        let plant = scenario.plant;
+        let s = scenario.sensors;
+        let pos_adc = Quantizer { min: geometry.stroke_min_m, max: geometry.stroke_max_m, bits: s.adc_bits };
+        let (p_lo, p_hi) = plant.pressure_bounds();
+        let p_adc = Quantizer { min: p_lo, max: p_hi, bits: s.adc_bits };
+        let channel = |q: Quantizer, std: f64| std::array::from_fn(|_| SensorChannel::new(q, std));
+        let controller = Controller::new(scenario.control, scenario.nominal, s.dac_bits);
+        let operator = Operator::new(scenario.operator.clone());
+        let mut sim = Self {
+            geometry,
+            plant,
+            controller,
+            operator,
+            field: scenario.field.clone(),
+            field_revision: 0,
+            cylinders: [CylinderState::default(); 6],
+            valve_v: Links::zeros(),
+            time_s: 0.0,
+            ticks: 0,
+            pose_true: Hand::zeros(),
+            velocity_true: Hand::zeros(),
+            wrench_true: Hand::zeros(),
+            link_load_true_n: Links::zeros(),
+            end_stop: [false; 6],
+            plant_fk_failed: false,
+            supply_scale: 1.0,
+            position_sensors: channel(pos_adc, s.position_noise_m),
+            head_sensors: channel(p_adc, s.pressure_noise_pa),
+            rod_sensors: channel(p_adc, s.pressure_noise_pa),
+            rng: SensorRng::new(scenario.seed),
+            trail: VecDeque::new(),
+            grid_cache: None,
+            scenario,
+        };
+        sim.operator.advance(0.0);
+        sim
+    }
+
+    /// Simulated time (s).
+    pub fn time_s(&self) -> f64 {
+        self.time_s
+    }
+
+    /// Control ticks run so far.
+    pub fn ticks(&self) -> u64 {
+        self.ticks
+    }
+
+    /// The control period (s).
+    pub fn sample_period_s(&self) -> f64 {
+        self.controller.params.sample_period_s
+    }
+
+    /// The displayed stiffness field.
+    pub fn field(&self) -> &StiffnessField {
+        &self.field
+    }
+
+    /// Replaces the stiffness field (validated by the caller).
+    pub fn set_field(&mut self, field: StiffnessField) {
+        self.field = field;
+        self.field_revision += 1;
+    }
+
+    /// True hand pose.
+    pub fn pose(&self) -> Hand {
+        self.pose_true
+    }
+
+    /// True hand velocity.
+    pub fn velocity(&self) -> Hand {
+        self.velocity_true
+    }
+
+    /// True fingertip wrench (N, N m).
+    pub fn wrench_true(&self) -> Hand {
+        self.wrench_true
+    }
+
+    /// True link loads f_e (N).
+    pub fn link_load_true_n(&self) -> Links {
+        self.link_load_true_n
+    }
+
+    /// States of the six cylinders.
+    pub fn cylinders(&self) -> &[CylinderState; 6] {
+        &self.cylinders
+    }
+
+    /// Valve voltages applied now (V).
+    pub fn valve_v(&self) -> Links {
+        self.valve_v
+    }
+
+    /// Scales the supply pressure (1 = nominal; 0.5 = a 50 % drop).
+    pub fn set_supply_scale(&mut self, scale: f64) {
+        self.supply_scale = if scale.is_finite() { scale.clamp(0.0, 1.0) } else { 1.0 };
+    }
+
+    /// Injects (or clears, with [`SensorFault::None`]) a sensor fault.
+    pub fn inject_sensor_fault(&mut self, leg: usize, kind: SensorKind, fault: SensorFault) {
+        let leg = leg.min(5);
+        let ch = match kind {
+            SensorKind::Position => &mut self.position_sensors[leg],
+            SensorKind::PressureHead => &mut self.head_sensors[leg],
+            SensorKind::PressureRod => &mut self.rod_sensors[leg],
+        };
+        ch.fault = fault;
+    }
+
+    /// Runs ticks until `t_s` is reached.
+    pub fn run_until(&mut self, t_s: f64) {
+        while self.time_s + 0.5 * self.sample_period_s() < t_s {
+            self.tick();
+        }
+    }
+
+    /// One control period.
+    pub fn tick(&mut self) {
+        let meas = crate::control::Measurement {
+            displacement_m: Links::from_fn(|i, _| {
+                self.position_sensors[i].read(self.cylinders[i].displacement_m, &mut self.rng)
+            }),
+            p1_pa: Links::from_fn(|i, _| self.head_sensors[i].read(self.cylinders[i].p1_pa, &mut self.rng)),
+            p2_pa: Links::from_fn(|i, _| self.rod_sensors[i].read(self.cylinders[i].p2_pa, &mut self.rng)),
+        };
+        self.valve_v = self.controller.tick(&self.geometry, &self.field, &meas);
+        self.integrate_plant(self.sample_period_s());
+        self.ticks += 1;
+        self.time_s = self.ticks as f64 * self.sample_period_s();
+        self.operator.advance(self.time_s);
+        self.update_true_pose();
+        if self.ticks % TRAIL_EVERY_TICKS == 0 {
+            if self.trail.len() == TRAIL_CAPACITY {
+                self.trail.pop_front();
+            }
+            let c = self.geometry.platform_centre_world(&self.pose_true);
+            self.trail.push_back([c.x as f32, c.y as f32, c.z as f32]);
+        }
+    }
+
+    /// Link displacements of the true plant.
+    fn displacements(&self) -> Links {
+        Links::from_fn(|i, _| self.cylinders[i].displacement_m)
+    }
+
+    /// Updates the true pose, velocity and applied wrench from the cylinders.
+    fn update_true_pose(&mut self) {
+        let l = self.displacements();
+        match self.geometry.forward(&l, &self.pose_true, 1e-12, 30) {
+            Ok(h) => {
+                self.pose_true = h;
+                self.plant_fk_failed = false;
+            }
+            Err(_) => self.plant_fk_failed = true,
+        }
+        let j = self.geometry.jacobian(&self.pose_true);
+        let v = Links::from_fn(|i, _| self.cylinders[i].velocity_m_per_s);
+        if let Some(j_inv) = j.try_inverse() {
+            self.velocity_true = j_inv * v;
+            let (w, f_e) = self.operator_load(self.time_s, &self.pose_true, &self.velocity_true, &j_inv);
+            self.wrench_true = w;
+            self.link_load_true_n = f_e;
+        }
+    }
+
+    /// Fingertip wrench and the link loads it causes, for pose `h`, velocity `h_dot`.
+    fn operator_load(&self, t_s: f64, h: &Hand, h_dot: &Hand, j_inv: &Matrix6<f64>) -> (Hand, Links) {
+        let p = Vector3::new(h[0], h[1], h[2]);
+        let v = Vector3::new(h_dot[0], h_dot[1], h_dot[2]);
+        let f = self.operator.force_n(t_s, &p, &v);
+        let w = Hand::new(f.x, f.y, f.z, 0.0, 0.0, 0.0);
+        // Statics: J^T f_e = -w (the links hold the fingertip's push).
+        let f_e = -(j_inv.transpose() * w);
+        (w, f_e)
+    }
+
+    /// Integrates the plant over `period_s` with the valve voltages held.
+    fn integrate_plant(&mut self, period_s: f64) {
+        let n = self.scenario.plant_substeps.max(1);
+        let dt = period_s / n as f64;
+        let j = self.geometry.jacobian(&self.pose_true);
+        let Some(j_inv) = j.try_inverse() else {
+            self.plant_fk_failed = true;
+            return;
+        };
+        let h0 = self.pose_true;
+        let l0 = self.displacements();
+        let t0 = self.time_s;
+        let u = self.valve_v;
+        let supply = self.supply_scale;
+        let plant = self.plant;
+        let deriv = |sim: &Self, t: f64, s: &[CylinderState; 6]| -> [CylinderState; 6] {
+            let l = Links::from_fn(|i, _| s[i].displacement_m);
+            let v = Links::from_fn(|i, _| s[i].velocity_m_per_s);
+            // Linearised kinematics across one period (the pose moves by micrometres).
+            let h = h0 + j_inv * (l - l0);
+            let h_dot = j_inv * v;
+            let (_, f_e) = sim.operator_load(t, &h, &h_dot, &j_inv);
+            std::array::from_fn(|i| pneumatics::derivative(&plant, &s[i], u[i], supply, f_e[i]))
+        };
+        let add = |s: &[CylinderState; 6], d: &[CylinderState; 6], k: f64| -> [CylinderState; 6] {
+            std::array::from_fn(|i| s[i].add_scaled(&d[i], k))
+        };
+        let mut s = self.cylinders;
+        for k in 0..n {
+            let t = t0 + k as f64 * dt;
+            let k1 = deriv(self, t, &s);
+            let k2 = deriv(self, t + 0.5 * dt, &add(&s, &k1, 0.5 * dt));
+            let k3 = deriv(self, t + 0.5 * dt, &add(&s, &k2, 0.5 * dt));
+            let k4 = deriv(self, t + dt, &add(&s, &k3, dt));
+            for i in 0..6 {
+                let d = CylinderState {
+                    displacement_m: k1[i].displacement_m + 2.0 * k2[i].displacement_m + 2.0 * k3[i].displacement_m + k4[i].displacement_m,
+                    velocity_m_per_s: k1[i].velocity_m_per_s + 2.0 * k2[i].velocity_m_per_s + 2.0 * k3[i].velocity_m_per_s + k4[i].velocity_m_per_s,
+                    p1_pa: k1[i].p1_pa + 2.0 * k2[i].p1_pa + 2.0 * k3[i].p1_pa + k4[i].p1_pa,
+                    p2_pa: k1[i].p2_pa + 2.0 * k2[i].p2_pa + 2.0 * k3[i].p2_pa + k4[i].p2_pa,
+                };
+                s[i] = s[i].add_scaled(&d, dt / 6.0);
+                self.end_stop[i] = s[i].enforce_limits(
+                    &plant,
+                    supply,
+                    self.geometry.stroke_min_m,
+                    self.geometry.stroke_max_m,
+                );
+            }
+        }
+        self.cylinders = s;
+    }
+
+    /// Realised stiffness along `axis`: force / displacement from `h_0` (N/mm),
+    /// NaN where the displacement is below the scenario's threshold.
+    pub fn realized_stiffness(&self, axis: Axis, force_n: f64) -> f64 {
+        let i = axis.index();
+        let d = self.pose_true[i] - self.controller.home[i];
+        if d.abs() < self.scenario.min_displacement_m || !force_n.is_finite() {
+            f64::NAN
+        } else if axis.is_translation() {
+            force_n / (d * 1e3)
+        } else {
+            force_n / d
+        }
+    }
+
+    /// Model stiffness along `axis` at the current true pose (N/mm or N m/rad).
+    pub fn model_stiffness(&self, axis: Axis) -> f64 {
+        let k = self.field.matrix_at(&self.pose_true)[(axis.index(), axis.index())];
+        if axis.is_translation() { k * 1e-3 } else { k }
+    }
+
+    /// The sample row of the current state.
+    pub fn sample(&self) -> Sample {
+        let axis = self.scenario.displayed_axis;
+        let a = axis.index();
+        let est = self.controller.wrench_estimate;
+        Sample {
+            t_s: self.time_s,
+            pose: self.pose_true.into(),
+            force_true_n: [self.wrench_true[0], self.wrench_true[1], self.wrench_true[2]],
+            force_est_n: [est[0], est[1], est[2]],
+            k_model_n_per_mm: self.model_stiffness(axis),
+            k_realized_true_n_per_mm: self.realized_stiffness(axis, self.wrench_true[a]),
+            k_realized_est_n_per_mm: self.realized_stiffness(axis, est[a]),
+        }
+    }
+
+    /// Faults active now.
+    pub fn faults(&self) -> Vec<Fault> {
+        let mut out = Vec::new();
+        let flags = &self.controller.flags;
+        for leg in 0..6 {
+            if flags.sensor_invalid[leg] {
+                out.push(Fault::SensorInvalid { leg });
+            }
+            let injected = [&self.position_sensors[leg], &self.head_sensors[leg], &self.rod_sensors[leg]]
+                .iter()
+                .any(|c| c.fault != SensorFault::None);
+            if injected {
+                out.push(Fault::SensorFaultInjected { leg });
+            }
+            if flags.valve_saturated[leg] {
+                out.push(Fault::ValveSaturated { leg });
+            }
+            if self.end_stop[leg] {
+                out.push(Fault::EndStop { leg });
+            }
+            if flags.reference_clamped[leg] {
+                out.push(Fault::ReferenceClamped { leg });
+            }
+        }
+        if self.supply_scale < 0.999 {
+            out.push(Fault::SupplyLow);
+        }
+        if flags.fk_failed || self.plant_fk_failed {
+            out.push(Fault::ForwardKinematicsFailed);
+        }
+        let (retract, extend) = self.plant.force_limits();
+        let (lo, hi) = (extend.min(retract), extend.max(retract));
+        if self.link_load_true_n.iter().any(|f| *f < lo * self.supply_scale || *f > hi * self.supply_scale) {
+            out.push(Fault::ForceBeyondCapacity);
+        }
+        out
+    }
+
+    /// Samples the field on its display plane (cached until the field changes).
+    pub fn field_grid(&mut self) -> FieldGrid {
+        let plane = self.scenario.field_plane;
+        let axis = self.scenario.displayed_axis;
+        let (ua, va) = plane.axes();
+        let out_axis = 3 - ua.index() - va.index();
+        let offset = self.pose_true[out_axis];
+        let offset_key = (offset * 2000.0).round() as i64; // 0.5 mm buckets
+        if let Some((rev, key, grid)) = &self.grid_cache {
+            if *rev == self.field_revision && *key == offset_key {
+                return grid.clone();
+            }
+        }
+        let c = self.operator.params.centre_m;
+        let (u0, u1) = (c[ua.index()] - GRID_HALF_EXTENT_M, c[ua.index()] + GRID_HALF_EXTENT_M);
+        let (v0, v1) = (c[va.index()] - GRID_HALF_EXTENT_M, c[va.index()] + GRID_HALF_EXTENT_M);
+        let scale = if axis.is_translation() { 1e-3 } else { 1.0 };
+        let n = GRID_SAMPLES;
+        let mut values = Vec::with_capacity(n * n);
+        for iv in 0..n {
+            for iu in 0..n {
+                let mut p = Vector3::zeros();
+                p[ua.index()] = u0 + (u1 - u0) * iu as f64 / (n - 1) as f64;
+                p[va.index()] = v0 + (v1 - v0) * iv as f64 / (n - 1) as f64;
+                p[out_axis] = offset;
+                values.push((self.field.axis_value_at(axis, &p) * scale) as f32);
+            }
+        }
+        let (lo, hi) = self.field.axis_range(axis);
+        let grid = FieldGrid {
+            axis,
+            plane,
+            u_range_m: [u0 as f32, u1 as f32],
+            v_range_m: [v0 as f32, v1 as f32],
+            offset_m: offset as f32,
+            nu: n,
+            nv: n,
+            values,
+            min: (lo * scale) as f32,
+            max: (hi * scale) as f32,
+            revision: self.field_revision,
+        };
+        self.grid_cache = Some((self.field_revision, offset_key, grid.clone()));
+        grid
+    }
+
+    /// Everything a frame shows.
+    pub fn snapshot(&mut self) -> Snapshot {
+        let h = self.pose_true;
+        let g = &self.geometry;
+        let r = crate::kinematics::rotation_from_rpy(h[3], h[4], h[5]);
+        let c = g.platform_centre_world(&h);
+        let mut m = [[0.0f32; 4]; 4];
+        for col in 0..3 {
+            for row in 0..3 {
+                m[col][row] = r[(row, col)] as f32;
+            }
+        }
+        m[3] = [c.x as f32, c.y as f32, c.z as f32, 1.0];
+        let to32 = |v: Vector3<f64>| [v.x as f32, v.y as f32, v.z as f32];
+        let sample = self.sample();
+        let target = if self.operator.params.coupled.iter().any(|c| *c) || self.operator.external_target_m.is_some() {
+            let t = self.operator.target_m(self.time_s);
+            Some(to32(g.platform_centre_world(&Hand::new(t.x, t.y, t.z, 0.0, 0.0, 0.0))))
+        } else {
+            None
+        };
+        let field = self.field_grid();
+        let g = &self.geometry;
+        Snapshot {
+            time_s: self.time_s,
+            hand_pose: h.into(),
+            standard_height_m: g.standard_height_m as f32,
+            world_from_platform: m,
+            base_joints_world_m: std::array::from_fn(|i| to32(g.base_joints_m[i])),
+            platform_joints_world_m: std::array::from_fn(|i| to32(g.platform_joint_world(&h, i))),
+            platform_radius_m: g.platform_joints_m[0].norm() as f32,
+            base_radius_m: g.base_joints_m[0].norm() as f32,
+            leg_displacement_m: std::array::from_fn(|i| self.cylinders[i].displacement_m as f32),
+            leg_standard_length_m: std::array::from_fn(|i| g.standard_leg_length_m[i] as f32),
+            stroke_range_m: [g.stroke_min_m as f32, g.stroke_max_m as f32],
+            pressures_pa: std::array::from_fn(|i| [self.cylinders[i].p1_pa as f32, self.cylinders[i].p2_pa as f32]),
+            valve_v: std::array::from_fn(|i| self.valve_v[i] as f32),
+            valve_limit_v: self.plant.valve_limit_v as f32,
+            force_true_n: sample.force_true_n.map(|v| v as f32),
+            force_est_n: sample.force_est_n.map(|v| v as f32),
+            fingertip_world_m: to32(c),
+            target_world_m: target,
+            stiffness_model: sample.k_model_n_per_mm as f32,
+            stiffness_realized_true: sample.k_realized_true_n_per_mm as f32,
+            stiffness_realized_est: sample.k_realized_est_n_per_mm as f32,
+            field,
+            trail_world_m: self.trail.iter().copied().collect(),
+            faults: self.faults(),
+        }
+    }
+}

@@ -1,0 +1,146 @@
+//! [`Snapshot`]: the plain data the renderer and the app read every frame.
+//!
+//! No GPU types and no references into the simulation: a snapshot can be sent to
+//! another thread, stored, or compared. Positions are in the world (base) frame
+//! in metres, `f32` where only drawing needs them.
+
+use crate::field::{Axis, Plane};
+
+/// A fault the simulation or controller is reporting right now.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize)]
+pub enum Fault {
+    /// A sensor channel of this leg reads invalid data; the last value is held.
+    SensorInvalid {
+        /// Leg 0..6.
+        leg: usize,
+    },
+    /// A sensor channel of this leg has an injected fault (stuck, noisy, dropout).
+    SensorFaultInjected {
+        /// Leg 0..6.
+        leg: usize,
+    },
+    /// The valve of this leg is saturated.
+    ValveSaturated {
+        /// Leg 0..6.
+        leg: usize,
+    },
+    /// The rod of this leg sits on an end stop.
+    EndStop {
+        /// Leg 0..6.
+        leg: usize,
+    },
+    /// The reference of this leg was clamped to the stroke.
+    ReferenceClamped {
+        /// Leg 0..6.
+        leg: usize,
+    },
+    /// The supply pressure is below nominal.
+    SupplyLow,
+    /// Forward kinematics did not converge; the last valid pose is held.
+    ForwardKinematicsFailed,
+    /// The fingertip pushes harder than the cylinders can hold.
+    ForceBeyondCapacity,
+}
+
+impl std::fmt::Display for Fault {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Fault::SensorInvalid { leg } => write!(f, "leg {leg}: sensor invalid, holding last value"),
+            Fault::SensorFaultInjected { leg } => write!(f, "leg {leg}: sensor fault injected"),
+            Fault::ValveSaturated { leg } => write!(f, "leg {leg}: valve saturated"),
+            Fault::EndStop { leg } => write!(f, "leg {leg}: at end stop"),
+            Fault::ReferenceClamped { leg } => write!(f, "leg {leg}: reference clamped to stroke"),
+            Fault::SupplyLow => write!(f, "supply pressure low"),
+            Fault::ForwardKinematicsFailed => write!(f, "forward kinematics failed, holding last pose"),
+            Fault::ForceBeyondCapacity => write!(f, "push beyond what the cylinders can hold"),
+        }
+    }
+}
+
+/// A sampled view of the stiffness field over a plane, for a colour map.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct FieldGrid {
+    /// Which stiffness entry is shown.
+    pub axis: Axis,
+    /// The plane of the grid (two translation axes of the hand frame).
+    pub plane: Plane,
+    /// Range of the first in-plane axis (hand frame, m).
+    pub u_range_m: [f32; 2],
+    /// Range of the second in-plane axis (hand frame, m).
+    pub v_range_m: [f32; 2],
+    /// The hand coordinate of the out-of-plane axis where the grid was sampled (m).
+    pub offset_m: f32,
+    /// Samples along u.
+    pub nu: usize,
+    /// Samples along v.
+    pub nv: usize,
+    /// Row-major values (index `iv * nu + iu`), N/mm (or N m/rad for rotations).
+    pub values: Vec<f32>,
+    /// Smallest value the field can take on this axis.
+    pub min: f32,
+    /// Largest value the field can take on this axis.
+    pub max: f32,
+    /// Changes whenever the field changes, so a renderer can cache the upload.
+    pub revision: u64,
+}
+
+/// Everything a frame shows.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Snapshot {
+    /// Simulated time (s).
+    pub time_s: f64,
+    /// True hand pose `[x, y, z, phi, theta, psi]` relative to the standard posture (m, rad).
+    pub hand_pose: [f64; 6],
+    /// Height of the hand origin above the base plane in the standard posture (m).
+    pub standard_height_m: f32,
+    /// `world_from_platform` as a column-major 4x4 matrix (m).
+    pub world_from_platform: [[f32; 4]; 4],
+    /// Base joints in the world frame (m).
+    pub base_joints_world_m: [[f32; 3]; 6],
+    /// Platform joints in the world frame (m).
+    pub platform_joints_world_m: [[f32; 3]; 6],
+    /// Platform joint circle radius (m), for drawing the plate.
+    pub platform_radius_m: f32,
+    /// Base joint circle radius (m), for drawing the plate.
+    pub base_radius_m: f32,
+    /// Rod displacement of each leg (m).
+    pub leg_displacement_m: [f32; 6],
+    /// Joint-to-joint length of each leg in the standard posture (m).
+    pub leg_standard_length_m: [f32; 6],
+    /// Stroke limits (m).
+    pub stroke_range_m: [f32; 2],
+    /// Chamber pressure deviations `[p1, p2]` of each leg (Pa).
+    pub pressures_pa: [[f32; 2]; 6],
+    /// Valve command of each leg (V) and its limit.
+    pub valve_v: [f32; 6],
+    /// Valve limit (V).
+    pub valve_limit_v: f32,
+    /// True fingertip force in hand axes (N).
+    pub force_true_n: [f32; 3],
+    /// Estimated fingertip force (disturbance observer) in hand axes (N).
+    pub force_est_n: [f32; 3],
+    /// Fingertip contact point in the world frame (m).
+    pub fingertip_world_m: [f32; 3],
+    /// The operator's target point in the world frame, when coupled (m).
+    pub target_world_m: Option<[f32; 3]>,
+    /// Model stiffness along the displayed axis at the current pose (N/mm).
+    pub stiffness_model: f32,
+    /// Realised stiffness from the true force (N/mm), NaN when undefined.
+    pub stiffness_realized_true: f32,
+    /// Realised stiffness from the estimated force (N/mm), NaN when undefined.
+    pub stiffness_realized_est: f32,
+    /// The field on its display plane.
+    pub field: FieldGrid,
+    /// Recent contact points in the world frame (m), oldest first.
+    pub trail_world_m: Vec<[f32; 3]>,
+    /// Faults active now.
+    pub faults: Vec<Fault>,
+}
+
+impl Snapshot {
+    /// Maps a hand-frame point (m) to the world frame, ignoring rotation: the
+    /// field's plane is drawn in hand coordinates around the standard posture.
+    pub fn hand_to_world(&self, p: [f32; 3]) -> [f32; 3] {
+        [p[0], p[1], p[2] + self.standard_height_m]
+    }
+}

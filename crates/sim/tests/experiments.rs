@@ -1,0 +1,36 @@
+//! The paper's experiments, measured: realised stiffness and force-estimate error.
+
+use compliance_sim::experiment::run;
+use compliance_sim::Scenario;
+
+fn check(name: &str, peak: f64, valley: f64, force_tol_n: f64) {
+    let scenario = Scenario::load(name).expect("built-in loads");
+    let started = std::time::Instant::now();
+    let r = run(&scenario);
+    let m = r.metrics;
+    eprintln!("{name}: {m:?} in {:?}", started.elapsed());
+    assert!(m.stiffness_rms_rel_error < 0.05, "{name}: stiffness RMS error {}", m.stiffness_rms_rel_error);
+    assert!(m.k_model_max > peak * 0.98, "{name}: peak {} not reached", m.k_model_max);
+    assert!(m.k_model_min < valley * 1.02, "{name}: valley {} not reached", m.k_model_min);
+    assert!(m.defined_fraction > 0.99, "{name}: defined {}", m.defined_fraction);
+    assert!(m.force_rms_error_n < force_tol_n, "{name}: force error {}", m.force_rms_error_n);
+}
+
+#[test]
+fn fig7_realises_eq6_within_5_percent() {
+    check("fig7", 1.5, 0.5, 0.05);
+}
+
+#[test]
+fn fig8_realises_eq7_within_5_percent() {
+    check("fig8", 2.0, 0.5, 0.05);
+}
+
+#[test]
+fn mismatch_preset_gives_paper_sized_force_error() {
+    let scenario = Scenario::load("fig7-mismatch").unwrap();
+    let m = run(&scenario).metrics;
+    eprintln!("fig7-mismatch: {m:?}");
+    assert!(m.force_rms_error_n > 0.5 && m.force_rms_error_n < 2.0, "{m:?}");
+    assert!(m.force_axis_rms_error_n > 0.3, "{m:?}");
+}
