@@ -1,0 +1,55 @@
+//! Command-line interface.
+
+use std::path::PathBuf;
+
+use clap::{Parser, Subcommand};
+
+/// Simulate and show a pneumatic Stewart-platform compliance display whose
+/// fingertip force is estimated by a disturbance observer.
+#[derive(Debug, Parser)]
+#[command(name = "compliance-display", version, about)]
+pub struct Cli {
+    /// What to do; without one, the desktop app opens.
+    #[command(subcommand)]
+    pub command: Option<Command>,
+}
+
+/// Subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Run an experiment (fig7, fig8, another built-in or a TOML path) and write CSV + PNG.
+    Experiment {
+        /// Built-in name or scenario TOML path.
+        scenario: String,
+        /// Output folder (created if missing).
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+    },
+}
+
+/// Parses `WIDTHxHEIGHT`, each 1..=16384.
+pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
+    let (w, h) = s.split_once(['x', 'X']).ok_or_else(|| format!("size '{s}' is not WIDTHxHEIGHT, e.g. 1280x720"))?;
+    let parse = |v: &str, what: &str| -> Result<u32, String> {
+        let n: u32 = v.trim().parse().map_err(|_| format!("size '{s}': {what} '{v}' is not a whole number"))?;
+        if n == 0 || n > 16384 {
+            return Err(format!("size '{s}': {what} must be between 1 and 16384"));
+        }
+        Ok(n)
+    };
+    Ok((parse(w, "width")?, parse(h, "height")?))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sizes() {
+        assert_eq!(parse_size("1280x720"), Ok((1280, 720)));
+        assert!(parse_size("0x10").is_err());
+        assert!(parse_size("100000x10").is_err());
+        assert!(parse_size("12x").is_err());
+        assert!(parse_size("abc").is_err());
+    }
+}

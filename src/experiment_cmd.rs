@@ -1,0 +1,36 @@
+//! `compliance-display experiment`: run, write CSV and figure, print a summary.
+
+use std::path::Path;
+use std::time::Instant;
+
+use anyhow::{Context, Result};
+use compliance_sim::Scenario;
+use compliance_sim::experiment;
+
+use crate::output::{AtomicFile, ensure_dir, write_atomic};
+
+/// Runs `scenario_arg` and writes `<out>/<name>.csv` and `<out>/<name>.png`.
+pub fn run(scenario_arg: &str, out: &Path) -> Result<()> {
+    let scenario = Scenario::load(scenario_arg)?;
+    ensure_dir(out)?;
+    let started = Instant::now();
+    let run = experiment::run(&scenario);
+    let wall = started.elapsed();
+    let csv_path = out.join(format!("{}.csv", scenario.name));
+    let png_path = out.join(format!("{}.png", scenario.name));
+    let mut csv = AtomicFile::create(&csv_path)?;
+    crate::csv_out::write_samples(csv.writer(), &run.samples).with_context(|| format!("{}: write failed", csv_path.display()))?;
+    csv.commit()?;
+    let png = crate::plot::experiment_png(&run, 1200, 1000)?;
+    write_atomic(&png_path, &png)?;
+    let m = run.metrics;
+    let axis = scenario.displayed_axis.name();
+    println!("scenario            {}", scenario.name);
+    println!("simulated           {:.1} s in {:.3} s wall ({:.0}x real time)", scenario.duration_s, wall.as_secs_f64(), scenario.duration_s / wall.as_secs_f64());
+    println!("after settle        {:.1} s, {} samples", scenario.settle_s, m.samples);
+    println!("K_{axis} model range    {:.3} .. {:.3} N/mm", m.k_model_min, m.k_model_max);
+    println!("stiffness RMS error {:.2} % (true force), {:.2} % (estimated force)", 100.0 * m.stiffness_rms_rel_error, 100.0 * m.stiffness_est_rms_rel_error);
+    println!("force estimate RMS  {:.4} N (|f_est - f_true|), {:.4} N along {axis}", m.force_rms_error_n, m.force_axis_rms_error_n);
+    println!("wrote               {} and {}", csv_path.display(), png_path.display());
+    Ok(())
+}
