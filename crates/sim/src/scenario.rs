@@ -729,22 +729,29 @@ fn parse_error(file: &str, text: &str, e: &toml::de::Error) -> ScenarioError {
     let message = e.message().to_string();
     let mut key = "-".to_string();
     if let Some(span) = e.span() {
-        // The dotted path is not in the error; use the line it points at.
-        let line = text[..span.start.min(text.len())].matches('\n').count() + 1;
-        let section = text[..span.start.min(text.len())]
-            .lines()
-            .rev()
-            .find_map(|l| {
-                let t = l.trim();
-                (t.starts_with('[') && t.ends_with(']')).then(|| t.trim_matches(|c| c == '[' || c == ']').to_string())
-            });
-        let name = text[span.start.min(text.len())..span.end.min(text.len())].trim().to_string();
-        let name = name.split('=').next().unwrap_or("").trim().trim_matches('"').to_string();
-        key = match section {
-            Some(s) if !name.is_empty() && !name.starts_with('[') => format!("{s}.{name} (line {line})"),
-            Some(s) => format!("{s} (line {line})"),
-            None if !name.is_empty() => format!("{name} (line {line})"),
-            None => format!("line {line}"),
+        // The dotted path is not in the error: rebuild it from the line the span
+        // points at and the section header above it.
+        let start = span.start.min(text.len());
+        let line_no = text[..start].matches('\n').count() + 1;
+        let line_start = text[..start].rfind('\n').map(|i| i + 1).unwrap_or(0);
+        let line_end = text[start..].find('\n').map(|i| start + i).unwrap_or(text.len());
+        let line = text[line_start..line_end].trim();
+        let header = |l: &str| {
+            let t = l.trim();
+            (t.starts_with('[') && t.ends_with(']')).then(|| t.trim_matches(|c| c == '[' || c == ']').trim().to_string())
+        };
+        let section = text[..line_start].lines().rev().find_map(header);
+        let name = if header(line).is_some() {
+            String::new()
+        } else {
+            line.split('=').next().unwrap_or("").trim().trim_matches('"').to_string()
+        };
+        key = match (section, name.is_empty()) {
+            (_, true) if header(line).is_some() => format!("{} (line {line_no})", header(line).unwrap_or_default()),
+            (Some(s), false) => format!("{s}.{name} (line {line_no})"),
+            (None, false) => format!("{name} (line {line_no})"),
+            (Some(s), true) => format!("{s} (line {line_no})"),
+            (None, true) => format!("line {line_no}"),
         };
     }
     let mut reason = message.trim().to_string();

@@ -81,7 +81,7 @@ pub struct Simulation {
     wrench_true: Hand,
     link_load_true_n: Links,
     end_stop: [bool; 6],
-    plant_fk_failed: bool,
+    plant_projections: u64,
     supply_scale: f64,
     position_sensors: [SensorChannel; 6],
     head_sensors: [SensorChannel; 6],
@@ -119,7 +119,7 @@ impl Simulation {
             wrench_true: Hand::zeros(),
             link_load_true_n: Links::zeros(),
             end_stop: [false; 6],
-            plant_fk_failed: false,
+            plant_projections: 0,
             supply_scale: 1.0,
             position_sensors: channel(pos_adc, s.position_noise_m),
             head_sensors: channel(p_adc, s.pressure_noise_pa),
@@ -184,6 +184,11 @@ impl Simulation {
         &self.cylinders
     }
 
+    /// How often the rods had to be moved back onto a rigid-platform pose.
+    pub fn plant_projections(&self) -> u64 {
+        self.plant_projections
+    }
+
     /// Valve voltages applied now (V).
     pub fn valve_v(&self) -> Links {
         self.valve_v
@@ -245,11 +250,23 @@ impl Simulation {
     fn update_true_pose(&mut self) {
         let l = self.displacements();
         match self.geometry.forward(&l, &self.pose_true, 1e-12, 30) {
-            Ok(h) => {
-                self.pose_true = h;
-                self.plant_fk_failed = false;
+            Ok(h) => self.pose_true = h,
+            Err(_) => {
+                // The six rods drifted to lengths no pose joins (the rigid platform
+                // would not allow it): move them to the nearest consistent pose.
+                let (h, _) = self.geometry.forward_least_squares(&l, &self.pose_true, 100);
+                let consistent = self.geometry.inverse_unchecked(&h);
+                for i in 0..6 {
+                    let c = &mut self.cylinders[i];
+                    c.displacement_m = consistent[i].clamp(self.geometry.stroke_min_m, self.geometry.stroke_max_m);
+                }
+                let l2 = self.displacements();
+                self.pose_true = match self.geometry.forward(&l2, &h, 1e-12, 30) {
+                    Ok(h2) => h2,
+                    Err(_) => h,
+                };
+                self.plant_projections += 1;
             }
-            Err(_) => self.plant_fk_failed = true,
         }
         let j = self.geometry.jacobian(&self.pose_true);
         let v = Links::from_fn(|i, _| self.cylinders[i].velocity_m_per_s);
@@ -278,7 +295,7 @@ impl Simulation {
         let dt = period_s / n as f64;
         let j = self.geometry.jacobian(&self.pose_true);
         let Some(j_inv) = j.try_inverse() else {
-            self.plant_fk_failed = true;
+            // A singular pose: hold the rods for this period.
             return;
         };
         let h0 = self.pose_true;
@@ -378,6 +395,13 @@ impl Simulation {
             if flags.valve_saturated[leg] {
                 out.push(Fault::ValveSaturated { leg });
             }
+            let c = &self.cylinders[leg];
+            let (p_lo, p_hi) = self.plant.pressure_bounds();
+            let p_hi = p_hi.min(self.plant.supply_pressure_pa * self.supply_scale - self.plant.operating_pressure_pa);
+            let near = |p: f64| p <= p_lo + 1.0 || p >= p_hi - 1.0;
+            if near(c.p1_pa) || near(c.p2_pa) {
+                out.push(Fault::PressureAtLimit { leg });
+            }
             if self.end_stop[leg] {
                 out.push(Fault::EndStop { leg });
             }
@@ -388,7 +412,7 @@ impl Simulation {
         if self.supply_scale < 0.999 {
             out.push(Fault::SupplyLow);
         }
-        if flags.fk_failed || self.plant_fk_failed {
+        if flags.fk_failed {
             out.push(Fault::ForwardKinematicsFailed);
         }
         let (retract, extend) = self.plant.force_limits();

@@ -24,6 +24,11 @@ pub enum Fault {
         /// Leg 0..6.
         leg: usize,
     },
+    /// A chamber pressure of this leg sits at 0 (absolute) or at the supply.
+    PressureAtLimit {
+        /// Leg 0..6.
+        leg: usize,
+    },
     /// The rod of this leg sits on an end stop.
     EndStop {
         /// Leg 0..6.
@@ -48,6 +53,7 @@ impl std::fmt::Display for Fault {
             Fault::SensorInvalid { leg } => write!(f, "leg {leg}: sensor invalid, holding last value"),
             Fault::SensorFaultInjected { leg } => write!(f, "leg {leg}: sensor fault injected"),
             Fault::ValveSaturated { leg } => write!(f, "leg {leg}: valve saturated"),
+            Fault::PressureAtLimit { leg } => write!(f, "leg {leg}: chamber pressure at its limit"),
             Fault::EndStop { leg } => write!(f, "leg {leg}: at end stop"),
             Fault::ReferenceClamped { leg } => write!(f, "leg {leg}: reference clamped to stroke"),
             Fault::SupplyLow => write!(f, "supply pressure low"),

@@ -1,0 +1,91 @@
+//! Closed-loop behaviour: observer convergence, the position loop's 3rd-order
+//! response, limits under saturation.
+
+use compliance_sim::operator::OperatorParams;
+use compliance_sim::{Fault, Hand, Scenario, Simulation};
+use nalgebra::Vector3;
+
+/// The free scenario with the fingertip replaced by `op`.
+fn sim_with(op: OperatorParams) -> Simulation {
+    let mut s = Scenario::load("free").unwrap();
+    s.operator = op;
+    Simulation::new(s)
+}
+
+#[test]
+fn observer_converges_to_constant_force_with_time_constant_tq() {
+    let mut sim = sim_with(OperatorParams { press_force_n: Vector3::new(0.0, 0.0, -2.0), ..Default::default() });
+    let tq = sim.controller.params.observer_time_constant_s;
+    let ts = sim.sample_period_s();
+    let mut est = Vec::new();
+    for _ in 0..((10.0 * tq / ts) as usize) {
+        sim.tick();
+        est.push((sim.time_s(), sim.controller.wrench_estimate[2]));
+    }
+    let at = |t: f64| est.iter().find(|(ti, _)| *ti >= t - 1e-9).unwrap().1 / -2.0;
+    let first_order = |t: f64| 1.0 - (-t / tq).exp();
+    eprintln!("fraction at T_q {:.3}, 2T_q {:.3}, 5T_q {:.3}", at(tq), at(2.0 * tq), at(5.0 * tq));
+    // One sample of delay in the discrete observer: compare with the lag a tick later.
+    assert!((at(tq) - first_order(tq)).abs() < 0.15, "at T_q: {}", at(tq));
+    assert!((at(2.0 * tq) - first_order(2.0 * tq)).abs() < 0.1, "at 2 T_q: {}", at(2.0 * tq));
+    assert!(at(5.0 * tq) > 0.97, "at 5 T_q: {}", at(5.0 * tq));
+    sim.run_until(3.0);
+    let f = sim.controller.wrench_estimate[2];
+    assert!((f + 2.0).abs() < 0.02, "final estimate {f}");
+}
+
+#[test]
+fn position_loop_step_matches_third_order_model() {
+    let mut sim = sim_with(OperatorParams::default());
+    sim.controller.params.compliance_enabled = false;
+    let step_m = 0.002;
+    sim.controller.home = Hand::new(0.0, 0.0, step_m, 0.0, 0.0, 0.0);
+    let target = sim.geometry.inverse(&sim.controller.home).unwrap();
+    let [p1, p2, p3] = sim.controller.params.reference_poles_rad_per_s;
+    assert!(p1 == p2 && p2 == p3, "test assumes a triple pole");
+    let model = |t: f64| {
+        let pt = p1 * t;
+        1.0 - (-pt).exp() * (1.0 + pt + 0.5 * pt * pt)
+    };
+    let mut worst = 0.0f64;
+    for _ in 0..100 {
+        sim.tick();
+        let t = sim.time_s();
+        for i in 0..6 {
+            let frac = sim.cylinders()[i].displacement_m / target[i];
+            // The discrete controller adds about one sample of delay.
+            let e = (frac - model(t - 0.5 * sim.sample_period_s())).abs();
+            worst = worst.max(e);
+        }
+    }
+    eprintln!("worst deviation from the 3rd-order model: {:.3} of the step", worst);
+    assert!(worst < 0.08, "worst deviation {worst}");
+    let z = sim.pose()[2];
+    assert!((z - step_m).abs() < 20e-6, "final z {z}");
+}
+
+#[test]
+fn pressures_and_strokes_stay_inside_limits_under_saturation() {
+    // 300 N down: far beyond the six cylinders' ~30 N each.
+    let mut sim = sim_with(OperatorParams { press_force_n: Vector3::new(40.0, -30.0, -300.0), ..Default::default() });
+    let (lo, hi) = sim.plant.pressure_bounds();
+    let mut saw_saturation = false;
+    let mut saw_capacity = false;
+    for _ in 0..500 {
+        sim.tick();
+        for c in sim.cylinders() {
+            assert!(c.p1_pa >= lo && c.p1_pa <= hi && c.p2_pa >= lo && c.p2_pa <= hi);
+            assert!(c.displacement_m >= sim.geometry.stroke_min_m && c.displacement_m <= sim.geometry.stroke_max_m);
+            assert!(c.velocity_m_per_s.is_finite());
+        }
+        let faults = sim.faults();
+        saw_saturation |= faults.iter().any(|f| matches!(f, Fault::ValveSaturated { .. } | Fault::PressureAtLimit { .. }));
+        saw_capacity |= faults.contains(&Fault::ForceBeyondCapacity);
+        assert!(sim.valve_v().amax() <= sim.plant.valve_limit_v + 1e-12);
+    }
+    assert!(saw_saturation, "no valve or pressure saturation reported");
+    assert!(saw_capacity, "no over-capacity reported");
+    assert!(sim.faults().iter().any(|f| matches!(f, Fault::EndStop { .. })));
+    assert!(!sim.faults().contains(&Fault::ForwardKinematicsFailed), "{:?}", sim.faults());
+    assert!(sim.pose().iter().all(|v| v.is_finite()));
+}

@@ -1,0 +1,113 @@
+//! Every bad scenario value gives an error naming its key; the loader never panics.
+
+use compliance_sim::Scenario;
+use compliance_sim::scenario::BUILT_INS;
+use proptest::prelude::*;
+
+fn fig7_text() -> &'static str {
+    BUILT_INS.iter().find(|(n, _)| *n == "fig7").unwrap().1
+}
+
+/// fig7 with `old` replaced by `new` (which must occur).
+fn edited(old: &str, new: &str) -> String {
+    let t = fig7_text();
+    assert!(t.contains(old), "fixture lacks {old}");
+    t.replacen(old, new, 1)
+}
+
+fn err_of(text: &str) -> compliance_sim::ScenarioError {
+    Scenario::from_toml_str(text, "test.toml").expect_err("must be rejected")
+}
+
+#[test]
+fn each_bad_value_names_its_key() {
+    let cases: &[(&str, &str, &str)] = &[
+        ("mass_kg = 0.3", "mass_kg = 0.0", "plant.mass_kg"),
+        ("mass_kg = 0.3", "mass_kg = -1.0", "plant.mass_kg"),
+        ("mass_kg = 0.3", "mass_kg = nan", "plant.mass_kg"),
+        ("mass_kg = 0.3", "mass_kg = inf", "plant.mass_kg"),
+        ("bore_mm = 10.0", "bore_mm = 2.0", "plant.rod_mm"),
+        ("viscous_n_s_per_m = 3.0", "viscous_n_s_per_m = -3.0", "plant.viscous_n_s_per_m"),
+        ("pressure_time_constant_ms = 30.0", "pressure_time_constant_ms = 0.0", "plant.pressure_time_constant_ms"),
+        ("supply_pressure_kpa = 400.0", "supply_pressure_kpa = 100.0", "plant.operating_pressure_kpa"),
+        ("duration_s = 100.0", "duration_s = -1.0", "duration_s"),
+        ("sample_period_ms = 10.0", "sample_period_ms = 0.0", "control.sample_period_ms"),
+        ("plant_substeps = 5", "plant_substeps = 0", "control.plant_substeps"),
+        ("observer_time_constant_ms = 30.0", "observer_time_constant_ms = -30.0", "control.observer_time_constant_ms"),
+        ("reference_poles_rad_per_s = [30.0, 30.0, 30.0]", "reference_poles_rad_per_s = [30.0, 0.0, 30.0]", "control.reference_poles_rad_per_s[1]"),
+        ("stroke_mm = 50.0", "stroke_mm = 0.0", "geometry.stroke_mm"),
+        ("base_half_angle_deg = 15.0", "base_half_angle_deg = 45.0", "geometry.platform_half_angle_deg"),
+        ("z_n_per_mm = 0.5", "z_n_per_mm = 0.0", "stiffness.z_n_per_mm"),
+        ("amplitude_n_per_mm = 1.0", "amplitude_n_per_mm = -0.7", "stiffness"),
+        ("width_mm2 = 10.0", "width_mm2 = 0.0", "stiffness.bump[0].width_mm2"),
+        ("amplitude_mm = 13.2", "amplitude_mm = 100.0", "operator"),
+        ("period_s = 40.0", "period_s = 0.0", "operator.motion.period_s"),
+        ("coupling_stiffness_n_per_mm = 1.0", "coupling_stiffness_n_per_mm = 0.0", "operator.coupling_stiffness_n_per_mm"),
+        ("adc_bits = 12", "adc_bits = 40", "sensors.adc_bits"),
+        ("position_noise_um = 0.0", "position_noise_um = -1.0", "sensors.position_noise_um"),
+    ];
+    for (old, new, key) in cases {
+        let e = err_of(&edited(old, new));
+        assert!(e.key.starts_with(key), "{new}: expected key {key}, got '{}' ({})", e.key, e.reason);
+        assert_eq!(e.file, "test.toml");
+        assert!(!e.reason.is_empty());
+    }
+}
+
+#[test]
+fn unknown_key_is_rejected_with_suggestion() {
+    let e = err_of(&edited("mass_kg = 0.3", "mass_kgg = 0.3"));
+    assert!(e.key.contains("plant") && e.key.contains("mass_kgg"), "{e}");
+    assert!(e.reason.contains("did you mean `mass_kg`"), "{e}");
+    let e = err_of(&edited("[sensors]", "[sensorz]"));
+    assert!(e.reason.contains("did you mean `sensors`"), "{e}");
+}
+
+#[test]
+fn malformed_toml_and_wrong_types_are_errors() {
+    let e = err_of("name = \"x\"\nduration_s = [");
+    assert!(e.to_string().contains("test.toml"), "{e}");
+    let e = err_of(&edited("mass_kg = 0.3", "mass_kg = \"heavy\""));
+    assert!(e.key.contains("mass_kg"), "{e}");
+    let e = err_of("duration_s = 1.0");
+    assert!(e.reason.contains("name"), "{e}");
+}
+
+#[test]
+fn missing_file_and_unknown_built_in_are_errors() {
+    let e = Scenario::load("/nonexistent/dir/x.toml").unwrap_err();
+    assert!(e.reason.contains("cannot read"), "{e}");
+    let e = Scenario::load("fig9").unwrap_err();
+    assert!(e.reason.contains("fig7"), "{e}");
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(300))]
+
+    /// Arbitrary numbers in any numeric field: an Ok or a keyed error, never a panic.
+    #[test]
+    fn loader_never_panics_on_numbers(idx in 0usize..60, value in prop_oneof![
+        any::<f64>(), Just(f64::NAN), Just(f64::INFINITY), Just(-0.0), -1e3f64..1e3
+    ]) {
+        let text = fig7_text();
+        let numeric_lines: Vec<(usize, &str)> = text.lines().enumerate()
+            .filter(|(_, l)| l.contains(" = ") && !l.starts_with('#') && l.split(" = ").nth(1).map(|v| v.trim().parse::<f64>().is_ok()).unwrap_or(false))
+            .collect();
+        let (line_no, line) = numeric_lines[idx % numeric_lines.len()];
+        let key = line.split(" = ").next().unwrap();
+        let v = if value.is_nan() { "nan".to_string() } else if value.is_infinite() { if value > 0.0 { "inf".into() } else { "-inf".into() } } else { format!("{value:?}") };
+        let new_text: String = text.lines().enumerate()
+            .map(|(i, l)| if i == line_no { format!("{key} = {v}") } else { l.to_string() })
+            .collect::<Vec<_>>().join("\n");
+        match Scenario::from_toml_str(&new_text, "p.toml") {
+            Ok(s) => prop_assert!(s.duration_s.is_finite()),
+            Err(e) => { prop_assert!(!e.key.is_empty()); prop_assert!(!e.reason.is_empty()); }
+        }
+    }
+
+    /// Arbitrary text: never a panic.
+    #[test]
+    fn loader_never_panics_on_garbage(text in "\\PC{0,200}") {
+        let _ = Scenario::from_toml_str(&text, "g.toml");
+    }
+}

@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# The project's test command (README): installs what the tests need on a fresh
+# Debian machine, then runs every test, including the GPU screenshot tests on
+# Mesa's lavapipe and the real-window smoke test under Xvfb.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+need=()
+[ -e /usr/share/vulkan/icd.d/lvp_icd.x86_64.json ] || ls /usr/share/vulkan/icd.d/lvp_icd*.json >/dev/null 2>&1 || need+=(mesa-vulkan-drivers)
+ldconfig -p 2>/dev/null | grep -q 'libvulkan.so.1' || need+=(libvulkan1)
+command -v xvfb-run >/dev/null 2>&1 || need+=(xvfb xauth)
+if [ ${#need[@]} -gt 0 ]; then
+  echo "installing: ${need[*]}"
+  SUDO=""
+  [ "$(id -u)" -eq 0 ] || SUDO="sudo"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq "${need[@]}"
+fi
+
+# Screenshot tests must run, not skip, here: lavapipe is installed above.
+export REQUIRE_GPU_TESTS=1
+cargo test --release --workspace --locked
+# Benchmarks are not run here (timings belong in `cargo bench`), but must build.
+cargo bench --workspace --no-run --locked
+if [ -x scripts/gui-smoke.sh ]; then
+  scripts/gui-smoke.sh
+fi
