@@ -1,0 +1,451 @@
+//! The device as drawn: which unit shape goes where, for one [`Snapshot`].
+//!
+//! Pure CPU and deterministic. Dimensions not in the snapshot (plate
+//! thickness, barrel and rod radii) are visual choices of this module. The
+//! platform's top surface is its frame's z = 0 plane, so the contact point
+//! `fingertip_world_m` lies on it; the platform joints sit on the plate rim.
+
+use compliance_sim::Snapshot;
+use glam::{Mat4, Quat, Vec3};
+
+use crate::OrbitCamera;
+use crate::mesh::Shape;
+use crate::pipelines::mesh::{Instance, Material};
+use crate::pipelines::srgb_hex;
+
+/// Force arrow length per newton (m/N).
+pub const FORCE_ARROW_M_PER_N: f32 = 0.006;
+/// Joint sphere radius (m).
+pub const JOINT_RADIUS_M: f32 = 0.003;
+/// Cylinder barrel outer radius (m).
+pub const BARREL_RADIUS_M: f32 = 0.0062;
+/// Piston rod radius (m).
+pub const ROD_RADIUS_M: f32 = 0.0017;
+/// Platform plate thickness (m), below the contact surface.
+pub const PLATFORM_THICKNESS_M: f32 = 0.005;
+/// Fingertip radius (m).
+pub const FINGER_RADIUS_M: f32 = 0.0065;
+
+/// Sizes and colours of the parts (sRGB hex).
+const BASE_THICKNESS_M: f32 = 0.006;
+const BASE_MARGIN_M: f32 = 0.012;
+const BARREL_OFFSET_M: f32 = 0.002;
+const CAP_LENGTH_M: f32 = 0.003;
+const BASE_COLOUR: u32 = 0x34383f;
+const MOUNT_COLOUR: u32 = 0x24272c;
+const BARREL_COLOUR: u32 = 0xb4bbc4;
+const BARREL_HOT_COLOUR: u32 = 0xe8753a;
+const CAP_COLOUR: u32 = 0x3c4148;
+const ROD_COLOUR: u32 = 0xdfe3e8;
+const JOINT_COLOUR: u32 = 0x98a1ac;
+const PLATFORM_COLOUR: u32 = 0xe9ebee;
+const PLATFORM_RIM_COLOUR: u32 = 0xb9bfc7;
+const FINGER_COLOUR: u32 = 0xe6ad8c;
+/// True force arrow colour (warm yellow).
+pub const FORCE_TRUE_COLOUR: u32 = 0xffd43b;
+/// Estimated force arrow colour (cyan).
+pub const FORCE_EST_COLOUR: u32 = 0x3bd5ff;
+/// Operator target colour (magenta).
+pub const TARGET_COLOUR: u32 = 0xff4fa8;
+const TRAIL_COLOUR: u32 = 0xff9f43;
+const TRAIL_OLD_COLOUR: u32 = 0x7a4a22;
+/// At most this many trail segments are drawn (older points are thinned).
+const TRAIL_MAX_SEGMENTS: usize = 600;
+
+/// One placed shape.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Part {
+    /// Which unit mesh.
+    pub shape: Shape,
+    /// Where and how it is drawn.
+    pub instance: Instance,
+    /// Drawn after the opaque parts and the field, alpha-blended.
+    pub translucent: bool,
+}
+
+fn v3(a: [f32; 3]) -> Vec3 {
+    Vec3::from_array(a)
+}
+
+fn finite(v: Vec3) -> bool {
+    v.is_finite()
+}
+
+/// `world_from_model` that maps the unit cylinder/cone (z from 0 to 1) onto
+/// the segment `from`..`to` with `radius`.
+fn along(from: Vec3, to: Vec3, radius: f32) -> Option<Mat4> {
+    let d = to - from;
+    let len = d.length();
+    if !(len > 1e-7 && finite(from) && finite(to)) {
+        return None;
+    }
+    let rot = Quat::from_rotation_arc(Vec3::Z, d / len);
+    Some(Mat4::from_scale_rotation_translation(
+        Vec3::new(radius, radius, len),
+        rot,
+        from,
+    ))
+}
+
+/// Barrel length (m): as long as the shortest leg at the lower stroke end
+/// allows, so the rod never vanishes into the barrel.
+pub fn barrel_length_m(snapshot: &Snapshot) -> f32 {
+    let shortest = snapshot
+        .leg_standard_length_m
+        .iter()
+        .copied()
+        .fold(f32::MAX, f32::min)
+        + snapshot.stroke_range_m[0];
+    let standard = snapshot
+        .leg_standard_length_m
+        .iter()
+        .copied()
+        .fold(0.0, f32::max);
+    (shortest - BARREL_OFFSET_M - JOINT_RADIUS_M - 0.002)
+        .clamp(0.25 * standard, 0.75 * standard.max(1e-3))
+}
+
+struct Parts {
+    list: Vec<Part>,
+}
+
+impl Parts {
+    fn add(
+        &mut self,
+        shape: Shape,
+        m: Option<Mat4>,
+        colour: [f32; 4],
+        material: Material,
+        translucent: bool,
+    ) {
+        if let Some(m) = m.filter(|m| m.is_finite()) {
+            self.list.push(Part {
+                shape,
+                instance: Instance::new(m, colour, material),
+                translucent,
+            });
+        }
+    }
+
+    fn sphere(&mut self, centre: Vec3, radius: f32, colour: [f32; 4], material: Material) {
+        let m = finite(centre).then(|| {
+            Mat4::from_scale_rotation_translation(Vec3::splat(radius), Quat::IDENTITY, centre)
+        });
+        self.add(Shape::Sphere, m, colour, material, false);
+    }
+
+    fn rod(&mut self, from: Vec3, to: Vec3, radius: f32, colour: [f32; 4], material: Material) {
+        self.add(
+            Shape::Cylinder,
+            along(from, to, radius),
+            colour,
+            material,
+            false,
+        );
+    }
+
+    /// An arrow whose tip is at `tip`, pointing along `dir` with length `len`.
+    fn arrow(&mut self, tip: Vec3, dir: Vec3, len: f32, radius: f32, colour: [f32; 4]) {
+        let head = (radius * 4.5).min(0.6 * len);
+        let tail = tip - dir * len;
+        let neck = tip - dir * head;
+        self.rod(tail, neck, radius, colour, Material::MARKER);
+        self.add(
+            Shape::Cone,
+            along(neck, tip, radius * 2.6),
+            colour,
+            Material::MARKER,
+            false,
+        );
+    }
+}
+
+/// Every part of the device, the fingertip and the markers for `snapshot`.
+/// `camera` only orients the two force arrows side by side on screen.
+pub fn build(snapshot: &Snapshot, camera: &OrbitCamera) -> Vec<Part> {
+    let s = snapshot;
+    let mut p = Parts {
+        list: Vec::with_capacity(128),
+    };
+    let world_from_platform = Mat4::from_cols_array_2d(&s.world_from_platform);
+    let platform_up = world_from_platform
+        .transform_vector3(Vec3::Z)
+        .normalize_or(Vec3::Z);
+
+    // Base plate and the joint mounts on it.
+    let base_top = -JOINT_RADIUS_M;
+    let base_r = s.base_radius_m + BASE_MARGIN_M;
+    p.rod(
+        Vec3::new(0.0, 0.0, base_top - BASE_THICKNESS_M),
+        Vec3::new(0.0, 0.0, base_top),
+        base_r,
+        srgb_hex(BASE_COLOUR, 1.0),
+        Material::BRUSHED,
+    );
+    for b in s.base_joints_world_m.map(v3) {
+        let foot = Vec3::new(b.x, b.y, base_top);
+        p.rod(
+            foot - Vec3::Z * 0.0005,
+            foot + Vec3::Z * 0.0015,
+            JOINT_RADIUS_M * 1.5,
+            srgb_hex(MOUNT_COLOUR, 1.0),
+            Material::BRUSHED,
+        );
+        p.sphere(
+            b,
+            JOINT_RADIUS_M,
+            srgb_hex(JOINT_COLOUR, 1.0),
+            Material::BRUSHED,
+        );
+    }
+
+    // Legs: barrel anchored at the base joint, rod reaching the platform joint.
+    let barrel_len = barrel_length_m(s);
+    for i in 0..6 {
+        let b = v3(s.base_joints_world_m[i]);
+        let top = v3(s.platform_joints_world_m[i]);
+        let d = (top - b).normalize_or(Vec3::Z);
+        let start = b + d * BARREL_OFFSET_M;
+        let end = start + d * barrel_len;
+        let saturation = if s.valve_limit_v > 0.0 {
+            (s.valve_v[i].abs() / s.valve_limit_v).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let hot = saturation * saturation;
+        let cool = srgb_hex(BARREL_COLOUR, 1.0);
+        let warm = srgb_hex(BARREL_HOT_COLOUR, 1.0);
+        let colour = std::array::from_fn(|k| cool[k] + (warm[k] - cool[k]) * hot);
+        p.rod(start, end, BARREL_RADIUS_M, colour, Material::BRUSHED);
+        let cap = srgb_hex(CAP_COLOUR, 1.0);
+        p.rod(
+            start - d * 0.0005,
+            start + d * CAP_LENGTH_M,
+            BARREL_RADIUS_M * 1.12,
+            cap,
+            Material::BRUSHED,
+        );
+        p.rod(
+            end - d * CAP_LENGTH_M,
+            end + d * 0.0005,
+            BARREL_RADIUS_M * 1.12,
+            cap,
+            Material::BRUSHED,
+        );
+        p.rod(
+            end - d * CAP_LENGTH_M,
+            top,
+            ROD_RADIUS_M,
+            srgb_hex(ROD_COLOUR, 1.0),
+            Material::CHROME,
+        );
+        p.sphere(
+            top,
+            JOINT_RADIUS_M,
+            srgb_hex(JOINT_COLOUR, 1.0),
+            Material::BRUSHED,
+        );
+    }
+
+    // Platform plate: top surface through the platform origin, joints on its rim.
+    let plate_r = (s.platform_radius_m - 0.4 * JOINT_RADIUS_M).max(0.005);
+    let plate = world_from_platform
+        * Mat4::from_translation(Vec3::new(0.0, 0.0, -PLATFORM_THICKNESS_M))
+        * Mat4::from_scale(Vec3::new(plate_r, plate_r, PLATFORM_THICKNESS_M));
+    p.add(
+        Shape::Cylinder,
+        Some(plate),
+        srgb_hex(PLATFORM_COLOUR, 1.0),
+        Material::MATTE,
+        false,
+    );
+    let rim = world_from_platform
+        * Mat4::from_translation(Vec3::new(0.0, 0.0, -PLATFORM_THICKNESS_M - 0.0004))
+        * Mat4::from_scale(Vec3::new(plate_r + 0.0006, plate_r + 0.0006, 0.0018));
+    p.add(
+        Shape::Cylinder,
+        Some(rim),
+        srgb_hex(PLATFORM_RIM_COLOUR, 1.0),
+        Material::BRUSHED,
+        false,
+    );
+
+    let contact = v3(s.fingertip_world_m);
+
+    // Trail of contact points, faded from old to new.
+    let trail: Vec<Vec3> = s
+        .trail_world_m
+        .iter()
+        .map(|q| v3(*q))
+        .filter(|q| finite(*q))
+        .collect();
+    if trail.len() >= 2 {
+        let stride = trail.len().div_ceil(TRAIL_MAX_SEGMENTS).max(1);
+        let mut points: Vec<Vec3> = trail.iter().step_by(stride).copied().collect();
+        if points.last() != trail.last() {
+            points.extend(trail.last().copied());
+        }
+        let (old, new) = (srgb_hex(TRAIL_OLD_COLOUR, 1.0), srgb_hex(TRAIL_COLOUR, 1.0));
+        let n = points.len().max(2) - 1;
+        for (k, w) in points.windows(2).enumerate() {
+            let a = (k as f32 + 1.0) / n as f32;
+            let colour = std::array::from_fn(|c| {
+                if c == 3 {
+                    1.0
+                } else {
+                    old[c] + (new[c] - old[c]) * a
+                }
+            });
+            let lift = Vec3::Z * 0.0004;
+            p.rod(w[0] + lift, w[1] + lift, 0.00045, colour, Material::MARKER);
+        }
+    }
+
+    // Operator target and the coupling spring to the contact point.
+    if let Some(t) = s.target_world_m.map(v3).filter(|t| finite(*t)) {
+        let colour = srgb_hex(TARGET_COLOUR, 1.0);
+        p.sphere(t, 0.0018, colour, Material::MARKER);
+        if (t - contact).length() > 0.0005 {
+            p.rod(contact, t, 0.00035, colour, Material::MARKER);
+        }
+    }
+
+    // Force arrows ending at the contact point, side by side on screen.
+    let view = camera.forward();
+    let forces = [
+        (s.force_true_n, FORCE_TRUE_COLOUR, 1.0f32),
+        (s.force_est_n, FORCE_EST_COLOUR, -1.0),
+    ];
+    for (f, hex, side_sign) in forces {
+        let f = v3(f);
+        let len = f.length() * FORCE_ARROW_M_PER_N;
+        if !(len.is_finite() && len > 0.0015) {
+            continue;
+        }
+        let dir = f.normalize();
+        let side = dir.cross(view).normalize_or(camera.right_up().0);
+        let tip = contact + side * side_sign * 0.0014;
+        p.arrow(tip, dir, len, 0.00075, srgb_hex(hex, 1.0));
+    }
+
+    // Fingertip: a translucent capsule resting on the contact point, tilted
+    // as a finger coming from the operator's side (-x).
+    if finite(contact) {
+        let axis = (Vec3::new(-0.34, 0.0, 0.94) + 0.2 * platform_up).normalize();
+        let bottom_centre = contact + Vec3::Z * FINGER_RADIUS_M;
+        let m = Mat4::from_scale_rotation_translation(
+            Vec3::splat(FINGER_RADIUS_M),
+            Quat::from_rotation_arc(Vec3::Z, axis),
+            bottom_centre,
+        );
+        p.add(
+            Shape::Capsule,
+            Some(m),
+            srgb_hex(FINGER_COLOUR, 0.4),
+            Material::SKIN,
+            true,
+        );
+    }
+    p.list
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn snapshot(t: f64) -> Snapshot {
+        let mut sim =
+            compliance_sim::Simulation::new(compliance_sim::Scenario::load("fig8").expect("fig8"));
+        sim.run_until(t);
+        sim.snapshot()
+    }
+
+    fn end_of(part: &Part) -> (Vec3, Vec3) {
+        let m = Mat4::from_cols_array_2d(&part.instance.world_from_model);
+        (m.transform_point3(Vec3::ZERO), m.transform_point3(Vec3::Z))
+    }
+
+    #[test]
+    fn rods_reach_the_platform_joints_and_barrels_start_at_the_base_joints() {
+        let s = snapshot(12.0);
+        let parts = build(&s, &OrbitCamera::default());
+        let rod_radius = |p: &Part| Vec3::from_slice(&p.instance.world_from_model[0][..3]).length();
+        let rods: Vec<_> = parts
+            .iter()
+            .filter(|p| p.shape == Shape::Cylinder && (rod_radius(p) - ROD_RADIUS_M).abs() < 1e-6)
+            .collect();
+        assert_eq!(rods.len(), 6);
+        for (i, rod) in rods.iter().enumerate() {
+            let (_, end) = end_of(rod);
+            assert!((end - v3(s.platform_joints_world_m[i])).length() < 1e-6);
+        }
+        let barrels: Vec<_> = parts
+            .iter()
+            .filter(|p| {
+                p.shape == Shape::Cylinder && (rod_radius(p) - BARREL_RADIUS_M).abs() < 1e-6
+            })
+            .collect();
+        assert_eq!(barrels.len(), 6);
+        let len = barrel_length_m(&s);
+        for (i, barrel) in barrels.iter().enumerate() {
+            let (start, end) = end_of(barrel);
+            assert!((start - v3(s.base_joints_world_m[i])).length() < BARREL_OFFSET_M + 1e-6);
+            assert!(
+                ((end - start).length() - len).abs() < 1e-6,
+                "barrel length is fixed"
+            );
+        }
+    }
+
+    #[test]
+    fn visible_rod_follows_the_leg_length() {
+        let rest = snapshot(0.0);
+        let pressed = snapshot(12.0);
+        let rod_len = |s: &Snapshot, i: usize| {
+            let b = v3(s.base_joints_world_m[i]);
+            let t = v3(s.platform_joints_world_m[i]);
+            (t - b).length() - barrel_length_m(s) - BARREL_OFFSET_M
+        };
+        assert_eq!(barrel_length_m(&rest), barrel_length_m(&pressed));
+        for i in 0..6 {
+            assert!(rod_len(&pressed, i) > 0.0, "rod {i} vanished");
+            let dl = pressed.leg_displacement_m[i];
+            assert!(
+                (rod_len(&pressed, i) - rod_len(&rest, i) - dl).abs() < 5e-4,
+                "leg {i}"
+            );
+        }
+    }
+
+    #[test]
+    fn both_force_arrows_end_near_the_contact_point() {
+        let s = snapshot(12.0);
+        let parts = build(&s, &OrbitCamera::default());
+        let cones: Vec<_> = parts.iter().filter(|p| p.shape == Shape::Cone).collect();
+        assert_eq!(cones.len(), 2);
+        for cone in cones {
+            let (_, tip) = end_of(cone);
+            assert!((tip - v3(s.fingertip_world_m)).length() < 0.002);
+        }
+        assert_eq!(
+            parts.iter().filter(|p| p.translucent).count(),
+            1,
+            "only the fingertip is translucent"
+        );
+    }
+
+    #[test]
+    fn non_finite_input_is_skipped_not_drawn() {
+        let mut s = snapshot(0.0);
+        s.platform_joints_world_m[2] = [f32::NAN; 3];
+        s.force_true_n = [f32::INFINITY, 0.0, 0.0];
+        let parts = build(&s, &OrbitCamera::default());
+        assert!(parts.iter().all(|p| {
+            p.instance
+                .world_from_model
+                .iter()
+                .flatten()
+                .all(|v| v.is_finite())
+        }));
+    }
+}

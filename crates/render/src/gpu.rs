@@ -1,0 +1,269 @@
+//! [`Gpu`]: a headless device (real GPU or Mesa's lavapipe) and off-screen
+//! rendering of a snapshot to an RGBA image.
+
+use compliance_sim::Snapshot;
+
+use crate::error::check_size;
+use crate::{OrbitCamera, RenderError, Renderer};
+
+/// Texture format of off-screen frames (what PNGs store).
+pub const OFFSCREEN_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+/// Row pitch alignment of texture-to-buffer copies.
+const ROW_ALIGN: u32 = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+
+/// A wgpu device without a window.
+#[derive(Debug)]
+pub struct Gpu {
+    /// The instance the adapter came from.
+    pub instance: wgpu::Instance,
+    /// The chosen adapter.
+    pub adapter: wgpu::Adapter,
+    /// The device.
+    pub device: wgpu::Device,
+    /// Its queue.
+    pub queue: wgpu::Queue,
+    info: wgpu::AdapterInfo,
+}
+
+/// Preference of an adapter type when no name is requested: real GPUs first,
+/// then software rasterisers such as llvmpipe.
+fn type_rank(t: wgpu::DeviceType) -> u8 {
+    match t {
+        wgpu::DeviceType::DiscreteGpu => 0,
+        wgpu::DeviceType::IntegratedGpu => 1,
+        wgpu::DeviceType::VirtualGpu => 2,
+        wgpu::DeviceType::Cpu => 3,
+        wgpu::DeviceType::Other => 4,
+    }
+}
+
+/// Bytes per row of a copy of `width` RGBA8 pixels, padded to 256.
+pub fn padded_bytes_per_row(width: u32) -> u32 {
+    (width * 4).div_ceil(ROW_ALIGN) * ROW_ALIGN
+}
+
+impl Gpu {
+    /// Opens a device without a window.
+    ///
+    /// Honours `WGPU_BACKEND` (e.g. `vulkan`, `gl`), `WGPU_ADAPTER_NAME`
+    /// (case-insensitive substring of the adapter name, e.g. `llvmpipe`) and
+    /// the other wgpu instance variables. Without a name, discrete GPUs are
+    /// preferred over integrated, virtual and CPU adapters.
+    pub fn headless() -> Result<Self, RenderError> {
+        pollster::block_on(Self::headless_async())
+    }
+
+    async fn headless_async() -> Result<Self, RenderError> {
+        let desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
+        let backends = desc.backends;
+        let instance = wgpu::Instance::new(desc);
+        let mut adapters = instance.enumerate_adapters(backends).await;
+        if adapters.is_empty() {
+            return Err(RenderError::NoAdapter {
+                backends: format!("{backends:?}"),
+            });
+        }
+        let names = |adapters: &[wgpu::Adapter]| {
+            adapters
+                .iter()
+                .map(|a| format!("{} ({:?})", a.get_info().name, a.get_info().backend))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        if let Some(wanted) = std::env::var("WGPU_ADAPTER_NAME")
+            .ok()
+            .filter(|w| !w.trim().is_empty())
+        {
+            let available = names(&adapters);
+            let needle = wanted.trim().to_lowercase();
+            adapters.retain(|a| a.get_info().name.to_lowercase().contains(&needle));
+            if adapters.is_empty() {
+                return Err(RenderError::AdapterNotFound { wanted, available });
+            }
+        }
+        adapters.sort_by_key(|a| type_rank(a.get_info().device_type));
+        let mut last_error = None;
+        for adapter in adapters {
+            let info = adapter.get_info();
+            let limits = wgpu::Limits::downlevel_defaults().using_resolution(adapter.limits());
+            let desc = wgpu::DeviceDescriptor {
+                label: Some("compliance-render"),
+                required_limits: limits,
+                ..Default::default()
+            };
+            match adapter.request_device(&desc).await {
+                Ok((device, queue)) => {
+                    log::info!(
+                        "GPU adapter: {} ({:?}, {:?})",
+                        info.name,
+                        info.backend,
+                        info.device_type
+                    );
+                    return Ok(Self {
+                        instance,
+                        adapter,
+                        device,
+                        queue,
+                        info,
+                    });
+                }
+                Err(source) => {
+                    log::warn!("adapter {} refused a device: {source}", info.name);
+                    last_error = Some(RenderError::RequestDevice {
+                        adapter: info.name,
+                        source,
+                    });
+                }
+            }
+        }
+        Err(last_error.unwrap_or(RenderError::NoAdapter {
+            backends: format!("{backends:?}"),
+        }))
+    }
+
+    /// Everything wgpu reports about the adapter.
+    pub fn adapter_info(&self) -> &wgpu::AdapterInfo {
+        &self.info
+    }
+
+    /// The adapter's name, e.g. "llvmpipe (LLVM 19.1.7, 256 bits)".
+    pub fn adapter_name(&self) -> &str {
+        &self.info.name
+    }
+
+    /// The backend in use (Vulkan, Metal, Dx12, Gl).
+    pub fn backend(&self) -> wgpu::Backend {
+        self.info.backend
+    }
+
+    /// One line for logs: name, backend, device type, driver.
+    pub fn describe(&self) -> String {
+        let i = &self.info;
+        format!(
+            "{} ({:?}, {:?}, driver {} {})",
+            i.name, i.backend, i.device_type, i.driver, i.driver_info
+        )
+    }
+
+    /// A renderer for off-screen frames ([`OFFSCREEN_FORMAT`]).
+    pub fn renderer(&self, sample_count: u32) -> Result<Renderer, RenderError> {
+        Renderer::new(&self.device, &self.queue, OFFSCREEN_FORMAT, sample_count)
+    }
+
+    /// Renders `snapshot` to a `width` x `height` RGBA image (sRGB), waiting for
+    /// the GPU. `renderer` must draw [`OFFSCREEN_FORMAT`] (see [`Self::renderer`]).
+    pub fn render_rgba(
+        &self,
+        renderer: &mut Renderer,
+        snapshot: &Snapshot,
+        camera: &OrbitCamera,
+        width: u32,
+        height: u32,
+    ) -> Result<image::RgbaImage, RenderError> {
+        check_size(width, height, self.device.limits().max_texture_dimension_2d)?;
+        if renderer.format() != OFFSCREEN_FORMAT {
+            return Err(RenderError::Readback(format!(
+                "the renderer draws {:?}; off-screen frames need {OFFSCREEN_FORMAT:?}",
+                renderer.format()
+            )));
+        }
+        let size = wgpu::Extent3d {
+            width,
+            height,
+            depth_or_array_layers: 1,
+        };
+        let texture = self.device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("off-screen frame"),
+            size,
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: OFFSCREEN_FORMAT,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+            view_formats: &[],
+        });
+        let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+        let bytes_per_row = padded_bytes_per_row(width);
+        let buffer = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("readback"),
+            size: bytes_per_row as u64 * height as u64,
+            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+            mapped_at_creation: false,
+        });
+        let mut encoder = self
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("off-screen"),
+            });
+        renderer.encode(
+            &self.device,
+            &self.queue,
+            &mut encoder,
+            snapshot,
+            camera,
+            &view,
+            width,
+            height,
+        )?;
+        encoder.copy_texture_to_buffer(
+            texture.as_image_copy(),
+            wgpu::TexelCopyBufferInfo {
+                buffer: &buffer,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(bytes_per_row),
+                    rows_per_image: Some(height),
+                },
+            },
+            size,
+        );
+        self.queue.submit([encoder.finish()]);
+
+        let (tx, rx) = std::sync::mpsc::channel();
+        buffer.map_async(wgpu::MapMode::Read, .., move |result| {
+            let _ = tx.send(result);
+        });
+        self.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| RenderError::Readback(format!("waiting for the GPU: {e}")))?;
+        rx.recv()
+            .map_err(|_| RenderError::Readback("the map callback never ran".into()))?
+            .map_err(|e| RenderError::Readback(e.to_string()))?;
+        let mut pixels = Vec::with_capacity((width * height * 4) as usize);
+        {
+            let mapped = buffer
+                .get_mapped_range(..)
+                .map_err(|e| RenderError::Readback(format!("{e:?}")))?;
+            for row in mapped
+                .chunks_exact(bytes_per_row as usize)
+                .take(height as usize)
+            {
+                pixels.extend_from_slice(&row[..(width * 4) as usize]);
+            }
+        }
+        buffer.unmap();
+        image::RgbaImage::from_raw(width, height, pixels).ok_or_else(|| {
+            RenderError::Readback("pixel count does not match the image size".into())
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rows_are_padded_to_256_bytes() {
+        assert_eq!(padded_bytes_per_row(1), 256);
+        assert_eq!(padded_bytes_per_row(64), 256);
+        assert_eq!(padded_bytes_per_row(65), 512);
+        assert_eq!(padded_bytes_per_row(640), 2560);
+        assert_eq!(padded_bytes_per_row(1280), 5120);
+    }
+
+    #[test]
+    fn real_gpus_rank_before_software() {
+        assert!(type_rank(wgpu::DeviceType::DiscreteGpu) < type_rank(wgpu::DeviceType::Cpu));
+        assert!(type_rank(wgpu::DeviceType::IntegratedGpu) < type_rank(wgpu::DeviceType::Cpu));
+    }
+}

@@ -1,0 +1,342 @@
+//! The 2D heads-up display over the 3D view: colour bar with value labels,
+//! a status block (time, forces, stiffness) and active faults in red.
+//!
+//! Pure CPU: builds [`OverlayVertex`] triangles in pixels for one frame.
+
+use compliance_sim::{Axis, Snapshot};
+
+use crate::device_model::{FORCE_EST_COLOUR, FORCE_TRUE_COLOUR};
+use crate::pipelines::overlay::{OverlayVertex, QuadMode};
+use crate::pipelines::srgb_hex;
+use crate::text::GlyphAtlas;
+
+/// Text pixel size for an image `height_px` tall.
+pub fn text_size_px(height_px: u32) -> f32 {
+    (height_px as f32 / 27.0).clamp(12.0, 30.0).round()
+}
+
+/// Unit of a stiffness on `axis`.
+pub fn unit(axis: Axis) -> &'static str {
+    if axis.is_translation() {
+        "N/mm"
+    } else {
+        "N m/rad"
+    }
+}
+
+/// Colour bar title, e.g. "K_z [N/mm]".
+pub fn bar_title(axis: Axis) -> String {
+    format!("K_{} [{}]", axis.name(), unit(axis))
+}
+
+/// A value with as many decimals as its range needs.
+pub fn format_value(v: f32, span: f32) -> String {
+    if !v.is_finite() {
+        return "-".into();
+    }
+    let decimals = if span >= 100.0 {
+        0
+    } else if span >= 10.0 {
+        1
+    } else if span >= 0.1 {
+        2
+    } else {
+        3
+    };
+    format!("{v:.decimals$}")
+}
+
+fn vector(f: [f32; 3]) -> String {
+    let c = |v: f32| {
+        if v.is_finite() {
+            format!("{:.2}", if v.abs() < 0.005 { 0.0 } else { v })
+        } else {
+            "-".into()
+        }
+    };
+    format!("({}, {}, {})", c(f[0]), c(f[1]), c(f[2]))
+}
+
+/// The lines of the status block with their sRGB colours.
+pub fn status_lines(s: &Snapshot) -> Vec<(String, u32)> {
+    let axis = s.field.axis;
+    let k = |v: f32| {
+        if v.is_finite() {
+            format!("{v:.2}")
+        } else {
+            "-".into()
+        }
+    };
+    vec![
+        (
+            format!(
+                "t = {:.2} s    K_{} model {} {}",
+                s.time_s,
+                axis.name(),
+                k(s.stiffness_model),
+                unit(axis)
+            ),
+            0xf2f4f7,
+        ),
+        (
+            format!(
+                "F true {} N    K {}",
+                vector(s.force_true_n),
+                k(s.stiffness_realized_true)
+            ),
+            FORCE_TRUE_COLOUR,
+        ),
+        (
+            format!(
+                "F est  {} N    K {}",
+                vector(s.force_est_n),
+                k(s.stiffness_realized_est)
+            ),
+            FORCE_EST_COLOUR,
+        ),
+    ]
+}
+
+struct Builder<'a> {
+    atlas: &'a GlyphAtlas,
+    out: Vec<OverlayVertex>,
+}
+
+impl Builder<'_> {
+    fn quad(
+        &mut self,
+        min: [f32; 2],
+        max: [f32; 2],
+        uv_min: [f32; 2],
+        uv_max: [f32; 2],
+        colour: [f32; 4],
+        mode: QuadMode,
+    ) {
+        let v = |x: f32, y: f32, u: f32, w: f32| OverlayVertex {
+            pos_px: [x, y],
+            uv: [u, w],
+            colour,
+            mode: mode as u32 as f32,
+        };
+        let (a, b) = (
+            v(min[0], min[1], uv_min[0], uv_min[1]),
+            v(max[0], min[1], uv_max[0], uv_min[1]),
+        );
+        let (c, d) = (
+            v(max[0], max[1], uv_max[0], uv_max[1]),
+            v(min[0], max[1], uv_min[0], uv_max[1]),
+        );
+        self.out.extend([a, b, c, a, c, d]);
+    }
+
+    /// The colour map upright: the maximum (u = 1) at the top edge.
+    fn colour_bar(&mut self, min: [f32; 2], max: [f32; 2]) {
+        let v = |x: f32, y: f32, u: f32| OverlayVertex {
+            pos_px: [x, y],
+            uv: [u, 0.5],
+            colour: [1.0; 4],
+            mode: QuadMode::ColourMap as u32 as f32,
+        };
+        let (a, b) = (v(min[0], min[1], 1.0), v(max[0], min[1], 1.0));
+        let (c, d) = (v(max[0], max[1], 0.0), v(min[0], max[1], 0.0));
+        self.out.extend([a, b, c, a, c, d]);
+    }
+
+    fn rect(&mut self, min: [f32; 2], max: [f32; 2], colour: [f32; 4]) {
+        self.quad(min, max, [0.0; 2], [0.0; 2], colour, QuadMode::Solid);
+    }
+
+    /// Text with a one-pixel dark shadow; returns its width.
+    fn text(&mut self, text: &str, top_left: [f32; 2], colour: [f32; 4]) -> f32 {
+        let (quads, width) = self.atlas.layout(text, top_left);
+        let shadow = [0.0, 0.0, 0.0, 0.65 * colour[3]];
+        for q in &quads {
+            let o = |p: [f32; 2]| [p[0] + 1.0, p[1] + 1.0];
+            self.quad(
+                o(q.min_px),
+                o(q.max_px),
+                q.uv_min,
+                q.uv_max,
+                shadow,
+                QuadMode::Text,
+            );
+        }
+        for q in &quads {
+            self.quad(
+                q.min_px,
+                q.max_px,
+                q.uv_min,
+                q.uv_max,
+                colour,
+                QuadMode::Text,
+            );
+        }
+        width
+    }
+
+    fn text_right(&mut self, text: &str, right: f32, top: f32, colour: [f32; 4]) {
+        let w = self.atlas.measure(text);
+        self.text(text, [(right - w).round(), top], colour);
+    }
+}
+
+/// All overlay triangles for `snapshot` on a `width` x `height` image.
+pub fn build(s: &Snapshot, atlas: &GlyphAtlas, width: u32, height: u32) -> Vec<OverlayVertex> {
+    let mut b = Builder {
+        atlas,
+        out: Vec::with_capacity(4096),
+    };
+    let (w, h) = (width as f32, height as f32);
+    let line = atlas.line_height_px.ceil();
+    let margin = (h * 0.03).clamp(6.0, 24.0).round();
+    let pad = (line * 0.35).round();
+    let panel = [0.05, 0.06, 0.08, 0.55];
+    let white = srgb_hex(0xf2f4f7, 1.0);
+    let grey = srgb_hex(0xaab2bd, 1.0);
+
+    // Status block, top left.
+    let lines = status_lines(s);
+    let widest = lines
+        .iter()
+        .map(|(t, _)| atlas.measure(t))
+        .fold(0.0, f32::max);
+    b.rect(
+        [margin, margin],
+        [
+            margin + widest + 2.0 * pad,
+            margin + lines.len() as f32 * line + 2.0 * pad,
+        ],
+        panel,
+    );
+    for (i, (text, hex)) in lines.iter().enumerate() {
+        b.text(
+            text,
+            [margin + pad, margin + pad + i as f32 * line],
+            srgb_hex(*hex, 1.0),
+        );
+    }
+
+    // Colour bar, right edge.
+    let g = &s.field;
+    let title = bar_title(g.axis);
+    let span = g.max - g.min;
+    let labels: Vec<String> = [g.max, 0.5 * (g.min + g.max), g.min]
+        .iter()
+        .map(|v| format_value(*v, span))
+        .collect();
+    let label_w = labels.iter().map(|l| atlas.measure(l)).fold(0.0, f32::max);
+    let bar_w = (line * 0.8).round();
+    let bar_right = w - margin - pad;
+    let bar_left = bar_right - bar_w;
+    let tick = (line * 0.3).round();
+    let bar_top = margin + pad + 1.6 * line;
+    let bar_bottom = (bar_top + h * 0.42).min(h - margin - 2.0 * line);
+    let caption = format!("plane {}", g.plane.name());
+    let panel_left = (bar_left - tick - 4.0 - label_w - pad)
+        .min(bar_right - atlas.measure(&title))
+        .min(bar_right - atlas.measure(&caption))
+        - pad;
+    b.rect(
+        [panel_left, margin],
+        [w - margin, bar_bottom + 0.5 * line + line + pad],
+        panel,
+    );
+    b.text_right(&title, bar_right, margin + pad, white);
+    if bar_bottom > bar_top + 4.0 {
+        b.rect(
+            [bar_left - 1.0, bar_top - 1.0],
+            [bar_right + 1.0, bar_bottom + 1.0],
+            srgb_hex(0xdfe3e8, 0.9),
+        );
+        b.colour_bar([bar_left, bar_top], [bar_right, bar_bottom]);
+        for (i, label) in labels.iter().enumerate() {
+            let y = bar_top + (bar_bottom - bar_top) * i as f32 * 0.5;
+            b.rect(
+                [bar_left - tick, y.round() - 1.0],
+                [bar_left, y.round() + 1.0],
+                white,
+            );
+            b.text_right(
+                label,
+                bar_left - tick - 4.0,
+                (y - 0.5 * line).round(),
+                white,
+            );
+        }
+        // Where the stiffness under the fingertip lies on the bar.
+        let t = crate::colormap::normalise(s.stiffness_model, g.min, g.max);
+        if s.stiffness_model.is_finite() {
+            let y = (bar_bottom - (bar_bottom - bar_top) * t).round();
+            b.rect(
+                [bar_left - 3.0, y - 1.5],
+                [bar_right + 3.0, y + 1.5],
+                srgb_hex(0x111111, 0.9),
+            );
+            b.rect([bar_left - 2.0, y - 0.5], [bar_right + 2.0, y + 0.5], white);
+        }
+    }
+    b.text_right(&caption, bar_right, bar_bottom + 0.5 * line, grey);
+
+    // Faults, bottom left, in red.
+    if !s.faults.is_empty() {
+        let texts: Vec<String> = s.faults.iter().map(|f| format!("! {f}")).collect();
+        let widest = texts.iter().map(|t| atlas.measure(t)).fold(0.0, f32::max);
+        let top = h - margin - texts.len() as f32 * line - 2.0 * pad;
+        b.rect(
+            [margin, top],
+            [margin + widest + 2.0 * pad, h - margin],
+            [0.25, 0.0, 0.0, 0.6],
+        );
+        for (i, text) in texts.iter().enumerate() {
+            b.text(
+                text,
+                [margin + pad, top + pad + i as f32 * line],
+                srgb_hex(0xff4a4a, 1.0),
+            );
+        }
+    }
+    b.out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn titles_and_numbers() {
+        assert_eq!(bar_title(Axis::Z), "K_z [N/mm]");
+        assert_eq!(bar_title(Axis::Phi), "K_phi [N m/rad]");
+        assert_eq!(format_value(1.5, 1.0), "1.50");
+        assert_eq!(format_value(50.0, 200.0), "50");
+        assert_eq!(format_value(f32::NAN, 1.0), "-");
+        assert_eq!(vector([0.001, -2.0, f32::NAN]), "(0.00, -2.00, -)");
+    }
+
+    #[test]
+    fn overlay_stays_on_screen_and_lists_faults() {
+        let mut sim =
+            compliance_sim::Simulation::new(compliance_sim::Scenario::load("fig7").expect("fig7"));
+        sim.run_until(1.0);
+        let mut s = sim.snapshot();
+        let atlas = GlyphAtlas::new(text_size_px(360)).expect("font");
+        let plain = build(&s, &atlas, 640, 360);
+        assert_eq!(plain.len() % 6, 0);
+        for v in &plain {
+            assert!(
+                v.pos_px[0] >= 0.0
+                    && v.pos_px[0] <= 640.0
+                    && v.pos_px[1] >= 0.0
+                    && v.pos_px[1] <= 360.0,
+                "{v:?}"
+            );
+        }
+        assert!(
+            plain
+                .iter()
+                .any(|v| v.mode == QuadMode::ColourMap as u32 as f32)
+        );
+        s.faults.push(compliance_sim::Fault::SupplyLow);
+        let with_fault = build(&s, &atlas, 640, 360);
+        assert!(with_fault.len() > plain.len() + 6 * 10, "fault text added");
+    }
+}

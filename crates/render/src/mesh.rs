@@ -1,0 +1,302 @@
+//! Unit meshes (cylinder, sphere, cone, capsule) that every part of the
+//! device is drawn from by instancing, and their GPU buffers.
+
+use wgpu::util::DeviceExt;
+
+/// One mesh vertex: position and unit normal in the mesh's own frame.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct Vertex {
+    /// Position.
+    pub position: [f32; 3],
+    /// Unit normal.
+    pub normal: [f32; 3],
+}
+
+/// Triangle list with `u32` indices, counter-clockwise seen from outside.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct MeshData {
+    /// Vertices.
+    pub vertices: Vec<Vertex>,
+    /// Indices, three per triangle.
+    pub indices: Vec<u32>,
+}
+
+/// The unit shapes, in the order their instances are drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Shape {
+    /// Radius 1, from z = 0 to z = 1, with flat caps.
+    Cylinder,
+    /// Radius 1 around the origin.
+    Sphere,
+    /// Base of radius 1 at z = 0 (capped), apex at z = 1.
+    Cone,
+    /// Radius 1, hemisphere centres at z = 0 and z = [`CAPSULE_LENGTH`].
+    Capsule,
+}
+
+impl Shape {
+    /// All shapes, in draw order.
+    pub const ALL: [Shape; 4] = [Shape::Cylinder, Shape::Sphere, Shape::Cone, Shape::Capsule];
+
+    /// The mesh of this shape.
+    pub fn mesh(self) -> MeshData {
+        match self {
+            Shape::Cylinder => cylinder(48),
+            Shape::Sphere => sphere(32, 16),
+            Shape::Cone => cone(32),
+            Shape::Capsule => capsule(32, 8, CAPSULE_LENGTH),
+        }
+    }
+}
+
+/// Distance between the capsule's two hemisphere centres, in radii.
+pub const CAPSULE_LENGTH: f32 = 3.0;
+
+impl MeshData {
+    fn push(&mut self, position: [f32; 3], normal: [f32; 3]) -> u32 {
+        self.vertices.push(Vertex { position, normal });
+        (self.vertices.len() - 1) as u32
+    }
+
+    /// Adds a flat disc of radius 1 at height `z`, facing +z or -z.
+    fn disc(&mut self, segments: u32, z: f32, up: bool) {
+        let n = if up { 1.0 } else { -1.0 };
+        let centre = self.push([0.0, 0.0, z], [0.0, 0.0, n]);
+        let first = self.vertices.len() as u32;
+        for i in 0..segments {
+            let a = i as f32 / segments as f32 * std::f32::consts::TAU;
+            self.push([a.cos(), a.sin(), z], [0.0, 0.0, n]);
+        }
+        for i in 0..segments {
+            let (a, b) = (first + i, first + (i + 1) % segments);
+            if up {
+                self.indices.extend([centre, a, b]);
+            } else {
+                self.indices.extend([centre, b, a]);
+            }
+        }
+    }
+
+    /// Adds a grid of `rows` x `cols` quads over vertices laid out row by row
+    /// (`cols + 1` per row, starting at `first`).
+    fn grid(&mut self, first: u32, rows: u32, cols: u32) {
+        for r in 0..rows {
+            for c in 0..cols {
+                let a = first + r * (cols + 1) + c;
+                let b = a + cols + 1;
+                self.indices.extend([a, a + 1, b + 1, a, b + 1, b]);
+            }
+        }
+    }
+}
+
+/// Unit cylinder: radius 1, z from 0 to 1, capped.
+pub fn cylinder(segments: u32) -> MeshData {
+    let mut m = MeshData::default();
+    let first = m.vertices.len() as u32;
+    for z in [0.0, 1.0] {
+        for i in 0..=segments {
+            let a = i as f32 / segments as f32 * std::f32::consts::TAU;
+            let (s, c) = a.sin_cos();
+            m.push([c, s, z], [c, s, 0.0]);
+        }
+    }
+    m.grid(first, 1, segments);
+    m.disc(segments, 0.0, false);
+    m.disc(segments, 1.0, true);
+    m
+}
+
+/// Unit sphere: radius 1, `segments` around and `rings` from pole to pole.
+pub fn sphere(segments: u32, rings: u32) -> MeshData {
+    let mut m = MeshData::default();
+    sphere_band(&mut m, segments, rings, 0.0, std::f32::consts::PI, 0.0);
+    m
+}
+
+/// Adds a latitude band of a unit sphere from polar angle `theta0` to
+/// `theta1` (0 = +z pole), centred at height `z0`.
+fn sphere_band(m: &mut MeshData, segments: u32, rings: u32, theta0: f32, theta1: f32, z0: f32) {
+    let first = m.vertices.len() as u32;
+    for r in 0..=rings {
+        // Rows run from the lower latitude up, so the grid winds outwards.
+        let theta = theta1 + (theta0 - theta1) * r as f32 / rings as f32;
+        let (st, ct) = theta.sin_cos();
+        let st = st.max(0.0);
+        for i in 0..=segments {
+            let a = i as f32 / segments as f32 * std::f32::consts::TAU;
+            let (s, c) = a.sin_cos();
+            let n = [st * c, st * s, ct];
+            m.push([n[0], n[1], n[2] + z0], n);
+        }
+    }
+    m.grid(first, rings, segments);
+}
+
+/// Unit cone: base radius 1 at z = 0 (capped), apex at z = 1.
+pub fn cone(segments: u32) -> MeshData {
+    let mut m = MeshData::default();
+    // Side normals tilt up by 45 degrees (height equals radius).
+    let k = std::f32::consts::FRAC_1_SQRT_2;
+    for i in 0..segments {
+        let a0 = i as f32 / segments as f32 * std::f32::consts::TAU;
+        let a1 = (i + 1) as f32 / segments as f32 * std::f32::consts::TAU;
+        let am = 0.5 * (a0 + a1);
+        let p0 = m.push([a0.cos(), a0.sin(), 0.0], [k * a0.cos(), k * a0.sin(), k]);
+        let p1 = m.push([a1.cos(), a1.sin(), 0.0], [k * a1.cos(), k * a1.sin(), k]);
+        let apex = m.push([0.0, 0.0, 1.0], [k * am.cos(), k * am.sin(), k]);
+        m.indices.extend([p0, p1, apex]);
+    }
+    m.disc(segments, 0.0, false);
+    m
+}
+
+/// Capsule of radius 1: hemispheres around z = 0 and z = `length`, joined by
+/// a cylinder.
+pub fn capsule(segments: u32, rings_per_cap: u32, length: f32) -> MeshData {
+    let half_pi = std::f32::consts::FRAC_PI_2;
+    let mut m = MeshData::default();
+    sphere_band(
+        &mut m,
+        segments,
+        rings_per_cap,
+        half_pi,
+        std::f32::consts::PI,
+        0.0,
+    );
+    let first = m.vertices.len() as u32;
+    for z in [0.0, length] {
+        for i in 0..=segments {
+            let a = i as f32 / segments as f32 * std::f32::consts::TAU;
+            let (s, c) = a.sin_cos();
+            m.push([c, s, z], [c, s, 0.0]);
+        }
+    }
+    m.grid(first, 1, segments);
+    sphere_band(&mut m, segments, rings_per_cap, 0.0, half_pi, length);
+    m
+}
+
+/// Where one shape's triangles lie in the shared buffers.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct MeshRange {
+    /// First index.
+    pub first_index: u32,
+    /// Number of indices.
+    pub index_count: u32,
+    /// Added to every index.
+    pub base_vertex: i32,
+}
+
+/// All unit meshes in one vertex and one index buffer.
+#[derive(Debug)]
+pub struct MeshLibrary {
+    /// Vertices of all shapes.
+    pub vertex_buffer: wgpu::Buffer,
+    /// Indices of all shapes.
+    pub index_buffer: wgpu::Buffer,
+    ranges: Vec<(Shape, MeshRange)>,
+}
+
+impl MeshLibrary {
+    /// Builds and uploads every [`Shape`].
+    pub fn new(device: &wgpu::Device) -> Self {
+        let mut vertices = Vec::new();
+        let mut indices = Vec::new();
+        let mut ranges = Vec::new();
+        for shape in Shape::ALL {
+            let mesh = shape.mesh();
+            ranges.push((
+                shape,
+                MeshRange {
+                    first_index: indices.len() as u32,
+                    index_count: mesh.indices.len() as u32,
+                    base_vertex: vertices.len() as i32,
+                },
+            ));
+            vertices.extend(mesh.vertices);
+            indices.extend(mesh.indices);
+        }
+        let vertex_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("mesh vertices"),
+            contents: bytemuck::cast_slice(&vertices),
+            usage: wgpu::BufferUsages::VERTEX,
+        });
+        let index_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("mesh indices"),
+            contents: bytemuck::cast_slice(&indices),
+            usage: wgpu::BufferUsages::INDEX,
+        });
+        Self {
+            vertex_buffer,
+            index_buffer,
+            ranges,
+        }
+    }
+
+    /// The index range of `shape`.
+    pub fn range(&self, shape: Shape) -> MeshRange {
+        self.ranges
+            .iter()
+            .find(|(s, _)| *s == shape)
+            .map(|(_, r)| *r)
+            .unwrap_or(MeshRange {
+                first_index: 0,
+                index_count: 0,
+                base_vertex: 0,
+            })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::Vec3;
+
+    /// Every triangle's normal (from its winding) agrees with its vertex normals.
+    fn check_outward(m: &MeshData) {
+        assert_eq!(m.indices.len() % 3, 0);
+        for t in m.indices.chunks(3) {
+            let p: [Vec3; 3] =
+                std::array::from_fn(|k| Vec3::from(m.vertices[t[k] as usize].position));
+            let face = (p[1] - p[0]).cross(p[2] - p[0]);
+            if face.length() < 1e-6 {
+                continue; // degenerate pole triangle
+            }
+            let n: Vec3 = t
+                .iter()
+                .map(|&i| Vec3::from(m.vertices[i as usize].normal))
+                .sum();
+            assert!(face.dot(n) > 0.0, "inward triangle {t:?}");
+        }
+        for v in &m.vertices {
+            assert!((Vec3::from(v.normal).length() - 1.0).abs() < 1e-4);
+        }
+    }
+
+    #[test]
+    fn shapes_wind_outwards_with_unit_normals() {
+        for shape in Shape::ALL {
+            check_outward(&shape.mesh());
+        }
+    }
+
+    #[test]
+    fn unit_extents() {
+        let bounds = |m: &MeshData| {
+            m.vertices.iter().fold(
+                (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)),
+                |(lo, hi), v| (lo.min(v.position.into()), hi.max(v.position.into())),
+            )
+        };
+        let (lo, hi) = bounds(&cylinder(16));
+        assert!(
+            (lo - Vec3::new(-1.0, -1.0, 0.0)).length() < 1e-5 && (hi - Vec3::ONE).length() < 1e-5
+        );
+        let (lo, hi) = bounds(&capsule(16, 4, CAPSULE_LENGTH));
+        assert!((lo.z + 1.0).abs() < 1e-5 && (hi.z - CAPSULE_LENGTH - 1.0).abs() < 1e-5);
+        let (_, hi) = bounds(&cone(16));
+        assert!((hi.z - 1.0).abs() < 1e-6);
+    }
+}

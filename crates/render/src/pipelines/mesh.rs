@@ -1,0 +1,232 @@
+//! The instanced lit mesh pipeline (`mesh.wgsl`): every solid part of the
+//! device is a unit [`Shape`](crate::mesh::Shape) placed by an [`Instance`].
+
+use glam::{Mat3, Mat4};
+
+use super::{DepthMode, colour_target, depth_state, multisample};
+use crate::mesh::Vertex;
+use crate::shaders;
+
+/// Surface response of an instance (`material` in mesh.wgsl).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Material {
+    /// 0 = dielectric, 1 = metal (reflects the environment).
+    pub metalness: f32,
+    /// Blinn-Phong exponent.
+    pub shininess: f32,
+    /// Specular strength.
+    pub specular: f32,
+    /// 0 = fully lit, 1 = unlit base colour.
+    pub emissive: f32,
+}
+
+impl Material {
+    /// Matte painted or anodised surface.
+    pub const MATTE: Material = Material {
+        metalness: 0.0,
+        shininess: 16.0,
+        specular: 0.08,
+        emissive: 0.0,
+    };
+    /// Brushed metal.
+    pub const BRUSHED: Material = Material {
+        metalness: 0.65,
+        shininess: 48.0,
+        specular: 0.35,
+        emissive: 0.0,
+    };
+    /// Polished chrome.
+    pub const CHROME: Material = Material {
+        metalness: 0.95,
+        shininess: 160.0,
+        specular: 0.9,
+        emissive: 0.0,
+    };
+    /// Bright markers (arrows, trail) that must read at any lighting.
+    pub const MARKER: Material = Material {
+        metalness: 0.0,
+        shininess: 32.0,
+        specular: 0.3,
+        emissive: 0.45,
+    };
+    /// Skin-like, soft.
+    pub const SKIN: Material = Material {
+        metalness: 0.0,
+        shininess: 12.0,
+        specular: 0.15,
+        emissive: 0.1,
+    };
+
+    fn to_array(self) -> [f32; 4] {
+        [self.metalness, self.shininess, self.specular, self.emissive]
+    }
+}
+
+/// Per-instance vertex data (locations 2..=10 in mesh.wgsl).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct Instance {
+    /// `world_from_model`, column-major.
+    pub world_from_model: [[f32; 4]; 4],
+    /// Inverse transpose of the upper 3x3, columns padded to vec4.
+    pub normal_from_model: [[f32; 4]; 3],
+    /// Linear rgb and opacity.
+    pub colour: [f32; 4],
+    /// See [`Material`].
+    pub material: [f32; 4],
+}
+
+impl Instance {
+    /// An instance drawn with `world_from_model`.
+    pub fn new(world_from_model: Mat4, colour: [f32; 4], material: Material) -> Self {
+        let m3 = Mat3::from_mat4(world_from_model);
+        let n = if m3.determinant().abs() > 1e-30 {
+            m3.inverse().transpose()
+        } else {
+            Mat3::IDENTITY
+        };
+        let n = n
+            * (1.0
+                / n.x_axis
+                    .length()
+                    .max(n.y_axis.length())
+                    .max(n.z_axis.length())
+                    .max(1e-30));
+        Self {
+            world_from_model: world_from_model.to_cols_array_2d(),
+            normal_from_model: [
+                n.x_axis.extend(0.0).to_array(),
+                n.y_axis.extend(0.0).to_array(),
+                n.z_axis.extend(0.0).to_array(),
+            ],
+            colour,
+            material: material.to_array(),
+        }
+    }
+
+    /// Vertex attributes of the instance buffer.
+    pub const ATTRIBUTES: [wgpu::VertexAttribute; 9] = wgpu::vertex_attr_array![
+        2 => Float32x4, 3 => Float32x4, 4 => Float32x4, 5 => Float32x4,
+        6 => Float32x4, 7 => Float32x4, 8 => Float32x4,
+        9 => Float32x4, 10 => Float32x4
+    ];
+}
+
+/// Vertex attributes of the mesh vertex buffer.
+const VERTEX_ATTRIBUTES: [wgpu::VertexAttribute; 2] =
+    wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3];
+
+/// The opaque and translucent variants of the mesh pipeline.
+#[derive(Debug)]
+pub struct MeshPipeline {
+    /// Depth-tested and written, no blending, back faces culled.
+    pub opaque: wgpu::RenderPipeline,
+    /// Alpha-blended, depth-tested but not written, back faces culled.
+    pub translucent: wgpu::RenderPipeline,
+}
+
+impl MeshPipeline {
+    /// Builds both variants; `scene_layout` is bind group 0.
+    pub fn new(
+        device: &wgpu::Device,
+        format: wgpu::TextureFormat,
+        sample_count: u32,
+        scene_layout: &wgpu::BindGroupLayout,
+    ) -> Self {
+        let module = shaders::module(device, "mesh.wgsl", shaders::MESH_WGSL);
+        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("mesh pipeline layout"),
+            bind_group_layouts: &[Some(scene_layout)],
+            immediate_size: 0,
+        });
+        let buffers = [
+            Some(wgpu::VertexBufferLayout {
+                array_stride: std::mem::size_of::<Vertex>() as u64,
+                step_mode: wgpu::VertexStepMode::Vertex,
+                attributes: &VERTEX_ATTRIBUTES,
+            }),
+            Some(wgpu::VertexBufferLayout {
+                array_stride: std::mem::size_of::<Instance>() as u64,
+                step_mode: wgpu::VertexStepMode::Instance,
+                attributes: &Instance::ATTRIBUTES,
+            }),
+        ];
+        let make = |label: &str, translucent: bool| {
+            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some(label),
+                layout: Some(&layout),
+                vertex: wgpu::VertexState {
+                    module: &module,
+                    entry_point: Some("vs_main"),
+                    compilation_options: Default::default(),
+                    buffers: &buffers,
+                },
+                primitive: wgpu::PrimitiveState {
+                    cull_mode: Some(wgpu::Face::Back),
+                    ..Default::default()
+                },
+                depth_stencil: Some(depth_state(if translucent {
+                    DepthMode::TestOnly
+                } else {
+                    DepthMode::TestWrite
+                })),
+                multisample: multisample(sample_count),
+                fragment: Some(wgpu::FragmentState {
+                    module: &module,
+                    entry_point: Some("fs_main"),
+                    compilation_options: Default::default(),
+                    targets: &[colour_target(format, translucent)],
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+        };
+        Self {
+            opaque: make("mesh opaque", false),
+            translucent: make("mesh translucent", true),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::Vec3;
+
+    #[test]
+    fn instance_layout_covers_the_struct() {
+        let last = Instance::ATTRIBUTES.last().expect("attributes");
+        assert_eq!(last.offset as usize + 16, std::mem::size_of::<Instance>());
+        // The WGSL instance input has exactly these locations.
+        let (module, _) = crate::shaders::check::validated("mesh", shaders::MESH_WGSL);
+        let ty = module
+            .types
+            .iter()
+            .find(|(_, t)| t.name.as_deref() == Some("InstanceIn"))
+            .expect("InstanceIn");
+        match &ty.1.inner {
+            naga::TypeInner::Struct { members, .. } => {
+                assert_eq!(members.len(), Instance::ATTRIBUTES.len())
+            }
+            other => panic!("InstanceIn is {other:?}"),
+        }
+    }
+
+    #[test]
+    fn normals_survive_non_uniform_scale() {
+        let m = Mat4::from_scale(Vec3::new(0.01, 0.01, 0.5));
+        let inst = Instance::new(m, [1.0; 4], Material::MATTE);
+        let n = Mat3::from_cols_array_2d(&inst.normal_from_model.map(|c| [c[0], c[1], c[2]]));
+        // A side normal of a unit cylinder stays horizontal and unit-ish.
+        let side = n * Vec3::X;
+        assert!(side.z.abs() < 1e-6 && side.x > 0.0);
+        let singular = Instance::new(Mat4::from_scale(Vec3::ZERO), [1.0; 4], Material::MATTE);
+        assert!(
+            singular
+                .normal_from_model
+                .iter()
+                .flatten()
+                .all(|v| v.is_finite())
+        );
+    }
+}

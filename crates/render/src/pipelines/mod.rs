@@ -1,0 +1,139 @@
+//! The render pipelines, one per shader, each with the `#[repr(C)]` uniform
+//! struct of its WGSL uniform block.
+//!
+//! Draw order in the one render pass: [`background`], opaque [`mesh`]es,
+//! the translucent [`field`] surface, translucent meshes, then the [`overlay`].
+
+pub mod background;
+pub mod field;
+pub mod mesh;
+pub mod overlay;
+pub mod scene;
+
+/// Depth buffer format of every pipeline.
+pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+
+/// How a pipeline uses the depth buffer.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DepthMode {
+    /// Test and write (opaque geometry).
+    TestWrite,
+    /// Test only (translucent geometry).
+    TestOnly,
+    /// Neither (background, overlay).
+    Ignore,
+}
+
+/// The depth-stencil state for `mode`.
+pub fn depth_state(mode: DepthMode) -> wgpu::DepthStencilState {
+    let (write, compare) = match mode {
+        DepthMode::TestWrite => (true, wgpu::CompareFunction::Less),
+        DepthMode::TestOnly => (false, wgpu::CompareFunction::Less),
+        DepthMode::Ignore => (false, wgpu::CompareFunction::Always),
+    };
+    wgpu::DepthStencilState {
+        format: DEPTH_FORMAT,
+        depth_write_enabled: Some(write),
+        depth_compare: Some(compare),
+        stencil: wgpu::StencilState::default(),
+        bias: wgpu::DepthBiasState::default(),
+    }
+}
+
+/// Multisampling with `count` samples per pixel.
+pub fn multisample(count: u32) -> wgpu::MultisampleState {
+    wgpu::MultisampleState {
+        count,
+        mask: !0,
+        alpha_to_coverage_enabled: false,
+    }
+}
+
+/// The colour target, alpha-blended or not.
+pub fn colour_target(format: wgpu::TextureFormat, blend: bool) -> Option<wgpu::ColorTargetState> {
+    Some(wgpu::ColorTargetState {
+        format,
+        blend: blend.then_some(wgpu::BlendState::ALPHA_BLENDING),
+        write_mask: wgpu::ColorWrites::ALL,
+    })
+}
+
+/// A uniform-buffer bind group layout entry visible to both stages.
+pub fn uniform_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Uniform,
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        },
+        count: None,
+    }
+}
+
+/// A filterable 2D float texture entry for the fragment stage.
+pub fn texture_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::FRAGMENT,
+        ty: wgpu::BindingType::Texture {
+            sample_type: wgpu::TextureSampleType::Float { filterable: true },
+            view_dimension: wgpu::TextureViewDimension::D2,
+            multisampled: false,
+        },
+        count: None,
+    }
+}
+
+/// A filtering sampler entry for the fragment stage.
+pub fn sampler_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::FRAGMENT,
+        ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+        count: None,
+    }
+}
+
+/// A uniform buffer holding `value`, writable later.
+pub fn uniform_buffer<T: bytemuck::Pod>(
+    device: &wgpu::Device,
+    label: &str,
+    value: &T,
+) -> wgpu::Buffer {
+    use wgpu::util::DeviceExt;
+    device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some(label),
+        contents: bytemuck::bytes_of(value),
+        usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+    })
+}
+
+/// Converts an sRGB hex colour (0xRRGGBB) and an opacity to linear RGBA.
+pub fn srgb_hex(hex: u32, alpha: f32) -> [f32; 4] {
+    let ch = |shift: u32| srgb_to_linear(((hex >> shift) & 0xff) as f32 / 255.0);
+    [ch(16), ch(8), ch(0), alpha]
+}
+
+/// Decodes one sRGB component (0..1) to linear.
+pub fn srgb_to_linear(c: f32) -> f32 {
+    if c <= 0.04045 {
+        c / 12.92
+    } else {
+        ((c + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn srgb_decoding() {
+        assert_eq!(srgb_hex(0xffffff, 1.0), [1.0, 1.0, 1.0, 1.0]);
+        assert_eq!(srgb_hex(0x000000, 0.5), [0.0, 0.0, 0.0, 0.5]);
+        let mid = srgb_hex(0x808080, 1.0)[0];
+        assert!((mid - 0.2158).abs() < 1e-3, "{mid}");
+    }
+}

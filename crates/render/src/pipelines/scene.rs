@@ -1,0 +1,126 @@
+//! The per-frame scene uniform block (`struct Scene` in scene_common.wgsl),
+//! shared by the mesh and field pipelines as bind group 0.
+
+use glam::{Mat4, Vec3};
+
+use super::{srgb_hex, uniform_buffer, uniform_entry};
+use crate::OrbitCamera;
+
+/// Mirror of WGSL `struct Scene`.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct SceneUniforms {
+    /// `clip_from_world`, column-major.
+    pub clip_from_world: [[f32; 4]; 4],
+    /// Eye position (xyz).
+    pub eye_world: [f32; 4],
+    /// Unit vector towards the key light.
+    pub key_dir: [f32; 4],
+    /// Key light colour times intensity (linear).
+    pub key_colour: [f32; 4],
+    /// Unit vector towards the fill light.
+    pub fill_dir: [f32; 4],
+    /// Fill light colour times intensity (linear).
+    pub fill_colour: [f32; 4],
+    /// Ambient from above (linear).
+    pub sky_colour: [f32; 4],
+    /// Ambient from below (linear).
+    pub ground_colour: [f32; 4],
+    /// x: 1 when the shader must encode sRGB.
+    pub options: [f32; 4],
+}
+
+impl SceneUniforms {
+    /// The uniforms for `camera` at `aspect`. The lights are fixed relative to
+    /// the camera (key from the upper left behind the viewer), so the device is
+    /// well lit from every orbit angle.
+    pub fn new(camera: &OrbitCamera, aspect: f32, encode_srgb: bool) -> Self {
+        let clip_from_world: Mat4 = camera.view_proj(aspect);
+        let (right, up) = camera.right_up();
+        let back = -camera.forward();
+        let key = (-0.55 * right + 0.9 * up + 0.6 * back + 0.5 * Vec3::Z).normalize();
+        let fill = (0.8 * right + 0.1 * up + 0.5 * back).normalize();
+        let scale = |c: [f32; 4], k: f32| [c[0] * k, c[1] * k, c[2] * k, 1.0];
+        Self {
+            clip_from_world: clip_from_world.to_cols_array_2d(),
+            eye_world: camera.eye().extend(1.0).to_array(),
+            key_dir: key.extend(0.0).to_array(),
+            key_colour: scale(srgb_hex(0xfff4e6, 1.0), 0.85),
+            fill_dir: fill.extend(0.0).to_array(),
+            fill_colour: scale(srgb_hex(0xc8dcff, 1.0), 0.25),
+            sky_colour: scale(srgb_hex(0xb4c4d8, 1.0), 0.32),
+            ground_colour: scale(srgb_hex(0x6b6358, 1.0), 0.16),
+            options: [if encode_srgb { 1.0 } else { 0.0 }, 0.0, 0.0, 0.0],
+        }
+    }
+}
+
+/// The scene uniform buffer and its bind group (group 0 of mesh and field).
+#[derive(Debug)]
+pub struct SceneBinding {
+    /// Layout of group 0.
+    pub layout: wgpu::BindGroupLayout,
+    /// The uniform buffer.
+    pub buffer: wgpu::Buffer,
+    /// The bind group.
+    pub bind_group: wgpu::BindGroup,
+}
+
+impl SceneBinding {
+    /// Creates the buffer (zeroed) and bind group.
+    pub fn new(device: &wgpu::Device) -> Self {
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("scene layout"),
+            entries: &[uniform_entry(0)],
+        });
+        let buffer = uniform_buffer(device, "scene uniforms", &SceneUniforms::zeroed_value());
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("scene bind group"),
+            layout: &layout,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: buffer.as_entire_binding(),
+            }],
+        });
+        Self {
+            layout,
+            buffer,
+            bind_group,
+        }
+    }
+
+    /// Uploads this frame's uniforms.
+    pub fn update(&self, queue: &wgpu::Queue, uniforms: &SceneUniforms) {
+        queue.write_buffer(&self.buffer, 0, bytemuck::bytes_of(uniforms));
+    }
+}
+
+impl SceneUniforms {
+    fn zeroed_value() -> Self {
+        bytemuck::Zeroable::zeroed()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::shaders::{FIELD_WGSL, MESH_WGSL, check};
+
+    #[test]
+    fn size_matches_wgsl_in_both_shaders() {
+        for src in [MESH_WGSL, FIELD_WGSL] {
+            assert_eq!(
+                check::struct_size(src, "Scene") as usize,
+                std::mem::size_of::<SceneUniforms>()
+            );
+        }
+    }
+
+    #[test]
+    fn lights_are_unit_vectors() {
+        let u = SceneUniforms::new(&OrbitCamera::default(), 16.0 / 9.0, false);
+        for d in [u.key_dir, u.fill_dir] {
+            assert!((Vec3::new(d[0], d[1], d[2]).length() - 1.0).abs() < 1e-5);
+        }
+    }
+}

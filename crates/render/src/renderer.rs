@@ -1,0 +1,386 @@
+//! [`Renderer`]: draws one [`Snapshot`] into any texture view, so a window,
+//! an egui viewport texture and a PNG share one code path.
+
+use std::ops::Range;
+
+use compliance_sim::{FieldGrid, Snapshot};
+
+use crate::error::check_size;
+use crate::mesh::{MeshLibrary, Shape};
+use crate::pipelines::background::BackgroundPipeline;
+use crate::pipelines::field::FieldPipeline;
+use crate::pipelines::mesh::{Instance, MeshPipeline};
+use crate::pipelines::overlay::OverlayPipeline;
+use crate::pipelines::scene::{SceneBinding, SceneUniforms};
+use crate::targets::Targets;
+use crate::text::GlyphAtlas;
+use crate::{OrbitCamera, RenderError, colormap, device_model, field_mesh, hud};
+
+/// One instanced draw: a shape over a range of the instance buffer.
+#[derive(Debug, Clone, PartialEq)]
+struct Batch {
+    shape: Shape,
+    instances: Range<u32>,
+    translucent: bool,
+}
+
+/// Draws snapshots of the compliance display.
+///
+/// Owns its pipelines, meshes, glyph atlas, depth buffer and (with 4x MSAA)
+/// multisampled colour buffer; the latter two are recreated when the size
+/// changes. One renderer serves one target format and sample count.
+#[derive(Debug)]
+pub struct Renderer {
+    format: wgpu::TextureFormat,
+    sample_count: u32,
+    scene: SceneBinding,
+    background: BackgroundPipeline,
+    mesh_pipeline: MeshPipeline,
+    field: FieldPipeline,
+    overlay: OverlayPipeline,
+    meshes: MeshLibrary,
+    _lut: wgpu::Texture,
+    lut_view: wgpu::TextureView,
+    lut_sampler: wgpu::Sampler,
+    atlas: GlyphAtlas,
+    atlas_sampler: wgpu::Sampler,
+    instance_buffer: Option<wgpu::Buffer>,
+    batches: Vec<Batch>,
+    field_key: Option<(FieldGrid, f32)>,
+    targets: Option<Targets>,
+}
+
+impl Renderer {
+    /// Builds a renderer for views of `target_format` with `sample_count`
+    /// samples per pixel (1, or 4 for MSAA, which every WebGPU device offers
+    /// for renderable colour formats).
+    pub fn new(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        target_format: wgpu::TextureFormat,
+        sample_count: u32,
+    ) -> Result<Self, RenderError> {
+        if sample_count != 1 && sample_count != 4 {
+            return Err(RenderError::UnsupportedSampleCount(sample_count));
+        }
+        let scene = SceneBinding::new(device);
+        let (lut, lut_view) = create_lut(device, queue);
+        let lut_sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("colour map sampler"),
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            ..Default::default()
+        });
+        let atlas_sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("glyph sampler"),
+            mag_filter: wgpu::FilterMode::Nearest,
+            min_filter: wgpu::FilterMode::Nearest,
+            ..Default::default()
+        });
+        let background = BackgroundPipeline::new(device, target_format, sample_count);
+        let mesh_pipeline = MeshPipeline::new(device, target_format, sample_count, &scene.layout);
+        let field = FieldPipeline::new(
+            device,
+            target_format,
+            sample_count,
+            &scene.layout,
+            &lut_view,
+            &lut_sampler,
+        );
+        let overlay = OverlayPipeline::new(device, target_format, sample_count);
+        let mut renderer = Self {
+            format: target_format,
+            sample_count,
+            scene,
+            background,
+            mesh_pipeline,
+            field,
+            overlay,
+            meshes: MeshLibrary::new(device),
+            _lut: lut,
+            lut_view,
+            lut_sampler,
+            atlas: GlyphAtlas::new(hud::text_size_px(720))?,
+            atlas_sampler,
+            instance_buffer: None,
+            batches: Vec::new(),
+            field_key: None,
+            targets: None,
+        };
+        renderer.upload_atlas(device, queue);
+        Ok(renderer)
+    }
+
+    /// The colour format this renderer draws into.
+    pub fn format(&self) -> wgpu::TextureFormat {
+        self.format
+    }
+
+    /// Samples per pixel (1 or 4).
+    pub fn sample_count(&self) -> u32 {
+        self.sample_count
+    }
+
+    /// Draws `snapshot` seen by `camera` into `target_view` (`width` x `height`,
+    /// of this renderer's format), then submits the work to `queue`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn render(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        snapshot: &Snapshot,
+        camera: &OrbitCamera,
+        target_view: &wgpu::TextureView,
+        width: u32,
+        height: u32,
+    ) -> Result<(), RenderError> {
+        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("frame"),
+        });
+        self.encode(
+            device,
+            queue,
+            &mut encoder,
+            snapshot,
+            camera,
+            target_view,
+            width,
+            height,
+        )?;
+        queue.submit([encoder.finish()]);
+        Ok(())
+    }
+
+    /// Like [`Self::render`] but records into the caller's `encoder` without
+    /// submitting (buffer uploads still go through `queue` and land before it).
+    #[allow(clippy::too_many_arguments)]
+    pub fn encode(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        encoder: &mut wgpu::CommandEncoder,
+        snapshot: &Snapshot,
+        camera: &OrbitCamera,
+        target_view: &wgpu::TextureView,
+        width: u32,
+        height: u32,
+    ) -> Result<(), RenderError> {
+        check_size(width, height, device.limits().max_texture_dimension_2d)?;
+        self.prepare(device, queue, snapshot, camera, width, height)?;
+        let targets = match &self.targets {
+            Some(t) => t,
+            None => return Err(RenderError::Readback("render targets missing".into())),
+        };
+        let (view, resolve_target, store) = match &targets.msaa_colour {
+            Some(msaa) => (msaa, Some(target_view), wgpu::StoreOp::Discard),
+            None => (target_view, None, wgpu::StoreOp::Store),
+        };
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("snapshot"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view,
+                depth_slice: None,
+                resolve_target,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                    store,
+                },
+            })],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: &targets.depth,
+                depth_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(1.0),
+                    store: wgpu::StoreOp::Discard,
+                }),
+                stencil_ops: None,
+            }),
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_viewport(0.0, 0.0, width as f32, height as f32, 0.0, 1.0);
+        self.background.draw(&mut pass);
+        self.draw_meshes(&mut pass, false);
+        self.field.draw(&mut pass, &self.scene.bind_group);
+        self.draw_meshes(&mut pass, true);
+        self.overlay.draw(&mut pass);
+        Ok(())
+    }
+
+    /// Uploads everything this frame needs.
+    fn prepare(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        snapshot: &Snapshot,
+        camera: &OrbitCamera,
+        width: u32,
+        height: u32,
+    ) -> Result<(), RenderError> {
+        if !self.targets.as_ref().is_some_and(|t| t.fits(width, height)) {
+            self.targets = Some(Targets::new(
+                device,
+                self.format,
+                self.sample_count,
+                width,
+                height,
+            ));
+        }
+        let size_px = hud::text_size_px(height);
+        if self.atlas.size_px != size_px {
+            self.atlas = GlyphAtlas::new(size_px)?;
+            self.upload_atlas(device, queue);
+        }
+        let aspect = width as f32 / height as f32;
+        self.scene.update(
+            queue,
+            &SceneUniforms::new(camera, aspect, !self.format.is_srgb()),
+        );
+
+        // Instances, grouped by (translucent, shape) in a stable order.
+        let mut parts = device_model::build(snapshot, camera);
+        parts.sort_by_key(|p| (p.translucent, p.shape));
+        self.batches.clear();
+        for (i, part) in parts.iter().enumerate() {
+            let i = i as u32;
+            match self.batches.last_mut() {
+                Some(b) if b.shape == part.shape && b.translucent == part.translucent => {
+                    b.instances.end = i + 1
+                }
+                _ => self.batches.push(Batch {
+                    shape: part.shape,
+                    instances: i..i + 1,
+                    translucent: part.translucent,
+                }),
+            }
+        }
+        let instances: Vec<Instance> = parts.iter().map(|p| p.instance).collect();
+        let bytes: &[u8] = bytemuck::cast_slice(&instances);
+        if !self
+            .instance_buffer
+            .as_ref()
+            .is_some_and(|b| b.size() >= bytes.len() as u64)
+        {
+            self.instance_buffer = Some(device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("instances"),
+                size: (bytes.len() as u64).next_power_of_two().max(16 * 1024),
+                usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            }));
+        }
+        if let (Some(buffer), false) = (&self.instance_buffer, bytes.is_empty()) {
+            queue.write_buffer(buffer, 0, bytes);
+        }
+
+        // The field surface, rebuilt only when the grid or height changes.
+        let key_matches = self
+            .field_key
+            .as_ref()
+            .is_some_and(|(grid, h)| *h == snapshot.standard_height_m && *grid == snapshot.field);
+        if !key_matches {
+            self.field.upload(
+                device,
+                &field_mesh::build(&snapshot.field, snapshot.standard_height_m),
+            );
+            self.field_key = Some((snapshot.field.clone(), snapshot.standard_height_m));
+        }
+
+        let overlay = hud::build(snapshot, &self.atlas, width, height);
+        self.overlay.upload(device, queue, &overlay, width, height);
+        Ok(())
+    }
+
+    fn draw_meshes(&self, pass: &mut wgpu::RenderPass<'_>, translucent: bool) {
+        let Some(instances) = &self.instance_buffer else {
+            return;
+        };
+        pass.set_pipeline(if translucent {
+            &self.mesh_pipeline.translucent
+        } else {
+            &self.mesh_pipeline.opaque
+        });
+        pass.set_bind_group(0, &self.scene.bind_group, &[]);
+        pass.set_vertex_buffer(0, self.meshes.vertex_buffer.slice(..));
+        pass.set_vertex_buffer(1, instances.slice(..));
+        pass.set_index_buffer(
+            self.meshes.index_buffer.slice(..),
+            wgpu::IndexFormat::Uint32,
+        );
+        for batch in self.batches.iter().filter(|b| b.translucent == translucent) {
+            let r = self.meshes.range(batch.shape);
+            pass.draw_indexed(
+                r.first_index..r.first_index + r.index_count,
+                r.base_vertex,
+                batch.instances.clone(),
+            );
+        }
+    }
+
+    fn upload_atlas(&mut self, device: &wgpu::Device, queue: &wgpu::Queue) {
+        let a = &self.atlas;
+        let size = wgpu::Extent3d {
+            width: a.width,
+            height: a.height,
+            depth_or_array_layers: 1,
+        };
+        let texture = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("glyph atlas"),
+            size,
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: wgpu::TextureFormat::R8Unorm,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+            view_formats: &[],
+        });
+        queue.write_texture(
+            texture.as_image_copy(),
+            &a.pixels,
+            wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(a.width),
+                rows_per_image: Some(a.height),
+            },
+            size,
+        );
+        let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+        self.overlay.bind(
+            device,
+            &view,
+            &self.atlas_sampler,
+            &self.lut_view,
+            &self.lut_sampler,
+        );
+    }
+}
+
+/// The colour-map look-up texture (sRGB, so sampling returns linear colour).
+fn create_lut(device: &wgpu::Device, queue: &wgpu::Queue) -> (wgpu::Texture, wgpu::TextureView) {
+    let size = wgpu::Extent3d {
+        width: colormap::LUT_SIZE as u32,
+        height: 1,
+        depth_or_array_layers: 1,
+    };
+    let texture = device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("colour map"),
+        size,
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: wgpu::TextureFormat::Rgba8UnormSrgb,
+        usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+        view_formats: &[],
+    });
+    queue.write_texture(
+        texture.as_image_copy(),
+        &colormap::lut_rgba8(),
+        wgpu::TexelCopyBufferLayout {
+            offset: 0,
+            bytes_per_row: Some(4 * colormap::LUT_SIZE as u32),
+            rows_per_image: Some(1),
+        },
+        size,
+    );
+    let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+    (texture, view)
+}

@@ -1,0 +1,68 @@
+// 2D overlay in pixels: solid panels, text from the glyph atlas, and the
+// colour bar from the colour-map look-up texture.
+
+struct Overlay {
+    // xy: viewport size (px); z: 1 when the shader must encode sRGB; w: unused.
+    viewport: vec4<f32>,
+};
+
+@group(0) @binding(0) var<uniform> overlay: Overlay;
+@group(0) @binding(1) var atlas: texture_2d<f32>;
+@group(0) @binding(2) var atlas_sampler: sampler;
+@group(0) @binding(3) var lut: texture_2d<f32>;
+@group(0) @binding(4) var lut_sampler: sampler;
+
+struct VertexIn {
+    @location(0) pos_px: vec2<f32>,
+    @location(1) uv: vec2<f32>,
+    // Linear rgb and opacity.
+    @location(2) colour: vec4<f32>,
+    // 0: solid colour; 1: text (atlas coverage times colour);
+    // 2: colour map at uv.x, times colour.
+    @location(3) mode: f32,
+};
+
+struct VsOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) uv: vec2<f32>,
+    @location(1) colour: vec4<f32>,
+    @location(2) mode: f32,
+};
+
+@vertex
+fn vs_main(v: VertexIn) -> VsOut {
+    let ndc = vec2<f32>(
+        2.0 * v.pos_px.x / overlay.viewport.x - 1.0,
+        1.0 - 2.0 * v.pos_px.y / overlay.viewport.y,
+    );
+    var out: VsOut;
+    out.clip = vec4<f32>(ndc, 0.0, 1.0);
+    out.uv = v.uv;
+    out.colour = v.colour;
+    out.mode = v.mode;
+    return out;
+}
+
+fn encode(c: vec3<f32>) -> vec3<f32> {
+    if (overlay.viewport.z < 0.5) {
+        return c;
+    }
+    let x = clamp(c, vec3<f32>(0.0), vec3<f32>(1.0));
+    return select(1.055 * pow(x, vec3<f32>(1.0 / 2.4)) - 0.055, x * 12.92, x <= vec3<f32>(0.0031308));
+}
+
+@fragment
+fn fs_main(in: VsOut) -> @location(0) vec4<f32> {
+    // Sample both unconditionally (uniform control flow), then pick.
+    let coverage = textureSampleLevel(atlas, atlas_sampler, in.uv, 0.0).r;
+    let size = f32(textureDimensions(lut).x);
+    let u = (clamp(in.uv.x, 0.0, 1.0) * (size - 1.0) + 0.5) / size;
+    let mapped = textureSampleLevel(lut, lut_sampler, vec2<f32>(u, 0.5), 0.0).rgb;
+    var c = in.colour;
+    if (in.mode > 1.5) {
+        c = vec4<f32>(mapped * in.colour.rgb, in.colour.a);
+    } else if (in.mode > 0.5) {
+        c = vec4<f32>(in.colour.rgb, in.colour.a * coverage);
+    }
+    return vec4<f32>(encode(c.rgb), c.a);
+}
