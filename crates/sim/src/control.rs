@@ -227,8 +227,12 @@ impl Controller {
         let alpha = (-ts / self.params.observer_time_constant_s).exp();
         let f_c = Links::from_fn(|i, _| n.generated_force(m.p1_pa[i], m.p2_pa[i]));
         for i in 0..6 {
-            self.link_load_estimate_n[i] =
-                self.observers[i].update(f_c[i], v[i], &n, self.params.observer_time_constant_s, alpha);
+            // A leg whose sensors are invalid keeps its last estimate (the held
+            // readings would otherwise look like a load the leg cannot move).
+            if !flags.sensor_invalid[i] {
+                self.link_load_estimate_n[i] =
+                    self.observers[i].update(f_c[i], v[i], &n, self.params.observer_time_constant_s, alpha);
+            }
         }
         // Eq. (1) with the sign of the paper's D = -F_e: the fingertip wrench.
         self.wrench_estimate = -(j.transpose() * self.link_load_estimate_n);
@@ -240,6 +244,12 @@ impl Controller {
         } else {
             self.home
         };
+        // Keep the reference inside a sane workspace whatever the estimate says.
+        for k in 0..6 {
+            let limit = if k < 3 { 0.5 * (geometry.stroke_max_m - geometry.stroke_min_m) } else { 0.35 };
+            let r = self.pose_reference[k];
+            self.pose_reference[k] = if r.is_finite() { r.clamp(-limit, limit) } else { self.home[k] };
+        }
         let mut l_r = geometry.inverse_unchecked(&self.pose_reference);
         for i in 0..6 {
             let lo = geometry.stroke_min_m * 0.98;
@@ -259,12 +269,18 @@ impl Controller {
         let area = n.area_head_m2 + n.area_rod_m2;
         for i in 0..6 {
             let ff = if self.params.feedforward_enabled { self.link_load_estimate_n[i] } else { 0.0 };
-            let f_ref = g.k1_n_per_m * (l_r[i] - l[i]) - g.k2_n_s_per_m * v[i] - g.k3 * (f_c[i] - ff) + ff;
+            // Degraded leg: hold the last estimated load, no feedback on stale data.
+            let f_ref = if flags.sensor_invalid[i] {
+                self.link_load_estimate_n[i]
+            } else {
+                g.k1_n_per_m * (l_r[i] - l[i]) - g.k2_n_s_per_m * v[i] - g.k3 * (f_c[i] - ff) + ff
+            };
             self.force_reference_n[i] = f_ref;
             let u = ((n.pressure_time_constant_s / self.params.force_time_constant_s) * (f_ref - f_c[i])
                 + f_c[i]
                 + n.velocity_coefficient_pa_s_per_m * area * v[i])
                 / (n.pressure_gain_pa_per_v * area);
+            let u = if u.is_finite() { u } else { 0.0 };
             flags.valve_saturated[i] = self.dac.saturates(u);
             self.valve_command_v[i] = self.dac.quantize(u);
         }

@@ -252,42 +252,6 @@ impl Geometry {
         })
     }
 
-    /// Least-squares forward kinematics (Levenberg-Marquardt): the pose whose
-    /// leg displacements are closest to `l`, for link vectors that no pose
-    /// reaches exactly. Returns the pose and the remaining max residual (m).
-    pub fn forward_least_squares(&self, l: &Links, guess: &Hand, max_iterations: usize) -> (Hand, f64) {
-        let mut h = if guess.iter().all(|v| v.is_finite()) { *guess } else { Hand::zeros() };
-        let l = l.map(|v| if v.is_finite() { v } else { 0.0 });
-        let mut r = self.inverse_unchecked(&h) - l;
-        let mut cost = r.norm_squared();
-        let mut lambda = 1e-6;
-        for _ in 0..max_iterations {
-            let j = self.jacobian(&h);
-            let jtj = j.transpose() * j;
-            let g = j.transpose() * r;
-            let damped = jtj + Matrix6::from_diagonal(&jtj.diagonal().map(|d| d.max(1e-12) * lambda));
-            let Some(step) = damped.lu().solve(&g) else { break };
-            let trial = h - step;
-            let r_trial = self.inverse_unchecked(&trial) - l;
-            let c_trial = r_trial.norm_squared();
-            if c_trial.is_finite() && c_trial < cost {
-                h = trial;
-                r = r_trial;
-                cost = c_trial;
-                lambda = (lambda * 0.3).max(1e-12);
-                if step.amax() < 1e-13 {
-                    break;
-                }
-            } else {
-                lambda *= 10.0;
-                if lambda > 1e8 {
-                    break;
-                }
-            }
-        }
-        (h, r.amax())
-    }
-
     /// Link velocities for hand velocity `h_dot` at pose `h` (Eq. 2).
     pub fn link_velocity(&self, h: &Hand, h_dot: &Hand) -> Links {
         self.jacobian(h) * h_dot
@@ -431,20 +395,6 @@ mod tests {
         let err = g.forward(&l, &Hand::zeros(), 1e-15, 0).unwrap_err();
         assert!(matches!(err, KinematicsError::NoConvergence { .. }));
         assert!(g.forward(&Links::from_element(f64::NAN), &Hand::zeros(), 1e-12, 10).is_err());
-    }
-
-    #[test]
-    fn least_squares_fk_handles_unreachable_links() {
-        let g = geometry();
-        let h = Hand::new(0.003, -0.002, -0.004, 0.02, -0.01, 0.03);
-        let l = g.inverse(&h).unwrap();
-        let (h_ls, res) = g.forward_least_squares(&l, &Hand::zeros(), 100);
-        assert!(res < 1e-12 && (h_ls - h).amax() < 1e-9);
-        // All legs shortened by the full stroke except one lengthened: no exact pose.
-        let l_bad = Links::new(-0.025, -0.025, -0.025, -0.025, -0.025, 0.025);
-        let (h_bad, res_bad) = g.forward_least_squares(&l_bad, &Hand::zeros(), 200);
-        assert!(h_bad.iter().all(|v| v.is_finite()));
-        assert!(res_bad < 0.025, "{res_bad}");
     }
 
     #[test]

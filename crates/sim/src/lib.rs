@@ -13,11 +13,13 @@ pub mod experiment;
 pub mod field;
 pub mod kinematics;
 pub mod operator;
+pub mod plant;
 pub mod pneumatics;
 pub mod scenario;
 pub mod sensors;
 pub mod simulation;
 pub mod snapshot;
+pub mod soak;
 
 pub use field::{Axis, Plane, StiffnessField};
 pub use kinematics::{Geometry, Hand, Links};

@@ -176,9 +176,14 @@ impl Operator {
                     - self.params.coupling_damping_n_s_per_m * v_m_per_s[k];
             }
         }
-        f
+        // A fingertip pushes at most MAX_FORCE_N, whatever the spring asks.
+        let norm = f.norm();
+        if norm > MAX_FORCE_N { f * (MAX_FORCE_N / norm) } else if norm.is_finite() { f } else { Vector3::zeros() }
     }
 }
+
+/// The largest force a fingertip applies (N): a hard human push.
+pub const MAX_FORCE_N: f64 = 100.0;
 
 #[cfg(test)]
 mod tests {

@@ -657,8 +657,8 @@ fn field_from(v: &Validator, s: &StiffnessSection) -> Result<StiffnessField, Sce
 fn operator_from(v: &Validator, o: &OperatorSection) -> Result<OperatorParams, ScenarioError> {
     for (k, x) in o.press_force_n.iter().enumerate() {
         v.finite(&format!("operator.press_force_n[{k}]"), *x)?;
-        if x.abs() > 1000.0 {
-            return Err(v.err(&format!("operator.press_force_n[{k}]"), "more than 1000 N"));
+        if x.abs() > crate::operator::MAX_FORCE_N {
+            return Err(v.err(&format!("operator.press_force_n[{k}]"), &format!("more than a fingertip's {} N", crate::operator::MAX_FORCE_N)));
         }
     }
     v.nonneg("operator.ramp_s", o.ramp_s)?;

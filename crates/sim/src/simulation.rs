@@ -7,13 +7,14 @@
 
 use std::collections::VecDeque;
 
-use nalgebra::{Matrix6, Vector3};
+use nalgebra::Vector3;
 
 use crate::control::Controller;
 use crate::field::{Axis, StiffnessField};
 use crate::kinematics::{Geometry, Hand, Links};
 use crate::operator::Operator;
-use crate::pneumatics::{self, CylinderParams, CylinderState};
+use crate::plant::{self, PlatformInertia, PlantState};
+use crate::pneumatics::{CylinderParams, CylinderState};
 use crate::scenario::Scenario;
 use crate::sensors::{Quantizer, SensorChannel, SensorFault, SensorRng};
 use crate::snapshot::{Fault, FieldGrid, Snapshot};
@@ -81,7 +82,10 @@ pub struct Simulation {
     wrench_true: Hand,
     link_load_true_n: Links,
     end_stop: [bool; 6],
-    plant_projections: u64,
+    plant_state: PlantState,
+    /// Mass and inertia of the upper platform.
+    pub platform: PlatformInertia,
+    numerical_resets: u64,
     supply_scale: f64,
     position_sensors: [SensorChannel; 6],
     head_sensors: [SensorChannel; 6],
@@ -119,7 +123,9 @@ impl Simulation {
             wrench_true: Hand::zeros(),
             link_load_true_n: Links::zeros(),
             end_stop: [false; 6],
-            plant_projections: 0,
+            plant_state: PlantState::rest(),
+            platform: PlatformInertia::default(),
+            numerical_resets: 0,
             supply_scale: 1.0,
             position_sensors: channel(pos_adc, s.position_noise_m),
             head_sensors: channel(p_adc, s.pressure_noise_pa),
@@ -184,9 +190,9 @@ impl Simulation {
         &self.cylinders
     }
 
-    /// How often the rods had to be moved back onto a rigid-platform pose.
-    pub fn plant_projections(&self) -> u64 {
-        self.plant_projections
+    /// How often a non-finite plant state had to be replaced (0 in a healthy run).
+    pub fn numerical_resets(&self) -> u64 {
+        self.numerical_resets
     }
 
     /// Valve voltages applied now (V).
@@ -241,105 +247,55 @@ impl Simulation {
         }
     }
 
-    /// Link displacements of the true plant.
-    fn displacements(&self) -> Links {
-        Links::from_fn(|i, _| self.cylinders[i].displacement_m)
-    }
-
-    /// Updates the true pose, velocity and applied wrench from the cylinders.
+    /// Updates the cached per-cylinder view, the applied wrench and link loads.
     fn update_true_pose(&mut self) {
-        let l = self.displacements();
-        match self.geometry.forward(&l, &self.pose_true, 1e-12, 30) {
-            Ok(h) => self.pose_true = h,
-            Err(_) => {
-                // The six rods drifted to lengths no pose joins (the rigid platform
-                // would not allow it): move them to the nearest consistent pose.
-                let (h, _) = self.geometry.forward_least_squares(&l, &self.pose_true, 100);
-                let consistent = self.geometry.inverse_unchecked(&h);
-                for i in 0..6 {
-                    let c = &mut self.cylinders[i];
-                    c.displacement_m = consistent[i].clamp(self.geometry.stroke_min_m, self.geometry.stroke_max_m);
-                }
-                let l2 = self.displacements();
-                self.pose_true = match self.geometry.forward(&l2, &h, 1e-12, 30) {
-                    Ok(h2) => h2,
-                    Err(_) => h,
-                };
-                self.plant_projections += 1;
-            }
+        let h = self.plant_state.pose;
+        let j = self.geometry.jacobian(&h);
+        let l = self.geometry.inverse_unchecked(&h);
+        let l_dot = j * self.plant_state.velocity;
+        for i in 0..6 {
+            self.cylinders[i] = CylinderState {
+                displacement_m: l[i],
+                velocity_m_per_s: l_dot[i],
+                p1_pa: self.plant_state.p1_pa[i],
+                p2_pa: self.plant_state.p2_pa[i],
+            };
         }
-        let j = self.geometry.jacobian(&self.pose_true);
-        let v = Links::from_fn(|i, _| self.cylinders[i].velocity_m_per_s);
-        if let Some(j_inv) = j.try_inverse() {
-            self.velocity_true = j_inv * v;
-            let (w, f_e) = self.operator_load(self.time_s, &self.pose_true, &self.velocity_true, &j_inv);
-            self.wrench_true = w;
+        self.pose_true = h;
+        self.velocity_true = self.plant_state.velocity;
+        self.wrench_true = self.operator_wrench(self.time_s, &h, &self.velocity_true);
+        if let Some(f_e) = plant::link_loads(&self.geometry, &h, &self.wrench_true) {
             self.link_load_true_n = f_e;
         }
     }
 
-    /// Fingertip wrench and the link loads it causes, for pose `h`, velocity `h_dot`.
-    fn operator_load(&self, t_s: f64, h: &Hand, h_dot: &Hand, j_inv: &Matrix6<f64>) -> (Hand, Links) {
+    /// The fingertip's wrench for pose `h` and velocity `h_dot` (force at the centre).
+    fn operator_wrench(&self, t_s: f64, h: &Hand, h_dot: &Hand) -> Hand {
         let p = Vector3::new(h[0], h[1], h[2]);
         let v = Vector3::new(h_dot[0], h_dot[1], h_dot[2]);
         let f = self.operator.force_n(t_s, &p, &v);
-        let w = Hand::new(f.x, f.y, f.z, 0.0, 0.0, 0.0);
-        // Statics: J^T f_e = -w (the links hold the fingertip's push).
-        let f_e = -(j_inv.transpose() * w);
-        (w, f_e)
+        Hand::new(f.x, f.y, f.z, 0.0, 0.0, 0.0)
     }
 
     /// Integrates the plant over `period_s` with the valve voltages held.
     fn integrate_plant(&mut self, period_s: f64) {
-        let n = self.scenario.plant_substeps.max(1);
-        let dt = period_s / n as f64;
-        let j = self.geometry.jacobian(&self.pose_true);
-        let Some(j_inv) = j.try_inverse() else {
-            // A singular pose: hold the rods for this period.
-            return;
-        };
-        let h0 = self.pose_true;
-        let l0 = self.displacements();
-        let t0 = self.time_s;
-        let u = self.valve_v;
-        let supply = self.supply_scale;
-        let plant = self.plant;
-        let deriv = |sim: &Self, t: f64, s: &[CylinderState; 6]| -> [CylinderState; 6] {
-            let l = Links::from_fn(|i, _| s[i].displacement_m);
-            let v = Links::from_fn(|i, _| s[i].velocity_m_per_s);
-            // Linearised kinematics across one period (the pose moves by micrometres).
-            let h = h0 + j_inv * (l - l0);
-            let h_dot = j_inv * v;
-            let (_, f_e) = sim.operator_load(t, &h, &h_dot, &j_inv);
-            std::array::from_fn(|i| pneumatics::derivative(&plant, &s[i], u[i], supply, f_e[i]))
-        };
-        let add = |s: &[CylinderState; 6], d: &[CylinderState; 6], k: f64| -> [CylinderState; 6] {
-            std::array::from_fn(|i| s[i].add_scaled(&d[i], k))
-        };
-        let mut s = self.cylinders;
-        for k in 0..n {
-            let t = t0 + k as f64 * dt;
-            let k1 = deriv(self, t, &s);
-            let k2 = deriv(self, t + 0.5 * dt, &add(&s, &k1, 0.5 * dt));
-            let k3 = deriv(self, t + 0.5 * dt, &add(&s, &k2, 0.5 * dt));
-            let k4 = deriv(self, t + dt, &add(&s, &k3, dt));
-            for i in 0..6 {
-                let d = CylinderState {
-                    displacement_m: k1[i].displacement_m + 2.0 * k2[i].displacement_m + 2.0 * k3[i].displacement_m + k4[i].displacement_m,
-                    velocity_m_per_s: k1[i].velocity_m_per_s + 2.0 * k2[i].velocity_m_per_s + 2.0 * k3[i].velocity_m_per_s + k4[i].velocity_m_per_s,
-                    p1_pa: k1[i].p1_pa + 2.0 * k2[i].p1_pa + 2.0 * k3[i].p1_pa + k4[i].p1_pa,
-                    p2_pa: k1[i].p2_pa + 2.0 * k2[i].p2_pa + 2.0 * k3[i].p2_pa + k4[i].p2_pa,
-                };
-                s[i] = s[i].add_scaled(&d, dt / 6.0);
-                self.end_stop[i] = s[i].enforce_limits(
-                    &plant,
-                    supply,
-                    self.geometry.stroke_min_m,
-                    self.geometry.stroke_max_m,
-                );
-            }
-        }
-        self.cylinders = s;
+        let mut state = self.plant_state;
+        let wrench = |t: f64, h: &Hand, v: &Hand| self.operator_wrench(t, h, v);
+        let report = plant::step(
+            &self.geometry,
+            &self.plant,
+            &self.platform,
+            &mut state,
+            &self.valve_v,
+            self.supply_scale,
+            self.time_s,
+            period_s,
+            self.scenario.plant_substeps,
+            &wrench,
+        );
+        self.plant_state = state;
+        self.end_stop = report.at_end_stop;
+        self.numerical_resets += report.numerical_resets;
     }
 
     /// Realised stiffness along `axis`: force / displacement from `h_0` (N/mm),

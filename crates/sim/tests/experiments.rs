@@ -34,3 +34,27 @@ fn mismatch_preset_gives_paper_sized_force_error() {
     assert!(m.force_rms_error_n > 0.5 && m.force_rms_error_n < 2.0, "{m:?}");
     assert!(m.force_axis_rms_error_n > 0.3, "{m:?}");
 }
+
+#[test]
+fn same_scenario_and_seed_give_bit_identical_samples() {
+    let mut s = Scenario::load("fig7").unwrap();
+    s.duration_s = 20.0;
+    s.sensors.position_noise_m = 2e-6;
+    s.sensors.pressure_noise_pa = 50.0;
+    let a = run(&s).samples;
+    let b = run(&s).samples;
+    assert_eq!(a.len(), b.len());
+    for (x, y) in a.iter().zip(&b) {
+        let bits = |s: &compliance_sim::Sample| {
+            let mut v: Vec<u64> = vec![s.t_s.to_bits()];
+            v.extend(s.pose.iter().chain(&s.force_true_n).chain(&s.force_est_n).map(|f| f.to_bits()));
+            v.extend([s.k_model_n_per_mm, s.k_realized_true_n_per_mm, s.k_realized_est_n_per_mm].map(f64::to_bits));
+            v
+        };
+        assert_eq!(bits(x), bits(y), "differs at t = {}", x.t_s);
+    }
+    // A different seed gives a different noise stream.
+    s.seed += 1;
+    let c = run(&s).samples;
+    assert!(a.iter().zip(&c).any(|(x, y)| x.force_est_n != y.force_est_n));
+}

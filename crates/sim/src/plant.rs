@@ -1,0 +1,291 @@
+//! The true plant as one rigid body: the platform pose `h` is the state, so the
+//! six rods always join a real pose (no forward kinematics needed, no rigidity
+//! violations near singular poses).
+//!
+//! Each rod obeys Eq. (4), `m l'' + b l' = f_c - f_e`, with `l = IK(h)` and
+//! `l' = J h'`. Summing the rods through Eq. (1) together with a small platform
+//! inertia `M_p` gives
+//! `(J^T m J + M_p) h'' = J^T (f_c - b l' - f_friction + f_stop) + w`,
+//! where `w` is the fingertip's wrench. `M_p` keeps the system well posed even
+//! where `J` is singular. End stops are stiff spring-dampers in a 1 mm cushion
+//! inside the stroke. Within one control period `J` is frozen (the pose moves by
+//! micrometres); the exact `IK(h)` is taken at each period's end.
+
+use nalgebra::Matrix6;
+
+use crate::kinematics::{Geometry, Hand, Links};
+use crate::pneumatics::CylinderParams;
+
+/// Stiffness of the end-stop cushion (N/m).
+const STOP_STIFFNESS_N_PER_M: f64 = 5.0e4;
+/// Damping of the end-stop cushion (N s/m).
+const STOP_DAMPING_N_S_PER_M: f64 = 100.0;
+/// Depth of the cushion inside each stroke end (m).
+const STOP_CUSHION_M: f64 = 0.001;
+
+/// Tilt or twist at which the spherical joints bind (rad).
+const JOINT_LIMIT_RAD: f64 = 0.3;
+/// Stiffness of the joints' binding (N m/rad).
+const JOINT_LIMIT_STIFFNESS_N_M_PER_RAD: f64 = 20.0;
+/// Damping of the joints' binding (N m s/rad).
+const JOINT_LIMIT_DAMPING_N_M_S_PER_RAD: f64 = 0.2;
+
+/// Lowest height of the platform centre above the base plane (m): the plate.
+const PLATFORM_CLEARANCE_M: f64 = 0.015;
+
+/// The plant's state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlantState {
+    /// Hand pose (m, rad).
+    pub pose: Hand,
+    /// Hand velocity (m/s, rad/s).
+    pub velocity: Hand,
+    /// Head-chamber pressure deviations (Pa).
+    pub p1_pa: Links,
+    /// Rod-chamber pressure deviations (Pa).
+    pub p2_pa: Links,
+}
+
+impl PlantState {
+    /// At rest in the standard posture.
+    pub fn rest() -> Self {
+        Self { pose: Hand::zeros(), velocity: Hand::zeros(), p1_pa: Links::zeros(), p2_pa: Links::zeros() }
+    }
+
+    fn add_scaled(&self, d: &PlantState, k: f64) -> PlantState {
+        PlantState {
+            pose: self.pose + d.pose * k,
+            velocity: self.velocity + d.velocity * k,
+            p1_pa: self.p1_pa + d.p1_pa * k,
+            p2_pa: self.p2_pa + d.p2_pa * k,
+        }
+    }
+
+    fn is_finite(&self) -> bool {
+        self.pose.iter().chain(self.velocity.iter()).chain(self.p1_pa.iter()).chain(self.p2_pa.iter()).all(|v| v.is_finite())
+    }
+}
+
+/// Platform mass and inertia (diagonal, kg and kg m^2).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlatformInertia {
+    /// Mass of the upper platform (kg).
+    pub mass_kg: f64,
+    /// Moment of inertia about each axis (kg m^2).
+    pub inertia_kg_m2: f64,
+}
+
+impl Default for PlatformInertia {
+    /// A 50 g aluminium disc of 30 mm radius.
+    fn default() -> Self {
+        Self { mass_kg: 0.05, inertia_kg_m2: 2.0e-5 }
+    }
+}
+
+/// What one period of integration reports.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct StepReport {
+    /// Per leg: the rod is in its end-stop cushion.
+    pub at_end_stop: [bool; 6],
+    /// Non-finite substeps that were discarded (0 when healthy).
+    pub numerical_resets: u64,
+}
+
+/// Integrates the plant over `period_s` in `substeps` RK4 steps with valve
+/// voltages `u_v` held. `wrench(t, pose, velocity)` is the fingertip's wrench.
+#[allow(clippy::too_many_arguments)]
+pub fn step(
+    geometry: &Geometry,
+    cylinder: &CylinderParams,
+    platform: &PlatformInertia,
+    state: &mut PlantState,
+    u_v: &Links,
+    supply_scale: f64,
+    t0_s: f64,
+    period_s: f64,
+    substeps: u32,
+    wrench: &dyn Fn(f64, &Hand, &Hand) -> Hand,
+) -> StepReport {
+    let mut report = StepReport::default();
+    let (stop_lo, stop_hi) = (geometry.stroke_min_m + STOP_CUSHION_M, geometry.stroke_max_m - STOP_CUSHION_M);
+    let p = cylinder;
+    let deriv = |lin: &Linearization, t: f64, s: &PlantState| -> PlantState {
+        let l = lin.l + lin.j * (s.pose - lin.h);
+        let l_dot = lin.j * s.velocity;
+        let mut f_rod = Links::zeros();
+        let mut dp1 = Links::zeros();
+        let mut dp2 = Links::zeros();
+        for i in 0..6 {
+            let v = l_dot[i];
+            let f_c = p.generated_force(s.p1_pa[i], s.p2_pa[i]);
+            let stop = if l[i] < stop_lo {
+                STOP_STIFFNESS_N_PER_M * (stop_lo - l[i]) - STOP_DAMPING_N_S_PER_M * v.min(0.0)
+            } else if l[i] > stop_hi {
+                -STOP_STIFFNESS_N_PER_M * (l[i] - stop_hi) - STOP_DAMPING_N_S_PER_M * v.max(0.0)
+            } else {
+                0.0
+            };
+            f_rod[i] = f_c - p.viscous_n_s_per_m * v - p.friction(v) + stop;
+            let drive = p.pressure_gain_pa_per_v * u_v[i] * supply_scale;
+            let kv = p.velocity_coefficient_pa_s_per_m * v;
+            dp1[i] = (-s.p1_pa[i] + drive - kv) / p.pressure_time_constant_s;
+            dp2[i] = (-s.p2_pa[i] - drive + kv) / p.pressure_time_constant_s;
+        }
+        let mut generalized = lin.j.transpose() * f_rod + wrench(t, &s.pose, &s.velocity);
+        // The spherical joints bind beyond JOINT_LIMIT_RAD of tilt or twist.
+        for k in 3..6 {
+            let over = s.pose[k].abs() - JOINT_LIMIT_RAD;
+            if over > 0.0 {
+                generalized[k] -= s.pose[k].signum() * JOINT_LIMIT_STIFFNESS_N_M_PER_RAD * over
+                    + JOINT_LIMIT_DAMPING_N_M_S_PER_RAD * s.velocity[k];
+            }
+        }
+        let acc = lin.mass.solve(&generalized);
+        PlantState { pose: s.velocity, velocity: acc, p1_pa: dp1, p2_pa: dp2 }
+    };
+    let n = substeps.max(1);
+    let dt = period_s / n as f64;
+    let (lo, hi) = p.pressure_bounds();
+    let hi = hi.min(p.supply_pressure_pa * supply_scale - p.operating_pressure_pa).max(lo);
+    let mut s = *state;
+    let Some(mut lin) = Linearization::at(geometry, cylinder, platform, &s.pose) else {
+        report.numerical_resets += 1;
+        return report;
+    };
+    let mut t = 0.0;
+    let mut fine_steps_left = 0u32;
+    while t < period_s - 1e-12 {
+        // Re-linearise when the pose has moved far (a violent push) and take ten
+        // finer steps from there; in normal runs the platform moves micrometres
+        // per period and this never fires.
+        if lin.is_stale(&s.pose) {
+            match Linearization::at(geometry, cylinder, platform, &s.pose) {
+                Some(l) => lin = l,
+                None => {
+                    report.numerical_resets += 1;
+                    break;
+                }
+            }
+            fine_steps_left = 10;
+        }
+        let h = if fine_steps_left > 0 {
+            fine_steps_left -= 1;
+            dt / 10.0
+        } else {
+            dt
+        }
+        .min(period_s - t);
+        let t_abs = t0_s + t;
+        let k1 = deriv(&lin, t_abs, &s);
+        let k2 = deriv(&lin, t_abs + 0.5 * h, &s.add_scaled(&k1, 0.5 * h));
+        let k3 = deriv(&lin, t_abs + 0.5 * h, &s.add_scaled(&k2, 0.5 * h));
+        let k4 = deriv(&lin, t_abs + h, &s.add_scaled(&k3, h));
+        let mut next = s;
+        next.pose += (k1.pose + k2.pose * 2.0 + k3.pose * 2.0 + k4.pose) * (h / 6.0);
+        next.velocity += (k1.velocity + k2.velocity * 2.0 + k3.velocity * 2.0 + k4.velocity) * (h / 6.0);
+        next.p1_pa += (k1.p1_pa + k2.p1_pa * 2.0 + k3.p1_pa * 2.0 + k4.p1_pa) * (h / 6.0);
+        next.p2_pa += (k1.p2_pa + k2.p2_pa * 2.0 + k3.p2_pa * 2.0 + k4.p2_pa) * (h / 6.0);
+        next.p1_pa = next.p1_pa.map(|x| x.clamp(lo, hi));
+        next.p2_pa = next.p2_pa.map(|x| x.clamp(lo, hi));
+        if next.is_finite() {
+            if hard_stop(geometry, &mut next) {
+                s = next;
+            } else {
+                // The projection could not place the rods on their stops (a
+                // violent impact near a singular pose): stop dead where it was.
+                s.velocity = Hand::zeros();
+                s.p1_pa = next.p1_pa;
+                s.p2_pa = next.p2_pa;
+            }
+        } else {
+            // Never let a non-finite number into the state: stop the platform.
+            report.numerical_resets += 1;
+            s.velocity = Hand::zeros();
+        }
+        t += h;
+    }
+    let l = geometry.inverse_unchecked(&s.pose);
+    for i in 0..6 {
+        report.at_end_stop[i] = l[i] <= stop_lo || l[i] >= stop_hi;
+    }
+    *state = s;
+    report
+}
+
+/// The cushion can be overrun by a hard push: project the pose back onto the
+/// hard stops (moving only the offending legs) and remove their outward speed.
+/// Returns false when it could not.
+fn hard_stop(geometry: &Geometry, s: &mut PlantState) -> bool {
+    // The platform rests on the base plate at worst.
+    let z_min = PLATFORM_CLEARANCE_M - geometry.standard_height_m;
+    if s.pose[2] < z_min {
+        s.pose[2] = z_min;
+        s.velocity[2] = s.velocity[2].max(0.0);
+    }
+    for _ in 0..3 {
+        let l = geometry.inverse_unchecked(&s.pose);
+        let mut dl = Links::zeros();
+        let mut any = false;
+        for i in 0..6 {
+            // Aim a nanometre inside so rounding never leaves a rod outside.
+            if l[i] < geometry.stroke_min_m {
+                dl[i] = geometry.stroke_min_m + 1e-9 - l[i];
+                any = true;
+            } else if l[i] > geometry.stroke_max_m {
+                dl[i] = geometry.stroke_max_m - 1e-9 - l[i];
+                any = true;
+            }
+        }
+        if !any {
+            return true;
+        }
+        let j = geometry.jacobian(&s.pose);
+        let lu = j.lu();
+        let l_dot = j * s.velocity;
+        let dv = Links::from_fn(|i, _| if dl[i] > 0.0 { -l_dot[i].min(0.0) } else if dl[i] < 0.0 { -l_dot[i].max(0.0) } else { 0.0 });
+        match (lu.solve(&dl), lu.solve(&dv)) {
+            (Some(dh), Some(dhv))
+                if dh.iter().chain(dhv.iter()).all(|v| v.is_finite())
+                    && dh.fixed_rows::<3>(0).amax() < 0.002
+                    && dh.fixed_rows::<3>(3).amax() < 0.02
+                    && (j * (s.velocity + dhv)).amax() <= l_dot.amax() + 1e-9 =>
+            {
+                s.pose += dh;
+                s.velocity += dhv;
+            }
+            _ => return false,
+        }
+    }
+    geometry.check_stroke(&geometry.inverse_unchecked(&s.pose)).is_ok()
+}
+
+/// The plant's dynamics linearised about one pose.
+struct Linearization {
+    h: Hand,
+    l: Links,
+    j: Matrix6<f64>,
+    mass: nalgebra::Cholesky<f64, nalgebra::U6>,
+}
+
+impl Linearization {
+    fn at(geometry: &Geometry, cylinder: &CylinderParams, platform: &PlatformInertia, h: &Hand) -> Option<Self> {
+        let j = geometry.jacobian(h);
+        let mut mass = j.transpose() * j * cylinder.mass_kg;
+        for k in 0..6 {
+            mass[(k, k)] += if k < 3 { platform.mass_kg } else { platform.inertia_kg_m2 };
+        }
+        Some(Self { h: *h, l: geometry.inverse_unchecked(h), j, mass: mass.cholesky()? })
+    }
+
+    /// True once the pose is 0.2 mm or 2 mrad away from the linearisation point.
+    fn is_stale(&self, h: &Hand) -> bool {
+        let d = h - self.h;
+        d.fixed_rows::<3>(0).amax() > 2e-4 || d.fixed_rows::<3>(3).amax() > 2e-3
+    }
+}
+
+/// The link loads `f_e = -J^-T w` that hold wrench `w` at pose `h`, if J is regular.
+pub fn link_loads(geometry: &Geometry, h: &Hand, w: &Hand) -> Option<Links> {
+    let j: Matrix6<f64> = geometry.jacobian(h);
+    j.transpose().lu().solve(&(-w))
+}
