@@ -188,7 +188,7 @@ pub fn step(
         next.p1_pa = next.p1_pa.map(|x| x.clamp(lo, hi));
         next.p2_pa = next.p2_pa.map(|x| x.clamp(lo, hi));
         if next.is_finite() {
-            if hard_stop(geometry, &mut next) {
+            if lin.clear_of_stops(geometry, &next.pose) || hard_stop(geometry, &mut next) {
                 s = next;
             } else {
                 // The projection could not place the rods on their stops (a
@@ -275,6 +275,15 @@ impl Linearization {
             mass[(k, k)] += if k < 3 { platform.mass_kg } else { platform.inertia_kg_m2 };
         }
         Some(Self { h: *h, l: geometry.inverse_unchecked(h), j, mass: mass.cholesky()? })
+    }
+
+    /// Cheap test with the linearised kinematics: every rod at least 0.5 mm
+    /// inside its stroke and the platform above the base plate.
+    fn clear_of_stops(&self, geometry: &Geometry, h: &Hand) -> bool {
+        let l = self.l + self.j * (h - self.h);
+        let margin = 5e-4;
+        h[2] > PLATFORM_CLEARANCE_M - geometry.standard_height_m
+            && l.iter().all(|&x| x > geometry.stroke_min_m + margin && x < geometry.stroke_max_m - margin)
     }
 
     /// True once the pose is 0.2 mm or 2 mrad away from the linearisation point.

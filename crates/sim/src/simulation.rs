@@ -80,7 +80,6 @@ pub struct Simulation {
     pose_true: Hand,
     velocity_true: Hand,
     wrench_true: Hand,
-    link_load_true_n: Links,
     end_stop: [bool; 6],
     plant_state: PlantState,
     /// Mass and inertia of the upper platform.
@@ -121,7 +120,6 @@ impl Simulation {
             pose_true: Hand::zeros(),
             velocity_true: Hand::zeros(),
             wrench_true: Hand::zeros(),
-            link_load_true_n: Links::zeros(),
             end_stop: [false; 6],
             plant_state: PlantState::rest(),
             platform: PlatformInertia::default(),
@@ -180,9 +178,9 @@ impl Simulation {
         self.wrench_true
     }
 
-    /// True link loads f_e (N).
+    /// True link loads f_e = -J^-T w (N); zeros at a singular pose.
     pub fn link_load_true_n(&self) -> Links {
-        self.link_load_true_n
+        plant::link_loads(&self.geometry, &self.pose_true, &self.wrench_true).unwrap_or_else(Links::zeros)
     }
 
     /// States of the six cylinders.
@@ -264,9 +262,6 @@ impl Simulation {
         self.pose_true = h;
         self.velocity_true = self.plant_state.velocity;
         self.wrench_true = self.operator_wrench(self.time_s, &h, &self.velocity_true);
-        if let Some(f_e) = plant::link_loads(&self.geometry, &h, &self.wrench_true) {
-            self.link_load_true_n = f_e;
-        }
     }
 
     /// The fingertip's wrench for pose `h` and velocity `h_dot` (force at the centre).
@@ -373,7 +368,7 @@ impl Simulation {
         }
         let (retract, extend) = self.plant.force_limits();
         let (lo, hi) = (extend.min(retract), extend.max(retract));
-        if self.link_load_true_n.iter().any(|f| *f < lo * self.supply_scale || *f > hi * self.supply_scale) {
+        if self.link_load_true_n().iter().any(|f| *f < lo * self.supply_scale || *f > hi * self.supply_scale) {
             out.push(Fault::ForceBeyondCapacity);
         }
         out
