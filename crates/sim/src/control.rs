@@ -9,6 +9,10 @@ use crate::kinematics::{Geometry, Hand, Links};
 use crate::pneumatics::CylinderParams;
 use crate::sensors::Quantizer;
 
+/// Time constant of each of the two velocity filters that feed the friction
+/// model (s); 25 ms measured best on fig7-mismatch (15 ms: 0.108 N, 35 ms: 0.114 N).
+const FRICTION_VELOCITY_FILTER_S: f64 = 0.025;
+
 /// Controller settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ControlParams {
@@ -86,8 +90,8 @@ pub struct DisturbanceObserver {
 
 impl DisturbanceObserver {
     /// Updates with measured `f_c` and velocity; `alpha = exp(-T_s/T_q)`.
-    pub fn update(&mut self, f_c_n: f64, v_m_per_s: f64, nominal: &CylinderParams, t_q_s: f64, alpha: f64) -> f64 {
-        let x = f_c_n - nominal.viscous_n_s_per_m * v_m_per_s;
+    pub fn update(&mut self, f_c_n: f64, v_m_per_s: f64, friction_n: f64, nominal: &CylinderParams, t_q_s: f64, alpha: f64) -> f64 {
+        let x = f_c_n - nominal.viscous_n_s_per_m * v_m_per_s - friction_n;
         self.filtered_force_n = alpha * self.filtered_force_n + (1.0 - alpha) * x;
         self.filtered_velocity_m_per_s = alpha * self.filtered_velocity_m_per_s + (1.0 - alpha) * v_m_per_s;
         let g = nominal.mass_kg / t_q_s;
@@ -140,6 +144,10 @@ pub struct Controller {
     pub velocity_estimate_m_per_s: Links,
     /// Estimated link loads f_e_hat (N).
     pub link_load_estimate_n: Links,
+    /// Friction the nominal model predicts per link (N).
+    pub friction_model_n: Links,
+    friction_velocity_m_per_s: Links,
+    friction_velocity_stage_m_per_s: Links,
     /// Estimated fingertip wrench f_m_hat = -J^T f_e_hat (N, N m).
     pub wrench_estimate: Hand,
     /// Reference pose h_r.
@@ -172,6 +180,9 @@ impl Controller {
             velocity_estimate_m_per_s: Links::zeros(),
             link_load_estimate_n: Links::zeros(),
             wrench_estimate: Hand::zeros(),
+            friction_model_n: Links::zeros(),
+            friction_velocity_m_per_s: Links::zeros(),
+            friction_velocity_stage_m_per_s: Links::zeros(),
             pose_reference: Hand::zeros(),
             displacement_reference_m: Links::zeros(),
             force_reference_n: Links::zeros(),
@@ -223,6 +234,14 @@ impl Controller {
         let h = self.pose_estimate;
         let j = geometry.jacobian(&h);
 
+        // Friction of the nominal model (zero unless identified), from a
+        // smoothed velocity: the 12-bit position step makes raw v too coarse.
+        let beta = (-ts / FRICTION_VELOCITY_FILTER_S).exp();
+        self.friction_velocity_stage_m_per_s = self.friction_velocity_stage_m_per_s * beta + v * (1.0 - beta);
+        self.friction_velocity_m_per_s = self.friction_velocity_m_per_s * beta + self.friction_velocity_stage_m_per_s * (1.0 - beta);
+        let friction = self.friction_velocity_m_per_s.map(|vf| n.friction(vf));
+        self.friction_model_n = friction;
+
         // Disturbance observer per link.
         let alpha = (-ts / self.params.observer_time_constant_s).exp();
         let f_c = Links::from_fn(|i, _| n.generated_force(m.p1_pa[i], m.p2_pa[i]));
@@ -230,8 +249,14 @@ impl Controller {
             // A leg whose sensors are invalid keeps its last estimate (the held
             // readings would otherwise look like a load the leg cannot move).
             if !flags.sensor_invalid[i] {
-                self.link_load_estimate_n[i] =
-                    self.observers[i].update(f_c[i], v[i], &n, self.params.observer_time_constant_s, alpha);
+                self.link_load_estimate_n[i] = self.observers[i].update(
+                    f_c[i],
+                    v[i],
+                    friction[i],
+                    &n,
+                    self.params.observer_time_constant_s,
+                    alpha,
+                );
             }
         }
         // Eq. (1) with the sign of the paper's D = -F_e: the fingertip wrench.
@@ -268,7 +293,7 @@ impl Controller {
         let g = self.gains;
         let area = n.area_head_m2 + n.area_rod_m2;
         for i in 0..6 {
-            let ff = if self.params.feedforward_enabled { self.link_load_estimate_n[i] } else { 0.0 };
+            let ff = if self.params.feedforward_enabled { self.link_load_estimate_n[i] + friction[i] } else { 0.0 };
             // Degraded leg: hold the last estimated load, no feedback on stale data.
             let f_ref = if flags.sensor_invalid[i] {
                 self.link_load_estimate_n[i]
@@ -320,7 +345,7 @@ mod tests {
         let alpha = (-ts / tq).exp();
         let mut at_tq = 0.0;
         for k in 1..=300 {
-            let e = obs.update(1.0, 0.0, &n, tq, alpha);
+            let e = obs.update(1.0, 0.0, 0.0, &n, tq, alpha);
             if k == 30 {
                 at_tq = e;
             }

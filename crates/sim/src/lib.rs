@@ -11,6 +11,7 @@
 pub mod control;
 pub mod experiment;
 pub mod field;
+pub mod identify;
 pub mod kinematics;
 pub mod operator;
 pub mod plant;

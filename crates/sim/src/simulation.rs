@@ -82,6 +82,7 @@ pub struct Simulation {
     wrench_true: Hand,
     end_stop: [bool; 6],
     plant_state: PlantState,
+    last_measurement: crate::control::Measurement,
     /// Mass and inertia of the upper platform.
     pub platform: PlatformInertia,
     numerical_resets: u64,
@@ -122,6 +123,11 @@ impl Simulation {
             wrench_true: Hand::zeros(),
             end_stop: [false; 6],
             plant_state: PlantState::rest(),
+            last_measurement: crate::control::Measurement {
+                displacement_m: Links::zeros(),
+                p1_pa: Links::zeros(),
+                p2_pa: Links::zeros(),
+            },
             platform: PlatformInertia::default(),
             numerical_resets: 0,
             supply_scale: 1.0,
@@ -193,6 +199,11 @@ impl Simulation {
         self.numerical_resets
     }
 
+    /// What the sensors read at the latest tick (after the A/D).
+    pub fn last_measurement(&self) -> &crate::control::Measurement {
+        &self.last_measurement
+    }
+
     /// Valve voltages applied now (V).
     pub fn valve_v(&self) -> Links {
         self.valve_v
@@ -231,6 +242,7 @@ impl Simulation {
             p2_pa: Links::from_fn(|i, _| self.rod_sensors[i].read(self.cylinders[i].p2_pa, &mut self.rng)),
         };
         self.valve_v = self.controller.tick(&self.geometry, &self.field, &meas);
+        self.last_measurement = meas;
         self.integrate_plant(self.sample_period_s());
         self.ticks += 1;
         self.time_s = self.ticks as f64 * self.sample_period_s();
