@@ -43,7 +43,8 @@ fn fs_main(in: VsOut) -> @location(0) vec4<f32> {
     let size = f32(textureDimensions(lut).x);
     let u = (t * (size - 1.0) + 0.5) / size;
     let base = textureSampleLevel(lut, lut_sampler, vec2<f32>(u, 0.5), 0.0).rgb;
-    let material = vec4<f32>(0.0, 40.0, 0.25, field.params.z);
+    // No specular: highlights would shift the colours away from the colour bar.
+    let material = vec4<f32>(0.0, 1.0, 0.0, field.params.z);
     var c = shade(base, in.normal, in.world_pos, material);
     let levels = t * field.params.w;
     let f = fract(levels);

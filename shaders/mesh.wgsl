@@ -19,6 +19,9 @@ struct InstanceIn {
     // Linear rgb and opacity.
     @location(9) colour: vec4<f32>,
     @location(10) material: vec4<f32>,
+    // x: radius (model units) where the opacity starts fading out towards
+    // radius 1, 0 for a hard edge; yzw: unused.
+    @location(11) params: vec4<f32>,
 };
 
 struct VsOut {
@@ -27,6 +30,8 @@ struct VsOut {
     @location(1) normal: vec3<f32>,
     @location(2) colour: vec4<f32>,
     @location(3) material: vec4<f32>,
+    @location(4) local_pos: vec3<f32>,
+    @location(5) params: vec4<f32>,
 };
 
 @vertex
@@ -40,6 +45,8 @@ fn vs_main(v: VertexIn, inst: InstanceIn) -> VsOut {
     out.normal = normal_from_model * v.normal;
     out.colour = inst.colour;
     out.material = inst.material;
+    out.local_pos = v.position;
+    out.params = inst.params;
     return out;
 }
 
@@ -52,6 +59,9 @@ fn fs_main(in: VsOut) -> @location(0) vec4<f32> {
     if (alpha < 0.999) {
         let ndv = abs(dot(normalize(in.normal), normalize(scene.eye_world.xyz - in.world_pos)));
         alpha = mix(alpha, 1.0, 0.8 * pow(1.0 - ndv, 2.0));
+    }
+    if (in.params.x > 0.0) {
+        alpha = alpha * (1.0 - smoothstep(in.params.x, 1.0, length(in.local_pos.xy)));
     }
     return vec4<f32>(encode_output(c), alpha);
 }

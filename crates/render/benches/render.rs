@@ -1,1 +1,86 @@
-fn main() {}
+//! Frame time of headless rendering: render + readback at 1280x720 and
+//! 640x360 (4x MSAA), and PNG encoding of a frame, as medians.
+//!
+//! `cargo bench -p compliance-render --bench render`. Without a GPU adapter
+//! it prints a warning and exits successfully.
+
+use std::time::{Duration, Instant};
+
+use compliance_render::{Gpu, OrbitCamera};
+use compliance_sim::{Scenario, Simulation};
+
+const WARM_UP: usize = 3;
+const FRAMES: usize = 30;
+
+fn median(mut samples: Vec<Duration>) -> Duration {
+    samples.sort();
+    samples[samples.len() / 2]
+}
+
+fn ms(d: Duration) -> f64 {
+    d.as_secs_f64() * 1e3
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    // `cargo bench` passes `--bench`; a plain `cargo test --benches` passes
+    // nothing we need to honour beyond running quickly.
+    let quick = std::env::args().any(|a| a == "--test");
+    let gpu = match Gpu::headless() {
+        Ok(gpu) => gpu,
+        Err(e) => {
+            eprintln!("WARNING: render bench SKIPPED: no GPU adapter ({e})");
+            return Ok(());
+        }
+    };
+    println!("adapter: {}", gpu.describe());
+    let mut sim = Simulation::new(Scenario::load("fig7")?);
+    sim.run_until(20.0);
+    let snapshot = sim.snapshot();
+    let camera = OrbitCamera::default();
+    let samples_per_pixel: u32 = std::env::var("BENCH_MSAA")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(4);
+    let mut renderer = gpu.renderer(samples_per_pixel)?;
+    let frames = if quick { 2 } else { FRAMES };
+
+    let mut last = None;
+    for (width, height) in [(1280u32, 720u32), (640, 360)] {
+        for _ in 0..WARM_UP {
+            gpu.render_rgba(&mut renderer, &snapshot, &camera, width, height)?;
+        }
+        let mut samples = Vec::with_capacity(frames);
+        for _ in 0..frames {
+            let start = Instant::now();
+            let image = gpu.render_rgba(&mut renderer, &snapshot, &camera, width, height)?;
+            samples.push(start.elapsed());
+            if width == 1280 {
+                last = Some(image);
+            }
+        }
+        let m = median(samples);
+        println!(
+            "render+readback {width}x{height} {samples_per_pixel}x MSAA: median {:.2} ms ({:.1} fps) over {frames} frames",
+            ms(m),
+            1.0 / m.as_secs_f64()
+        );
+    }
+
+    if let Some(image) = last {
+        let mut samples = Vec::with_capacity(frames);
+        let mut bytes = 0;
+        for _ in 0..frames.min(10) {
+            let mut out = std::io::Cursor::new(Vec::new());
+            let start = Instant::now();
+            image.write_to(&mut out, image::ImageFormat::Png)?;
+            samples.push(start.elapsed());
+            bytes = out.get_ref().len();
+        }
+        println!(
+            "PNG encode 1280x720: median {:.2} ms ({} KiB)",
+            ms(median(samples)),
+            bytes / 1024
+        );
+    }
+    Ok(())
+}

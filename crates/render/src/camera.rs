@@ -31,10 +31,10 @@ impl Default for OrbitCamera {
     /// slightly above, so the field sheet and all six legs are visible.
     fn default() -> Self {
         Self {
-            target: Vec3::new(0.0, 0.0, 0.040),
+            target: Vec3::new(0.0, 0.0, 0.036),
             yaw_rad: -0.62,
             pitch_rad: 0.55,
-            distance_m: 0.27,
+            distance_m: 0.29,
             fov_y_rad: 30f32.to_radians(),
         }
     }

@@ -134,6 +134,17 @@ impl Parts {
         self.add(Shape::Sphere, m, colour, material, false);
     }
 
+    /// A thin low-poly line from `from` to `to`.
+    fn line(&mut self, from: Vec3, to: Vec3, radius: f32, colour: [f32; 4]) {
+        self.add(
+            Shape::Tube,
+            along(from, to, radius),
+            colour,
+            Material::MARKER,
+            false,
+        );
+    }
+
     fn rod(&mut self, from: Vec3, to: Vec3, radius: f32, colour: [f32; 4], material: Material) {
         self.add(
             Shape::Cylinder,
@@ -182,6 +193,19 @@ pub fn build(snapshot: &Snapshot, camera: &OrbitCamera) -> Vec<Part> {
         srgb_hex(BASE_COLOUR, 1.0),
         Material::BRUSHED,
     );
+    // A soft contact shadow under the base: one disc fading out at its rim.
+    let shadow_r = base_r * 1.3;
+    let z = base_top - BASE_THICKNESS_M - 0.0012;
+    let disc = Mat4::from_scale_rotation_translation(
+        Vec3::new(shadow_r, shadow_r, 0.00005),
+        Quat::IDENTITY,
+        Vec3::new(0.0, 0.0, z),
+    );
+    p.list.push(Part {
+        shape: Shape::Cylinder,
+        instance: Instance::new(disc, [0.0, 0.0, 0.0, 0.55], Material::MATTE).with_soft_edge(0.62),
+        translucent: true,
+    });
     for b in s.base_joints_world_m.map(v3) {
         let foot = Vec3::new(b.x, b.y, base_top);
         p.rod(
@@ -297,7 +321,7 @@ pub fn build(snapshot: &Snapshot, camera: &OrbitCamera) -> Vec<Part> {
                 }
             });
             let lift = Vec3::Z * 0.0004;
-            p.rod(w[0] + lift, w[1] + lift, 0.00045, colour, Material::MARKER);
+            p.line(w[0] + lift, w[1] + lift, 0.00045, colour);
         }
     }
 
@@ -306,7 +330,7 @@ pub fn build(snapshot: &Snapshot, camera: &OrbitCamera) -> Vec<Part> {
         let colour = srgb_hex(TARGET_COLOUR, 1.0);
         p.sphere(t, 0.0018, colour, Material::MARKER);
         if (t - contact).length() > 0.0005 {
-            p.rod(contact, t, 0.00035, colour, Material::MARKER);
+            p.line(contact, t, 0.00035, colour);
         }
     }
 
@@ -427,10 +451,15 @@ mod tests {
             let (_, tip) = end_of(cone);
             assert!((tip - v3(s.fingertip_world_m)).length() < 0.002);
         }
+        let translucent: Vec<Shape> = parts
+            .iter()
+            .filter(|p| p.translucent)
+            .map(|p| p.shape)
+            .collect();
         assert_eq!(
-            parts.iter().filter(|p| p.translucent).count(),
-            1,
-            "only the fingertip is translucent"
+            translucent,
+            [Shape::Cylinder, Shape::Capsule],
+            "the shadow and the fingertip are translucent"
         );
     }
 

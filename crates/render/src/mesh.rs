@@ -33,11 +33,20 @@ pub enum Shape {
     Cone,
     /// Radius 1, hemisphere centres at z = 0 and z = [`CAPSULE_LENGTH`].
     Capsule,
+    /// A low-poly open cylinder (radius 1, z from 0 to 1) for thin lines
+    /// such as the trail, where hundreds are drawn.
+    Tube,
 }
 
 impl Shape {
     /// All shapes, in draw order.
-    pub const ALL: [Shape; 4] = [Shape::Cylinder, Shape::Sphere, Shape::Cone, Shape::Capsule];
+    pub const ALL: [Shape; 5] = [
+        Shape::Cylinder,
+        Shape::Sphere,
+        Shape::Cone,
+        Shape::Capsule,
+        Shape::Tube,
+    ];
 
     /// The mesh of this shape.
     pub fn mesh(self) -> MeshData {
@@ -46,6 +55,7 @@ impl Shape {
             Shape::Sphere => sphere(32, 16),
             Shape::Cone => cone(32),
             Shape::Capsule => capsule(32, 8, CAPSULE_LENGTH),
+            Shape::Tube => tube(8),
         }
     }
 }
@@ -105,6 +115,20 @@ pub fn cylinder(segments: u32) -> MeshData {
     m.grid(first, 1, segments);
     m.disc(segments, 0.0, false);
     m.disc(segments, 1.0, true);
+    m
+}
+
+/// Open unit cylinder without caps: radius 1, z from 0 to 1.
+pub fn tube(segments: u32) -> MeshData {
+    let mut m = MeshData::default();
+    for z in [0.0, 1.0] {
+        for i in 0..=segments {
+            let a = i as f32 / segments as f32 * std::f32::consts::TAU;
+            let (s, c) = a.sin_cos();
+            m.push([c, s, z], [c, s, 0.0]);
+        }
+    }
+    m.grid(0, 1, segments);
     m
 }
 

@@ -19,11 +19,11 @@ pub struct FieldParams {
 }
 
 impl FieldParams {
-    /// The visible sheet: 90 % opaque, so what lies behind shows through;
+    /// The visible sheet: 92 % opaque, so what lies behind shows through;
     /// mostly emissive so the colours stay true to the colour bar; a line
     /// every tenth of the range.
     pub const VISIBLE: FieldParams = FieldParams {
-        params: [0.9, 0.22, 0.6, 10.0],
+        params: [0.92, 0.22, 0.7, 10.0],
     };
     /// The parts hidden behind opaque geometry, drawn faintly over it (x-ray),
     /// so a sheet cutting through the platform stays readable.

@@ -74,6 +74,9 @@ pub struct Instance {
     pub colour: [f32; 4],
     /// See [`Material`].
     pub material: [f32; 4],
+    /// x: model-space radius where opacity starts fading to 0 at radius 1
+    /// (0 = hard edge); yzw unused.
+    pub params: [f32; 4],
 }
 
 impl Instance {
@@ -101,14 +104,22 @@ impl Instance {
             ],
             colour,
             material: material.to_array(),
+            params: [0.0; 4],
         }
     }
 
+    /// The same instance with its opacity fading out from model radius
+    /// `start` to 1 (a soft shadow disc, for example).
+    pub fn with_soft_edge(mut self, start: f32) -> Self {
+        self.params[0] = start.clamp(0.0, 0.999);
+        self
+    }
+
     /// Vertex attributes of the instance buffer.
-    pub const ATTRIBUTES: [wgpu::VertexAttribute; 9] = wgpu::vertex_attr_array![
+    pub const ATTRIBUTES: [wgpu::VertexAttribute; 10] = wgpu::vertex_attr_array![
         2 => Float32x4, 3 => Float32x4, 4 => Float32x4, 5 => Float32x4,
         6 => Float32x4, 7 => Float32x4, 8 => Float32x4,
-        9 => Float32x4, 10 => Float32x4
+        9 => Float32x4, 10 => Float32x4, 11 => Float32x4
     ];
 }
 

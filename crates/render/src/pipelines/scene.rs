@@ -45,11 +45,11 @@ impl SceneUniforms {
             clip_from_world: clip_from_world.to_cols_array_2d(),
             eye_world: camera.eye().extend(1.0).to_array(),
             key_dir: key.extend(0.0).to_array(),
-            key_colour: scale(srgb_hex(0xfff4e6, 1.0), 0.85),
+            key_colour: scale(srgb_hex(0xfff4e6, 1.0), 0.95),
             fill_dir: fill.extend(0.0).to_array(),
             fill_colour: scale(srgb_hex(0xc8dcff, 1.0), 0.25),
-            sky_colour: scale(srgb_hex(0xb4c4d8, 1.0), 0.32),
-            ground_colour: scale(srgb_hex(0x6b6358, 1.0), 0.16),
+            sky_colour: scale(srgb_hex(0xb4c4d8, 1.0), 0.42),
+            ground_colour: scale(srgb_hex(0x6b6358, 1.0), 0.2),
             options: [if encode_srgb { 1.0 } else { 0.0 }, 0.0, 0.0, 0.0],
         }
     }

@@ -1,0 +1,442 @@
+//! Screenshot tests: fixed scenes rendered headless (real GPU or lavapipe).
+//!
+//! * Reference images in `screenshots/` at the workspace root are compared
+//!   under a tolerance: a pixel counts as different when any channel differs
+//!   by more than [`CHANNEL_TOLERANCE`], and at most [`MAX_DIFFERENT_FRACTION`]
+//!   of the pixels may differ. Two rasterisers (lavapipe, a real GPU) place
+//!   MSAA samples and round shading slightly differently, which moves edge
+//!   pixels and gradients by a few levels; a real regression (a part missing,
+//!   moved, recoloured, a label changed) touches far more than 0.5 % of a
+//!   640x360 frame (1152 pixels). On failure `<name>.actual.png` and
+//!   `<name>.diff.png` are written next to the reference.
+//!   `UPDATE_SCREENSHOTS=1` rewrites the references (also needed after an
+//!   intended change of the simulation, whose output the scenes show).
+//! * Checks that need no reference: the image is not uniform, the field's
+//!   peak colour shows where the peak projects, the platform moves on screen
+//!   when its height changes, rendering is deterministic, faults show in red.
+//!
+//! Without any GPU adapter the tests print a warning and pass, unless
+//! `REQUIRE_GPU_TESTS=1` (as in CI), where they fail.
+
+use std::path::PathBuf;
+use std::sync::OnceLock;
+
+use compliance_render::colormap::{self, viridis_u8};
+use compliance_render::{Gpu, OrbitCamera, RenderError, field_mesh};
+use compliance_sim::{Scenario, Simulation, Snapshot};
+use glam::{Mat4, Vec2, Vec3};
+use image::{Rgba, RgbaImage};
+
+/// Largest per-channel difference (0..255) that still counts as equal.
+const CHANNEL_TOLERANCE: u8 = 8;
+/// Largest share of pixels allowed to differ by more than that.
+const MAX_DIFFERENT_FRACTION: f64 = 0.005;
+const WIDTH: u32 = 640;
+const HEIGHT: u32 = 360;
+
+fn gpu() -> Option<&'static Gpu> {
+    static GPU: OnceLock<Result<Gpu, String>> = OnceLock::new();
+    match GPU.get_or_init(|| Gpu::headless().map_err(|e| e.to_string())) {
+        Ok(gpu) => Some(gpu),
+        Err(e) => {
+            if std::env::var("REQUIRE_GPU_TESTS").is_ok_and(|v| v == "1") {
+                panic!("REQUIRE_GPU_TESTS=1 but no GPU adapter could be opened: {e}");
+            }
+            eprintln!("WARNING: screenshot tests SKIPPED: no GPU adapter ({e})");
+            None
+        }
+    }
+}
+
+/// The camera of every screenshot, fixed here so that a change of
+/// `OrbitCamera::default()` does not invalidate the references.
+fn camera() -> OrbitCamera {
+    OrbitCamera {
+        target: Vec3::new(0.0, 0.0, 0.036),
+        yaw_rad: -0.62,
+        pitch_rad: 0.55,
+        distance_m: 0.29,
+        fov_y_rad: 30f32.to_radians(),
+    }
+}
+
+fn snapshot(scenario: &str, t_s: f64) -> Snapshot {
+    let mut sim = Simulation::new(Scenario::load(scenario).expect("built-in scenario"));
+    sim.run_until(t_s);
+    sim.snapshot()
+}
+
+fn render(gpu: &Gpu, snapshot: &Snapshot, camera: &OrbitCamera) -> RgbaImage {
+    let mut renderer = gpu.renderer(4).expect("renderer");
+    gpu.render_rgba(&mut renderer, snapshot, camera, WIDTH, HEIGHT)
+        .expect("render")
+}
+
+fn screenshots_dir() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../screenshots")
+}
+
+/// Pixels whose largest channel difference exceeds the tolerance, and a
+/// visualisation: differences amplified, offending pixels in red.
+fn compare(actual: &RgbaImage, reference: &RgbaImage) -> (usize, RgbaImage) {
+    let mut diff = RgbaImage::new(actual.width(), actual.height());
+    let mut count = 0;
+    for (x, y, a) in actual.enumerate_pixels() {
+        let r = reference.get_pixel(x, y);
+        let d = (0..4).map(|c| a[c].abs_diff(r[c])).max().unwrap_or(0);
+        if d > CHANNEL_TOLERANCE {
+            count += 1;
+            diff.put_pixel(x, y, Rgba([255, 0, 0, 255]));
+        } else {
+            let v = d.saturating_mul(16);
+            diff.put_pixel(x, y, Rgba([v, v, v, 255]));
+        }
+    }
+    (count, diff)
+}
+
+fn check_reference(name: &str, actual: &RgbaImage) {
+    let dir = screenshots_dir();
+    let reference_path = dir.join(format!("{name}.png"));
+    if std::env::var("UPDATE_SCREENSHOTS").is_ok_and(|v| v == "1") {
+        std::fs::create_dir_all(&dir).expect("screenshots folder");
+        actual.save(&reference_path).expect("write reference");
+        eprintln!("updated {}", reference_path.display());
+        return;
+    }
+    let reference = match image::open(&reference_path) {
+        Ok(img) => img.to_rgba8(),
+        Err(e) => {
+            let actual_path = dir.join(format!("{name}.actual.png"));
+            let _ = actual.save(&actual_path);
+            panic!(
+                "no usable reference {} ({e}); wrote {}; run with UPDATE_SCREENSHOTS=1 to create it",
+                reference_path.display(),
+                actual_path.display()
+            );
+        }
+    };
+    assert_eq!(
+        reference.dimensions(),
+        actual.dimensions(),
+        "{name}: reference has another size"
+    );
+    let (count, diff) = compare(actual, &reference);
+    let allowed = (MAX_DIFFERENT_FRACTION * (actual.width() * actual.height()) as f64) as usize;
+    if count > allowed {
+        let actual_path = dir.join(format!("{name}.actual.png"));
+        let diff_path = dir.join(format!("{name}.diff.png"));
+        let _ = actual.save(&actual_path);
+        let _ = diff.save(&diff_path);
+        panic!(
+            "{name}: {count} pixels differ by more than {CHANNEL_TOLERANCE} (allowed {allowed}); see {} and {}",
+            actual_path.display(),
+            diff_path.display()
+        );
+    }
+}
+
+#[test]
+fn reference_fig7_at_20_s() {
+    let Some(gpu) = gpu() else { return };
+    check_reference("fig7_t20", &render(gpu, &snapshot("fig7", 20.0), &camera()));
+}
+
+#[test]
+fn reference_fig8_at_30_s() {
+    let Some(gpu) = gpu() else { return };
+    check_reference("fig8_t30", &render(gpu, &snapshot("fig8", 30.0), &camera()));
+}
+
+fn luminance(p: &Rgba<u8>) -> f64 {
+    0.2126 * p[0] as f64 + 0.7152 * p[1] as f64 + 0.0722 * p[2] as f64
+}
+
+#[test]
+fn image_is_not_uniform() {
+    let Some(gpu) = gpu() else { return };
+    let img = render(gpu, &snapshot("fig7", 20.0), &camera());
+    let distinct: std::collections::HashSet<[u8; 4]> = img.pixels().map(|p| p.0).collect();
+    let n = (WIDTH * HEIGHT) as f64;
+    let mean = img.pixels().map(luminance).sum::<f64>() / n;
+    let std = (img
+        .pixels()
+        .map(|p| (luminance(p) - mean).powi(2))
+        .sum::<f64>()
+        / n)
+        .sqrt();
+    assert!(
+        distinct.len() > 2000,
+        "only {} distinct colours",
+        distinct.len()
+    );
+    assert!(std > 15.0, "luminance standard deviation {std:.1}");
+    assert!(
+        mean > 30.0 && mean < 200.0,
+        "mean luminance {mean:.1}: too dark or washed out"
+    );
+}
+
+fn colour_distance(p: &Rgba<u8>, c: [u8; 3]) -> f32 {
+    (0..3)
+        .map(|k| (p[k] as f32 - c[k] as f32).powi(2))
+        .sum::<f32>()
+        .sqrt()
+}
+
+/// Smallest distance to `colour` within `radius` pixels of `centre`.
+fn nearest_colour(img: &RgbaImage, centre: Vec2, radius: i32, colour: [u8; 3]) -> f32 {
+    let mut best = f32::MAX;
+    for dy in -radius..=radius {
+        for dx in -radius..=radius {
+            let (x, y) = (centre.x as i32 + dx, centre.y as i32 + dy);
+            if x >= 0 && y >= 0 && (x as u32) < img.width() && (y as u32) < img.height() {
+                best = best.min(colour_distance(img.get_pixel(x as u32, y as u32), colour));
+            }
+        }
+    }
+    best
+}
+
+/// The pixel within `radius` of `centre` closest to `colour`.
+fn best_pixel(img: &RgbaImage, centre: Vec2, radius: i32, colour: [u8; 3]) -> Rgba<u8> {
+    let mut best = (f32::MAX, Rgba([0, 0, 0, 0]));
+    for dy in -radius..=radius {
+        for dx in -radius..=radius {
+            let (x, y) = (centre.x as i32 + dx, centre.y as i32 + dy);
+            if x >= 0 && y >= 0 && (x as u32) < img.width() && (y as u32) < img.height() {
+                let p = *img.get_pixel(x as u32, y as u32);
+                let d = colour_distance(&p, colour);
+                if d < best.0 {
+                    best = (d, p);
+                }
+            }
+        }
+    }
+    best.1
+}
+
+/// Where in 0..1 the colour map comes closest to `p`.
+fn decode_colour(p: &Rgba<u8>) -> f32 {
+    (0..=100)
+        .map(|i| i as f32 / 100.0)
+        .min_by(|a, b| {
+            colour_distance(p, viridis_u8(*a)).total_cmp(&colour_distance(p, viridis_u8(*b)))
+        })
+        .unwrap_or(0.0)
+}
+
+#[test]
+fn field_peak_colour_shows_where_the_peak_projects() {
+    let Some(gpu) = gpu() else { return };
+    // At 10 s the fingertip is 12 mm off the ridge, so nothing covers the
+    // peak. The peak (K > 95 % of the range) is only ~1.4 mm wide, so the
+    // camera looks down at it from 9 cm to give it a few pixels.
+    let s = snapshot("fig7", 10.0);
+    let (iu, iv) = field_mesh::peak_sample(&s.field).expect("peak");
+    let peak_world = field_mesh::sample_world(&s.field, s.standard_height_m, iu, iv);
+    let cam = OrbitCamera {
+        target: peak_world,
+        pitch_rad: 1.1,
+        distance_m: 0.09,
+        ..camera()
+    };
+    let img = render(gpu, &s, &cam);
+    let peak_px = cam
+        .project(peak_world, WIDTH, HEIGHT)
+        .expect("peak in front of the camera");
+    // The sheet is 92 % opaque and gently lit, so its colours sit within
+    // ~55 (RGB distance) of the colour map over the white platform; map
+    // entries a tenth of the range apart are ~70 apart near the top.
+    let top = colormap::top_colour_u8();
+    let near = nearest_colour(&img, peak_px, 3, top);
+    assert!(
+        near < 70.0,
+        "no pixel near {peak_px} is close to the top colour {top:?} (best distance {near:.0})"
+    );
+    let best = best_pixel(&img, peak_px, 3, top);
+    let decoded = decode_colour(&best);
+    assert!(
+        decoded >= 0.9,
+        "the peak's colour {best:?} decodes to {decoded:.2} of the range, not the top"
+    );
+    // Control: a corner of the grid, at the field's minimum, is far from it.
+    let corner_world = field_mesh::sample_world(&s.field, s.standard_height_m, 0, s.field.nv - 1);
+    let corner_px = cam
+        .project(corner_world, WIDTH, HEIGHT)
+        .expect("corner visible");
+    let corner_px = corner_px + (peak_px - corner_px).normalize() * 4.0;
+    let far = nearest_colour(&img, corner_px, 1, top);
+    eprintln!(
+        "distance to the top colour: {near:.0} at the peak {peak_px}, {far:.0} at the minimum {corner_px}"
+    );
+    assert!(
+        far > 150.0,
+        "the field's minimum at {corner_px} looks like its maximum ({far:.0})"
+    );
+    let bottom = viridis_u8(0.0);
+    assert!(
+        nearest_colour(&img, corner_px, 1, bottom) < far,
+        "the minimum is not closest to the bottom colour"
+    );
+}
+
+/// Copy of `s` with the platform (and what rides on it) lowered by `dz` metres.
+fn lowered(s: &Snapshot, dz: f32) -> Snapshot {
+    let mut out = s.clone();
+    out.world_from_platform[3][2] -= dz;
+    for j in &mut out.platform_joints_world_m {
+        j[2] -= dz;
+    }
+    out.fingertip_world_m[2] -= dz;
+    out
+}
+
+/// Centroid of near-white, unsaturated pixels (the platform's top) inside `bbox`.
+fn white_centroid(img: &RgbaImage, bbox: (Vec2, Vec2)) -> Option<Vec2> {
+    let (mut sum, mut n) = (Vec2::ZERO, 0.0);
+    for (x, y, p) in img.enumerate_pixels() {
+        let q = Vec2::new(x as f32, y as f32);
+        if q.cmplt(bbox.0).any() || q.cmpgt(bbox.1).any() {
+            continue;
+        }
+        let (lo, hi) = (p[0].min(p[1]).min(p[2]), p[0].max(p[1]).max(p[2]));
+        if lo > 195 && hi - lo < 25 {
+            sum += q;
+            n += 1.0;
+        }
+    }
+    (n > 200.0).then(|| sum / n)
+}
+
+#[test]
+fn platform_moves_down_on_screen_when_lowered() {
+    let Some(gpu) = gpu() else { return };
+    let cam = camera();
+    let rest = snapshot("fig8", 0.5);
+    let pressed = lowered(&rest, 0.010);
+    let centre = |s: &Snapshot| {
+        Mat4::from_cols_array_2d(&s.world_from_platform).transform_point3(Vec3::ZERO)
+    };
+    let a = cam.project(centre(&rest), WIDTH, HEIGHT).expect("visible");
+    let b = cam
+        .project(centre(&pressed), WIDTH, HEIGHT)
+        .expect("visible");
+    let projected = b.y - a.y;
+    assert!(
+        projected > 20.0,
+        "10 mm should move the platform well down the screen, moved {projected}"
+    );
+
+    // The same in pixels: the white top of the plate moves with it.
+    let r = rest.platform_radius_m;
+    let mut lo = Vec2::splat(f32::MAX);
+    let mut hi = Vec2::splat(f32::MIN);
+    for s in [&rest, &pressed] {
+        for k in 0..16 {
+            let ang = k as f32 / 16.0 * std::f32::consts::TAU;
+            let p = centre(s) + Vec3::new(r * ang.cos(), r * ang.sin(), 0.0);
+            let q = cam.project(p, WIDTH, HEIGHT).expect("visible");
+            lo = lo.min(q);
+            hi = hi.max(q);
+        }
+    }
+    let bbox = (lo - Vec2::splat(4.0), hi + Vec2::splat(4.0));
+    let img_rest = render(gpu, &rest, &cam);
+    let img_pressed = render(gpu, &pressed, &cam);
+    let ca = white_centroid(&img_rest, bbox).expect("platform top visible at rest");
+    let cb = white_centroid(&img_pressed, bbox).expect("platform top visible when lowered");
+    let measured = cb.y - ca.y;
+    assert!(
+        (measured - projected).abs() < 0.35 * projected,
+        "the white platform top moved {measured:.1} px, the projection says {projected:.1} px"
+    );
+    assert!(
+        (cb.x - ca.x).abs() < 0.35 * projected,
+        "sideways drift {:.1} px",
+        cb.x - ca.x
+    );
+}
+
+#[test]
+fn same_snapshot_gives_the_same_image() {
+    let Some(gpu) = gpu() else { return };
+    let s = snapshot("fig8", 12.0);
+    let mut renderer = gpu.renderer(4).expect("renderer");
+    let first = gpu
+        .render_rgba(&mut renderer, &s, &camera(), WIDTH, HEIGHT)
+        .expect("render");
+    // A frame of another scene and size in between must leave no trace.
+    gpu.render_rgba(&mut renderer, &snapshot("fig7", 3.0), &camera(), 320, 200)
+        .expect("render");
+    let second = gpu
+        .render_rgba(&mut renderer, &s, &camera(), WIDTH, HEIGHT)
+        .expect("render");
+    assert!(first == second, "two renders of one snapshot differ");
+}
+
+#[test]
+fn single_sampled_rendering_matches_msaa_closely() {
+    let Some(gpu) = gpu() else { return };
+    let s = snapshot("fig7", 20.0);
+    let msaa = render(gpu, &s, &camera());
+    let mut renderer = gpu.renderer(1).expect("renderer");
+    let single = gpu
+        .render_rgba(&mut renderer, &s, &camera(), WIDTH, HEIGHT)
+        .expect("render");
+    let (count, _) = compare(&single, &msaa);
+    assert!(
+        count < (WIDTH * HEIGHT / 10) as usize,
+        "{count} pixels differ: only edges should"
+    );
+}
+
+#[test]
+fn faults_are_listed_in_red() {
+    let Some(gpu) = gpu() else { return };
+    let mut s = snapshot("fig7", 5.0);
+    s.faults.clear();
+    let red = |img: &RgbaImage| {
+        img.pixels()
+            .filter(|p| p[0] > 200 && p[1] < 110 && p[2] < 110)
+            .count()
+    };
+    let clean = red(&render(gpu, &s, &camera()));
+    s.faults = vec![
+        compliance_sim::Fault::SupplyLow,
+        compliance_sim::Fault::ValveSaturated { leg: 3 },
+    ];
+    let faulty = red(&render(gpu, &s, &camera()));
+    assert!(
+        faulty > clean + 300,
+        "fault text adds only {} red pixels",
+        faulty.saturating_sub(clean)
+    );
+}
+
+#[test]
+fn bad_sizes_are_refused_with_clear_errors() {
+    let Some(gpu) = gpu() else { return };
+    let mut renderer = gpu.renderer(4).expect("renderer");
+    let s = snapshot("fig7", 0.0);
+    let zero = gpu.render_rgba(&mut renderer, &s, &camera(), 0, 100);
+    assert!(
+        matches!(zero, Err(RenderError::ZeroSize { .. })),
+        "{zero:?}"
+    );
+    let max = gpu.device.limits().max_texture_dimension_2d;
+    let huge = gpu.render_rgba(&mut renderer, &s, &camera(), max + 1, 16);
+    assert!(
+        matches!(huge, Err(RenderError::TooLarge { .. })),
+        "{huge:?}"
+    );
+    assert!(matches!(
+        gpu.renderer(2),
+        Err(RenderError::UnsupportedSampleCount(2))
+    ));
+    // The renderer still works after refusing.
+    assert!(
+        gpu.render_rgba(&mut renderer, &s, &camera(), 64, 48)
+            .is_ok()
+    );
+}
