@@ -53,6 +53,9 @@ pub enum RenderError {
     /// MSAA sample count other than 1 or 4.
     #[error("unsupported MSAA sample count {0}: use 1 or 4")]
     UnsupportedSampleCount(u32),
+    /// Frames of this format cannot be read back as RGBA8.
+    #[error("cannot read back {0:?} frames: render with an 8-bit RGBA or BGRA format")]
+    UnsupportedFormat(wgpu::TextureFormat),
     /// Reading the rendered image back failed.
     #[error("reading the frame back from the GPU failed: {0}")]
     Readback(String),

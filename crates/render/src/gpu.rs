@@ -37,6 +37,32 @@ fn type_rank(t: wgpu::DeviceType) -> u8 {
     }
 }
 
+/// The order in which to try the adapters `candidates` (name, type): only
+/// those whose name contains `wanted` (case-insensitive, when set and not
+/// blank), real GPUs before virtual and CPU ones, otherwise in the order found.
+/// Errs with the list of names when `wanted` matches none.
+pub fn adapter_order(
+    candidates: &[(String, wgpu::DeviceType)],
+    wanted: Option<&str>,
+) -> Result<Vec<usize>, String> {
+    let needle = wanted
+        .map(|w| w.trim().to_lowercase())
+        .filter(|w| !w.is_empty());
+    let mut order: Vec<usize> = (0..candidates.len())
+        .filter(|&i| {
+            needle
+                .as_ref()
+                .is_none_or(|n| candidates[i].0.to_lowercase().contains(n))
+        })
+        .collect();
+    if order.is_empty() && needle.is_some() {
+        let names: Vec<&str> = candidates.iter().map(|(n, _)| n.as_str()).collect();
+        return Err(names.join(", "));
+    }
+    order.sort_by_key(|&i| type_rank(candidates[i].1));
+    Ok(order)
+}
+
 /// Bytes per row of a copy of `width` RGBA8 pixels, padded to 256.
 pub fn padded_bytes_per_row(width: u32) -> u32 {
     (width * 4).div_ceil(ROW_ALIGN) * ROW_ALIGN
@@ -57,31 +83,25 @@ impl Gpu {
         let desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
         let backends = desc.backends;
         let instance = wgpu::Instance::new(desc);
-        let mut adapters = instance.enumerate_adapters(backends).await;
+        let adapters = instance.enumerate_adapters(backends).await;
         if adapters.is_empty() {
             return Err(RenderError::NoAdapter {
                 backends: format!("{backends:?}"),
             });
         }
-        let names = |adapters: &[wgpu::Adapter]| {
-            adapters
-                .iter()
-                .map(|a| format!("{} ({:?})", a.get_info().name, a.get_info().backend))
-                .collect::<Vec<_>>()
-                .join(", ")
-        };
-        if let Some(wanted) = std::env::var("WGPU_ADAPTER_NAME")
-            .ok()
-            .filter(|w| !w.trim().is_empty())
-        {
-            let available = names(&adapters);
-            let needle = wanted.trim().to_lowercase();
-            adapters.retain(|a| a.get_info().name.to_lowercase().contains(&needle));
-            if adapters.is_empty() {
-                return Err(RenderError::AdapterNotFound { wanted, available });
+        let candidates: Vec<(String, wgpu::DeviceType)> = adapters
+            .iter()
+            .map(|a| (a.get_info().name, a.get_info().device_type))
+            .collect();
+        let wanted = std::env::var("WGPU_ADAPTER_NAME").ok();
+        let order = adapter_order(&candidates, wanted.as_deref()).map_err(|available| {
+            RenderError::AdapterNotFound {
+                wanted: wanted.clone().unwrap_or_default(),
+                available,
             }
-        }
-        adapters.sort_by_key(|a| type_rank(a.get_info().device_type));
+        })?;
+        let mut slots: Vec<Option<wgpu::Adapter>> = adapters.into_iter().map(Some).collect();
+        let adapters: Vec<wgpu::Adapter> = order.iter().filter_map(|&i| slots[i].take()).collect();
         let mut last_error = None;
         for adapter in adapters {
             let info = adapter.get_info();
@@ -150,8 +170,10 @@ impl Gpu {
         Renderer::new(&self.device, &self.queue, OFFSCREEN_FORMAT, sample_count)
     }
 
-    /// Renders `snapshot` to a `width` x `height` RGBA image (sRGB), waiting for
-    /// the GPU. `renderer` must draw [`OFFSCREEN_FORMAT`] (see [`Self::renderer`]).
+    /// Renders `snapshot` to a `width` x `height` RGBA image (sRGB-encoded),
+    /// waiting for the GPU. The renderer may draw any 8-bit RGBA or BGRA
+    /// format, sRGB or not (the shaders encode for the latter); PNGs use
+    /// [`OFFSCREEN_FORMAT`] (see [`Self::renderer`]).
     pub fn render_rgba(
         &self,
         renderer: &mut Renderer,
@@ -161,12 +183,12 @@ impl Gpu {
         height: u32,
     ) -> Result<image::RgbaImage, RenderError> {
         check_size(width, height, self.device.limits().max_texture_dimension_2d)?;
-        if renderer.format() != OFFSCREEN_FORMAT {
-            return Err(RenderError::Readback(format!(
-                "the renderer draws {:?}; off-screen frames need {OFFSCREEN_FORMAT:?}",
-                renderer.format()
-            )));
-        }
+        let format = renderer.format();
+        let swap_red_blue = match format {
+            wgpu::TextureFormat::Rgba8Unorm | wgpu::TextureFormat::Rgba8UnormSrgb => false,
+            wgpu::TextureFormat::Bgra8Unorm | wgpu::TextureFormat::Bgra8UnormSrgb => true,
+            other => return Err(RenderError::UnsupportedFormat(other)),
+        };
         let size = wgpu::Extent3d {
             width,
             height,
@@ -178,7 +200,7 @@ impl Gpu {
             mip_level_count: 1,
             sample_count: 1,
             dimension: wgpu::TextureDimension::D2,
-            format: OFFSCREEN_FORMAT,
+            format,
             usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
             view_formats: &[],
         });
@@ -242,6 +264,9 @@ impl Gpu {
             }
         }
         buffer.unmap();
+        if swap_red_blue {
+            pixels.chunks_exact_mut(4).for_each(|p| p.swap(0, 2));
+        }
         image::RgbaImage::from_raw(width, height, pixels).ok_or_else(|| {
             RenderError::Readback("pixel count does not match the image size".into())
         })
@@ -262,8 +287,19 @@ mod tests {
     }
 
     #[test]
-    fn real_gpus_rank_before_software() {
-        assert!(type_rank(wgpu::DeviceType::DiscreteGpu) < type_rank(wgpu::DeviceType::Cpu));
-        assert!(type_rank(wgpu::DeviceType::IntegratedGpu) < type_rank(wgpu::DeviceType::Cpu));
+    fn adapters_are_chosen_by_name_then_by_type() {
+        use wgpu::DeviceType::*;
+        let found = [
+            ("llvmpipe (LLVM 15.0.6, 256 bits)".to_string(), Cpu),
+            ("NVIDIA GeForce RTX 4090".to_string(), DiscreteGpu),
+            ("Intel(R) UHD Graphics 770".to_string(), IntegratedGpu),
+        ];
+        assert_eq!(adapter_order(&found, None), Ok(vec![1, 2, 0]));
+        assert_eq!(adapter_order(&found, Some("  ")), Ok(vec![1, 2, 0]));
+        assert_eq!(adapter_order(&found, Some("LLVMpipe")), Ok(vec![0]));
+        assert_eq!(adapter_order(&found, Some("intel")), Ok(vec![2]));
+        let err = adapter_order(&found, Some("radeon")).unwrap_err();
+        assert!(err.contains("llvmpipe") && err.contains("RTX"), "{err}");
+        assert_eq!(adapter_order(&[], None), Ok(vec![]));
     }
 }

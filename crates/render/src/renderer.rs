@@ -152,7 +152,10 @@ impl Renderer {
     }
 
     /// Like [`Self::render`] but records into the caller's `encoder` without
-    /// submitting (buffer uploads still go through `queue` and land before it).
+    /// submitting. Uniforms, instances and overlay go through
+    /// `queue.write_buffer`, which lands before the next submit: encode one
+    /// frame per renderer per submit (a second call before submitting would
+    /// overwrite the first one's data).
     #[allow(clippy::too_many_arguments)]
     pub fn encode(
         &mut self,
@@ -256,10 +259,10 @@ impl Renderer {
         }
         let instances: Vec<Instance> = parts.iter().map(|p| p.instance).collect();
         let bytes: &[u8] = bytemuck::cast_slice(&instances);
-        if !self
+        if self
             .instance_buffer
             .as_ref()
-            .is_some_and(|b| b.size() >= bytes.len() as u64)
+            .is_none_or(|b| b.size() < bytes.len() as u64)
         {
             self.instance_buffer = Some(device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("instances"),

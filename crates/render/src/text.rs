@@ -214,10 +214,7 @@ mod tests {
             let [x, y] = g.atlas_px;
             assert!(x + g.size_px[0] <= atlas.width && y + g.size_px[1] <= atlas.height);
         }
-        assert!(
-            atlas.pixels.iter().any(|&p| p == 255),
-            "no fully covered pixel"
-        );
+        assert!(atlas.pixels.contains(&255), "no fully covered pixel");
         assert!(atlas.glyph('°').is_some_and(|g| g.size_px[0] > 0));
     }
 

@@ -36,7 +36,26 @@ const HEIGHT: u32 = 360;
 
 fn gpu() -> Option<&'static Gpu> {
     static GPU: OnceLock<Result<Gpu, String>> = OnceLock::new();
-    match GPU.get_or_init(|| Gpu::headless().map_err(|e| e.to_string())) {
+    let gpu = GPU.get_or_init(|| {
+        let gpu = Gpu::headless().map_err(|e| e.to_string());
+        match &gpu {
+            // Straight to the process's stderr: the test harness captures
+            // `eprintln!` of passing tests, and this must be seen.
+            Err(e) => {
+                use std::io::Write;
+                let _ = writeln!(
+                    std::io::stderr(),
+                    "\nWARNING: screenshot tests SKIPPED: no GPU adapter ({e})\n"
+                );
+            }
+            Ok(gpu) => {
+                use std::io::Write;
+                let _ = writeln!(std::io::stderr(), "screenshot tests on {}", gpu.describe());
+            }
+        }
+        gpu
+    });
+    match gpu {
         Ok(gpu) => Some(gpu),
         Err(e) => {
             if std::env::var("REQUIRE_GPU_TESTS").is_ok_and(|v| v == "1") {
@@ -389,6 +408,37 @@ fn single_sampled_rendering_matches_msaa_closely() {
         count < (WIDTH * HEIGHT / 10) as usize,
         "{count} pixels differ: only edges should"
     );
+}
+
+#[test]
+fn non_srgb_and_bgra_targets_look_the_same() {
+    let Some(gpu) = gpu() else { return };
+    let s = snapshot("fig8", 30.0);
+    let reference = render(gpu, &s, &camera());
+    for format in [
+        wgpu::TextureFormat::Rgba8Unorm,
+        wgpu::TextureFormat::Bgra8UnormSrgb,
+        wgpu::TextureFormat::Bgra8Unorm,
+    ] {
+        let mut renderer =
+            compliance_render::Renderer::new(&gpu.device, &gpu.queue, format, 4).expect("renderer");
+        let img = gpu
+            .render_rgba(&mut renderer, &s, &camera(), WIDTH, HEIGHT)
+            .expect("render");
+        // Blending and MSAA resolve happen on encoded values in non-sRGB
+        // targets, which shifts translucent and edge pixels a little.
+        let (count, _) = compare(&img, &reference);
+        assert!(
+            count < (WIDTH * HEIGHT / 20) as usize,
+            "{format:?}: {count} pixels differ"
+        );
+        let mean =
+            |img: &RgbaImage| img.pixels().map(luminance).sum::<f64>() / (WIDTH * HEIGHT) as f64;
+        assert!(
+            (mean(&img) - mean(&reference)).abs() < 2.0,
+            "{format:?}: brightness differs"
+        );
+    }
 }
 
 #[test]
