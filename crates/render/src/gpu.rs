@@ -165,6 +165,17 @@ impl Gpu {
         )
     }
 
+    /// 4 (MSAA) on real GPUs, 1 on software rasterisers such as llvmpipe,
+    /// where 4x MSAA costs about three times the frame time (an interactive
+    /// window may prefer speed there; screenshots keep 4).
+    pub fn recommended_sample_count(&self) -> u32 {
+        if self.info.device_type == wgpu::DeviceType::Cpu {
+            1
+        } else {
+            4
+        }
+    }
+
     /// A renderer for off-screen frames ([`OFFSCREEN_FORMAT`]).
     pub fn renderer(&self, sample_count: u32) -> Result<Renderer, RenderError> {
         Renderer::new(&self.device, &self.queue, OFFSCREEN_FORMAT, sample_count)

@@ -7,6 +7,23 @@
 //! one code path. [`Gpu`] opens a headless device (a real GPU or Mesa's
 //! lavapipe) and reads frames back as images.
 //!
+//! ```no_run
+//! use compliance_render::{Gpu, OrbitCamera};
+//! use compliance_sim::{Scenario, Simulation};
+//!
+//! # fn main() -> Result<(), Box<dyn std::error::Error>> {
+//! let mut sim = Simulation::new(Scenario::load("fig7")?);
+//! sim.run_until(20.0);
+//! let gpu = Gpu::headless()?; // honours WGPU_BACKEND and WGPU_ADAPTER_NAME
+//! let mut renderer = gpu.renderer(4)?; // 4x MSAA, Rgba8UnormSrgb
+//! let image = gpu.render_rgba(&mut renderer, &sim.snapshot(), &OrbitCamera::default(), 640, 360)?;
+//! image.save("fig7.png")?;
+//! // In a window: Renderer::new(&device, &queue, surface_format, 4)?, then each
+//! // frame renderer.render(&device, &queue, &snapshot, &camera, &view, w, h)?.
+//! # Ok(())
+//! # }
+//! ```
+//!
 //! World units are metres, z up, in the base frame of the simulation.
 //! Transforms are named `to_from_from`: `world_from_platform`,
 //! `clip_from_world`, `world_from_model`.

@@ -121,8 +121,10 @@ impl Renderer {
         self.sample_count
     }
 
-    /// Draws `snapshot` seen by `camera` into `target_view` (`width` x `height`,
-    /// of this renderer's format), then submits the work to `queue`.
+    /// Draws `snapshot` seen by `camera` into `target_view`, then submits the
+    /// work to `queue`. The view must be of this renderer's format and exactly
+    /// `width` x `height` (its texture's size); zero or over-limit sizes are
+    /// refused with [`RenderError::ZeroSize`] / [`RenderError::TooLarge`].
     #[allow(clippy::too_many_arguments)]
     pub fn render(
         &mut self,
