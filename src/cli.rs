@@ -25,6 +25,21 @@ pub enum Command {
         #[arg(long, default_value = "out")]
         out: PathBuf,
     },
+    /// Open the desktop app (the default); with --frames, run a scripted drag and exit.
+    Gui {
+        /// Run this many frames with a scripted drag (deterministic, 1/60 s each), then exit.
+        #[arg(long)]
+        frames: Option<u64>,
+        /// With --frames: save the final window frame here (PNG); otherwise where screenshots go.
+        #[arg(long)]
+        screenshot: Option<PathBuf>,
+        /// Built-in scenario name or TOML path (default: free).
+        #[arg(long)]
+        scenario: Option<String>,
+        /// Window size in pixels, WIDTHxHEIGHT.
+        #[arg(long, value_parser = parse_size, default_value = "1280x720")]
+        size: (u32, u32),
+    },
 }
 
 /// Parses `WIDTHxHEIGHT`, each 1..=16384.

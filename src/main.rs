@@ -1,5 +1,6 @@
 //! compliance-display: simulate and show a haptic compliance display.
 
+mod app;
 mod cli;
 mod csv_out;
 mod experiment_cmd;
@@ -15,7 +16,10 @@ fn main() -> ExitCode {
     let cli = cli::Cli::parse();
     let result = match cli.command {
         Some(cli::Command::Experiment { scenario, out }) => experiment_cmd::run(&scenario, &out),
-        None => Err(anyhow::anyhow!("the desktop app is not built yet; try `compliance-display experiment fig7`")),
+        Some(cli::Command::Gui { frames, screenshot, scenario, size }) => {
+            app::run(app::GuiOptions { frames, screenshot, scenario, size })
+        }
+        None => app::run(app::GuiOptions::default()),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,46 @@
+#!/usr/bin/env bash
+# Smoke test of the desktop app in a real (virtual) window: runs 120 frames of
+# the scripted drag under Xvfb, captures the final window frame to PNG and
+# fails unless the PNG exists and is clearly not blank. The binary itself
+# measures the image (distinct colours, luma spread) and exits non-zero on a
+# blank frame; this script checks its output and the file again.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+bin=target/release/compliance-display
+png=target/gui-smoke.png
+log=target/gui-smoke.log
+
+if [ ! -x "$bin" ]; then
+  cargo build --release --locked
+fi
+command -v xvfb-run >/dev/null 2>&1 || { echo "gui-smoke: xvfb-run not found (apt-get install xvfb xauth)" >&2; exit 1; }
+
+rm -f "$png"
+status=0
+timeout 300 xvfb-run -a -s "-screen 0 1280x800x24" \
+  "$bin" gui --frames 120 --screenshot "$png" >"$log" 2>&1 || status=$?
+cat "$log" | grep -v ' WARN ' || true
+
+if [ "$status" -ne 0 ]; then
+  echo "gui-smoke: FAILED: the app exited with status $status" >&2
+  exit 1
+fi
+if [ ! -s "$png" ]; then
+  echo "gui-smoke: FAILED: $png was not written" >&2
+  exit 1
+fi
+size=$(stat -c %s "$png")
+# A uniform 1280x720 PNG compresses to a few kilobytes; a real frame is far larger.
+if [ "$size" -lt 50000 ]; then
+  echo "gui-smoke: FAILED: $png is only $size bytes (blank frame?)" >&2
+  exit 1
+fi
+stats=$(grep -E '^screenshot: ' "$log" || true)
+colours=$(sed -nE 's/.* ([0-9]+) colours.*/\1/p' <<<"$stats")
+if [ -z "$colours" ] || [ "$colours" -lt 1000 ]; then
+  echo "gui-smoke: FAILED: the frame has ${colours:-no} distinct colours" >&2
+  exit 1
+fi
+grep -E '^gui: [0-9]+ frames' "$log" >/dev/null || { echo "gui-smoke: FAILED: no frame-rate line" >&2; exit 1; }
+echo "gui-smoke: OK ($png, $size bytes, $colours colours)"

@@ -1,0 +1,442 @@
+//! The window's GPU side: instance, adapter, device, the presentation surface
+//! and its (re)configuration, offscreen colour targets and frame read-back.
+
+use std::sync::Arc;
+
+use anyhow::{Context, Result, anyhow, bail};
+use winit::window::Window;
+
+/// Format of the offscreen viewport texture the scene is drawn into. egui samples
+/// it through an `Rgba8Unorm` view (it expects gamma-encoded texels), the
+/// renderer writes through this sRGB view, so the colours come out right.
+pub const VIEWPORT_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+/// The view format egui reads the viewport texture through.
+pub const VIEWPORT_SAMPLE_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+
+/// Device, queue and the window surface.
+pub struct Gpu {
+    /// The adapter in use.
+    pub adapter: wgpu::Adapter,
+    /// The device.
+    pub device: wgpu::Device,
+    /// Its queue.
+    pub queue: wgpu::Queue,
+    /// The window's surface.
+    pub surface: wgpu::Surface<'static>,
+    /// The current surface configuration (width/height 0 while minimised).
+    pub config: wgpu::SurfaceConfiguration,
+    /// Whether the surface textures can be copied from (for screenshots).
+    pub surface_copy_src: bool,
+    /// Whether the surface is configured (false while the window has no area).
+    configured: bool,
+    instance: wgpu::Instance,
+    window: Arc<Window>,
+}
+
+/// What [`Gpu::acquire`] got.
+pub enum Acquired {
+    /// A texture to draw this frame into.
+    Frame(wgpu::SurfaceTexture),
+    /// Nothing to draw into this time (minimised, timeout, reconfigured): skip the frame.
+    Skip,
+}
+
+impl Gpu {
+    /// Sets up the GPU for `window`. Backends come from `WGPU_BACKEND` (default:
+    /// the primary ones, which include Vulkan; GL cannot present from Xvfb here),
+    /// the adapter from `WGPU_ADAPTER_NAME` when set.
+    pub fn new(
+        window: Arc<Window>,
+        display: winit::event_loop::OwnedDisplayHandle,
+        vsync: bool,
+    ) -> Result<Self> {
+        let mut desc = wgpu::InstanceDescriptor::new_with_display_handle(Box::new(display));
+        desc.backends = wgpu::Backends::PRIMARY;
+        let instance = wgpu::Instance::new(desc.with_env());
+        let surface = instance
+            .create_surface(window.clone())
+            .context("cannot create a drawing surface for the window")?;
+        let adapter = pick_adapter(&instance, &surface)?;
+        let info = adapter.get_info();
+        log::info!(
+            "adapter: {} ({:?}, {:?})",
+            info.name,
+            info.backend,
+            info.device_type
+        );
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("compliance-display app"),
+            required_features: wgpu::Features::empty(),
+            required_limits: wgpu::Limits::default().using_resolution(adapter.limits()),
+            ..Default::default()
+        }))
+        .with_context(|| format!("adapter {} could not create a device", info.name))?;
+        device.on_uncaptured_error(Arc::new(|e| log::error!("wgpu: {e}")));
+
+        let caps = surface.get_capabilities(&adapter);
+        let format = caps
+            .formats
+            .iter()
+            .copied()
+            .find(|f| {
+                matches!(
+                    f,
+                    wgpu::TextureFormat::Bgra8Unorm | wgpu::TextureFormat::Rgba8Unorm
+                )
+            })
+            .or_else(|| caps.formats.first().copied())
+            .ok_or_else(|| {
+                anyhow!(
+                    "the window surface offers no texture format on adapter {}",
+                    info.name
+                )
+            })?;
+        if !matches!(
+            format,
+            wgpu::TextureFormat::Bgra8UnormSrgb
+                | wgpu::TextureFormat::Rgba8UnormSrgb
+                | wgpu::TextureFormat::Bgra8Unorm
+                | wgpu::TextureFormat::Rgba8Unorm
+        ) {
+            bail!("the window surface only offers {format:?}; an 8-bit RGBA/BGRA format is needed");
+        }
+        let surface_copy_src = caps.usages.contains(wgpu::TextureUsages::COPY_SRC);
+        let usage = if surface_copy_src {
+            wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC
+        } else {
+            wgpu::TextureUsages::RENDER_ATTACHMENT
+        };
+        let size = window.inner_size();
+        let config = wgpu::SurfaceConfiguration {
+            usage,
+            format,
+            color_space: wgpu::SurfaceColorSpace::Auto,
+            width: size.width,
+            height: size.height,
+            present_mode: if vsync {
+                wgpu::PresentMode::AutoVsync
+            } else {
+                wgpu::PresentMode::AutoNoVsync
+            },
+            desired_maximum_frame_latency: 2,
+            alpha_mode: caps
+                .alpha_modes
+                .first()
+                .copied()
+                .unwrap_or(wgpu::CompositeAlphaMode::Auto),
+            view_formats: vec![],
+        };
+        let mut gpu = Self {
+            adapter,
+            device,
+            queue,
+            surface,
+            config,
+            surface_copy_src,
+            configured: false,
+            instance,
+            window,
+        };
+        gpu.resize(size.width, size.height);
+        Ok(gpu)
+    }
+
+    /// A one-line description of the adapter, for the UI.
+    pub fn adapter_summary(&self) -> String {
+        let i = self.adapter.get_info();
+        format!("{} ({:?})", i.name, i.backend)
+    }
+
+    /// Reconfigures the surface for a new window size; a zero side (minimised)
+    /// leaves it unconfigured until the window has an area again.
+    pub fn resize(&mut self, width: u32, height: u32) {
+        let max = self.device.limits().max_texture_dimension_2d;
+        self.config.width = width.min(max);
+        self.config.height = height.min(max);
+        if width == 0 || height == 0 {
+            self.configured = false;
+            return;
+        }
+        self.surface.configure(&self.device, &self.config);
+        self.configured = true;
+    }
+
+    /// The next surface texture, handling every way acquiring one can fail.
+    pub fn acquire(&mut self) -> Acquired {
+        if !self.configured {
+            return Acquired::Skip;
+        }
+        match self.surface.get_current_texture() {
+            wgpu::CurrentSurfaceTexture::Success(t) => Acquired::Frame(t),
+            wgpu::CurrentSurfaceTexture::Suboptimal(t) => {
+                // Draw this one; reconfigure for the next.
+                let size = self.window.inner_size();
+                if (size.width, size.height) != (self.config.width, self.config.height) {
+                    drop(t);
+                    self.resize(size.width, size.height);
+                    return Acquired::Skip;
+                }
+                Acquired::Frame(t)
+            }
+            wgpu::CurrentSurfaceTexture::Timeout | wgpu::CurrentSurfaceTexture::Occluded => {
+                Acquired::Skip
+            }
+            wgpu::CurrentSurfaceTexture::Outdated => {
+                let size = self.window.inner_size();
+                self.resize(size.width, size.height);
+                Acquired::Skip
+            }
+            wgpu::CurrentSurfaceTexture::Lost => {
+                match self.instance.create_surface(self.window.clone()) {
+                    Ok(s) => {
+                        self.surface = s;
+                        let size = self.window.inner_size();
+                        self.resize(size.width, size.height);
+                    }
+                    Err(e) => log::error!("surface lost and could not be recreated: {e}"),
+                }
+                Acquired::Skip
+            }
+            wgpu::CurrentSurfaceTexture::Validation => {
+                log::error!("validation error while acquiring the surface texture");
+                Acquired::Skip
+            }
+        }
+    }
+}
+
+/// Picks the adapter: the one named by `WGPU_ADAPTER_NAME` (substring, any case)
+/// or the default one, either way able to present to `surface`.
+fn pick_adapter(instance: &wgpu::Instance, surface: &wgpu::Surface<'_>) -> Result<wgpu::Adapter> {
+    if let Ok(wanted) = std::env::var("WGPU_ADAPTER_NAME") {
+        let adapters = pollster::block_on(instance.enumerate_adapters(wgpu::Backends::all()));
+        let names: Vec<String> = adapters.iter().map(|a| a.get_info().name).collect();
+        let lower = wanted.to_lowercase();
+        return adapters
+            .into_iter()
+            .find(|a| a.is_surface_supported(surface) && a.get_info().name.to_lowercase().contains(&lower))
+            .ok_or_else(|| {
+                anyhow!("WGPU_ADAPTER_NAME={wanted:?} matches no adapter that can draw to this window (found: {})", names.join(", "))
+            });
+    }
+    pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
+        power_preference: wgpu::PowerPreference::from_env().unwrap_or_default(),
+        force_fallback_adapter: false,
+        compatible_surface: Some(surface),
+        apply_limit_buckets: false,
+    }))
+    .map_err(|e| {
+        anyhow!(
+            "no GPU adapter can draw to this window ({e}); on Debian/Ubuntu install the software \
+             Vulkan driver with `apt-get install mesa-vulkan-drivers libvulkan1`, or set WGPU_BACKEND"
+        )
+    })
+}
+
+/// An offscreen colour texture with its render and sample views.
+pub struct ColourTarget {
+    /// The texture.
+    pub texture: wgpu::Texture,
+    /// View to render into (the texture's own format).
+    pub render_view: wgpu::TextureView,
+    /// View for sampling (`sample_format`).
+    pub sample_view: wgpu::TextureView,
+    /// Size in pixels.
+    pub size: (u32, u32),
+}
+
+impl ColourTarget {
+    /// A `width` x `height` texture of `format`, sampled as `sample_format`.
+    pub fn new(
+        device: &wgpu::Device,
+        label: &str,
+        (width, height): (u32, u32),
+        format: wgpu::TextureFormat,
+        sample_format: wgpu::TextureFormat,
+    ) -> Self {
+        let (width, height) = (width.max(1), height.max(1));
+        let view_formats: &[wgpu::TextureFormat] = if sample_format == format {
+            &[]
+        } else {
+            &[sample_format]
+        };
+        let texture = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some(label),
+            size: wgpu::Extent3d {
+                width,
+                height,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+                | wgpu::TextureUsages::TEXTURE_BINDING
+                | wgpu::TextureUsages::COPY_SRC,
+            view_formats,
+        });
+        let render_view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+        let sample_view = texture.create_view(&wgpu::TextureViewDescriptor {
+            format: Some(sample_format),
+            ..Default::default()
+        });
+        Self {
+            texture,
+            render_view,
+            sample_view,
+            size: (width, height),
+        }
+    }
+}
+
+/// A pending copy of a texture into a mappable buffer (rows 256-byte aligned).
+pub struct Readback {
+    buffer: wgpu::Buffer,
+    width: u32,
+    height: u32,
+    padded_row: u32,
+    bgra: bool,
+}
+
+impl Readback {
+    /// Records a copy of `texture` (8-bit RGBA or BGRA, `width` x `height`) into `encoder`.
+    pub fn record(
+        device: &wgpu::Device,
+        encoder: &mut wgpu::CommandEncoder,
+        texture: &wgpu::Texture,
+    ) -> Result<Self> {
+        let (width, height) = (texture.width(), texture.height());
+        let bgra = match texture.format() {
+            wgpu::TextureFormat::Bgra8Unorm | wgpu::TextureFormat::Bgra8UnormSrgb => true,
+            wgpu::TextureFormat::Rgba8Unorm | wgpu::TextureFormat::Rgba8UnormSrgb => false,
+            f => bail!("cannot read back a {f:?} texture"),
+        };
+        let row = width * 4;
+        let align = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+        let padded_row = row.div_ceil(align) * align;
+        let buffer = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("frame read-back"),
+            size: u64::from(padded_row) * u64::from(height),
+            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+            mapped_at_creation: false,
+        });
+        encoder.copy_texture_to_buffer(
+            wgpu::TexelCopyTextureInfo {
+                texture,
+                mip_level: 0,
+                origin: wgpu::Origin3d::ZERO,
+                aspect: wgpu::TextureAspect::All,
+            },
+            wgpu::TexelCopyBufferInfo {
+                buffer: &buffer,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(padded_row),
+                    rows_per_image: Some(height),
+                },
+            },
+            wgpu::Extent3d {
+                width,
+                height,
+                depth_or_array_layers: 1,
+            },
+        );
+        Ok(Self {
+            buffer,
+            width,
+            height,
+            padded_row,
+            bgra,
+        })
+    }
+
+    /// Waits for the copy (after the encoder was submitted) and returns the RGBA image.
+    pub fn finish(self, device: &wgpu::Device) -> Result<image::RgbaImage> {
+        let (tx, rx) = std::sync::mpsc::channel();
+        self.buffer.map_async(wgpu::MapMode::Read, .., move |r| {
+            let _ = tx.send(r);
+        });
+        device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| anyhow!("waiting for the GPU to finish the frame: {e}"))?;
+        rx.recv()
+            .map_err(|_| anyhow!("the read-back never completed"))?
+            .map_err(|e| anyhow!("mapping the read-back buffer failed: {e}"))?;
+        let mut rgba = Vec::with_capacity((self.width * self.height * 4) as usize);
+        {
+            let data = self
+                .buffer
+                .get_mapped_range(..)
+                .map_err(|e| anyhow!("read-back buffer: {e}"))?;
+            for row in 0..self.height as usize {
+                let start = row * self.padded_row as usize;
+                rgba.extend_from_slice(&data[start..start + self.width as usize * 4]);
+            }
+        }
+        self.buffer.unmap();
+        if self.bgra {
+            for px in rgba.chunks_exact_mut(4) {
+                px.swap(0, 2);
+            }
+        }
+        // The window is opaque: whatever alpha the surface holds, the image shows opaque pixels.
+        for px in rgba.chunks_exact_mut(4) {
+            px[3] = 255;
+        }
+        image::RgbaImage::from_raw(self.width, self.height, rgba)
+            .ok_or_else(|| anyhow!("read-back size mismatch"))
+    }
+}
+
+/// Statistics that tell a real frame from a blank one.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ImageStats {
+    /// Number of distinct colours (capped at 65536).
+    pub distinct_colours: usize,
+    /// Standard deviation of luma (0..255).
+    pub luma_std: f64,
+    /// Mean luma (0..255).
+    pub luma_mean: f64,
+}
+
+impl ImageStats {
+    /// Measures `img`.
+    pub fn of(img: &image::RgbaImage) -> Self {
+        let mut colours = std::collections::HashSet::new();
+        let (mut sum, mut sum2, mut n) = (0.0f64, 0.0f64, 0.0f64);
+        for p in img.pixels() {
+            if colours.len() < 65536 {
+                colours.insert([p[0], p[1], p[2]]);
+            }
+            let y = 0.2126 * f64::from(p[0]) + 0.7152 * f64::from(p[1]) + 0.0722 * f64::from(p[2]);
+            sum += y;
+            sum2 += y * y;
+            n += 1.0;
+        }
+        let mean = if n > 0.0 { sum / n } else { 0.0 };
+        let var = if n > 0.0 {
+            (sum2 / n - mean * mean).max(0.0)
+        } else {
+            0.0
+        };
+        Self {
+            distinct_colours: colours.len(),
+            luma_std: var.sqrt(),
+            luma_mean: mean,
+        }
+    }
+
+    /// True when the image is clearly not blank.
+    pub fn looks_rendered(&self) -> bool {
+        self.distinct_colours >= 16 && self.luma_std >= 4.0
+    }
+}
+
+/// Encodes `img` as PNG and writes it atomically to `path`.
+pub fn save_png(img: &image::RgbaImage, path: &std::path::Path) -> Result<()> {
+    let mut png = Vec::new();
+    img.write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
+        .with_context(|| format!("{}: PNG encoding failed", path.display()))?;
+    crate::output::write_atomic(path, &png)
+}

@@ -1,0 +1,269 @@
+//! Mouse and wheel in the 3D viewport: orbit (right drag), pan (middle drag),
+//! zoom (wheel), drag the fingertip's target (left drag on the platform) and
+//! set the pressing force (Ctrl/Shift + wheel).
+
+use compliance_render::OrbitCamera;
+use compliance_sim::Snapshot;
+use egui::{Event, MouseWheelUnit, PointerButton, Pos2, Rect, Response, Ui};
+use glam::{Vec2, Vec3};
+
+/// Half-extent of the box the dragged target is clamped to (hand frame, m).
+pub const REACH_M: f64 = 0.015;
+/// Range of the pressing force (N).
+pub const PRESS_RANGE_N: (f64, f64) = (0.0, 5.0);
+/// Pressing force change per wheel line with Ctrl or Shift (N).
+const PRESS_PER_LINE_N: f64 = 0.1;
+/// Orbit per point of mouse motion (rad).
+const ORBIT_RAD_PER_POINT: f32 = 0.008;
+/// Zoom exponent per point of wheel motion.
+const ZOOM_PER_POINT: f32 = 0.0025;
+/// Points per wheel "line".
+const POINTS_PER_LINE: f32 = 40.0;
+/// A left press this close to the platform centre (in platform radii) drags the
+/// target; farther away it orbits.
+const GRAB_RADII: f32 = 1.4;
+
+/// What a left drag is doing.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum LeftDrag {
+    /// Moving the operator's target.
+    Target,
+    /// Orbiting (pressed off the platform).
+    Orbit,
+}
+
+/// The operator's hand as the UI sets it, plus the drag in progress.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Interaction {
+    /// Target of the fingertip (hand frame, m); `None` leaves the scenario's own.
+    pub target_m: Option<[f64; 3]>,
+    /// Pressing force (N, 0..5).
+    pub press_n: f64,
+    /// Drop the target (back to the scenario's) when the drag ends.
+    pub release_on_mouse_up: bool,
+    left: Option<LeftDrag>,
+}
+
+impl Default for Interaction {
+    fn default() -> Self {
+        Self {
+            target_m: None,
+            press_n: 0.0,
+            release_on_mouse_up: false,
+            left: None,
+        }
+    }
+}
+
+/// Where the ray from `origin` along `dir` meets the horizontal plane at height `z`.
+pub fn ray_hits_plane_z(origin: Vec3, dir: Vec3, z: f32) -> Option<Vec3> {
+    if dir.z.abs() < 1e-6 {
+        return None;
+    }
+    let t = (z - origin.z) / dir.z;
+    (t > 0.0 && t.is_finite()).then(|| origin + dir * t)
+}
+
+/// World point to hand coordinates (no rotation: the target is a point), clamped
+/// to the reachable box of +/- [`REACH_M`].
+pub fn world_to_hand_clamped(p: Vec3, standard_height_m: f32) -> [f64; 3] {
+    let h = [
+        f64::from(p.x),
+        f64::from(p.y),
+        f64::from(p.z - standard_height_m),
+    ];
+    h.map(|v| {
+        if v.is_finite() {
+            v.clamp(-REACH_M, REACH_M)
+        } else {
+            0.0
+        }
+    })
+}
+
+/// Clamps a pressing force to [`PRESS_RANGE_N`] (non-finite becomes 0).
+pub fn clamp_press(n: f64) -> f64 {
+    if n.is_finite() {
+        n.clamp(PRESS_RANGE_N.0, PRESS_RANGE_N.1)
+    } else {
+        0.0
+    }
+}
+
+impl Interaction {
+    /// True while a left drag moves the target.
+    pub fn dragging_target(&self) -> bool {
+        self.left == Some(LeftDrag::Target)
+    }
+
+    /// Handles this frame's input over the viewport image at `rect` (points),
+    /// showing `snapshot` through `camera`, `size_px` pixels big.
+    pub fn handle(
+        &mut self,
+        ui: &Ui,
+        response: &Response,
+        rect: Rect,
+        size_px: (u32, u32),
+        camera: &mut OrbitCamera,
+        snapshot: &Snapshot,
+    ) {
+        let (w, h) = size_px;
+        let to_px = |p: Pos2| {
+            let rel = p - rect.min;
+            Vec2::new(
+                rel.x / rect.width().max(1.0) * w as f32,
+                rel.y / rect.height().max(1.0) * h as f32,
+            )
+        };
+        let px_per_point = h as f32 / rect.height().max(1.0);
+        let (pressed, down, pos, delta) = ui.input(|i| {
+            (
+                i.pointer.primary_pressed(),
+                i.pointer.primary_down(),
+                i.pointer.interact_pos(),
+                i.pointer.delta(),
+            )
+        });
+        let plane_z = snapshot.fingertip_world_m[2];
+        let hit_at = |p: Pos2, cam: &OrbitCamera| {
+            let (o, d) = cam.screen_ray(to_px(p), w, h);
+            ray_hits_plane_z(o, d, plane_z)
+        };
+
+        // Left button: grab the target on the platform, else orbit.
+        if pressed && response.hovered() {
+            if let Some(p) = pos {
+                let c = Vec3::from(snapshot.fingertip_world_m);
+                let near = hit_at(p, camera).is_some_and(|hit| {
+                    (hit - c).truncate().length()
+                        <= GRAB_RADII * snapshot.platform_radius_m.max(1e-3)
+                });
+                self.left = Some(if near {
+                    LeftDrag::Target
+                } else {
+                    LeftDrag::Orbit
+                });
+            }
+        }
+        if !down {
+            if self.left == Some(LeftDrag::Target) && self.release_on_mouse_up {
+                self.target_m = None;
+            }
+            self.left = None;
+        }
+        match (self.left, pos) {
+            (Some(LeftDrag::Target), Some(p)) => {
+                if let Some(hit) = hit_at(p, camera) {
+                    self.target_m = Some(world_to_hand_clamped(hit, snapshot.standard_height_m));
+                }
+            }
+            (Some(LeftDrag::Orbit), _) => camera.orbit(
+                -delta.x * ORBIT_RAD_PER_POINT,
+                delta.y * ORBIT_RAD_PER_POINT,
+            ),
+            _ => {}
+        }
+
+        if response.dragged_by(PointerButton::Secondary) {
+            let d = response.drag_delta();
+            camera.orbit(-d.x * ORBIT_RAD_PER_POINT, d.y * ORBIT_RAD_PER_POINT);
+        }
+        if response.dragged_by(PointerButton::Middle) {
+            let d = response.drag_delta() * px_per_point;
+            camera.pan(d.x, d.y, h as f32);
+        }
+
+        // Wheel: zoom, or with Ctrl/Shift the pressing force. Raw events keep the
+        // modifiers (egui would turn Ctrl+wheel into zoom, Shift+wheel sideways).
+        if response.hovered() {
+            let wheels: Vec<(f32, bool)> = ui.input(|i| {
+                i.raw
+                    .events
+                    .iter()
+                    .filter_map(|e| match e {
+                        Event::MouseWheel {
+                            unit,
+                            delta,
+                            modifiers,
+                            ..
+                        } => {
+                            let lines = match unit {
+                                MouseWheelUnit::Point => delta.y / POINTS_PER_LINE,
+                                MouseWheelUnit::Line => delta.y,
+                                MouseWheelUnit::Page => delta.y * 10.0,
+                            };
+                            // Shift may have moved the wheel onto the x axis.
+                            let lines = if lines == 0.0 && modifiers.shift {
+                                match unit {
+                                    MouseWheelUnit::Point => delta.x / POINTS_PER_LINE,
+                                    MouseWheelUnit::Line => delta.x,
+                                    MouseWheelUnit::Page => delta.x * 10.0,
+                                }
+                            } else {
+                                lines
+                            };
+                            Some((
+                                lines,
+                                modifiers.ctrl || modifiers.shift || modifiers.command,
+                            ))
+                        }
+                        _ => None,
+                    })
+                    .collect()
+            });
+            for (lines, press) in wheels {
+                if press {
+                    self.press_n = clamp_press(self.press_n + f64::from(lines) * PRESS_PER_LINE_N);
+                } else {
+                    camera.zoom((lines * POINTS_PER_LINE * ZOOM_PER_POINT).exp());
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ray_meets_plane() {
+        let hit = ray_hits_plane_z(Vec3::new(0.0, 0.0, 1.0), Vec3::new(0.0, 0.6, -0.8), 0.2)
+            .expect("hits");
+        assert!((hit - Vec3::new(0.0, 0.6, 0.2)).length() < 1e-5);
+        assert!(
+            ray_hits_plane_z(Vec3::new(0.0, 0.0, 1.0), Vec3::new(1.0, 0.0, 0.0), 0.2).is_none()
+        );
+        assert!(
+            ray_hits_plane_z(Vec3::new(0.0, 0.0, 1.0), Vec3::new(0.0, 0.0, 1.0), 0.2).is_none(),
+            "behind"
+        );
+    }
+
+    #[test]
+    fn hand_coordinates_are_clamped() {
+        let h = world_to_hand_clamped(Vec3::new(0.004, -0.2, 0.061), 0.060);
+        assert!((h[0] - 0.004).abs() < 1e-9);
+        assert_eq!(h[1], -REACH_M);
+        assert!((h[2] - 0.001).abs() < 1e-6);
+        assert_eq!(world_to_hand_clamped(Vec3::splat(f32::NAN), 0.06), [0.0; 3]);
+    }
+
+    #[test]
+    fn press_is_clamped() {
+        assert_eq!(clamp_press(7.0), 5.0);
+        assert_eq!(clamp_press(-1.0), 0.0);
+        assert_eq!(clamp_press(f64::NAN), 0.0);
+    }
+
+    #[test]
+    fn camera_round_trip_through_the_plane() {
+        // A point on the platform plane, projected and cast back, lands on itself.
+        let cam = OrbitCamera::default();
+        let p = Vec3::new(0.006, -0.004, 0.06);
+        let px = cam.project(p, 800, 500).expect("visible");
+        let (o, d) = cam.screen_ray(px, 800, 500);
+        let hit = ray_hits_plane_z(o, d, p.z).expect("hits");
+        assert!((hit - p).length() < 1e-5, "{hit} vs {p}");
+    }
+}

@@ -1,0 +1,535 @@
+//! The desktop app: a winit window with egui panels around a 3D viewport that
+//! the render crate draws offscreen, live plots, and a simulation running at
+//! its own fixed rate.
+//!
+//! `gui --frames N` runs N frames with a scripted drag (deterministic: 1/60 s
+//! of simulated time per frame), optionally saves the last frame as PNG, prints
+//! the measured frame rate and exits.
+
+mod editors;
+mod gpu;
+mod interaction;
+mod model;
+mod painter;
+mod panels;
+mod plots;
+mod script;
+mod sim_driver;
+mod style;
+mod viewport;
+
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use anyhow::{Context, Result, anyhow};
+use compliance_sim::{Scenario, Snapshot};
+use winit::application::ApplicationHandler;
+use winit::dpi::PhysicalSize;
+use winit::event::WindowEvent;
+use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
+use winit::window::{Window, WindowId};
+
+use gpu::{Acquired, ColourTarget, Gpu, ImageStats, Readback};
+use model::{Model, Msg};
+use painter::UiPainter;
+use panels::ViewportSlot;
+use script::{FRAME_DT_S, Script};
+use viewport::Viewport;
+
+/// Background behind the panels: the panels are drawn without a fill of their
+/// own (see [`style`]), so this is their colour, in gamma space like egui's.
+const CLEAR: wgpu::Color = style::PANEL_BG;
+
+/// What `compliance-display gui` (or no subcommand) was asked to do.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GuiOptions {
+    /// Run this many frames with a scripted drag, then exit.
+    pub frames: Option<u64>,
+    /// With `frames`: save the final frame here; otherwise where screenshots go.
+    pub screenshot: Option<PathBuf>,
+    /// Built-in name or TOML path (default `free`).
+    pub scenario: Option<String>,
+    /// Window size in physical pixels.
+    pub size: (u32, u32),
+}
+
+impl Default for GuiOptions {
+    fn default() -> Self {
+        Self {
+            frames: None,
+            screenshot: None,
+            scenario: None,
+            size: (1280, 720),
+        }
+    }
+}
+
+/// Opens the app and runs it until the window closes (or the scripted frames end).
+pub fn run(opts: GuiOptions) -> Result<()> {
+    let source = opts.scenario.clone().unwrap_or_else(|| "free".into());
+    let scenario = Scenario::load(&source).map_err(|e| anyhow!("{e}"))?;
+    if let Some(p) = &opts.screenshot {
+        let dir = p
+            .parent()
+            .filter(|d| !d.as_os_str().is_empty())
+            .unwrap_or(std::path::Path::new("."));
+        if !dir.is_dir() {
+            anyhow::bail!("{}: folder {} does not exist", p.display(), dir.display());
+        }
+    }
+    if opts.frames == Some(0) {
+        anyhow::bail!("--frames must be at least 1");
+    }
+    let event_loop = EventLoop::new()
+        .context("cannot connect to the display (is DISPLAY or WAYLAND_DISPLAY set?)")?;
+    event_loop.set_control_flow(ControlFlow::Poll);
+    let mut app = App::new(opts, Model::new(scenario, &source));
+    event_loop
+        .run_app(&mut app)
+        .context("the window's event loop failed")?;
+    app.outcome.unwrap_or(Ok(()))
+}
+
+/// The window and everything that draws into it.
+struct Running {
+    window: Arc<Window>,
+    gpu: Gpu,
+    egui_ctx: egui::Context,
+    egui_state: egui_winit::State,
+    painter: UiPainter,
+    viewport: Viewport,
+}
+
+/// Wall time spent per stage, summed over a scripted run.
+#[derive(Debug, Default)]
+struct Profile {
+    sim_s: f64,
+    ui_s: f64,
+    record_s: f64,
+    gpu_s: f64,
+}
+
+/// Frames left out of the steady-state frame rate (shader compilation, first layout).
+const WARM_UP_FRAMES: u64 = 10;
+
+struct App {
+    opts: GuiOptions,
+    model: Model,
+    running: Option<Running>,
+    outcome: Option<Result<()>>,
+    script: Option<Script>,
+    frame_index: u64,
+    script_pressed: bool,
+    last_viewport_rect: Option<egui::Rect>,
+    started: Option<Instant>,
+    warm_start: Option<Instant>,
+    profile: Profile,
+}
+
+impl App {
+    fn new(opts: GuiOptions, model: Model) -> Self {
+        let script = opts.frames.map(Script::new);
+        Self {
+            opts,
+            model,
+            running: None,
+            outcome: None,
+            script,
+            frame_index: 0,
+            script_pressed: false,
+            last_viewport_rect: None,
+            started: None,
+            warm_start: None,
+            profile: Profile::default(),
+        }
+    }
+
+    fn fail(&mut self, event_loop: &ActiveEventLoop, e: anyhow::Error) {
+        self.outcome = Some(Err(e));
+        event_loop.exit();
+    }
+
+    fn open(&mut self, event_loop: &ActiveEventLoop) -> Result<Running> {
+        let (w, h) = self.opts.size;
+        let attrs = Window::default_attributes()
+            .with_title("Compliance display — pneumatic Stewart platform")
+            .with_inner_size(PhysicalSize::new(w, h))
+            .with_min_inner_size(PhysicalSize::new(640, 400));
+        let window = Arc::new(
+            event_loop
+                .create_window(attrs)
+                .context("cannot open a window")?,
+        );
+        let gpu = Gpu::new(
+            window.clone(),
+            event_loop.owned_display_handle(),
+            self.script.is_none(),
+        )?;
+        let egui_ctx = egui::Context::default();
+        style::install(&egui_ctx);
+        let max_side = gpu.device.limits().max_texture_dimension_2d as usize;
+        let egui_state = egui_winit::State::new(
+            egui_ctx.clone(),
+            egui::ViewportId::ROOT,
+            &window,
+            Some(window.scale_factor() as f32),
+            window.theme(),
+            Some(max_side),
+        );
+        let mut painter = UiPainter::from_env(&gpu.device, gpu.config.format)?;
+        let viewport = Viewport::new(
+            &gpu.device,
+            &gpu.queue,
+            &mut painter,
+            (w / 2, h / 2),
+            viewport::default_sample_count(&gpu.adapter),
+        )?;
+        if let Some(v) = std::env::var("COMPLIANCE_RENDER_SCALE")
+            .ok()
+            .and_then(|v| v.parse::<f32>().ok())
+        {
+            self.model.render_scale = v.clamp(0.25, 1.0);
+        }
+        self.model.adapter = format!("{}, {}", gpu.adapter_summary(), painter.name());
+        Ok(Running {
+            window,
+            gpu,
+            egui_ctx,
+            egui_state,
+            painter,
+            viewport,
+        })
+    }
+
+    /// One frame: advance the simulation, lay out the UI, draw, present.
+    fn frame(&mut self, event_loop: &ActiveEventLoop) {
+        let Some(r) = self.running.as_mut() else {
+            return;
+        };
+        let started = *self.started.get_or_insert_with(Instant::now);
+        let m = &mut self.model;
+        let wall_dt = m.stats.tick();
+        let dt = if self.script.is_some() {
+            FRAME_DT_S
+        } else {
+            wall_dt
+        };
+        if let Some(s) = &self.script {
+            m.interaction.press_n = s.press_n;
+        }
+        let t0 = Instant::now();
+        if self.frame_index == WARM_UP_FRAMES {
+            self.warm_start = Some(t0);
+        }
+        m.driver.apply_input(&m.operator_input());
+        m.driver.advance(dt, self.script.is_some());
+        let snapshot = m.driver.sim.snapshot();
+        self.profile.sim_s += t0.elapsed().as_secs_f64();
+        let t1 = Instant::now();
+
+        let mut raw = r.egui_state.take_egui_input(&r.window);
+        if let Some(s) = &self.script {
+            let events = s.events(
+                self.frame_index,
+                self.script_pressed,
+                self.last_viewport_rect,
+                r.viewport.size(),
+                &m.camera,
+                &snapshot,
+            );
+            self.script_pressed |= events
+                .iter()
+                .any(|e| matches!(e, egui::Event::PointerButton { pressed: true, .. }));
+            raw.events.extend(events);
+            raw.time = Some(self.frame_index as f64 * FRAME_DT_S);
+        }
+        let mut slot = ViewportSlot {
+            texture_id: r.viewport.texture_id,
+            size_px: r.viewport.size(),
+            wanted_px: r.viewport.size(),
+            rect: None,
+        };
+        let full = r.egui_ctx.run_ui(raw, |ui| {
+            shortcuts(ui, m);
+            panels::build(ui, m, &snapshot, &mut slot);
+        });
+        self.last_viewport_rect = slot.rect;
+        r.egui_state
+            .handle_platform_output(&r.window, full.platform_output);
+        r.viewport
+            .ensure_size(&r.gpu.device, &mut r.painter, slot.wanted_px);
+
+        let last_scripted = self
+            .script
+            .is_some_and(|s| self.frame_index + 1 >= s.frames);
+        let capture_to = if last_scripted {
+            self.opts.screenshot.clone()
+        } else if std::mem::take(&mut m.screenshot_requested) {
+            Some(
+                self.opts
+                    .screenshot
+                    .clone()
+                    .unwrap_or_else(|| m.next_screenshot_path()),
+            )
+        } else {
+            None
+        };
+
+        let ppp = full.pixels_per_point;
+        let jobs = r.egui_ctx.tessellate(full.shapes, ppp);
+        for (id, deltas) in &full.textures_delta.set {
+            for delta in deltas {
+                r.painter
+                    .update_texture(&r.gpu.device, &r.gpu.queue, *id, delta);
+            }
+        }
+        self.profile.ui_s += t1.elapsed().as_secs_f64();
+        let drawn = draw(
+            r,
+            &mut m.messages.output,
+            &snapshot,
+            &m.camera,
+            &jobs,
+            ppp,
+            capture_to.as_deref(),
+            &mut self.profile,
+        );
+        for id in &full.textures_delta.free {
+            r.painter.free_texture(id);
+        }
+        self.frame_index += 1;
+
+        match drawn {
+            Err(e) if self.script.is_some() => self.fail(event_loop, e),
+            Err(e) => log::error!("frame failed: {e:#}"),
+            Ok(false) if last_scripted => {} // not presented: the next frame captures
+            Ok(_) if last_scripted => {
+                let wall = started.elapsed().as_secs_f64();
+                let (w, h) = (r.gpu.config.width, r.gpu.config.height);
+                let n = self.frame_index;
+                let fps = n as f64 / wall.max(1e-9);
+                println!(
+                    "gui: {n} frames in {wall:.2} s = {fps:.1} fps ({w}x{h}, {})",
+                    self.model.adapter
+                );
+                if let Some(ws) = self.warm_start.filter(|_| n > WARM_UP_FRAMES) {
+                    let warm_n = n - WARM_UP_FRAMES;
+                    let warm = ws.elapsed().as_secs_f64().max(1e-9);
+                    println!(
+                        "gui: after {WARM_UP_FRAMES} warm-up frames: {:.1} fps",
+                        warm_n as f64 / warm
+                    );
+                }
+                let p = &self.profile;
+                let per = |x: f64| x * 1e3 / n as f64;
+                println!(
+                    "gui: per frame: sim {:.2} ms, UI {:.2} ms, recording {:.2} ms, GPU submit+present {:.2} ms",
+                    per(p.sim_s),
+                    per(p.ui_s),
+                    per(p.record_s),
+                    per(p.gpu_s)
+                );
+                print_state(&self.model, &snapshot);
+                self.outcome = Some(Ok(()));
+                event_loop.exit();
+            }
+            Ok(_) => {}
+        }
+        if let Some(Msg::Error(e)) = &self.model.messages.output {
+            if self.script.is_some() {
+                let e = anyhow!("{e}");
+                self.fail(event_loop, e);
+            }
+        }
+    }
+}
+
+/// Keyboard shortcuts that work while no text field has focus.
+fn shortcuts(ui: &egui::Ui, m: &mut Model) {
+    let typing = ui.ctx().egui_wants_keyboard_input();
+    let (f12, p, space) = ui.input(|i| {
+        (
+            i.key_pressed(egui::Key::F12),
+            i.key_pressed(egui::Key::P),
+            i.key_pressed(egui::Key::Space),
+        )
+    });
+    if f12 || (p && !typing) {
+        m.screenshot_requested = true;
+    }
+    if space && !typing {
+        m.driver.paused = !m.driver.paused;
+    }
+}
+
+/// Draws the scene and the UI into the next surface texture and presents it;
+/// `capture_to` also saves the frame as PNG. Returns whether a frame was presented.
+fn draw(
+    r: &mut Running,
+    output_msg: &mut Option<Msg>,
+    snapshot: &Snapshot,
+    camera: &compliance_render::OrbitCamera,
+    jobs: &[egui::ClippedPrimitive],
+    ppp: f32,
+    capture_to: Option<&std::path::Path>,
+    profile: &mut Profile,
+) -> Result<bool> {
+    let t0 = Instant::now();
+    let frame = match r.gpu.acquire() {
+        Acquired::Frame(f) => f,
+        Acquired::Skip => return Ok(false),
+    };
+    let (device, queue) = (&r.gpu.device, &r.gpu.queue);
+    let view = frame
+        .texture
+        .create_view(&wgpu::TextureViewDescriptor::default());
+    let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+        label: Some("app frame"),
+    });
+    if let Err(e) = r
+        .viewport
+        .encode(device, queue, &mut encoder, snapshot, camera)
+    {
+        log::error!("{e:#}");
+    }
+    let size_px = [r.gpu.config.width, r.gpu.config.height];
+    let mut commands = r
+        .painter
+        .prepare(device, queue, &mut encoder, jobs, size_px, ppp);
+    r.painter
+        .paint(&mut encoder, &view, CLEAR, jobs, size_px, ppp);
+    let readback = match capture_to {
+        None => None,
+        Some(_) if r.gpu.surface_copy_src => {
+            Some(Readback::record(device, &mut encoder, &frame.texture)?)
+        }
+        Some(_) => {
+            // The surface cannot be copied from: draw the same UI into a texture that can.
+            let size = (r.gpu.config.width, r.gpu.config.height);
+            let target = ColourTarget::new(
+                device,
+                "capture",
+                size,
+                r.gpu.config.format,
+                r.gpu.config.format,
+            );
+            r.painter
+                .paint(&mut encoder, &target.render_view, CLEAR, jobs, size_px, ppp);
+            Some(Readback::record(device, &mut encoder, &target.texture)?)
+        }
+    };
+    commands.push(encoder.finish());
+    let t1 = Instant::now();
+    profile.record_s += (t1 - t0).as_secs_f64();
+    queue.submit(commands);
+    r.window.pre_present_notify();
+    queue.present(frame);
+    profile.gpu_s += t1.elapsed().as_secs_f64();
+    if let (Some(rb), Some(path)) = (readback, capture_to) {
+        let result = rb.finish(device).and_then(|img| {
+            let stats = ImageStats::of(&img);
+            gpu::save_png(&img, path)?;
+            Ok((img.dimensions(), stats))
+        });
+        *output_msg = Some(match result {
+            Ok(((w, h), st)) => {
+                println!(
+                    "screenshot: {} ({w}x{h}, {} colours, luma mean {:.1} std {:.1})",
+                    path.display(),
+                    st.distinct_colours,
+                    st.luma_mean,
+                    st.luma_std
+                );
+                if st.looks_rendered() {
+                    Msg::Info(format!("saved {}", path.display()))
+                } else {
+                    Msg::Error(format!(
+                        "{}: the frame looks blank ({} colours)",
+                        path.display(),
+                        st.distinct_colours
+                    ))
+                }
+            }
+            Err(e) => Msg::Error(format!("screenshot failed: {e:#}")),
+        });
+    }
+    Ok(true)
+}
+
+/// The end state of a scripted run, for the log.
+fn print_state(m: &Model, s: &Snapshot) {
+    let mm = |v: f64| v * 1e3;
+    let target = m.interaction.target_m.map_or("none".to_string(), |t| {
+        format!("({:.2}, {:.2}) mm", mm(t[0]), mm(t[1]))
+    });
+    println!(
+        "sim: t = {:.2} s, {} ticks; target {target}; fingertip ({:.2}, {:.2}, {:.2}) mm; F_z true {:.3} N, est {:.3} N{}",
+        s.time_s,
+        m.driver.sim.ticks(),
+        mm(s.hand_pose[0]),
+        mm(s.hand_pose[1]),
+        mm(s.hand_pose[2]),
+        s.force_true_n[2],
+        s.force_est_n[2],
+        if m.driver.capped_frames > 0 {
+            format!("; tick cap hit in {} frames", m.driver.capped_frames)
+        } else {
+            String::new()
+        }
+    );
+}
+
+impl ApplicationHandler for App {
+    fn resumed(&mut self, event_loop: &ActiveEventLoop) {
+        if self.running.is_some() {
+            return;
+        }
+        match self.open(event_loop) {
+            Ok(r) => {
+                r.window.request_redraw();
+                self.running = Some(r);
+            }
+            Err(e) => self.fail(event_loop, e),
+        }
+    }
+
+    fn window_event(&mut self, event_loop: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
+        let Some(r) = self.running.as_mut() else {
+            return;
+        };
+        let _ = r.egui_state.on_window_event(&r.window, &event);
+        match event {
+            WindowEvent::CloseRequested => {
+                if self.outcome.is_none() && self.script.is_some() {
+                    self.outcome = Some(Err(anyhow!(
+                        "the window was closed before the scripted frames ended"
+                    )));
+                }
+                event_loop.exit();
+            }
+            WindowEvent::Resized(size) => {
+                r.gpu.resize(size.width, size.height);
+                r.window.request_redraw();
+            }
+            WindowEvent::RedrawRequested => self.frame(event_loop),
+            _ => {}
+        }
+    }
+
+    fn about_to_wait(&mut self, event_loop: &ActiveEventLoop) {
+        let Some(r) = self.running.as_ref() else {
+            return;
+        };
+        let size = r.window.inner_size();
+        if size.width == 0 || size.height == 0 || r.window.is_minimized() == Some(true) {
+            // Minimised: nothing to draw; the simulation catches up (capped) when shown.
+            event_loop.set_control_flow(ControlFlow::WaitUntil(
+                Instant::now() + Duration::from_millis(100),
+            ));
+        } else {
+            event_loop.set_control_flow(ControlFlow::Poll);
+        }
+        r.window.request_redraw();
+    }
+}

@@ -1,0 +1,287 @@
+//! [`Model`]: everything the app knows apart from the GPU, and the actions the
+//! panels trigger (load a scenario, apply a field or parameters, export CSV).
+
+use std::path::Path;
+use std::time::Instant;
+
+use compliance_render::OrbitCamera;
+use compliance_sim::Scenario;
+
+use super::editors::{FieldForm, ParamsForm};
+use super::interaction::Interaction;
+use super::sim_driver::{OperatorInput, SimDriver};
+
+/// A message shown under a control: information or a refusal.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Msg {
+    /// Went well.
+    Info(String),
+    /// Refused or failed (shown in red).
+    Error(String),
+}
+
+/// The messages of each panel section.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Messages {
+    /// Scenario picker.
+    pub scenario: Option<Msg>,
+    /// Field editor.
+    pub field: Option<Msg>,
+    /// Parameter editor.
+    pub params: Option<Msg>,
+    /// Screenshot and CSV export.
+    pub output: Option<Msg>,
+}
+
+/// Frame timing, measured over half-second windows.
+#[derive(Debug, Clone)]
+pub struct FrameStats {
+    /// Frames drawn so far.
+    pub frames: u64,
+    /// Smoothed frame time (ms).
+    pub frame_ms: f64,
+    /// Frames per second over the last window.
+    pub fps: f64,
+    last: Option<Instant>,
+    window_start: Option<Instant>,
+    window_frames: u32,
+}
+
+impl Default for FrameStats {
+    fn default() -> Self {
+        Self {
+            frames: 0,
+            frame_ms: 0.0,
+            fps: 0.0,
+            last: None,
+            window_start: None,
+            window_frames: 0,
+        }
+    }
+}
+
+impl FrameStats {
+    /// Marks the start of a frame; returns the wall time since the previous one (s).
+    pub fn tick(&mut self) -> f64 {
+        let now = Instant::now();
+        let dt = self
+            .last
+            .map_or(0.0, |l| now.duration_since(l).as_secs_f64());
+        self.last = Some(now);
+        self.frames += 1;
+        if dt > 0.0 {
+            let ms = dt * 1e3;
+            self.frame_ms = if self.frame_ms == 0.0 {
+                ms
+            } else {
+                0.9 * self.frame_ms + 0.1 * ms
+            };
+        }
+        let start = *self.window_start.get_or_insert(now);
+        self.window_frames += 1;
+        let w = now.duration_since(start).as_secs_f64();
+        if w >= 0.5 {
+            self.fps = f64::from(self.window_frames) / w;
+            self.window_start = Some(now);
+            self.window_frames = 0;
+        }
+        dt
+    }
+}
+
+/// The app's state apart from the GPU.
+pub struct Model {
+    /// The running simulation.
+    pub driver: SimDriver,
+    /// The name or path the scenario came from.
+    pub scenario_source: String,
+    /// The path typed into the "open file" field.
+    pub scenario_path: String,
+    /// The operator's hand.
+    pub interaction: Interaction,
+    /// The 3D camera.
+    pub camera: OrbitCamera,
+    /// Field editor.
+    pub field_form: FieldForm,
+    /// Parameter editor.
+    pub params_form: ParamsForm,
+    /// Where "Export CSV" writes.
+    pub csv_path: String,
+    /// Folder screenshots go to.
+    pub screenshot_dir: String,
+    /// Messages per section.
+    pub messages: Messages,
+    /// Frame timing.
+    pub stats: FrameStats,
+    /// A screenshot was asked for (button or key); taken after this frame is drawn.
+    pub screenshot_requested: bool,
+    /// The adapter, for the status line.
+    pub adapter: String,
+    /// Resolution of the 3D view relative to its on-screen size (0.5..1).
+    pub render_scale: f32,
+}
+
+impl Model {
+    /// A model running `scenario` (loaded from `source`).
+    pub fn new(scenario: Scenario, source: &str) -> Self {
+        Self {
+            field_form: FieldForm::from_field(&scenario.field),
+            params_form: ParamsForm::from_scenario(&scenario),
+            driver: SimDriver::new(scenario),
+            scenario_source: source.to_string(),
+            scenario_path: String::new(),
+            interaction: Interaction::default(),
+            camera: OrbitCamera::default(),
+            csv_path: "history.csv".into(),
+            screenshot_dir: ".".into(),
+            messages: Messages::default(),
+            stats: FrameStats::default(),
+            screenshot_requested: false,
+            adapter: String::new(),
+            render_scale: 1.0,
+        }
+    }
+
+    /// The operator input the UI sets now.
+    pub fn operator_input(&self) -> OperatorInput {
+        OperatorInput {
+            target_m: self.interaction.target_m,
+            press_n: self.interaction.press_n,
+        }
+    }
+
+    /// Loads a built-in by name or a TOML file by path; on error keeps the
+    /// current simulation and shows why.
+    pub fn load_scenario(&mut self, name_or_path: &str) {
+        let name = name_or_path.trim();
+        if name.is_empty() {
+            self.messages.scenario = Some(Msg::Error("type a TOML file path first".into()));
+            return;
+        }
+        match Scenario::load(name) {
+            Ok(s) => {
+                self.field_form = FieldForm::from_field(&s.field);
+                self.params_form = ParamsForm::from_scenario(&s);
+                self.messages = Messages {
+                    scenario: Some(Msg::Info(format!("loaded {}", s.name))),
+                    ..Messages::default()
+                };
+                self.interaction.target_m = None;
+                self.driver.rebuild(s);
+                self.scenario_source = name.to_string();
+            }
+            Err(e) => self.messages.scenario = Some(Msg::Error(e.to_string())),
+        }
+    }
+
+    /// Validates the field form and, if it passes, shows the new field.
+    pub fn apply_field(&mut self) {
+        match self.field_form.to_field() {
+            Ok(f) => {
+                self.driver.sim.set_field(f);
+                self.messages.field = Some(Msg::Info("field applied".into()));
+            }
+            Err(e) => self.messages.field = Some(Msg::Error(format!("refused: {e}"))),
+        }
+    }
+
+    /// Validates the parameter form and, if it passes, restarts the simulation with it.
+    pub fn apply_params(&mut self) {
+        let mut current = self.driver.sim.scenario.clone();
+        current.field = self.driver.sim.field().clone();
+        match self.params_form.apply_to(&current) {
+            Ok(s) => {
+                self.driver.rebuild(s);
+                self.messages.params = Some(Msg::Info("applied; simulation restarted".into()));
+            }
+            Err(e) => self.messages.params = Some(Msg::Error(format!("refused: {e}"))),
+        }
+    }
+
+    /// Writes the recorded history to [`Model::csv_path`] (atomically).
+    pub fn export_csv(&mut self) {
+        let path = Path::new(self.csv_path.trim());
+        let result = (|| -> anyhow::Result<usize> {
+            if path.as_os_str().is_empty() {
+                anyhow::bail!("type a file name first");
+            }
+            let samples = self.driver.history_vec();
+            let mut f = crate::output::AtomicFile::create(path)?;
+            crate::csv_out::write_samples(f.writer(), &samples)?;
+            f.commit()?;
+            Ok(samples.len())
+        })();
+        self.messages.output = Some(match result {
+            Ok(n) => Msg::Info(format!("wrote {n} rows to {}", path.display())),
+            Err(e) => Msg::Error(format!("CSV export failed: {e:#}")),
+        });
+    }
+
+    /// A fresh screenshot file name in [`Model::screenshot_dir`].
+    pub fn next_screenshot_path(&self) -> std::path::PathBuf {
+        let secs = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map_or(0, |d| d.as_secs());
+        let dir = if self.screenshot_dir.trim().is_empty() {
+            "."
+        } else {
+            self.screenshot_dir.trim()
+        };
+        Path::new(dir).join(format!(
+            "compliance-display-{secs}-{}.png",
+            self.stats.frames
+        ))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn model() -> Model {
+        Model::new(Scenario::load("free").expect("built-in"), "free")
+    }
+
+    #[test]
+    fn bad_scenario_keeps_the_running_one() {
+        let mut m = model();
+        m.driver.advance(0.5, true);
+        let ticks = m.driver.sim.ticks();
+        m.load_scenario("/no/such/file.toml");
+        assert!(matches!(m.messages.scenario, Some(Msg::Error(_))));
+        assert_eq!(m.driver.sim.ticks(), ticks);
+        m.load_scenario("fig8");
+        assert!(matches!(m.messages.scenario, Some(Msg::Info(_))));
+        assert_eq!(m.driver.sim.scenario.name, "fig8");
+    }
+
+    #[test]
+    fn refused_field_is_not_applied() {
+        let mut m = model();
+        let before = m.driver.sim.field().clone();
+        m.field_form.base_n_per_mm[0] = f64::NAN;
+        m.apply_field();
+        assert!(matches!(m.messages.field, Some(Msg::Error(_))));
+        assert_eq!(*m.driver.sim.field(), before);
+    }
+
+    #[test]
+    fn csv_export_writes_rows() {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let mut m = model();
+        m.driver.advance(0.2, true);
+        m.csv_path = dir.path().join("h.csv").display().to_string();
+        m.export_csv();
+        assert!(
+            matches!(m.messages.output, Some(Msg::Info(_))),
+            "{:?}",
+            m.messages.output
+        );
+        let text = std::fs::read_to_string(dir.path().join("h.csv")).expect("written");
+        assert!(text.starts_with("t_s,"));
+        assert!(text.lines().count() > 10);
+        m.csv_path = dir.path().join("missing/h.csv").display().to_string();
+        m.export_csv();
+        assert!(matches!(m.messages.output, Some(Msg::Error(_))));
+    }
+}

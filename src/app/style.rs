@@ -1,0 +1,54 @@
+//! Look of the app: the bundled DejaVu Sans for all text (egui's own fonts are
+//! not compiled in), a dark theme, and panels without a fill of their own so a
+//! software rasteriser does not paint every panel pixel twice.
+
+use std::sync::Arc;
+
+use egui::{Color32, FontFamily, FontId, TextStyle};
+
+/// The bundled font (also used for the experiment figures).
+static FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
+
+/// Panel background (sRGB 0..1, i.e. gamma space, as the surface is not sRGB).
+pub const PANEL_BG: wgpu::Color = wgpu::Color {
+    r: 27.0 / 255.0,
+    g: 29.0 / 255.0,
+    b: 33.0 / 255.0,
+    a: 1.0,
+};
+
+/// Installs fonts, sizes and colours into `ctx`.
+pub fn install(ctx: &egui::Context) {
+    let mut fonts = egui::FontDefinitions::empty();
+    fonts.font_data.insert(
+        "DejaVuSans".into(),
+        Arc::new(egui::FontData::from_static(FONT)),
+    );
+    fonts
+        .families
+        .insert(FontFamily::Proportional, vec!["DejaVuSans".into()]);
+    fonts
+        .families
+        .insert(FontFamily::Monospace, vec!["DejaVuSans".into()]);
+    ctx.set_fonts(fonts);
+    ctx.set_theme(egui::Theme::Dark);
+    ctx.global_style_mut(|s| {
+        s.text_styles = [
+            (TextStyle::Small, FontId::proportional(10.5)),
+            (TextStyle::Body, FontId::proportional(12.5)),
+            (TextStyle::Button, FontId::proportional(12.5)),
+            (TextStyle::Heading, FontId::proportional(14.5)),
+            (TextStyle::Monospace, FontId::monospace(12.0)),
+        ]
+        .into();
+        s.spacing.item_spacing = egui::vec2(6.0, 4.0);
+        s.spacing.button_padding = egui::vec2(6.0, 2.0);
+        s.spacing.interact_size.y = 18.0;
+        let v = &mut s.visuals;
+        v.panel_fill = Color32::TRANSPARENT;
+        v.extreme_bg_color = Color32::from_rgb(16, 17, 20);
+        v.faint_bg_color = Color32::from_rgb(34, 37, 42);
+        v.window_fill = Color32::from_rgb(32, 35, 40);
+        v.selection.bg_fill = Color32::from_rgb(40, 96, 150);
+    });
+}

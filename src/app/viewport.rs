@@ -1,0 +1,110 @@
+//! The 3D viewport: the render crate draws the snapshot into an offscreen
+//! texture (the same path as a headless PNG), which egui shows as an image.
+
+use anyhow::{Context, Result};
+use compliance_render::{OrbitCamera, Renderer};
+use compliance_sim::Snapshot;
+
+use super::gpu::{ColourTarget, VIEWPORT_FORMAT, VIEWPORT_SAMPLE_FORMAT};
+use super::painter::UiPainter;
+
+/// MSAA samples of the scene: 4 on a GPU, 1 on a software rasteriser such as
+/// lavapipe (where 4x costs about four times the frame time); `COMPLIANCE_MSAA`
+/// (1 or 4) overrides.
+pub fn default_sample_count(adapter: &wgpu::Adapter) -> u32 {
+    match std::env::var("COMPLIANCE_MSAA")
+        .ok()
+        .and_then(|v| v.trim().parse::<u32>().ok())
+    {
+        Some(n @ (1 | 4)) => n,
+        _ if adapter.get_info().device_type == wgpu::DeviceType::Cpu => 1,
+        _ => 4,
+    }
+}
+
+/// The offscreen scene and its egui texture.
+pub struct Viewport {
+    renderer: Renderer,
+    target: ColourTarget,
+    /// The egui texture showing the offscreen target.
+    pub texture_id: egui::TextureId,
+}
+
+impl Viewport {
+    /// Creates the scene renderer and a first target of `size` pixels.
+    pub fn new(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        painter: &mut UiPainter,
+        size: (u32, u32),
+        sample_count: u32,
+    ) -> Result<Self> {
+        let renderer = Renderer::new(device, queue, VIEWPORT_FORMAT, sample_count)
+            .context("cannot set up the 3D renderer")?;
+        let target = ColourTarget::new(
+            device,
+            "viewport",
+            size,
+            VIEWPORT_FORMAT,
+            VIEWPORT_SAMPLE_FORMAT,
+        );
+        let texture_id = painter.register_native_texture(device, &target.sample_view);
+        Ok(Self {
+            renderer,
+            target,
+            texture_id,
+        })
+    }
+
+    /// Current size in pixels.
+    pub fn size(&self) -> (u32, u32) {
+        self.target.size
+    }
+
+    /// Resizes the offscreen target (re-pointing the egui texture at it) when
+    /// `size` differs from the current one.
+    pub fn ensure_size(
+        &mut self,
+        device: &wgpu::Device,
+        painter: &mut UiPainter,
+        size: (u32, u32),
+    ) {
+        let max = device.limits().max_texture_dimension_2d;
+        let size = (size.0.clamp(1, max), size.1.clamp(1, max));
+        if size == self.target.size {
+            return;
+        }
+        self.target = ColourTarget::new(
+            device,
+            "viewport",
+            size,
+            VIEWPORT_FORMAT,
+            VIEWPORT_SAMPLE_FORMAT,
+        );
+        painter.update_native_texture(device, &self.target.sample_view, self.texture_id);
+    }
+
+    /// Records the scene of `snapshot` into `encoder`.
+    pub fn encode(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        encoder: &mut wgpu::CommandEncoder,
+        snapshot: &Snapshot,
+        camera: &OrbitCamera,
+    ) -> Result<()> {
+        let (w, h) = self.target.size;
+        self.renderer
+            .encode(
+                device,
+                queue,
+                encoder,
+                snapshot,
+                camera,
+                &self.target.render_view,
+                w,
+                h,
+            )
+            .context("drawing the 3D view failed")
+    }
+}
