@@ -21,6 +21,7 @@ pub mod sensors;
 pub mod simulation;
 pub mod snapshot;
 pub mod soak;
+pub mod stability;
 
 pub use field::{Axis, Plane, StiffnessField};
 pub use kinematics::{Geometry, Hand, Links};

@@ -1,0 +1,323 @@
+//! Stability of the linearised sampled-data closed loop: plant (rigid
+//! platform, six rods, pressure dynamics), force loop, position loop,
+//! disturbance observers, compliance feedback and a fingertip coupled by a
+//! spring-damper, all about the standard posture. Stable when every
+//! eigenvalue of the one-period state map lies inside the unit circle.
+
+use nalgebra::{DMatrix, Matrix6};
+
+use crate::control::{ControlParams, PositionGains};
+use crate::field::Axis;
+use crate::kinematics::{Geometry, GeometryParams, Hand};
+use crate::plant::PlatformInertia;
+use crate::pneumatics::CylinderParams;
+
+/// Everything the linear model depends on.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LoopModel {
+    /// Geometry.
+    pub geometry: GeometryParams,
+    /// True plant.
+    pub plant: CylinderParams,
+    /// Controller's nominal model.
+    pub nominal: CylinderParams,
+    /// Controller settings.
+    pub control: ControlParams,
+    /// Platform inertia.
+    pub platform: PlatformInertia,
+    /// Displayed stiffness matrix (SI).
+    pub stiffness_si: Matrix6<f64>,
+    /// Fingertip coupling spring on each translation axis (N/m).
+    pub coupling_stiffness_n_per_m: [f64; 3],
+    /// Fingertip coupling damping on each translation axis (N s/m).
+    pub coupling_damping_n_s_per_m: [f64; 3],
+}
+
+/// Number of states: plant (h, h', f_c) and controller (l_prev, F, V).
+const N: usize = 36;
+
+impl LoopModel {
+    /// The one-period state map `X[k+1] = Phi X[k]`.
+    pub fn state_map(&self) -> DMatrix<f64> {
+        let g = Geometry::new(&self.geometry);
+        let j = g.jacobian(&Hand::zeros());
+        let (p, n, c) = (&self.plant, &self.nominal, &self.control);
+        let ts = c.sample_period_s;
+        let area_p = p.area_head_m2 + p.area_rod_m2;
+        let area_n = n.area_head_m2 + n.area_rod_m2;
+
+        // Continuous plant: x = [h, h', f_c], input u (6).
+        let mut mass = j.transpose() * j * p.mass_kg;
+        for k in 0..6 {
+            mass[(k, k)] += if k < 3 { self.platform.mass_kg } else { self.platform.inertia_kg_m2 };
+        }
+        let m_inv = mass.try_inverse().unwrap_or_else(Matrix6::zeros);
+        let mut kc = Matrix6::zeros();
+        let mut cc = Matrix6::zeros();
+        for k in 0..3 {
+            kc[(k, k)] = self.coupling_stiffness_n_per_m[k];
+            cc[(k, k)] = self.coupling_damping_n_s_per_m[k];
+        }
+        let mut a = DMatrix::<f64>::zeros(18 + 6, 18 + 6); // augmented with u for the ZOH
+        set(&mut a, 0, 6, &Matrix6::identity());
+        set(&mut a, 6, 0, &(-m_inv * kc));
+        set(&mut a, 6, 6, &(-m_inv * (j.transpose() * j * p.viscous_n_s_per_m + cc)));
+        set(&mut a, 6, 12, &(m_inv * j.transpose()));
+        set(&mut a, 12, 6, &(-(j * (p.velocity_coefficient_pa_s_per_m * area_p / p.pressure_time_constant_s))));
+        set(&mut a, 12, 12, &(-Matrix6::identity() / p.pressure_time_constant_s));
+        set(&mut a, 12, 18, &(Matrix6::identity() * (p.pressure_gain_pa_per_v * area_p / p.pressure_time_constant_s)));
+        let e = (a * ts).exp();
+        let phi = e.view((0, 0), (18, 18)).into_owned();
+        let gamma = e.view((0, 18), (18, 6)).into_owned();
+
+        // Controller as linear maps of X = [h, h', f_c, l_prev, F, V].
+        let block = |r: usize| {
+            let mut m = DMatrix::<f64>::zeros(6, N);
+            for i in 0..6 {
+                m[(i, r + i)] = 1.0;
+            }
+            m
+        };
+        let h = block(0);
+        let f_c = block(12);
+        let l_prev = block(18);
+        let f_state = block(24);
+        let v_state = block(30);
+        let jd = to_d(&j);
+        let l = &jd * &h;
+        let v = (&l - &l_prev) / ts;
+        let alpha = (-ts / c.observer_time_constant_s).exp();
+        let f_new = &f_state * alpha + (&f_c - &v * n.viscous_n_s_per_m) * (1.0 - alpha);
+        let v_new = &v_state * alpha + &v * (1.0 - alpha);
+        let gq = n.mass_kg / c.observer_time_constant_s;
+        let f_hat = &f_new - &v * gq + &v_new * gq;
+        let k_inv = to_d(&self.stiffness_si.try_inverse().unwrap_or_else(Matrix6::zeros));
+        let l_r = if c.compliance_enabled { &jd * &k_inv * (-(jd.transpose() * &f_hat)) } else { DMatrix::zeros(6, N) };
+        let gains = PositionGains::design(c, n);
+        let ff = if c.feedforward_enabled { f_hat.clone() } else { DMatrix::zeros(6, N) };
+        let f_ref = (&l_r - &l) * gains.k1_n_per_m - &v * gains.k2_n_s_per_m - (&f_c - &ff) * gains.k3 + &ff;
+        let u = ((&f_ref - &f_c) * (n.pressure_time_constant_s / c.force_time_constant_s)
+            + &f_c
+            + &v * (n.velocity_coefficient_pa_s_per_m * area_n))
+            / (n.pressure_gain_pa_per_v * area_n);
+
+        let mut map = DMatrix::<f64>::zeros(N, N);
+        let x_p = DMatrix::<f64>::identity(N, N).rows(0, 18).into_owned();
+        map.rows_mut(0, 18).copy_from(&(&phi * &x_p + &gamma * &u));
+        map.rows_mut(18, 6).copy_from(&l);
+        map.rows_mut(24, 6).copy_from(&f_new);
+        map.rows_mut(30, 6).copy_from(&v_new);
+        map
+    }
+
+    /// Largest eigenvalue magnitude of the one-period map, as
+    /// `lim |Phi^n|^(1/n)` by repeated squaring (2^24 periods). Unlike a QR
+    /// eigen-solver this cannot fail to converge on the badly scaled map
+    /// (metres next to newtons); the estimate is within ~1e-6 relative.
+    pub fn spectral_radius(&self) -> f64 {
+        let mut a = self.state_map();
+        if a.iter().any(|v| !v.is_finite()) {
+            return f64::INFINITY;
+        }
+        let mut log_r = 0.0;
+        let mut weight = 1.0;
+        for _ in 0..24 {
+            let n = a.norm();
+            if n == 0.0 {
+                return 0.0;
+            }
+            if !n.is_finite() {
+                return f64::INFINITY;
+            }
+            a /= n;
+            log_r += weight * n.ln();
+            weight *= 0.5;
+            a = &a * &a;
+        }
+        let n = a.norm();
+        (log_r + weight * n.max(f64::MIN_POSITIVE).ln()).exp()
+    }
+
+    /// Stable when the spectral radius is below one.
+    pub fn is_stable(&self) -> bool {
+        self.spectral_radius() < 1.0
+    }
+
+    /// This model with the displayed stiffness on `axis` set to `k_si`.
+    pub fn with_axis_stiffness(&self, axis: Axis, k_si: f64) -> Self {
+        let mut m = self.clone();
+        let i = axis.index();
+        m.stiffness_si[(i, i)] = k_si;
+        m
+    }
+}
+
+fn set(a: &mut DMatrix<f64>, r: usize, c: usize, m: &Matrix6<f64>) {
+    a.view_mut((r, c), (6, 6)).copy_from(m);
+}
+
+fn to_d(m: &Matrix6<f64>) -> DMatrix<f64> {
+    DMatrix::from_fn(6, 6, |r, c| m[(r, c)])
+}
+
+/// The stable range of displayed stiffness on one axis (N/mm), from a log scan.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct StableRange {
+    /// Smallest stable value found (N/mm); NaN when none is stable.
+    pub k_min_n_per_mm: f64,
+    /// Largest stable value found (N/mm); NaN when none is stable.
+    pub k_max_n_per_mm: f64,
+    /// True when the scan's top value was still stable (no upper limit found).
+    pub open_above: bool,
+    /// True when the scan's bottom value was still stable.
+    pub open_below: bool,
+}
+
+/// Scan range of the stiffness search (N/mm).
+pub const SCAN_N_PER_MM: (f64, f64) = (0.005, 100.0);
+
+/// Finds the stable range on `axis` by a log scan with bisection at the edges.
+pub fn stable_range(model: &LoopModel, axis: Axis, steps: usize) -> StableRange {
+    let (lo, hi) = SCAN_N_PER_MM;
+    let ks: Vec<f64> = (0..steps).map(|i| lo * (hi / lo).powf(i as f64 / (steps - 1) as f64)).collect();
+    let stable = |k: f64| model.with_axis_stiffness(axis, k * 1e3).is_stable();
+    let flags: Vec<bool> = ks.iter().map(|&k| stable(k)).collect();
+    let Some(first) = flags.iter().position(|s| *s) else {
+        return StableRange { k_min_n_per_mm: f64::NAN, k_max_n_per_mm: f64::NAN, open_above: false, open_below: false };
+    };
+    let last = flags.iter().rposition(|s| *s).unwrap_or(first);
+    let bisect = |mut a: f64, mut b: f64| {
+        // a unstable, b stable (or the reverse): refine geometrically.
+        let sa = stable(a);
+        for _ in 0..20 {
+            let m = (a * b).sqrt();
+            if stable(m) == sa { a = m } else { b = m }
+        }
+        if sa { a } else { b }
+    };
+    let k_min = if first == 0 { ks[0] } else { bisect(ks[first - 1], ks[first]) };
+    let k_max = if last == steps - 1 { ks[steps - 1] } else { bisect(ks[last + 1], ks[last]) };
+    StableRange { k_min_n_per_mm: k_min, k_max_n_per_mm: k_max, open_above: last == steps - 1, open_below: first == 0 }
+}
+
+/// One point of the stability map.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct MapPoint {
+    /// Sampling period (s).
+    pub sample_period_s: f64,
+    /// Observer time constant (s).
+    pub observer_time_constant_s: f64,
+    /// Stable range found there.
+    pub range: StableRange,
+}
+
+impl LoopModel {
+    /// The model of a scenario's device and controller, with a fingertip
+    /// coupled to the platform on `axis` by `coupling_n_per_m` and 5 N s/m.
+    pub fn from_scenario(s: &crate::scenario::Scenario, axis: Axis, coupling_n_per_m: f64) -> Self {
+        let mut k = [0.0; 3];
+        let mut c = [0.0; 3];
+        k[axis.index().min(2)] = coupling_n_per_m;
+        c[axis.index().min(2)] = 5.0;
+        LoopModel {
+            geometry: s.geometry,
+            plant: s.plant,
+            nominal: s.nominal,
+            control: s.control,
+            platform: PlatformInertia::default(),
+            stiffness_si: s.field.matrix_at(&Hand::zeros()),
+            coupling_stiffness_n_per_m: k,
+            coupling_damping_n_s_per_m: c,
+        }
+    }
+}
+
+/// The stable range on `axis` over a grid of sampling periods and observer
+/// time constants.
+pub fn stability_map(base: &LoopModel, axis: Axis, periods_s: &[f64], observer_s: &[f64], steps: usize) -> Vec<MapPoint> {
+    let mut out = Vec::new();
+    for &ts in periods_s {
+        for &tq in observer_s {
+            let mut m = base.clone();
+            m.control.sample_period_s = ts;
+            m.control.observer_time_constant_s = tq;
+            out.push(MapPoint { sample_period_s: ts, observer_time_constant_s: tq, range: stable_range(&m, axis, steps) });
+        }
+    }
+    out
+}
+
+/// Checks a point of the map in the full nonlinear simulation: a uniform field
+/// with `k_n_per_mm` on `axis` (the scenario's values elsewhere), a fingertip
+/// coupled on that axis with `coupling_n_per_m` to a target 2 mm in. Returns the
+/// largest |speed| along the axis in the last second of a 6 s run (m/s): about
+/// 1 mm/s (A/D quantisation) when stable, tenths of m/s in the limit cycle of
+/// an unstable loop.
+pub fn simulate_point(s: &crate::scenario::Scenario, axis: Axis, coupling_n_per_m: f64, k_n_per_mm: f64) -> f64 {
+    use crate::operator::{Motion, OperatorParams};
+    let mut sc = s.clone();
+    let a = axis.index().min(2);
+    let mut base = sc.field.matrix_at(&Hand::zeros());
+    base[(a, a)] = k_n_per_mm * 1e3;
+    sc.field = crate::field::StiffnessField { base_si: base, bumps: Vec::new() };
+    let mut coupled = [false; 3];
+    coupled[a] = true;
+    let mut centre = nalgebra::Vector3::zeros();
+    centre[a] = -0.002;
+    sc.operator = OperatorParams {
+        coupling_stiffness_n_per_m: coupling_n_per_m,
+        coupling_damping_n_s_per_m: 5.0,
+        coupled,
+        centre_m: centre,
+        motion: Motion::Hold,
+        ..Default::default()
+    };
+    let mut sim = crate::simulation::Simulation::new(sc);
+    let mut peak = 0.0f64;
+    while sim.time_s() < 6.0 {
+        sim.tick();
+        if sim.time_s() > 5.0 {
+            peak = peak.max(sim.velocity()[a].abs());
+        }
+    }
+    peak
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenario::Scenario;
+
+    fn model_from(s: &Scenario) -> LoopModel {
+        LoopModel::from_scenario(s, Axis::Z, 1000.0)
+    }
+
+    #[test]
+    fn design_point_is_stable() {
+        let s = Scenario::load("fig7").unwrap();
+        let m = model_from(&s);
+        let r = m.spectral_radius();
+        assert!(r < 1.0, "spectral radius {r}");
+    }
+
+    #[test]
+    fn soft_display_against_stiff_finger_is_unstable() {
+        // A displayed stiffness far below the finger's coupling gives a loop gain
+        // k_c / K in the hundreds.
+        let s = Scenario::load("fig7").unwrap();
+        let m = model_from(&s).with_axis_stiffness(Axis::Z, 1.0);
+        assert!(!m.is_stable(), "radius {}", m.spectral_radius());
+    }
+
+    #[test]
+    fn map_edge_agrees_with_simulation() {
+        // Either side of the lower edge at the design point, in the nonlinear sim.
+        let s = Scenario::load("fig7").unwrap();
+        let r = stable_range(&model_from(&s), Axis::Z, 30);
+        assert!(r.k_min_n_per_mm > 0.01 && r.k_min_n_per_mm < 1.0, "{r:?}");
+        let inside = simulate_point(&s, Axis::Z, 1000.0, r.k_min_n_per_mm * 1.4);
+        let outside = simulate_point(&s, Axis::Z, 1000.0, r.k_min_n_per_mm * 0.7);
+        assert!(inside < 0.01, "inside the stable range the platform rests (peak {inside} m/s)");
+        assert!(outside > 0.05, "outside it oscillates (peak {outside} m/s)");
+    }
+}
