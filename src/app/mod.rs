@@ -257,8 +257,12 @@ impl App {
         self.last_viewport_rect = slot.rect;
         r.egui_state
             .handle_platform_output(&r.window, full.platform_output);
-        r.viewport
-            .ensure_size(&r.gpu.device, &mut r.painter, slot.wanted_px);
+        r.viewport.ensure_size(
+            &r.gpu.device,
+            &mut r.painter,
+            slot.wanted_px,
+            m.render_scale >= 0.999,
+        );
 
         let last_scripted = self
             .script

@@ -85,30 +85,31 @@ impl UiPainter {
         }
     }
 
-    /// Makes `view` (an `Rgba8Unorm` view holding gamma-encoded colours) usable as an egui image.
+    /// Makes `view` (an `Rgba8Unorm` view holding gamma-encoded, opaque colours)
+    /// usable as an egui image, sampled with `filter`.
     pub fn register_native_texture(
         &mut self,
         device: &wgpu::Device,
         view: &wgpu::TextureView,
+        filter: wgpu::FilterMode,
     ) -> TextureId {
         match self {
-            Self::Lean(p) => p.register_native_texture(device, view),
-            Self::EguiWgpu(r) => r.register_native_texture(device, view, wgpu::FilterMode::Linear),
+            Self::Lean(p) => p.register_native_texture(device, view, filter),
+            Self::EguiWgpu(r) => r.register_native_texture(device, view, filter),
         }
     }
 
-    /// Points the existing `id` at a new `view`.
+    /// Points the existing `id` at a new `view` (or a new `filter`).
     pub fn update_native_texture(
         &mut self,
         device: &wgpu::Device,
         view: &wgpu::TextureView,
+        filter: wgpu::FilterMode,
         id: TextureId,
     ) {
         match self {
-            Self::Lean(p) => p.update_native_texture(device, view, id),
-            Self::EguiWgpu(r) => {
-                r.update_egui_texture_from_wgpu_texture(device, view, wgpu::FilterMode::Linear, id)
-            }
+            Self::Lean(p) => p.update_native_texture(device, view, filter, id),
+            Self::EguiWgpu(r) => r.update_egui_texture_from_wgpu_texture(device, view, filter, id),
         }
     }
 
@@ -202,6 +203,8 @@ impl UiPainter {
 struct GpuTexture {
     /// `None` for native (user) textures, which the app owns.
     texture: Option<wgpu::Texture>,
+    /// Drawn without blending (native textures).
+    opaque: bool,
     options: TextureOptions,
     bind_group: wgpu::BindGroup,
 }
@@ -209,6 +212,7 @@ struct GpuTexture {
 /// A minimal egui painter: one pipeline, one texture sample per fragment.
 pub struct LeanPainter {
     pipeline: wgpu::RenderPipeline,
+    opaque: wgpu::RenderPipeline,
     locals: wgpu::Buffer,
     locals_group: wgpu::BindGroup,
     texture_layout: wgpu::BindGroupLayout,
@@ -280,8 +284,9 @@ impl LeanPainter {
             bind_group_layouts: &[Some(&locals_layout), Some(&texture_layout)],
             immediate_size: 0,
         });
-        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("lean egui"),
+        let make = |blend: Option<wgpu::BlendState>, label: &str| {
+            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some(label),
             layout: Some(&layout),
             vertex: wgpu::VertexState {
                 module: &module,
@@ -302,26 +307,34 @@ impl LeanPainter {
                 compilation_options: Default::default(),
                 targets: &[Some(wgpu::ColorTargetState {
                     format,
-                    blend: Some(wgpu::BlendState {
-                        color: wgpu::BlendComponent {
-                            src_factor: wgpu::BlendFactor::One,
-                            dst_factor: wgpu::BlendFactor::OneMinusSrcAlpha,
-                            operation: wgpu::BlendOperation::Add,
-                        },
-                        alpha: wgpu::BlendComponent {
-                            src_factor: wgpu::BlendFactor::OneMinusDstAlpha,
-                            dst_factor: wgpu::BlendFactor::One,
-                            operation: wgpu::BlendOperation::Add,
-                        },
-                    }),
+                    blend,
                     write_mask: wgpu::ColorWrites::ALL,
                 })],
             }),
             multiview_mask: None,
             cache: None,
-        });
+        })
+        };
+        // Premultiplied alpha, as egui-wgpu blends.
+        let premultiplied = wgpu::BlendState {
+            color: wgpu::BlendComponent {
+                src_factor: wgpu::BlendFactor::One,
+                dst_factor: wgpu::BlendFactor::OneMinusSrcAlpha,
+                operation: wgpu::BlendOperation::Add,
+            },
+            alpha: wgpu::BlendComponent {
+                src_factor: wgpu::BlendFactor::OneMinusDstAlpha,
+                dst_factor: wgpu::BlendFactor::One,
+                operation: wgpu::BlendOperation::Add,
+            },
+        };
+        let pipeline = make(Some(premultiplied), "lean egui");
+        // Native textures (the 3D view) are opaque: no blending, which a
+        // software rasteriser pays for on every pixel.
+        let opaque = make(None, "lean egui opaque");
         Ok(Self {
             pipeline,
+            opaque,
             locals,
             locals_group,
             texture_layout,
@@ -379,10 +392,11 @@ impl LeanPainter {
         &mut self,
         device: &wgpu::Device,
         view: &wgpu::TextureView,
+        filter: wgpu::FilterMode,
     ) -> TextureId {
         let id = TextureId::User(self.next_user_id);
         self.next_user_id += 1;
-        self.update_native_texture(device, view, id);
+        self.update_native_texture(device, view, filter, id);
         id
     }
 
@@ -390,14 +404,19 @@ impl LeanPainter {
         &mut self,
         device: &wgpu::Device,
         view: &wgpu::TextureView,
+        filter: wgpu::FilterMode,
         id: TextureId,
     ) {
-        let options = TextureOptions::LINEAR;
+        let options = match filter {
+            wgpu::FilterMode::Nearest => TextureOptions::NEAREST,
+            wgpu::FilterMode::Linear => TextureOptions::LINEAR,
+        };
         let bind_group = self.bind_group(device, view, options);
         self.textures.insert(
             id,
             GpuTexture {
                 texture: None,
+                opaque: true,
                 options,
                 bind_group,
             },
@@ -430,6 +449,7 @@ impl LeanPainter {
                         id,
                         GpuTexture {
                             texture: Some(tex.clone()),
+                            opaque: false,
                             options: delta.options,
                             bind_group,
                         },
@@ -469,6 +489,7 @@ impl LeanPainter {
                     id,
                     GpuTexture {
                         texture: Some(tex.clone()),
+                        opaque: false,
                         options: delta.options,
                         bind_group,
                     },
@@ -591,6 +612,7 @@ impl LeanPainter {
         let (Some(vertices), Some(indices)) = (&self.vertices, &self.indices) else {
             return;
         };
+        let mut opaque = false;
         pass.set_pipeline(&self.pipeline);
         pass.set_bind_group(0, &self.locals_group, &[]);
         pass.set_vertex_buffer(0, vertices.slice(..));
@@ -614,6 +636,10 @@ impl LeanPainter {
                 continue;
             }
             pass.set_scissor_rect(x0, y0, x1 - x0, y1 - y0);
+            if tex.opaque != opaque {
+                opaque = tex.opaque;
+                pass.set_pipeline(if opaque { &self.opaque } else { &self.pipeline });
+            }
             pass.set_bind_group(1, &tex.bind_group, &[]);
             pass.draw_indexed(first..first + count, base, 0..1);
         }

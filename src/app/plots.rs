@@ -9,8 +9,8 @@ use egui_plot::{Corner, Legend, Line, Plot, PlotPoints};
 
 /// Length of the scrolling window (s of simulated time).
 pub const WINDOW_S: f64 = 20.0;
-/// Most points drawn per line (older or denser data is decimated).
-const MAX_POINTS: usize = 800;
+/// Most points drawn per line (denser data is decimated; a plot is ~400 px wide).
+const MAX_POINTS: usize = 400;
 
 /// True-force colour (as the render crate draws its arrow).
 pub fn true_colour() -> Color32 {
@@ -74,6 +74,7 @@ pub fn show(ui: &mut Ui, history: &VecDeque<Sample>, axis: Axis, k_range: [f32; 
     let plot = |id: &str, y_label: String| {
         Plot::new(id.to_string())
             .height(height)
+            .show_background(false)
             .legend(
                 Legend::default()
                     .position(Corner::RightTop)

@@ -28,6 +28,7 @@ pub struct Viewport {
     target: ColourTarget,
     /// The egui texture showing the offscreen target.
     pub texture_id: egui::TextureId,
+    filter: wgpu::FilterMode,
 }
 
 impl Viewport {
@@ -48,11 +49,13 @@ impl Viewport {
             VIEWPORT_FORMAT,
             VIEWPORT_SAMPLE_FORMAT,
         );
-        let texture_id = painter.register_native_texture(device, &target.sample_view);
+        let filter = wgpu::FilterMode::Linear;
+        let texture_id = painter.register_native_texture(device, &target.sample_view, filter);
         Ok(Self {
             renderer,
             target,
             texture_id,
+            filter,
         })
     }
 
@@ -62,26 +65,37 @@ impl Viewport {
     }
 
     /// Resizes the offscreen target (re-pointing the egui texture at it) when
-    /// `size` differs from the current one.
+    /// `size` differs from the current one. `pixel_exact`: the texture is shown
+    /// at its own size, so nearest sampling is exact (and cheaper than linear on
+    /// a software rasteriser); otherwise it is filtered.
     pub fn ensure_size(
         &mut self,
         device: &wgpu::Device,
         painter: &mut UiPainter,
         size: (u32, u32),
+        pixel_exact: bool,
     ) {
         let max = device.limits().max_texture_dimension_2d;
         let size = (size.0.clamp(1, max), size.1.clamp(1, max));
-        if size == self.target.size {
+        let filter = if pixel_exact {
+            wgpu::FilterMode::Nearest
+        } else {
+            wgpu::FilterMode::Linear
+        };
+        if size == self.target.size && filter == self.filter {
             return;
         }
-        self.target = ColourTarget::new(
-            device,
-            "viewport",
-            size,
-            VIEWPORT_FORMAT,
-            VIEWPORT_SAMPLE_FORMAT,
-        );
-        painter.update_native_texture(device, &self.target.sample_view, self.texture_id);
+        if size != self.target.size {
+            self.target = ColourTarget::new(
+                device,
+                "viewport",
+                size,
+                VIEWPORT_FORMAT,
+                VIEWPORT_SAMPLE_FORMAT,
+            );
+        }
+        self.filter = filter;
+        painter.update_native_texture(device, &self.target.sample_view, filter, self.texture_id);
     }
 
     /// Records the scene of `snapshot` into `encoder`.
