@@ -24,6 +24,51 @@ pub enum Command {
         /// Output folder (created if missing).
         #[arg(long, default_value = "out")]
         out: PathBuf,
+        /// Identify the plant first (as `identify` does) and run with the fitted nominal model.
+        #[arg(long)]
+        identified: bool,
+    },
+    /// Simulate to a time and write one frame of the device as PNG (headless GPU).
+    Render {
+        /// Built-in name or scenario TOML path.
+        #[arg(long, default_value = "fig7")]
+        scenario: String,
+        /// Simulated time of the frame (s).
+        #[arg(long, default_value_t = 20.0)]
+        time: f64,
+        /// Image size, WIDTHxHEIGHT.
+        #[arg(long, value_parser = parse_size, default_value = "1280x720")]
+        size: (u32, u32),
+        /// Output PNG path.
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Fit the nominal model (m, b, friction, T_p, k_p) from sensor data and compare with the plant.
+    Identify {
+        /// Built-in name or scenario TOML path.
+        #[arg(long, default_value = "fig7-mismatch")]
+        scenario: String,
+    },
+    /// Map the stable range of displayed stiffness over T_s and T_q (CSV + PNG).
+    Stability {
+        /// Built-in name or scenario TOML path (device and controller).
+        #[arg(long, default_value = "fig7")]
+        scenario: String,
+        /// Output folder.
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+        /// Stiffness of the fingertip's coupling to the platform (N/mm).
+        #[arg(long, default_value_t = 1.0)]
+        coupling_n_per_mm: f64,
+    },
+    /// Long run with a seeded random fingertip: bounds, NaN and memory.
+    Soak {
+        /// Simulated hours.
+        #[arg(long, default_value_t = 1.0)]
+        hours: f64,
+        /// Seed of the random fingertip.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
     },
     /// Open the desktop app (the default); with --frames, run a scripted drag and exit.
     Gui {

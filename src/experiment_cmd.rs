@@ -10,8 +10,21 @@ use compliance_sim::experiment;
 use crate::output::{AtomicFile, ensure_dir, write_atomic};
 
 /// Runs `scenario_arg` and writes `<out>/<name>.csv` and `<out>/<name>.png`.
-pub fn run(scenario_arg: &str, out: &Path) -> Result<()> {
-    let scenario = Scenario::load(scenario_arg)?;
+pub fn run(scenario_arg: &str, out: &Path, identified: bool) -> Result<()> {
+    let mut scenario = Scenario::load(scenario_arg)?;
+    if identified {
+        let fit = compliance_sim::identify::identify(&scenario);
+        println!(
+            "identified nominal model: m {:.3} kg, b {:.2} N s/m, friction {:.3} N, T_p {:.1} ms, k_p {:.1} kPa/V",
+            fit.mass_kg,
+            fit.viscous_n_s_per_m,
+            fit.coulomb_friction_n,
+            fit.pressure_time_constant_s * 1e3,
+            fit.pressure_gain_pa_per_v * 1e-3
+        );
+        scenario.nominal = fit.as_nominal(&scenario.nominal);
+        scenario.name = format!("{}-identified", scenario.name);
+    }
     ensure_dir(out)?;
     let started = Instant::now();
     let run = experiment::run(&scenario);

@@ -4,8 +4,12 @@ mod app;
 mod cli;
 mod csv_out;
 mod experiment_cmd;
+mod identify_cmd;
 mod output;
 mod plot;
+mod render_cmd;
+mod soak_cmd;
+mod stability_cmd;
 
 use std::process::ExitCode;
 
@@ -15,7 +19,11 @@ fn main() -> ExitCode {
     env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn")).init();
     let cli = cli::Cli::parse();
     let result = match cli.command {
-        Some(cli::Command::Experiment { scenario, out }) => experiment_cmd::run(&scenario, &out),
+        Some(cli::Command::Experiment { scenario, out, identified }) => experiment_cmd::run(&scenario, &out, identified),
+        Some(cli::Command::Render { scenario, time, size, out }) => render_cmd::run(&scenario, time, size, &out),
+        Some(cli::Command::Identify { scenario }) => identify_cmd::run(&scenario),
+        Some(cli::Command::Stability { scenario, out, coupling_n_per_mm }) => stability_cmd::run(&scenario, &out, coupling_n_per_mm),
+        Some(cli::Command::Soak { hours, seed }) => soak_cmd::run(hours, seed),
         Some(cli::Command::Gui { frames, screenshot, scenario, size }) => {
             app::run(app::GuiOptions { frames, screenshot, scenario, size })
         }

@@ -1,0 +1,54 @@
+//! `compliance-display render`: simulate to a time and write one frame as PNG.
+
+use std::path::Path;
+
+use anyhow::{Context, Result, bail};
+use compliance_render::{Gpu, OrbitCamera};
+use compliance_sim::{Scenario, Simulation};
+
+use crate::output::write_atomic;
+
+/// Longest simulated time `render` accepts (s): beyond it the run would take minutes.
+pub const MAX_TIME_S: f64 = 36_000.0;
+
+/// Checks a simulated time given on the command line.
+pub fn check_time(time_s: f64) -> Result<()> {
+    if !time_s.is_finite() || time_s < 0.0 {
+        bail!("--time must be a finite, non-negative number of seconds, got {time_s}");
+    }
+    if time_s > MAX_TIME_S {
+        bail!("--time {time_s} s is beyond the {MAX_TIME_S} s limit");
+    }
+    Ok(())
+}
+
+/// Encodes an RGBA image as PNG bytes.
+pub fn png_bytes(image: &image::RgbaImage) -> Result<Vec<u8>> {
+    let mut out = std::io::Cursor::new(Vec::new());
+    image.write_to(&mut out, image::ImageFormat::Png).context("PNG encoding failed")?;
+    Ok(out.into_inner())
+}
+
+/// Opens the headless GPU with a clear message when there is none.
+pub fn open_gpu() -> Result<Gpu> {
+    let gpu = Gpu::headless().context("no GPU adapter for headless rendering")?;
+    log::info!("adapter: {}", gpu.describe());
+    Ok(gpu)
+}
+
+/// Renders `scenario` at `time_s` into `out`.
+pub fn run(scenario: &str, time_s: f64, size: (u32, u32), out: &Path) -> Result<()> {
+    check_time(time_s)?;
+    if out.extension().and_then(|e| e.to_str()).map(|e| e.eq_ignore_ascii_case("png")) != Some(true) {
+        bail!("{}: --out must end in .png", out.display());
+    }
+    let scenario = Scenario::load(scenario)?;
+    let gpu = open_gpu()?;
+    let mut renderer = gpu.renderer(gpu.recommended_sample_count())?;
+    let mut sim = Simulation::new(scenario);
+    sim.run_until(time_s);
+    let image = gpu.render_rgba(&mut renderer, &sim.snapshot(), &OrbitCamera::default(), size.0, size.1)?;
+    write_atomic(out, &png_bytes(&image)?)?;
+    println!("wrote {} ({}x{}, t = {:.2} s, {})", out.display(), size.0, size.1, sim.time_s(), gpu.describe());
+    Ok(())
+}

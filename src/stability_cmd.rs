@@ -1,0 +1,173 @@
+//! `compliance-display stability`: map of the displayable stiffness range over
+//! the sampling period and the observer time constant, as CSV and PNG, with
+//! points checked in the nonlinear simulation.
+
+use std::path::Path;
+
+use anyhow::{Result, anyhow, bail};
+use compliance_sim::stability::{LoopModel, MapPoint, simulate_point, stability_map};
+use compliance_sim::{Axis, Scenario};
+use plotters::prelude::*;
+
+use crate::output::{AtomicFile, ensure_dir, write_atomic};
+
+/// Sampling periods of the map (s).
+const PERIODS_S: [f64; 7] = [0.002, 0.005, 0.01, 0.015, 0.02, 0.03, 0.04];
+/// Observer time constants of the map (s).
+const OBSERVER_S: [f64; 6] = [0.005, 0.01, 0.02, 0.03, 0.05, 0.1];
+
+/// Writes `<out>/stability.csv` and `<out>/stability.png`.
+pub fn run(scenario: &str, out: &Path, coupling_n_per_mm: f64) -> Result<()> {
+    if !coupling_n_per_mm.is_finite() || coupling_n_per_mm < 0.0 {
+        bail!("--coupling-n-per-mm must be a finite, non-negative number, got {coupling_n_per_mm}");
+    }
+    let s = Scenario::load(scenario)?;
+    ensure_dir(out)?;
+    let axis = if s.displayed_axis.is_translation() { s.displayed_axis } else { Axis::Z };
+    let coupling = coupling_n_per_mm * 1e3;
+    let base = LoopModel::from_scenario(&s, axis, coupling);
+    let started = std::time::Instant::now();
+    let map = stability_map(&base, axis, &PERIODS_S, &OBSERVER_S, 40);
+    let map_s = started.elapsed().as_secs_f64();
+
+    let csv_path = out.join("stability.csv");
+    let mut f = AtomicFile::create(&csv_path)?;
+    {
+        let mut w = csv::Writer::from_writer(f.writer());
+        w.write_record(["sample_period_ms", "observer_time_constant_ms", "k_min_n_per_mm", "k_max_n_per_mm", "open_above", "open_below"])?;
+        for p in &map {
+            w.write_record([
+                format!("{}", p.sample_period_s * 1e3),
+                format!("{}", p.observer_time_constant_s * 1e3),
+                format!("{:.5}", p.range.k_min_n_per_mm),
+                format!("{:.5}", p.range.k_max_n_per_mm),
+                p.range.open_above.to_string(),
+                p.range.open_below.to_string(),
+            ])?;
+        }
+        w.flush()?;
+    }
+    f.commit()?;
+
+    // Check the design point's lower edge in the nonlinear simulation.
+    let design = map
+        .iter()
+        .find(|p| (p.sample_period_s - s.control.sample_period_s).abs() < 1e-9 && (p.observer_time_constant_s - s.control.observer_time_constant_s).abs() < 1e-9)
+        .map(|p| p.range)
+        .unwrap_or_else(|| compliance_sim::stability::stable_range(&base, axis, 40));
+    let mut checks = Vec::new();
+    if design.k_min_n_per_mm.is_finite() {
+        for factor in [0.7, 1.4] {
+            let k = design.k_min_n_per_mm * factor;
+            let peak = simulate_point(&s, axis, coupling, k);
+            checks.push((k, factor > 1.0, peak));
+        }
+    }
+
+    let png = plot(&map, axis, coupling_n_per_mm, &s, &checks)?;
+    let png_path = out.join("stability.png");
+    write_atomic(&png_path, &png)?;
+
+    println!("stability of the sampled-data loop along {} with a {coupling_n_per_mm} N/mm fingertip", axis.name());
+    println!("map: {} points in {:.2} s", map.len(), map_s);
+    println!(
+        "design point (T_s {} ms, T_q {} ms): stable for K_{} >= {:.3} N/mm{}",
+        s.control.sample_period_s * 1e3,
+        s.control.observer_time_constant_s * 1e3,
+        axis.name(),
+        design.k_min_n_per_mm,
+        if design.open_above { " (no upper limit up to 100 N/mm)".to_string() } else { format!(" and <= {:.2} N/mm", design.k_max_n_per_mm) }
+    );
+    for (k, predicted_stable, peak) in &checks {
+        let observed_stable = *peak < 0.01;
+        println!(
+            "simulation check: K = {k:.4} N/mm, predicted {}, simulated peak speed {:.4} m/s in the last second -> {} ({})",
+            if *predicted_stable { "stable" } else { "unstable" },
+            peak,
+            if observed_stable { "at rest" } else { "oscillating" },
+            if observed_stable == *predicted_stable { "agrees" } else { "DISAGREES" }
+        );
+    }
+    println!("wrote {} and {}", csv_path.display(), png_path.display());
+    Ok(())
+}
+
+fn plot(map: &[MapPoint], axis: Axis, coupling: f64, s: &Scenario, checks: &[(f64, bool, f64)]) -> Result<Vec<u8>> {
+    crate::plot::register_font();
+    let (w, h) = (1100u32, 800u32);
+    let mut rgb = vec![0u8; (w * h * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| anyhow!("{e}"))?;
+        let an = axis.name();
+        let title = format!("Stable displayed stiffness K_{an} (fingertip coupling {coupling} N/mm)");
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 20))
+            .margin(15)
+            .margin_bottom(35)
+            .x_label_area_size(45)
+            .y_label_area_size(70)
+            .build_cartesian_2d(0.0..42.0f64, (0.005f64..200.0).log_scale())
+            .map_err(|e| anyhow!("{e}"))?;
+        chart
+            .configure_mesh()
+            .x_desc("sampling period T_s [ms]")
+            .y_desc(format!("K_{an} [N/mm]"))
+            .label_style(("sans-serif", 13))
+            .draw()
+            .map_err(|e| anyhow!("{e}"))?;
+        for (i, &tq) in OBSERVER_S.iter().enumerate() {
+            let colour = Palette99::pick(i).to_rgba();
+            let pts: Vec<(f64, f64)> = map
+                .iter()
+                .filter(|p| p.observer_time_constant_s == tq && p.range.k_min_n_per_mm.is_finite())
+                .map(|p| (p.sample_period_s * 1e3, p.range.k_min_n_per_mm))
+                .collect();
+            chart
+                .draw_series(LineSeries::new(pts.clone(), colour.stroke_width(2)))
+                .map_err(|e| anyhow!("{e}"))?
+                .label(format!("lower limit, T_q = {} ms", tq * 1e3))
+                .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], colour.stroke_width(2)));
+            chart.draw_series(pts.iter().map(|&p| Circle::new(p, 3, colour.filled()))).map_err(|e| anyhow!("{e}"))?;
+            let upper: Vec<(f64, f64)> = map
+                .iter()
+                .filter(|p| p.observer_time_constant_s == tq && p.range.k_max_n_per_mm.is_finite() && !p.range.open_above)
+                .map(|p| (p.sample_period_s * 1e3, p.range.k_max_n_per_mm))
+                .collect();
+            chart.draw_series(LineSeries::new(upper, colour.stroke_width(1))).map_err(|e| anyhow!("{e}"))?;
+        }
+        let ts_ms = s.control.sample_period_s * 1e3;
+        for (k, stable, peak) in checks {
+            let at_rest = *peak < 0.01;
+            let c = if at_rest { GREEN } else { RED };
+            chart
+                .draw_series(std::iter::once(TriangleMarker::new((ts_ms, *k), 8, c.filled())))
+                .map_err(|e| anyhow!("{e}"))?
+                .label(format!(
+                    "simulated K = {k:.3}: {} (predicted {})",
+                    if at_rest { "at rest" } else { "oscillates" },
+                    if *stable { "stable" } else { "unstable" }
+                ))
+                .legend(move |(x, y)| TriangleMarker::new((x + 10, y), 6, c.filled()));
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperLeft)
+            .border_style(BLACK)
+            .background_style(WHITE.mix(0.85))
+            .label_font(("sans-serif", 13))
+            .draw()
+            .map_err(|e| anyhow!("{e}"))?;
+        root.draw(&Text::new(
+            "Stable between a lower line and its thin upper line (none drawn: stable up to 100 N/mm). Below the lower line the fingertip's spring overpowers the displayed stiffness.",
+            (20, (h - 22) as i32),
+            ("sans-serif", 12),
+        ))
+        .map_err(|e| anyhow!("{e}"))?;
+        root.present().map_err(|e| anyhow!("{e}"))?;
+    }
+    let img = image::RgbImage::from_raw(w, h, rgb).ok_or_else(|| anyhow!("plot buffer"))?;
+    let mut png = Vec::new();
+    img.write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)?;
+    Ok(png)
+}
