@@ -7,8 +7,11 @@ use compliance_sim::Snapshot;
 use egui::{Event, MouseWheelUnit, PointerButton, Pos2, Rect, Response, Ui};
 use glam::{Vec2, Vec3};
 
-/// Half-extent of the box the dragged target is clamped to (hand frame, m).
+/// Half-extent in x and y of the box the dragged target is clamped to (hand frame, m).
 pub const REACH_M: f64 = 0.015;
+/// Half-extent in z (m): the drag plane is the platform's own height, which
+/// pressing can take below -15 mm (fig8 sits near -20 mm).
+pub const REACH_Z_M: f64 = 0.025;
 /// Range of the pressing force (N).
 pub const PRESS_RANGE_N: (f64, f64) = (0.0, 5.0);
 /// Pressing force change per wheel line with Ctrl or Shift (N).
@@ -65,16 +68,17 @@ pub fn ray_hits_plane_z(origin: Vec3, dir: Vec3, z: f32) -> Option<Vec3> {
 }
 
 /// World point to hand coordinates (no rotation: the target is a point), clamped
-/// to the reachable box of +/- [`REACH_M`].
+/// to the reachable box of +/- [`REACH_M`] in x, y and +/- [`REACH_Z_M`] in z.
 pub fn world_to_hand_clamped(p: Vec3, standard_height_m: f32) -> [f64; 3] {
     let h = [
         f64::from(p.x),
         f64::from(p.y),
         f64::from(p.z - standard_height_m),
     ];
-    h.map(|v| {
-        if v.is_finite() {
-            v.clamp(-REACH_M, REACH_M)
+    let limits = [REACH_M, REACH_M, REACH_Z_M];
+    std::array::from_fn(|k| {
+        if h[k].is_finite() {
+            h[k].clamp(-limits[k], limits[k])
         } else {
             0.0
         }
@@ -246,6 +250,15 @@ mod tests {
         assert!((h[0] - 0.004).abs() < 1e-9);
         assert_eq!(h[1], -REACH_M);
         assert!((h[2] - 0.001).abs() < 1e-6);
+        let deep = world_to_hand_clamped(Vec3::new(0.0, 0.0, 0.040), 0.060);
+        assert!(
+            (deep[2] + 0.020).abs() < 1e-6,
+            "pressed 20 mm down is reachable"
+        );
+        assert_eq!(
+            world_to_hand_clamped(Vec3::new(0.0, 0.0, 0.0), 0.060)[2],
+            -REACH_Z_M
+        );
         assert_eq!(world_to_hand_clamped(Vec3::splat(f32::NAN), 0.06), [0.0; 3]);
     }
 

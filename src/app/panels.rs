@@ -43,11 +43,15 @@ fn message(ui: &mut Ui, m: &Option<Msg>) {
 
 /// Builds the whole UI for one frame.
 pub fn build(ui: &mut Ui, model: &mut Model, snapshot: &Snapshot, slot: &mut ViewportSlot) {
+    // Panel sizes follow the window so the 3D view keeps at least ~40 % of it.
+    let screen = ui.max_rect().size();
+    let side = |frac: f32, lo: f32, hi: f32| (screen.x * frac).clamp(lo, hi);
     egui::Panel::top("run_controls").show(ui, |ui| run_controls(ui, model));
     egui::Panel::bottom("plots")
         .resizable(true)
-        .default_size(200.0)
-        .min_size(110.0)
+        .default_size((screen.y * 0.28).clamp(110.0, 260.0))
+        .min_size(90.0)
+        .max_size((screen.y * 0.45).max(90.0))
         .show(ui, |ui| {
             let k_range = [snapshot.field.min, snapshot.field.max];
             plots::show(
@@ -58,16 +62,18 @@ pub fn build(ui: &mut Ui, model: &mut Model, snapshot: &Snapshot, slot: &mut Vie
             );
         });
     egui::Panel::left("setup")
-        .default_size(290.0)
-        .min_size(220.0)
+        .default_size(side(0.225, 250.0, 320.0))
+        .min_size(250.0)
+        .max_size(side(0.3, 250.0, 480.0))
         .show(ui, |ui| {
-            egui::ScrollArea::vertical().show(ui, |ui| setup_panel(ui, model));
+            egui::ScrollArea::both().show(ui, |ui| setup_panel(ui, model));
         });
     egui::Panel::right("readouts")
-        .default_size(265.0)
-        .min_size(200.0)
+        .default_size(side(0.205, 235.0, 300.0))
+        .min_size(235.0)
+        .max_size(side(0.3, 235.0, 480.0))
         .show(ui, |ui| {
-            egui::ScrollArea::vertical().show(ui, |ui| readouts_panel(ui, model, snapshot));
+            egui::ScrollArea::both().show(ui, |ui| readouts_panel(ui, model, snapshot));
         });
     egui::CentralPanel::default()
         .frame(egui::Frame::NONE)
@@ -344,7 +350,12 @@ fn viewport(ui: &mut Ui, model: &mut Model, snapshot: &Snapshot, slot: &mut View
     let hint = if model.interaction.dragging_target() {
         "dragging the fingertip target".to_string()
     } else {
-        "left-drag platform: move fingertip · right: orbit · middle: pan · wheel: zoom · Ctrl/Shift+wheel: press".into()
+        if rect.width() >= 640.0 {
+            "left-drag platform: move fingertip · right: orbit · middle: pan · wheel: zoom · Ctrl/Shift+wheel: press"
+        } else {
+            "left: fingertip · right: orbit · middle: pan · wheel: zoom"
+        }
+        .to_string()
     };
     let pos = rect.left_bottom() + egui::vec2(8.0, -8.0);
     let galley = ui.painter().layout_no_wrap(

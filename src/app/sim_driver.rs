@@ -260,6 +260,22 @@ mod tests {
     }
 
     #[test]
+    fn real_time_factor_is_measured() {
+        let mut d = driver();
+        let mut last = Instant::now();
+        let start = last;
+        while start.elapsed().as_secs_f64() < 0.7 {
+            std::thread::sleep(Duration::from_millis(15));
+            let now = Instant::now();
+            d.advance(now.duration_since(last).as_secs_f64(), false);
+            last = now;
+        }
+        let r = d.rates();
+        assert!((r.real_time_factor - 1.0).abs() < 0.1, "{r:?}");
+        assert!((r.ticks_per_s - 100.0).abs() < 10.0, "{r:?}");
+    }
+
+    #[test]
     fn deterministic_runs_match() {
         let run = || {
             let mut d = driver();
