@@ -42,6 +42,12 @@ impl AtomicFile {
     /// Flushes and renames into place.
     pub fn commit(mut self) -> Result<()> {
         self.temp.as_file_mut().flush().with_context(|| format!("{}: flush failed", self.path.display()))?;
+        // tempfile creates 0600 files; an output is an ordinary file.
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            let _ = self.temp.as_file().set_permissions(std::fs::Permissions::from_mode(0o644));
+        }
         self.temp
             .persist(&self.path)
             .map_err(|e| anyhow::anyhow!("{}: cannot rename into place: {}", self.path.display(), e.error))?;
