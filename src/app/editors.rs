@@ -286,7 +286,7 @@ impl ParamsForm {
         s.plant.mass_kg = s.nominal.mass_kg * mass;
         s.plant.viscous_n_s_per_m = s.nominal.viscous_n_s_per_m * visc;
         s.plant.coulomb_friction_n = friction;
-        if !(s.plant.mass_kg > 0.0) {
+        if s.plant.mass_kg.is_nan() || s.plant.mass_kg <= 0.0 {
             return Err(
                 "the model mass is not positive, so no mass factor gives a valid plant".into(),
             );

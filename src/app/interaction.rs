@@ -135,19 +135,19 @@ impl Interaction {
         };
 
         // Left button: grab the target on the platform, else orbit.
-        if pressed && response.hovered() {
-            if let Some(p) = pos {
-                let c = Vec3::from(snapshot.fingertip_world_m);
-                let near = hit_at(p, camera).is_some_and(|hit| {
-                    (hit - c).truncate().length()
-                        <= GRAB_RADII * snapshot.platform_radius_m.max(1e-3)
-                });
-                self.left = Some(if near {
-                    LeftDrag::Target
-                } else {
-                    LeftDrag::Orbit
-                });
-            }
+        if pressed
+            && response.hovered()
+            && let Some(p) = pos
+        {
+            let c = Vec3::from(snapshot.fingertip_world_m);
+            let near = hit_at(p, camera).is_some_and(|hit| {
+                (hit - c).truncate().length() <= GRAB_RADII * snapshot.platform_radius_m.max(1e-3)
+            });
+            self.left = Some(if near {
+                LeftDrag::Target
+            } else {
+                LeftDrag::Orbit
+            });
         }
         if !down {
             if self.left == Some(LeftDrag::Target) && self.release_on_mouse_up {

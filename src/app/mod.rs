@@ -289,13 +289,12 @@ impl App {
             }
         }
         self.profile.ui_s += t1.elapsed().as_secs_f64();
+        let ui = PaintedUi { jobs: &jobs, ppp };
         let drawn = draw(
             r,
-            &mut m.messages.output,
+            m,
             &snapshot,
-            &m.camera,
-            &jobs,
-            ppp,
+            ui,
             capture_to.as_deref(),
             &mut self.profile,
         );
@@ -340,11 +339,11 @@ impl App {
             }
             Ok(_) => {}
         }
-        if let Some(Msg::Error(e)) = &self.model.messages.output {
-            if self.script.is_some() {
-                let e = anyhow!("{e}");
-                self.fail(event_loop, e);
-            }
+        if let Some(Msg::Error(e)) = &self.model.messages.output
+            && self.script.is_some()
+        {
+            let e = anyhow!("{e}");
+            self.fail(event_loop, e);
         }
     }
 }
@@ -367,18 +366,25 @@ fn shortcuts(ui: &egui::Ui, m: &mut Model) {
     }
 }
 
+/// This frame's tessellated UI.
+#[derive(Clone, Copy)]
+struct PaintedUi<'a> {
+    jobs: &'a [egui::ClippedPrimitive],
+    ppp: f32,
+}
+
 /// Draws the scene and the UI into the next surface texture and presents it;
 /// `capture_to` also saves the frame as PNG. Returns whether a frame was presented.
 fn draw(
     r: &mut Running,
-    output_msg: &mut Option<Msg>,
+    m: &mut Model,
     snapshot: &Snapshot,
-    camera: &compliance_render::OrbitCamera,
-    jobs: &[egui::ClippedPrimitive],
-    ppp: f32,
+    ui: PaintedUi<'_>,
     capture_to: Option<&std::path::Path>,
     profile: &mut Profile,
 ) -> Result<bool> {
+    let PaintedUi { jobs, ppp } = ui;
+    let camera = &m.camera;
     let t0 = Instant::now();
     let frame = match r.gpu.acquire() {
         Acquired::Frame(f) => f,
@@ -436,7 +442,7 @@ fn draw(
             gpu::save_png(&img, path)?;
             Ok((img.dimensions(), stats))
         });
-        *output_msg = Some(match result {
+        m.messages.output = Some(match result {
             Ok(((w, h), st)) => {
                 println!(
                     "screenshot: {} ({w}x{h}, {} colours, luma mean {:.1} std {:.1})",

@@ -53,6 +53,7 @@ fn fs_main(in: VsOut) -> @location(0) vec4<f32> {
 const VERTEX_BYTES: usize = 20;
 
 /// Which painter to use.
+#[allow(clippy::large_enum_variant)] // one long-lived instance per window
 pub enum UiPainter {
     /// The lean painter of this module.
     Lean(LeanPainter),
@@ -523,10 +524,11 @@ impl LeanPainter {
     }
 
     fn free_texture(&mut self, id: &TextureId) {
-        if let Some(t) = self.textures.remove(id) {
-            if let Some(tex) = t.texture {
-                tex.destroy();
-            }
+        if let Some(GpuTexture {
+            texture: Some(tex), ..
+        }) = self.textures.remove(id)
+        {
+            tex.destroy();
         }
     }
 
@@ -576,7 +578,7 @@ impl LeanPainter {
                 return;
             }
             let len = bytes.len().next_multiple_of(4) as u64;
-            if !buf.as_ref().is_some_and(|b| b.size() >= len) {
+            if buf.as_ref().is_none_or(|b| b.size() < len) {
                 *buf = Some(device.create_buffer(&wgpu::BufferDescriptor {
                     label: Some(label),
                     size: len.next_power_of_two().max(64 * 1024),

@@ -37,7 +37,7 @@ fn window(history: &VecDeque<Sample>) -> Vec<&Sample> {
     let n = history.len() - start;
     let stride = n.div_ceil(MAX_POINTS).max(1);
     let mut out: Vec<&Sample> = history.range(start..).step_by(stride).collect();
-    if n > 0 && (n - 1) % stride != 0 {
+    if n > 0 && !(n - 1).is_multiple_of(stride) {
         out.push(last);
     }
     out
