@@ -110,6 +110,9 @@ struct Profile {
     gpu_s: f64,
 }
 
+/// Longest wait between two frames while paused.
+const IDLE_REPAINT: Duration = Duration::from_secs(1);
+
 /// Frames left out of the steady-state frame rate (shader compilation, first layout).
 const WARM_UP_FRAMES: u64 = 10;
 
@@ -125,6 +128,8 @@ struct App {
     started: Option<Instant>,
     warm_start: Option<Instant>,
     profile: Profile,
+    /// When egui wants the next frame while paused.
+    next_repaint: Option<Instant>,
 }
 
 impl App {
@@ -142,6 +147,7 @@ impl App {
             started: None,
             warm_start: None,
             profile: Profile::default(),
+            next_repaint: None,
         }
     }
 
@@ -255,6 +261,11 @@ impl App {
             panels::build(ui, m, &snapshot, &mut slot);
         });
         self.last_viewport_rect = slot.rect;
+        let delay = full
+            .viewport_output
+            .get(&egui::ViewportId::ROOT)
+            .map_or(IDLE_REPAINT, |v| v.repaint_delay.min(IDLE_REPAINT));
+        self.next_repaint = Some(Instant::now() + delay);
         r.egui_state
             .handle_platform_output(&r.window, full.platform_output);
         r.viewport.ensure_size(
@@ -508,7 +519,9 @@ impl ApplicationHandler for App {
         let Some(r) = self.running.as_mut() else {
             return;
         };
-        let _ = r.egui_state.on_window_event(&r.window, &event);
+        if r.egui_state.on_window_event(&r.window, &event).repaint {
+            self.next_repaint = Some(Instant::now());
+        }
         match event {
             WindowEvent::CloseRequested => {
                 if self.outcome.is_none() && self.script.is_some() {
@@ -531,15 +544,23 @@ impl ApplicationHandler for App {
         let Some(r) = self.running.as_ref() else {
             return;
         };
+        let now = Instant::now();
         let size = r.window.inner_size();
         if size.width == 0 || size.height == 0 || r.window.is_minimized() == Some(true) {
-            // Minimised: nothing to draw; the simulation catches up (capped) when shown.
-            event_loop.set_control_flow(ControlFlow::WaitUntil(
-                Instant::now() + Duration::from_millis(100),
-            ));
+            // Minimised: nothing to draw, but the simulation keeps its clock.
+            event_loop.set_control_flow(ControlFlow::WaitUntil(now + Duration::from_millis(100)));
+            r.window.request_redraw();
+        } else if self.script.is_none() && self.model.driver.is_idle() {
+            // Paused: draw only when egui asks (input, animations), at least once a second.
+            let due = self.next_repaint.unwrap_or(now + IDLE_REPAINT);
+            if due <= now {
+                r.window.request_redraw();
+            }
+            event_loop
+                .set_control_flow(ControlFlow::WaitUntil(due.max(now).min(now + IDLE_REPAINT)));
         } else {
             event_loop.set_control_flow(ControlFlow::Poll);
+            r.window.request_redraw();
         }
-        r.window.request_redraw();
     }
 }

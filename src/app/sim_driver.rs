@@ -116,6 +116,11 @@ impl SimDriver {
         }
     }
 
+    /// Whether nothing advances the simulation now (paused, no step pending).
+    pub fn is_idle(&self) -> bool {
+        self.paused && self.pending_steps == 0
+    }
+
     /// The rates measured over the last window.
     pub fn rates(&self) -> Rates {
         self.rates

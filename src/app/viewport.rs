@@ -29,6 +29,8 @@ pub struct Viewport {
     /// The egui texture showing the offscreen target.
     pub texture_id: egui::TextureId,
     filter: wgpu::FilterMode,
+    /// What the target shows now.
+    shown: Option<(Snapshot, OrbitCamera)>,
 }
 
 impl Viewport {
@@ -56,6 +58,7 @@ impl Viewport {
             target,
             texture_id,
             filter,
+            shown: None,
         })
     }
 
@@ -95,10 +98,13 @@ impl Viewport {
             );
         }
         self.filter = filter;
+        self.shown = None;
         painter.update_native_texture(device, &self.target.sample_view, filter, self.texture_id);
     }
 
-    /// Records the scene of `snapshot` into `encoder`.
+    /// Records the scene of `snapshot` into `encoder`, unless the target already
+    /// shows exactly this snapshot from this camera (paused and untouched).
+    /// Returns whether it drew.
     pub fn encode(
         &mut self,
         device: &wgpu::Device,
@@ -106,8 +112,16 @@ impl Viewport {
         encoder: &mut wgpu::CommandEncoder,
         snapshot: &Snapshot,
         camera: &OrbitCamera,
-    ) -> Result<()> {
+    ) -> Result<bool> {
+        if self
+            .shown
+            .as_ref()
+            .is_some_and(|(s, c)| c == camera && s == snapshot)
+        {
+            return Ok(false);
+        }
         let (w, h) = self.target.size;
+        self.shown = None;
         self.renderer
             .encode(
                 device,
@@ -119,6 +133,8 @@ impl Viewport {
                 w,
                 h,
             )
-            .context("drawing the 3D view failed")
+            .context("drawing the 3D view failed")?;
+        self.shown = Some((snapshot.clone(), *camera));
+        Ok(true)
     }
 }
