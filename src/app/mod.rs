@@ -456,8 +456,13 @@ fn draw(
         m.messages.output = Some(match result {
             Ok(((w, h), st)) => {
                 println!(
-                    "screenshot: {} ({w}x{h}, {} colours, luma mean {:.1} std {:.1})",
+                    "screenshot: {} ({w}x{h} {}, {} colours, luma mean {:.1} std {:.1})",
                     path.display(),
+                    if r.gpu.surface_copy_src {
+                        "read back from the surface"
+                    } else {
+                        "drawn again offscreen"
+                    },
                     st.distinct_colours,
                     st.luma_mean,
                     st.luma_std
