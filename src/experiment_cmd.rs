@@ -44,6 +44,14 @@ pub fn run(scenario_arg: &str, out: &Path, identified: bool) -> Result<()> {
     println!("K_{axis} model range    {:.3} .. {:.3} N/mm", m.k_model_min, m.k_model_max);
     println!("stiffness RMS error {:.2} % (true force), {:.2} % (estimated force)", 100.0 * m.stiffness_rms_rel_error, 100.0 * m.stiffness_est_rms_rel_error);
     println!("force estimate RMS  {:.4} N (|f_est - f_true|), {:.4} N along {axis}", m.force_rms_error_n, m.force_axis_rms_error_n);
+    let (lo, hi) = scenario.field.axis_range(scenario.displayed_axis);
+    let levels = compliance_sim::perception::distinguishable_levels(lo, hi, compliance_sim::perception::STIFFNESS_WEBER_FRACTION);
+    println!(
+        "perceivable levels  {levels} (field {:.2} .. {:.2} N/mm, JND {:.0} %)",
+        lo * 1e-3,
+        hi * 1e-3,
+        100.0 * compliance_sim::perception::STIFFNESS_WEBER_FRACTION
+    );
     println!("wrote               {} and {}", csv_path.display(), png_path.display());
     Ok(())
 }

@@ -18,7 +18,7 @@ pub fn register_font() {
 }
 
 /// Just-noticeable difference of stiffness (Weber fraction), for the bands.
-pub const STIFFNESS_WEBER_FRACTION: f64 = 0.15;
+const STIFFNESS_WEBER_FRACTION: f64 = compliance_sim::perception::STIFFNESS_WEBER_FRACTION;
 
 /// Draws the figure and returns it as PNG bytes.
 pub fn experiment_png(run: &Run, width: u32, height: u32) -> Result<Vec<u8>> {

@@ -14,6 +14,7 @@ pub mod field;
 pub mod identify;
 pub mod kinematics;
 pub mod operator;
+pub mod perception;
 pub mod plant;
 pub mod pneumatics;
 pub mod scenario;
