@@ -504,6 +504,32 @@ fn print_state(m: &Model, s: &Snapshot) {
             String::new()
         }
     );
+    println!(
+        "sim: history hash {:016x} (equal across runs: deterministic)",
+        history_hash(&m.driver.history)
+    );
+}
+
+/// FNV-1a over the bits of every recorded sample.
+fn history_hash(history: &std::collections::VecDeque<compliance_sim::Sample>) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for s in history {
+        let values = std::iter::once(s.t_s)
+            .chain(s.pose)
+            .chain(s.force_true_n)
+            .chain(s.force_est_n)
+            .chain([
+                s.k_model_n_per_mm,
+                s.k_realized_true_n_per_mm,
+                s.k_realized_est_n_per_mm,
+            ]);
+        for v in values {
+            for b in v.to_bits().to_le_bytes() {
+                h = (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3);
+            }
+        }
+    }
+    h
 }
 
 impl ApplicationHandler for App {
