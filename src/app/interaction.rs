@@ -230,6 +230,124 @@ impl Interaction {
 mod tests {
     use super::*;
 
+    /// Runs one egui frame with `events` over a 800x500 viewport at the origin.
+    fn frame(
+        ctx: &egui::Context,
+        it: &mut Interaction,
+        cam: &mut OrbitCamera,
+        snap: &Snapshot,
+        events: Vec<Event>,
+    ) {
+        let input = egui::RawInput {
+            screen_rect: Some(Rect::from_min_size(Pos2::ZERO, egui::vec2(800.0, 500.0))),
+            events,
+            ..Default::default()
+        };
+        let _ = ctx.run_ui(input, |ui| {
+            let (rect, response) =
+                ui.allocate_exact_size(egui::vec2(800.0, 500.0), egui::Sense::click_and_drag());
+            it.handle(ui, &response, rect, (800, 500), cam, snap);
+        });
+    }
+
+    fn wheel(lines: f32, ctrl: bool) -> Event {
+        Event::MouseWheel {
+            unit: MouseWheelUnit::Line,
+            delta: egui::vec2(0.0, lines),
+            phase: egui::TouchPhase::Move,
+            source: egui::MouseWheelSource::Unknown,
+            modifiers: egui::Modifiers {
+                ctrl,
+                ..Default::default()
+            },
+        }
+    }
+
+    #[test]
+    fn wheel_zooms_and_ctrl_wheel_presses() {
+        let ctx = egui::Context::default();
+        let snap = compliance_sim::Simulation::new(
+            compliance_sim::Scenario::load("free").expect("built-in"),
+        )
+        .snapshot();
+        let mut it = Interaction::default();
+        let mut cam = OrbitCamera::default();
+        let d0 = cam.distance_m;
+        let over = Event::PointerMoved(egui::pos2(400.0, 250.0));
+        frame(&ctx, &mut it, &mut cam, &snap, vec![over.clone()]);
+        frame(&ctx, &mut it, &mut cam, &snap, vec![wheel(3.0, true)]);
+        assert!((it.press_n - 0.3).abs() < 1e-9, "{}", it.press_n);
+        assert_eq!(cam.distance_m, d0, "Ctrl+wheel must not zoom");
+        frame(&ctx, &mut it, &mut cam, &snap, vec![wheel(2.0, false)]);
+        assert!(cam.distance_m < d0, "wheel up zooms in");
+        frame(&ctx, &mut it, &mut cam, &snap, vec![wheel(-100.0, true)]);
+        assert_eq!(it.press_n, 0.0);
+    }
+
+    #[test]
+    fn left_drag_on_the_platform_moves_the_target() {
+        let ctx = egui::Context::default();
+        let snap = compliance_sim::Simulation::new(
+            compliance_sim::Scenario::load("free").expect("built-in"),
+        )
+        .snapshot();
+        let mut it = Interaction::default();
+        let mut cam = OrbitCamera::default();
+        let on_platform = |cam: &OrbitCamera, x: f32, y: f32| {
+            let p = Vec3::new(x, y, snap.fingertip_world_m[2]);
+            let px = cam.project(p, 800, 500).expect("visible");
+            egui::pos2(px.x, px.y)
+        };
+        let start = on_platform(&cam, 0.0, 0.0);
+        let press = Event::PointerButton {
+            pos: start,
+            button: PointerButton::Primary,
+            pressed: true,
+            modifiers: Default::default(),
+        };
+        frame(
+            &ctx,
+            &mut it,
+            &mut cam,
+            &snap,
+            vec![Event::PointerMoved(start)],
+        );
+        frame(&ctx, &mut it, &mut cam, &snap, vec![press]);
+        assert!(it.dragging_target());
+        let to = on_platform(&cam, 0.006, -0.004);
+        frame(
+            &ctx,
+            &mut it,
+            &mut cam,
+            &snap,
+            vec![Event::PointerMoved(to)],
+        );
+        let t = it.target_m.expect("target set");
+        assert!(
+            (t[0] - 0.006).abs() < 2e-4 && (t[1] + 0.004).abs() < 2e-4,
+            "{t:?}"
+        );
+        // Far outside the reachable box: clamped.
+        let far = on_platform(&cam, 0.05, 0.0);
+        frame(
+            &ctx,
+            &mut it,
+            &mut cam,
+            &snap,
+            vec![Event::PointerMoved(far)],
+        );
+        assert_eq!(it.target_m.map(|t| t[0]), Some(REACH_M));
+        let release = Event::PointerButton {
+            pos: far,
+            button: PointerButton::Primary,
+            pressed: false,
+            modifiers: Default::default(),
+        };
+        frame(&ctx, &mut it, &mut cam, &snap, vec![release]);
+        assert!(!it.dragging_target());
+        assert!(it.target_m.is_some(), "the target stays where it was left");
+    }
+
     #[test]
     fn ray_meets_plane() {
         let hit = ray_hits_plane_z(Vec3::new(0.0, 0.0, 1.0), Vec3::new(0.0, 0.6, -0.8), 0.2)
