@@ -6,7 +6,7 @@ use plotters::prelude::*;
 use plotters::style::FontStyle;
 
 /// The bundled font, registered once for plotters' text.
-static FONT: &[u8] = include_bytes!("../assets/fonts/DejaVuSans.ttf");
+static FONT: &[u8] = compliance_render::text::FONT_TTF;
 
 /// Registers the bundled font as plotters' "sans-serif".
 pub fn register_font() {

@@ -6,8 +6,8 @@ use std::sync::Arc;
 
 use egui::{Color32, FontFamily, FontId, TextStyle};
 
-/// The bundled font (also used for the experiment figures).
-static FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
+/// The bundled DejaVu Sans, shared with the renderer (one copy in the binary).
+static FONT: &[u8] = compliance_render::text::FONT_TTF;
 
 /// Panel background (sRGB 0..1, i.e. gamma space, as the surface is not sRGB).
 pub const PANEL_BG: wgpu::Color = wgpu::Color {
