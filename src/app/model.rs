@@ -119,6 +119,8 @@ pub struct Model {
     pub adapter: String,
     /// Resolution of the 3D view relative to its on-screen size (0.5..1).
     pub render_scale: f32,
+    /// Where the running scenario leaves the stable region (linearised loop).
+    pub stability_warnings: Vec<String>,
 }
 
 impl Model {
@@ -139,7 +141,21 @@ impl Model {
             screenshot_requested: false,
             adapter: String::new(),
             render_scale: 1.0,
+            stability_warnings: Vec::new(),
         }
+        .with_stability_checked()
+    }
+
+    /// Recomputes [`Model::stability_warnings`] for the running scenario and field.
+    pub fn check_stability(&mut self) {
+        let mut s = self.driver.sim.scenario.clone();
+        s.field = self.driver.sim.field().clone();
+        self.stability_warnings = compliance_sim::stability::scenario_warnings(&s);
+    }
+
+    fn with_stability_checked(mut self) -> Self {
+        self.check_stability();
+        self
     }
 
     /// The operator input the UI sets now.
@@ -169,6 +185,7 @@ impl Model {
                 self.interaction.target_m = None;
                 self.driver.rebuild(s);
                 self.scenario_source = name.to_string();
+                self.check_stability();
             }
             Err(e) => self.messages.scenario = Some(Msg::Error(e.to_string())),
         }
@@ -180,6 +197,7 @@ impl Model {
             Ok(f) => {
                 self.driver.sim.set_field(f);
                 self.messages.field = Some(Msg::Info("field applied".into()));
+                self.check_stability();
             }
             Err(e) => self.messages.field = Some(Msg::Error(format!("refused: {e}"))),
         }
@@ -193,6 +211,7 @@ impl Model {
             Ok(s) => {
                 self.driver.rebuild(s);
                 self.messages.params = Some(Msg::Info("applied; simulation restarted".into()));
+                self.check_stability();
             }
             Err(e) => self.messages.params = Some(Msg::Error(format!("refused: {e}"))),
         }
@@ -253,6 +272,27 @@ mod tests {
         m.load_scenario("fig8");
         assert!(matches!(m.messages.scenario, Some(Msg::Info(_))));
         assert_eq!(m.driver.sim.scenario.name, "fig8");
+    }
+
+    #[test]
+    fn a_field_outside_the_stable_region_warns() {
+        let mut m = model();
+        assert!(
+            m.stability_warnings.is_empty(),
+            "{:?}",
+            m.stability_warnings
+        );
+        m.field_form.base_n_per_mm[2] = 0.05; // K_z 0.05 N/mm against a 1 N/mm finger
+        m.apply_field();
+        assert!(
+            matches!(m.messages.field, Some(Msg::Info(_))),
+            "valid, so applied"
+        );
+        assert!(
+            m.stability_warnings.iter().any(|w| w.contains("K_z")),
+            "{:?}",
+            m.stability_warnings
+        );
     }
 
     #[test]

@@ -167,6 +167,10 @@ fn setup_panel(ui: &mut Ui, model: &mut Model) {
             }
             message(ui, &model.messages.params);
         });
+    // Always visible: the linearised closed loop says these settings oscillate.
+    for w in &model.stability_warnings {
+        ui.add(egui::Label::new(RichText::new(format!("⚠ unstable: {w}")).color(ERROR_RED)).wrap());
+    }
 }
 
 fn fmt(v: f64, decimals: usize) -> String {

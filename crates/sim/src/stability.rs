@@ -283,6 +283,45 @@ pub fn simulate_point(s: &crate::scenario::Scenario, axis: Axis, coupling_n_per_
     peak
 }
 
+/// Coupling assumed for a fingertip that is not coupled by a spring (N/m): a
+/// pressing human fingertip is roughly this stiff.
+pub const FINGER_STIFFNESS_N_PER_M: f64 = 1000.0;
+
+/// Warnings for a scenario whose field leaves the stable range on an axis the
+/// fingertip acts on (the operator's coupled axes, or the displayed axis with
+/// a [`FINGER_STIFFNESS_N_PER_M`] finger). Empty when everything is stable.
+pub fn scenario_warnings(s: &crate::scenario::Scenario) -> Vec<String> {
+    let mut axes: Vec<(Axis, f64)> = Vec::new();
+    for a in [Axis::X, Axis::Y, Axis::Z] {
+        if s.operator.coupled[a.index()] {
+            axes.push((a, s.operator.coupling_stiffness_n_per_m.max(1.0)));
+        }
+    }
+    if s.displayed_axis.is_translation() && !axes.iter().any(|(a, _)| *a == s.displayed_axis) {
+        axes.push((s.displayed_axis, FINGER_STIFFNESS_N_PER_M));
+    }
+    let mut out = Vec::new();
+    for (axis, coupling) in axes {
+        let model = LoopModel::from_scenario(s, axis, coupling);
+        let range = stable_range(&model, axis, 24);
+        let (lo, hi) = s.field.axis_range(axis);
+        let (lo, hi) = (lo * 1e-3, hi * 1e-3);
+        let name = axis.name();
+        if !range.k_min_n_per_mm.is_finite() {
+            out.push(format!("K_{name}: no displayed stiffness is stable with these settings"));
+        } else if lo < range.k_min_n_per_mm {
+            out.push(format!(
+                "K_{name} goes down to {lo:.3} N/mm, below the stable limit {:.3} N/mm for a {:.2} N/mm fingertip: expect oscillation",
+                range.k_min_n_per_mm,
+                coupling * 1e-3
+            ));
+        } else if !range.open_above && hi > range.k_max_n_per_mm {
+            out.push(format!("K_{name} reaches {hi:.2} N/mm, above the stable limit {:.2} N/mm", range.k_max_n_per_mm));
+        }
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -307,6 +346,18 @@ mod tests {
         let s = Scenario::load("fig7").unwrap();
         let m = model_from(&s).with_axis_stiffness(Axis::Z, 1.0);
         assert!(!m.is_stable(), "radius {}", m.spectral_radius());
+    }
+
+    #[test]
+    fn built_in_scenarios_are_stable_and_a_soft_field_warns() {
+        for name in ["fig7", "fig8", "free", "explore"] {
+            let s = Scenario::load(name).unwrap();
+            assert!(scenario_warnings(&s).is_empty(), "{name}: {:?}", scenario_warnings(&s));
+        }
+        let mut s = Scenario::load("fig7").unwrap();
+        s.field.base_si[(2, 2)] = 50.0; // K_z from 0.05 N/mm against a 1 N/mm finger
+        let w = scenario_warnings(&s);
+        assert!(w.iter().any(|m| m.contains("K_z")), "{w:?}");
     }
 
     #[test]
