@@ -70,6 +70,31 @@ pub enum Command {
         #[arg(long, default_value_t = 1)]
         seed: u64,
     },
+    /// Record an animation headless (simulated time, bit-for-bit repeatable): GIF, APNG (.png) or MP4.
+    ///
+    /// Frame k shows the simulation at t = k / fps. MP4 pipes raw frames to
+    /// ffmpeg (must be on PATH). COMPLIANCE_MSAA=4 forces 4x MSAA on a software
+    /// rasteriser (default there: 1x).
+    Record {
+        /// Built-in name or scenario TOML path.
+        #[arg(long, default_value = "explore")]
+        scenario: String,
+        /// Output file: .gif (animated GIF), .png (APNG) or .mp4 (H.264 via ffmpeg).
+        #[arg(long)]
+        out: PathBuf,
+        /// Frames per second of simulated time (1..=120).
+        #[arg(long, default_value_t = 30)]
+        fps: u32,
+        /// Frame size, WIDTHxHEIGHT.
+        #[arg(long, value_parser = parse_size, default_value = "640x360")]
+        size: (u32, u32),
+        /// Simulated seconds (> 0, <= 600); default: the scenario's duration, at most 20 s.
+        #[arg(long, allow_negative_numbers = true)]
+        duration: Option<f64>,
+        /// Also write every frame as a PNG into this folder (frame_00000.png, ...; created if missing).
+        #[arg(long)]
+        frames: Option<PathBuf>,
+    },
     /// Open the desktop app (the default); with --frames, run a scripted drag and exit.
     Gui {
         /// Run this many frames with a scripted drag (deterministic, 1/60 s each), then exit.

@@ -7,6 +7,8 @@ mod experiment_cmd;
 mod identify_cmd;
 mod output;
 mod plot;
+mod record;
+mod record_cmd;
 mod render_cmd;
 mod soak_cmd;
 mod stability_cmd;
@@ -24,6 +26,9 @@ fn main() -> ExitCode {
         Some(cli::Command::Identify { scenario }) => identify_cmd::run(&scenario),
         Some(cli::Command::Stability { scenario, out, coupling_n_per_mm }) => stability_cmd::run(&scenario, &out, coupling_n_per_mm),
         Some(cli::Command::Soak { hours, seed }) => soak_cmd::run(hours, seed),
+        Some(cli::Command::Record { scenario, out, fps, size, duration, frames }) => {
+            record_cmd::run(&record_cmd::RecordArgs { scenario, out, fps, size, duration_s: duration, frames_dir: frames })
+        }
         Some(cli::Command::Gui { frames, screenshot, scenario, size }) => {
             app::run(app::GuiOptions { frames, screenshot, scenario, size })
         }
