@@ -9,6 +9,7 @@ cd "$(dirname "$0")/.."
 
 bin=target/release/compliance-display
 png=target/gui-smoke.png
+gif=target/gui-smoke.gif
 log=target/gui-smoke.log
 
 if [ ! -x "$bin" ]; then
@@ -16,10 +17,10 @@ if [ ! -x "$bin" ]; then
 fi
 command -v xvfb-run >/dev/null 2>&1 || { echo "gui-smoke: xvfb-run not found (apt-get install xvfb xauth)" >&2; exit 1; }
 
-rm -f "$png"
+rm -f "$png" "$gif"
 status=0
 timeout 300 xvfb-run -a -s "-screen 0 1280x800x24" \
-  "$bin" gui --frames 120 --screenshot "$png" >"$log" 2>&1 || status=$?
+  "$bin" gui --frames 120 --screenshot "$png" --record "$gif" >"$log" 2>&1 || status=$?
 cat "$log" | grep -v ' WARN ' || true
 
 if [ "$status" -ne 0 ]; then
@@ -43,4 +44,11 @@ if [ -z "$colours" ] || [ "$colours" -lt 1000 ]; then
   exit 1
 fi
 grep -E '^gui: [0-9]+ frames' "$log" >/dev/null || { echo "gui-smoke: FAILED: no frame-rate line" >&2; exit 1; }
-echo "gui-smoke: OK ($png, $size bytes, $colours colours)"
+# The Record button's path: the 3D view of all 120 frames as a GIF.
+grep -E '^gui: wrote 120 frames' "$log" >/dev/null || { echo "gui-smoke: FAILED: the recording did not finish with 120 frames" >&2; exit 1; }
+gif_size=$(stat -c %s "$gif" 2>/dev/null || echo 0)
+if [ "$gif_size" -lt 10000 ]; then
+  echo "gui-smoke: FAILED: $gif is only $gif_size bytes" >&2
+  exit 1
+fi
+echo "gui-smoke: OK ($png, $size bytes, $colours colours; $gif, $gif_size bytes)"

@@ -109,6 +109,9 @@ pub enum Command {
         /// Window size in pixels, WIDTHxHEIGHT.
         #[arg(long, value_parser = parse_size, default_value = "1280x720")]
         size: (u32, u32),
+        /// With --frames: record the 3D view of the run (the Record button's path) to this file.
+        #[arg(long)]
+        record: Option<PathBuf>,
     },
 }
 

@@ -29,8 +29,8 @@ fn main() -> ExitCode {
         Some(cli::Command::Record { scenario, out, fps, size, duration, frames }) => {
             record_cmd::run(&record_cmd::RecordArgs { scenario, out, fps, size, duration_s: duration, frames_dir: frames })
         }
-        Some(cli::Command::Gui { frames, screenshot, scenario, size }) => {
-            app::run(app::GuiOptions { frames, screenshot, scenario, size })
+        Some(cli::Command::Gui { frames, screenshot, scenario, size, record }) => {
+            app::run(app::GuiOptions { frames, screenshot, scenario, size, record })
         }
         None => app::run(app::GuiOptions::default()),
     };

@@ -13,6 +13,7 @@ mod model;
 mod painter;
 mod panels;
 mod plots;
+mod recording;
 mod script;
 mod sim_driver;
 mod style;
@@ -52,6 +53,8 @@ pub struct GuiOptions {
     pub scenario: Option<String>,
     /// Window size in physical pixels.
     pub size: (u32, u32),
+    /// With `frames`: record the 3D view of the whole run into this file.
+    pub record: Option<PathBuf>,
 }
 
 impl Default for GuiOptions {
@@ -60,6 +63,7 @@ impl Default for GuiOptions {
             frames: None,
             screenshot: None,
             scenario: None,
+            record: None,
             size: (1280, 720),
         }
     }
@@ -216,7 +220,11 @@ impl App {
         let started = *self.started.get_or_insert_with(Instant::now);
         let m = &mut self.model;
         let wall_dt = m.stats.tick();
-        let dt = if self.script.is_some() {
+        let recording = m.recording.is_some();
+        let dt = if recording {
+            // Recordings advance by fixed simulated time per frame.
+            1.0 / f64::from(recording::APP_RECORD_FPS)
+        } else if self.script.is_some() {
             FRAME_DT_S
         } else {
             wall_dt
@@ -229,7 +237,7 @@ impl App {
             self.warm_start = Some(t0);
         }
         m.driver.apply_input(&m.operator_input());
-        m.driver.advance(dt, self.script.is_some());
+        m.driver.advance(dt, self.script.is_some() || recording);
         let snapshot = m.driver.sim.snapshot();
         self.profile.sim_s += t0.elapsed().as_secs_f64();
         let t1 = Instant::now();
@@ -268,12 +276,25 @@ impl App {
         self.next_repaint = Some(Instant::now() + delay);
         r.egui_state
             .handle_platform_output(&r.window, full.platform_output);
-        r.viewport.ensure_size(
-            &r.gpu.device,
-            &mut r.painter,
-            slot.wanted_px,
-            m.render_scale >= 0.999,
-        );
+        // The 3D view keeps its size while recording (frames of one size).
+        if m.recording.is_none() {
+            r.viewport.ensure_size(
+                &r.gpu.device,
+                &mut r.painter,
+                slot.wanted_px,
+                m.render_scale >= 0.999,
+            );
+        }
+        if self.frame_index == 0
+            && self.script.is_some()
+            && let Some(path) = &self.opts.record
+        {
+            m.record_path = path.display().to_string();
+            m.record_start_requested = true;
+        }
+        if std::mem::take(&mut m.record_start_requested) {
+            m.start_recording(r.viewport.size());
+        }
 
         let last_scripted = self
             .script
@@ -319,6 +340,12 @@ impl App {
             Err(e) => log::error!("frame failed: {e:#}"),
             Ok(false) if last_scripted => {} // not presented: the next frame captures
             Ok(_) if last_scripted => {
+                if self.model.recording.is_some() {
+                    self.model.stop_recording();
+                    if let Some(Msg::Info(t)) = &self.model.messages.output {
+                        println!("gui: {t}");
+                    }
+                }
                 let wall = started.elapsed().as_secs_f64();
                 let (w, h) = (r.gpu.config.width, r.gpu.config.height);
                 let n = self.frame_index;
@@ -420,6 +447,14 @@ fn draw(
         .prepare(device, queue, &mut encoder, jobs, size_px, ppp);
     r.painter
         .paint(&mut encoder, &view, CLEAR, jobs, size_px, ppp);
+    let recorded = match m.recording {
+        Some(_) => Some(Readback::record(
+            device,
+            &mut encoder,
+            r.viewport.texture(),
+        )?),
+        None => None,
+    };
     let readback = match capture_to {
         None => None,
         Some(_) if r.gpu.surface_copy_src => {
@@ -447,6 +482,15 @@ fn draw(
     r.window.pre_present_notify();
     queue.present(frame);
     profile.gpu_s += t1.elapsed().as_secs_f64();
+    if let Some(rb) = recorded {
+        match rb.finish(device) {
+            Ok(img) => m.record_frame(img),
+            Err(e) => {
+                m.recording = None;
+                m.messages.output = Some(Msg::Error(format!("recording stopped: {e:#}")));
+            }
+        }
+    }
     if let (Some(rb), Some(path)) = (readback, capture_to) {
         let result = rb.finish(device).and_then(|img| {
             let stats = ImageStats::of(&img);

@@ -121,6 +121,12 @@ pub struct Model {
     pub render_scale: f32,
     /// Where the running scenario leaves the stable region (linearised loop).
     pub stability_warnings: Vec<String>,
+    /// Where "Record" writes (.gif, .png for APNG, .mp4).
+    pub record_path: String,
+    /// The recording in progress.
+    pub recording: Option<super::recording::AppRecording>,
+    /// Record was clicked: start with the 3D view's size after this frame.
+    pub record_start_requested: bool,
 }
 
 impl Model {
@@ -142,6 +148,9 @@ impl Model {
             adapter: String::new(),
             render_scale: 1.0,
             stability_warnings: Vec::new(),
+            record_path: "recording.gif".into(),
+            recording: None,
+            record_start_requested: false,
         }
         .with_stability_checked()
     }
@@ -234,6 +243,49 @@ impl Model {
             Ok(n) => Msg::Info(format!("wrote {n} rows to {}", path.display())),
             Err(e) => Msg::Error(format!("CSV export failed: {e:#}")),
         });
+    }
+
+    /// Starts recording frames of `size` into [`Model::record_path`].
+    pub fn start_recording(&mut self, size: (u32, u32)) {
+        let path = std::path::PathBuf::from(self.record_path.trim());
+        match super::recording::AppRecording::start(&path, size) {
+            Ok(r) => {
+                self.messages.output = Some(Msg::Info(format!(
+                    "recording {}x{} at {} frames/s of simulated time into {}",
+                    size.0,
+                    size.1,
+                    super::recording::APP_RECORD_FPS,
+                    path.display()
+                )));
+                self.recording = Some(r);
+            }
+            Err(e) => self.messages.output = Some(Msg::Error(format!("cannot record: {e:#}"))),
+        }
+    }
+
+    /// Stops the recording and finishes its file.
+    pub fn stop_recording(&mut self) {
+        if let Some(r) = self.recording.take() {
+            self.messages.output = Some(match r.stop() {
+                Ok(done) => Msg::Info(format!(
+                    "wrote {} frames ({:.1} MB) to {}",
+                    done.frames,
+                    done.bytes as f64 / 1e6,
+                    done.path.display()
+                )),
+                Err(e) => Msg::Error(format!("recording failed: {e:#}")),
+            });
+        }
+    }
+
+    /// Adds a frame to the recording; any error stops it with a message.
+    pub fn record_frame(&mut self, image: image::RgbaImage) {
+        if let Some(r) = self.recording.as_mut()
+            && let Err(e) = r.push(image)
+        {
+            self.recording = None;
+            self.messages.output = Some(Msg::Error(format!("recording stopped: {e:#}")));
+        }
     }
 
     /// A fresh screenshot file name in [`Model::screenshot_dir`].

@@ -294,6 +294,30 @@ fn readouts_panel(ui: &mut Ui, model: &mut Model, s: &Snapshot) {
             model.screenshot_requested = true;
         }
     });
+    ui.horizontal(|ui| {
+        let recording = model.recording.as_ref().map(|r| r.frames);
+        ui.add_enabled(
+            recording.is_none(),
+            egui::TextEdit::singleline(&mut model.record_path).desired_width(130.0),
+        )
+        .on_hover_text(".gif, .png (APNG) or .mp4 (needs ffmpeg)");
+        match recording {
+            None => {
+                if ui
+                    .button("⏺ Record")
+                    .on_hover_text("the 3D view, 30 frames per simulated second")
+                    .clicked()
+                {
+                    model.record_start_requested = true;
+                }
+            }
+            Some(n) => {
+                if ui.button(format!("⏹ Stop ({n})")).clicked() {
+                    model.stop_recording();
+                }
+            }
+        }
+    });
     ui.add(
         egui::Slider::new(&mut model.render_scale, 0.5..=1.0)
             .text("3D resolution")

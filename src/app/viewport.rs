@@ -67,6 +67,11 @@ impl Viewport {
         self.target.size
     }
 
+    /// The offscreen texture the scene is drawn into (for recording).
+    pub fn texture(&self) -> &wgpu::Texture {
+        &self.target.texture
+    }
+
     /// Resizes the offscreen target (re-pointing the egui texture at it) when
     /// `size` differs from the current one. `pixel_exact`: the texture is shown
     /// at its own size, so nearest sampling is exact (and cheaper than linear on
