@@ -71,7 +71,7 @@ fn bad_sizes_and_times_are_refused() {
     fails_with(&["render", "--time=-3", "--out", "/tmp/x.png"], &["--time"]);
     fails_with(&["render", "--time", "1", "--out", "/tmp/x.jpg"], &[".png"]);
     fails_with(&["soak", "--hours", "0"], &["--hours"]);
-    fails_with(&["stability", "--coupling-n-per-mm", "-1", "--out", "/tmp"], &["coupling"]);
+    fails_with(&["stability", "--coupling-n-per-mm=-1", "--out", "/tmp"], &["coupling"]);
 }
 
 #[test]
@@ -111,6 +111,6 @@ fn render_too_large_for_the_adapter_is_a_clean_error() {
         eprintln!("WARNING: GPU size-limit test SKIPPED: no GPU adapter");
         return;
     }
-    assert!(stderr.contains("16384"), "{stderr}");
+    assert!(stderr.contains("16384x16384"), "{stderr}");
     assert!(!Path::new("/tmp/compliance-display-huge.png").exists());
 }

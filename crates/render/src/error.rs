@@ -50,6 +50,20 @@ pub enum RenderError {
         /// The device's `max_texture_dimension_2d`.
         max: u32,
     },
+    /// The frame's read-back buffer would exceed the device's buffer limit.
+    #[error(
+        "cannot render a {width}x{height} image: reading it back needs {bytes} bytes, this device allows {max_bytes} per buffer"
+    )]
+    TooManyBytes {
+        /// Requested width (px).
+        width: u32,
+        /// Requested height (px).
+        height: u32,
+        /// Bytes the read-back needs.
+        bytes: u64,
+        /// The device's `max_buffer_size`.
+        max_bytes: u64,
+    },
     /// MSAA sample count other than 1 or 4.
     #[error("unsupported MSAA sample count {0}: use 1 or 4")]
     UnsupportedSampleCount(u32),

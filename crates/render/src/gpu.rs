@@ -193,7 +193,17 @@ impl Gpu {
         width: u32,
         height: u32,
     ) -> Result<image::RgbaImage, RenderError> {
-        check_size(width, height, self.device.limits().max_texture_dimension_2d)?;
+        let limits = self.device.limits();
+        check_size(width, height, limits.max_texture_dimension_2d)?;
+        let bytes = padded_bytes_per_row(width) as u64 * height as u64;
+        if bytes > limits.max_buffer_size {
+            return Err(RenderError::TooManyBytes {
+                width,
+                height,
+                bytes,
+                max_bytes: limits.max_buffer_size,
+            });
+        }
         let format = renderer.format();
         let swap_red_blue = match format {
             wgpu::TextureFormat::Rgba8Unorm | wgpu::TextureFormat::Rgba8UnormSrgb => false,
