@@ -117,9 +117,14 @@ pub enum Command {
 
 /// Parses `WIDTHxHEIGHT`, each 1..=16384.
 pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
-    let (w, h) = s.split_once(['x', 'X']).ok_or_else(|| format!("size '{s}' is not WIDTHxHEIGHT, e.g. 1280x720"))?;
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .ok_or_else(|| format!("size '{s}' is not WIDTHxHEIGHT, e.g. 1280x720"))?;
     let parse = |v: &str, what: &str| -> Result<u32, String> {
-        let n: u32 = v.trim().parse().map_err(|_| format!("size '{s}': {what} '{v}' is not a whole number"))?;
+        let n: u32 = v
+            .trim()
+            .parse()
+            .map_err(|_| format!("size '{s}': {what} '{v}' is not a whole number"))?;
         if n == 0 || n > 16384 {
             return Err(format!("size '{s}': {what} must be between 1 and 16384"));
         }

@@ -39,8 +39,16 @@ pub fn write_samples<W: std::io::Write>(w: W, samples: &[Sample]) -> anyhow::Res
         for v in s.force_true_n.iter().chain(s.force_est_n.iter()) {
             row.push(format!("{v:.6}"));
         }
-        for v in [s.k_model_n_per_mm, s.k_realized_true_n_per_mm, s.k_realized_est_n_per_mm] {
-            row.push(if v.is_finite() { format!("{v:.6}") } else { "NaN".into() });
+        for v in [
+            s.k_model_n_per_mm,
+            s.k_realized_true_n_per_mm,
+            s.k_realized_est_n_per_mm,
+        ] {
+            row.push(if v.is_finite() {
+                format!("{v:.6}")
+            } else {
+                "NaN".into()
+            });
         }
         out.write_record(&row)?;
     }

@@ -32,26 +32,53 @@ pub fn run(scenario_arg: &str, out: &Path, identified: bool) -> Result<()> {
     let csv_path = out.join(format!("{}.csv", scenario.name));
     let png_path = out.join(format!("{}.png", scenario.name));
     let mut csv = AtomicFile::create(&csv_path)?;
-    crate::csv_out::write_samples(csv.writer(), &run.samples).with_context(|| format!("{}: write failed", csv_path.display()))?;
+    crate::csv_out::write_samples(csv.writer(), &run.samples)
+        .with_context(|| format!("{}: write failed", csv_path.display()))?;
     csv.commit()?;
     let png = crate::plot::experiment_png(&run, 1200, 1000)?;
     write_atomic(&png_path, &png)?;
     let m = run.metrics;
     let axis = scenario.displayed_axis.name();
     println!("scenario            {}", scenario.name);
-    println!("simulated           {:.1} s in {:.3} s wall ({:.0}x real time)", scenario.duration_s, wall.as_secs_f64(), scenario.duration_s / wall.as_secs_f64());
-    println!("after settle        {:.1} s, {} samples", scenario.settle_s, m.samples);
-    println!("K_{axis} model range    {:.3} .. {:.3} N/mm", m.k_model_min, m.k_model_max);
-    println!("stiffness RMS error {:.2} % (true force), {:.2} % (estimated force)", 100.0 * m.stiffness_rms_rel_error, 100.0 * m.stiffness_est_rms_rel_error);
-    println!("force estimate RMS  {:.4} N (|f_est - f_true|), {:.4} N along {axis}", m.force_rms_error_n, m.force_axis_rms_error_n);
+    println!(
+        "simulated           {:.1} s in {:.3} s wall ({:.0}x real time)",
+        scenario.duration_s,
+        wall.as_secs_f64(),
+        scenario.duration_s / wall.as_secs_f64()
+    );
+    println!(
+        "after settle        {:.1} s, {} samples",
+        scenario.settle_s, m.samples
+    );
+    println!(
+        "K_{axis} model range    {:.3} .. {:.3} N/mm",
+        m.k_model_min, m.k_model_max
+    );
+    println!(
+        "stiffness RMS error {:.2} % (true force), {:.2} % (estimated force)",
+        100.0 * m.stiffness_rms_rel_error,
+        100.0 * m.stiffness_est_rms_rel_error
+    );
+    println!(
+        "force estimate RMS  {:.4} N (|f_est - f_true|), {:.4} N along {axis}",
+        m.force_rms_error_n, m.force_axis_rms_error_n
+    );
     let (lo, hi) = scenario.field.axis_range(scenario.displayed_axis);
-    let levels = compliance_sim::perception::distinguishable_levels(lo, hi, compliance_sim::perception::STIFFNESS_WEBER_FRACTION);
+    let levels = compliance_sim::perception::distinguishable_levels(
+        lo,
+        hi,
+        compliance_sim::perception::STIFFNESS_WEBER_FRACTION,
+    );
     println!(
         "perceivable levels  {levels} (field {:.2} .. {:.2} N/mm, JND {:.0} %)",
         lo * 1e-3,
         hi * 1e-3,
         100.0 * compliance_sim::perception::STIFFNESS_WEBER_FRACTION
     );
-    println!("wrote               {} and {}", csv_path.display(), png_path.display());
+    println!(
+        "wrote               {} and {}",
+        csv_path.display(),
+        png_path.display()
+    );
     Ok(())
 }

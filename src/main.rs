@@ -21,17 +21,52 @@ fn main() -> ExitCode {
     env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn")).init();
     let cli = cli::Cli::parse();
     let result = match cli.command {
-        Some(cli::Command::Experiment { scenario, out, identified }) => experiment_cmd::run(&scenario, &out, identified),
-        Some(cli::Command::Render { scenario, time, size, out }) => render_cmd::run(&scenario, time, size, &out),
+        Some(cli::Command::Experiment {
+            scenario,
+            out,
+            identified,
+        }) => experiment_cmd::run(&scenario, &out, identified),
+        Some(cli::Command::Render {
+            scenario,
+            time,
+            size,
+            out,
+        }) => render_cmd::run(&scenario, time, size, &out),
         Some(cli::Command::Identify { scenario }) => identify_cmd::run(&scenario),
-        Some(cli::Command::Stability { scenario, out, coupling_n_per_mm }) => stability_cmd::run(&scenario, &out, coupling_n_per_mm),
+        Some(cli::Command::Stability {
+            scenario,
+            out,
+            coupling_n_per_mm,
+        }) => stability_cmd::run(&scenario, &out, coupling_n_per_mm),
         Some(cli::Command::Soak { hours, seed }) => soak_cmd::run(hours, seed),
-        Some(cli::Command::Record { scenario, out, fps, size, duration, frames }) => {
-            record_cmd::run(&record_cmd::RecordArgs { scenario, out, fps, size, duration_s: duration, frames_dir: frames })
-        }
-        Some(cli::Command::Gui { frames, screenshot, scenario, size, record }) => {
-            app::run(app::GuiOptions { frames, screenshot, scenario, size, record })
-        }
+        Some(cli::Command::Record {
+            scenario,
+            out,
+            fps,
+            size,
+            duration,
+            frames,
+        }) => record_cmd::run(&record_cmd::RecordArgs {
+            scenario,
+            out,
+            fps,
+            size,
+            duration_s: duration,
+            frames_dir: frames,
+        }),
+        Some(cli::Command::Gui {
+            frames,
+            screenshot,
+            scenario,
+            size,
+            record,
+        }) => app::run(app::GuiOptions {
+            frames,
+            screenshot,
+            scenario,
+            size,
+            record,
+        }),
         None => app::run(app::GuiOptions::default()),
     };
     match result {

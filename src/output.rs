@@ -20,13 +20,20 @@ impl AtomicFile {
             _ => PathBuf::from("."),
         };
         if !dir.is_dir() {
-            anyhow::bail!("{}: folder {} does not exist", path.display(), dir.display());
+            anyhow::bail!(
+                "{}: folder {} does not exist",
+                path.display(),
+                dir.display()
+            );
         }
         let temp = tempfile::Builder::new()
             .prefix(".partial-")
             .tempfile_in(&dir)
             .with_context(|| format!("{}: cannot write in {}", path.display(), dir.display()))?;
-        Ok(Self { temp, path: path.to_path_buf() })
+        Ok(Self {
+            temp,
+            path: path.to_path_buf(),
+        })
     }
 
     /// The writer.
@@ -41,16 +48,26 @@ impl AtomicFile {
 
     /// Flushes and renames into place.
     pub fn commit(mut self) -> Result<()> {
-        self.temp.as_file_mut().flush().with_context(|| format!("{}: flush failed", self.path.display()))?;
+        self.temp
+            .as_file_mut()
+            .flush()
+            .with_context(|| format!("{}: flush failed", self.path.display()))?;
         // tempfile creates 0600 files; an output is an ordinary file.
         #[cfg(unix)]
         {
             use std::os::unix::fs::PermissionsExt;
-            let _ = self.temp.as_file().set_permissions(std::fs::Permissions::from_mode(0o644));
+            let _ = self
+                .temp
+                .as_file()
+                .set_permissions(std::fs::Permissions::from_mode(0o644));
         }
-        self.temp
-            .persist(&self.path)
-            .map_err(|e| anyhow::anyhow!("{}: cannot rename into place: {}", self.path.display(), e.error))?;
+        self.temp.persist(&self.path).map_err(|e| {
+            anyhow::anyhow!(
+                "{}: cannot rename into place: {}",
+                self.path.display(),
+                e.error
+            )
+        })?;
         Ok(())
     }
 }
@@ -58,11 +75,14 @@ impl AtomicFile {
 /// Writes `bytes` to `path` atomically.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     let mut f = AtomicFile::create(path)?;
-    f.writer().write_all(bytes).with_context(|| format!("{}: write failed", path.display()))?;
+    f.writer()
+        .write_all(bytes)
+        .with_context(|| format!("{}: write failed", path.display()))?;
     f.commit()
 }
 
 /// Creates the output folder `dir` (and parents) or explains why it cannot.
 pub fn ensure_dir(dir: &Path) -> Result<()> {
-    std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create output folder", dir.display()))
+    std::fs::create_dir_all(dir)
+        .with_context(|| format!("{}: cannot create output folder", dir.display()))
 }

@@ -30,7 +30,8 @@ pub fn experiment_png(run: &Run, width: u32, height: u32) -> Result<Vec<u8>> {
         draw(&root, run).map_err(|e| anyhow!("plot: {e}"))?;
         root.present().map_err(|e| anyhow!("plot: {e}"))?;
     }
-    let img = image::RgbImage::from_raw(width, height, rgb).ok_or_else(|| anyhow!("plot buffer size"))?;
+    let img =
+        image::RgbImage::from_raw(width, height, rgb).ok_or_else(|| anyhow!("plot buffer size"))?;
     let mut png = Vec::new();
     img.write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)?;
     Ok(png)
@@ -63,33 +64,64 @@ fn draw(root: &Area, run: &Run) -> Result<(), Box<dyn std::error::Error>> {
     let samples = &run.samples;
 
     // (b) force along the displayed axis.
-    let (f_lo, f_hi) = range(samples.iter().flat_map(|x| [x.force_true_n[a], x.force_est_n[a]]), 0.1);
+    let (f_lo, f_hi) = range(
+        samples
+            .iter()
+            .flat_map(|x| [x.force_true_n[a], x.force_est_n[a]]),
+        0.1,
+    );
     let mut chart = ChartBuilder::on(&panels[0])
         .caption(format!("Contact force along {an}"), ("sans-serif", 16))
         .margin(8)
         .x_label_area_size(30)
         .y_label_area_size(60)
         .build_cartesian_2d(0.0..t_end, f_lo..f_hi)?;
-    chart.configure_mesh().x_desc("time [s]").y_desc(format!("f_{an} [N]")).label_style(("sans-serif", 12)).draw()?;
     chart
-        .draw_series(LineSeries::new(samples.iter().map(|x| (x.t_s, x.force_true_n[a])), BLACK.stroke_width(2)))?
+        .configure_mesh()
+        .x_desc("time [s]")
+        .y_desc(format!("f_{an} [N]"))
+        .label_style(("sans-serif", 12))
+        .draw()?;
+    chart
+        .draw_series(LineSeries::new(
+            samples.iter().map(|x| (x.t_s, x.force_true_n[a])),
+            BLACK.stroke_width(2),
+        ))?
         .label("true (force sensor)")
         .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], BLACK.stroke_width(2)));
     chart
-        .draw_series(LineSeries::new(samples.iter().map(|x| (x.t_s, x.force_est_n[a])), RED.stroke_width(1)))?
+        .draw_series(LineSeries::new(
+            samples.iter().map(|x| (x.t_s, x.force_est_n[a])),
+            RED.stroke_width(1),
+        ))?
         .label("estimated (disturbance observer)")
         .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], RED));
-    chart.configure_series_labels().border_style(BLACK).background_style(WHITE.mix(0.8)).label_font(("sans-serif", 12)).draw()?;
+    chart
+        .configure_series_labels()
+        .border_style(BLACK)
+        .background_style(WHITE.mix(0.8))
+        .label_font(("sans-serif", 12))
+        .draw()?;
 
     // (c) displacements.
-    let (d_lo, d_hi) = range(samples.iter().flat_map(|x| [x.pose[0] * 1e3, x.pose[1] * 1e3, x.pose[2] * 1e3]), 0.05);
+    let (d_lo, d_hi) = range(
+        samples
+            .iter()
+            .flat_map(|x| [x.pose[0] * 1e3, x.pose[1] * 1e3, x.pose[2] * 1e3]),
+        0.05,
+    );
     let mut chart = ChartBuilder::on(&panels[1])
         .caption("Displacement in hand coordinates", ("sans-serif", 16))
         .margin(8)
         .x_label_area_size(30)
         .y_label_area_size(60)
         .build_cartesian_2d(0.0..t_end, d_lo..d_hi)?;
-    chart.configure_mesh().x_desc("time [s]").y_desc("displacement [mm]").label_style(("sans-serif", 12)).draw()?;
+    chart
+        .configure_mesh()
+        .x_desc("time [s]")
+        .y_desc("displacement [mm]")
+        .label_style(("sans-serif", 12))
+        .draw()?;
     let colours = [BLUE, RGBColor(0, 150, 60), MAGENTA];
     for (k, name) in ["x", "y", "z"].iter().enumerate() {
         let moved = samples.iter().any(|x| x.pose[k].abs() > 1e-4);
@@ -98,37 +130,74 @@ fn draw(root: &Area, run: &Run) -> Result<(), Box<dyn std::error::Error>> {
         }
         let c: RGBAColor = colours[k].to_rgba();
         chart
-            .draw_series(LineSeries::new(samples.iter().map(|x| (x.t_s, x.pose[k] * 1e3)), c.stroke_width(2)))?
+            .draw_series(LineSeries::new(
+                samples.iter().map(|x| (x.t_s, x.pose[k] * 1e3)),
+                c.stroke_width(2),
+            ))?
             .label(*name)
             .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], c.stroke_width(2)));
     }
-    chart.configure_series_labels().border_style(BLACK).background_style(WHITE.mix(0.8)).label_font(("sans-serif", 12)).draw()?;
+    chart
+        .configure_series_labels()
+        .border_style(BLACK)
+        .background_style(WHITE.mix(0.8))
+        .label_font(("sans-serif", 12))
+        .draw()?;
 
     // (d) realised vs model stiffness, with the just-noticeable-difference band.
     let (k_lo, k_hi) = range(
         samples
             .iter()
             .filter(|x| x.t_s >= s.settle_s)
-            .flat_map(|x| [x.k_model_n_per_mm * (1.0 - STIFFNESS_WEBER_FRACTION), x.k_model_n_per_mm * (1.0 + STIFFNESS_WEBER_FRACTION)]),
+            .flat_map(|x| {
+                [
+                    x.k_model_n_per_mm * (1.0 - STIFFNESS_WEBER_FRACTION),
+                    x.k_model_n_per_mm * (1.0 + STIFFNESS_WEBER_FRACTION),
+                ]
+            }),
         0.05,
     );
     let mut chart = ChartBuilder::on(&panels[2])
-        .caption(format!("Compliance display performance: K_{an}"), ("sans-serif", 16))
+        .caption(
+            format!("Compliance display performance: K_{an}"),
+            ("sans-serif", 16),
+        )
         .margin(8)
         .x_label_area_size(30)
         .y_label_area_size(60)
         .build_cartesian_2d(0.0..t_end, k_lo.max(0.0)..k_hi)?;
-    chart.configure_mesh().x_desc("time [s]").y_desc(format!("K_{an} [N/mm]")).label_style(("sans-serif", 12)).draw()?;
-    let band = RGBColor(200, 200, 200).mix(0.5);
-    let upper: Vec<(f64, f64)> = samples.iter().map(|x| (x.t_s, x.k_model_n_per_mm * (1.0 + STIFFNESS_WEBER_FRACTION))).collect();
-    let lower: Vec<(f64, f64)> = samples.iter().rev().map(|x| (x.t_s, x.k_model_n_per_mm * (1.0 - STIFFNESS_WEBER_FRACTION))).collect();
     chart
-        .draw_series(std::iter::once(Polygon::new(upper.into_iter().chain(lower).collect::<Vec<_>>(), band.filled())))?
+        .configure_mesh()
+        .x_desc("time [s]")
+        .y_desc(format!("K_{an} [N/mm]"))
+        .label_style(("sans-serif", 12))
+        .draw()?;
+    let band = RGBColor(200, 200, 200).mix(0.5);
+    let upper: Vec<(f64, f64)> = samples
+        .iter()
+        .map(|x| (x.t_s, x.k_model_n_per_mm * (1.0 + STIFFNESS_WEBER_FRACTION)))
+        .collect();
+    let lower: Vec<(f64, f64)> = samples
+        .iter()
+        .rev()
+        .map(|x| (x.t_s, x.k_model_n_per_mm * (1.0 - STIFFNESS_WEBER_FRACTION)))
+        .collect();
+    chart
+        .draw_series(std::iter::once(Polygon::new(
+            upper.into_iter().chain(lower).collect::<Vec<_>>(),
+            band.filled(),
+        )))?
         .label("model +/- 15 % (just-noticeable difference)")
         .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 20, y + 5)], band.filled()));
     let after = |x: &&compliance_sim::Sample| x.t_s >= 0.5;
     chart
-        .draw_series(LineSeries::new(samples.iter().filter(after).map(|x| (x.t_s, x.k_model_n_per_mm)), BLACK.stroke_width(2)))?
+        .draw_series(LineSeries::new(
+            samples
+                .iter()
+                .filter(after)
+                .map(|x| (x.t_s, x.k_model_n_per_mm)),
+            BLACK.stroke_width(2),
+        ))?
         .label("model")
         .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], BLACK.stroke_width(2)));
     for (pick, colour, label) in [
@@ -136,14 +205,24 @@ fn draw(root: &Area, run: &Run) -> Result<(), Box<dyn std::error::Error>> {
         (1usize, RED, "realised, estimated force"),
     ] {
         let pts = samples.iter().filter(after).filter_map(move |x| {
-            let k = if pick == 0 { x.k_realized_true_n_per_mm } else { x.k_realized_est_n_per_mm };
-            k.is_finite().then_some((x.t_s, k.clamp(k_lo.max(0.0), k_hi)))
+            let k = if pick == 0 {
+                x.k_realized_true_n_per_mm
+            } else {
+                x.k_realized_est_n_per_mm
+            };
+            k.is_finite()
+                .then_some((x.t_s, k.clamp(k_lo.max(0.0), k_hi)))
         });
         chart
             .draw_series(LineSeries::new(pts, colour.stroke_width(1)))?
             .label(label)
             .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], colour));
     }
-    chart.configure_series_labels().border_style(BLACK).background_style(WHITE.mix(0.8)).label_font(("sans-serif", 12)).draw()?;
+    chart
+        .configure_series_labels()
+        .border_style(BLACK)
+        .background_style(WHITE.mix(0.8))
+        .label_font(("sans-serif", 12))
+        .draw()?;
     Ok(())
 }

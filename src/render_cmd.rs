@@ -25,7 +25,9 @@ pub fn check_time(time_s: f64) -> Result<()> {
 /// Encodes an RGBA image as PNG bytes.
 pub fn png_bytes(image: &image::RgbaImage) -> Result<Vec<u8>> {
     let mut out = std::io::Cursor::new(Vec::new());
-    image.write_to(&mut out, image::ImageFormat::Png).context("PNG encoding failed")?;
+    image
+        .write_to(&mut out, image::ImageFormat::Png)
+        .context("PNG encoding failed")?;
     Ok(out.into_inner())
 }
 
@@ -39,7 +41,12 @@ pub fn open_gpu() -> Result<Gpu> {
 /// Renders `scenario` at `time_s` into `out`.
 pub fn run(scenario: &str, time_s: f64, size: (u32, u32), out: &Path) -> Result<()> {
     check_time(time_s)?;
-    if out.extension().and_then(|e| e.to_str()).map(|e| e.eq_ignore_ascii_case("png")) != Some(true) {
+    if out
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(|e| e.eq_ignore_ascii_case("png"))
+        != Some(true)
+    {
         bail!("{}: --out must end in .png", out.display());
     }
     let scenario = Scenario::load(scenario)?;
@@ -47,8 +54,21 @@ pub fn run(scenario: &str, time_s: f64, size: (u32, u32), out: &Path) -> Result<
     let mut renderer = gpu.renderer(gpu.recommended_sample_count())?;
     let mut sim = Simulation::new(scenario);
     sim.run_until(time_s);
-    let image = gpu.render_rgba(&mut renderer, &sim.snapshot(), &OrbitCamera::default(), size.0, size.1)?;
+    let image = gpu.render_rgba(
+        &mut renderer,
+        &sim.snapshot(),
+        &OrbitCamera::default(),
+        size.0,
+        size.1,
+    )?;
     write_atomic(out, &png_bytes(&image)?)?;
-    println!("wrote {} ({}x{}, t = {:.2} s, {})", out.display(), size.0, size.1, sim.time_s(), gpu.describe());
+    println!(
+        "wrote {} ({}x{}, t = {:.2} s, {})",
+        out.display(),
+        size.0,
+        size.1,
+        sim.time_s(),
+        gpu.describe()
+    );
     Ok(())
 }

@@ -17,7 +17,10 @@ pub fn run(hours: f64, seed: u64) -> Result<()> {
         bail!("--hours must be in (0, 24], got {hours}");
     }
     let bar = ProgressBar::new(1000);
-    bar.set_style(ProgressStyle::with_template("{bar:40} {percent:>3}% eta {eta}").unwrap_or_else(|_| ProgressStyle::default_bar()));
+    bar.set_style(
+        ProgressStyle::with_template("{bar:40} {percent:>3}% eta {eta}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
     let rss_start = rss_bytes();
     let mut rss_mid = None;
     let started = std::time::Instant::now();
@@ -30,14 +33,42 @@ pub fn run(hours: f64, seed: u64) -> Result<()> {
     bar.finish_and_clear();
     let rss_end = rss_bytes();
     let wall = started.elapsed().as_secs_f64();
-    let mib = |b: Option<u64>| b.map(|b| format!("{:.1} MiB", b as f64 / 1048576.0)).unwrap_or_else(|| "n/a".into());
-    println!("simulated        {:.0} s ({} ticks) in {:.1} s wall ({:.0}x real time)", report.simulated_s, report.ticks, wall, report.simulated_s / wall);
-    println!("pressure         max |p| {:.1} kPa of {:.1} kPa allowed", report.max_pressure_pa * 1e-3, report.pressure_bound_pa * 1e-3);
-    println!("stroke           {:.2} .. {:.2} mm", report.stroke_seen_m[0] * 1e3, report.stroke_seen_m[1] * 1e3);
-    println!("force            max |f_true| {:.2} N, max |f_est| {:.2} N", report.max_force_true_n, report.max_force_est_n);
-    println!("non-finite       {}", if report.non_finite { "YES" } else { "none" });
+    let mib = |b: Option<u64>| {
+        b.map(|b| format!("{:.1} MiB", b as f64 / 1048576.0))
+            .unwrap_or_else(|| "n/a".into())
+    };
+    println!(
+        "simulated        {:.0} s ({} ticks) in {:.1} s wall ({:.0}x real time)",
+        report.simulated_s,
+        report.ticks,
+        wall,
+        report.simulated_s / wall
+    );
+    println!(
+        "pressure         max |p| {:.1} kPa of {:.1} kPa allowed",
+        report.max_pressure_pa * 1e-3,
+        report.pressure_bound_pa * 1e-3
+    );
+    println!(
+        "stroke           {:.2} .. {:.2} mm",
+        report.stroke_seen_m[0] * 1e3,
+        report.stroke_seen_m[1] * 1e3
+    );
+    println!(
+        "force            max |f_true| {:.2} N, max |f_est| {:.2} N",
+        report.max_force_true_n, report.max_force_est_n
+    );
+    println!(
+        "non-finite       {}",
+        if report.non_finite { "YES" } else { "none" }
+    );
     println!("numerical resets {}", report.numerical_resets);
-    println!("memory (RSS)     start {}, at 10 % {}, end {}", mib(rss_start), mib(rss_mid), mib(rss_end));
+    println!(
+        "memory (RSS)     start {}, at 10 % {}, end {}",
+        mib(rss_start),
+        mib(rss_mid),
+        mib(rss_end)
+    );
     if !report.healthy() {
         bail!("soak failed: bounds violated");
     }

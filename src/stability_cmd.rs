@@ -23,7 +23,11 @@ pub fn run(scenario: &str, out: &Path, coupling_n_per_mm: f64) -> Result<()> {
     }
     let s = Scenario::load(scenario)?;
     ensure_dir(out)?;
-    let axis = if s.displayed_axis.is_translation() { s.displayed_axis } else { Axis::Z };
+    let axis = if s.displayed_axis.is_translation() {
+        s.displayed_axis
+    } else {
+        Axis::Z
+    };
     let coupling = coupling_n_per_mm * 1e3;
     let base = LoopModel::from_scenario(&s, axis, coupling);
     let started = std::time::Instant::now();
@@ -34,7 +38,14 @@ pub fn run(scenario: &str, out: &Path, coupling_n_per_mm: f64) -> Result<()> {
     let mut f = AtomicFile::create(&csv_path)?;
     {
         let mut w = csv::Writer::from_writer(f.writer());
-        w.write_record(["sample_period_ms", "observer_time_constant_ms", "k_min_n_per_mm", "k_max_n_per_mm", "open_above", "open_below"])?;
+        w.write_record([
+            "sample_period_ms",
+            "observer_time_constant_ms",
+            "k_min_n_per_mm",
+            "k_max_n_per_mm",
+            "open_above",
+            "open_below",
+        ])?;
         for p in &map {
             w.write_record([
                 format!("{}", p.sample_period_s * 1e3),
@@ -52,7 +63,10 @@ pub fn run(scenario: &str, out: &Path, coupling_n_per_mm: f64) -> Result<()> {
     // Check the design point's lower edge in the nonlinear simulation.
     let design = map
         .iter()
-        .find(|p| (p.sample_period_s - s.control.sample_period_s).abs() < 1e-9 && (p.observer_time_constant_s - s.control.observer_time_constant_s).abs() < 1e-9)
+        .find(|p| {
+            (p.sample_period_s - s.control.sample_period_s).abs() < 1e-9
+                && (p.observer_time_constant_s - s.control.observer_time_constant_s).abs() < 1e-9
+        })
         .map(|p| p.range)
         .unwrap_or_else(|| compliance_sim::stability::stable_range(&base, axis, 40));
     let mut checks = Vec::new();
@@ -68,7 +82,10 @@ pub fn run(scenario: &str, out: &Path, coupling_n_per_mm: f64) -> Result<()> {
     let png_path = out.join("stability.png");
     write_atomic(&png_path, &png)?;
 
-    println!("stability of the sampled-data loop along {} with a {coupling_n_per_mm} N/mm fingertip", axis.name());
+    println!(
+        "stability of the sampled-data loop along {} with a {coupling_n_per_mm} N/mm fingertip",
+        axis.name()
+    );
     println!("map: {} points in {:.2} s", map.len(), map_s);
     println!(
         "design point (T_s {} ms, T_q {} ms): stable for K_{} >= {:.3} N/mm{}",
@@ -76,23 +93,45 @@ pub fn run(scenario: &str, out: &Path, coupling_n_per_mm: f64) -> Result<()> {
         s.control.observer_time_constant_s * 1e3,
         axis.name(),
         design.k_min_n_per_mm,
-        if design.open_above { " (no upper limit up to 100 N/mm)".to_string() } else { format!(" and <= {:.2} N/mm", design.k_max_n_per_mm) }
+        if design.open_above {
+            " (no upper limit up to 100 N/mm)".to_string()
+        } else {
+            format!(" and <= {:.2} N/mm", design.k_max_n_per_mm)
+        }
     );
     for (k, predicted_stable, peak) in &checks {
         let observed_stable = *peak < 0.01;
         println!(
             "simulation check: K = {k:.4} N/mm, predicted {}, simulated peak speed {:.4} m/s in the last second -> {} ({})",
-            if *predicted_stable { "stable" } else { "unstable" },
+            if *predicted_stable {
+                "stable"
+            } else {
+                "unstable"
+            },
             peak,
-            if observed_stable { "at rest" } else { "oscillating" },
-            if observed_stable == *predicted_stable { "agrees" } else { "DISAGREES" }
+            if observed_stable {
+                "at rest"
+            } else {
+                "oscillating"
+            },
+            if observed_stable == *predicted_stable {
+                "agrees"
+            } else {
+                "DISAGREES"
+            }
         );
     }
     println!("wrote {} and {}", csv_path.display(), png_path.display());
     Ok(())
 }
 
-fn plot(map: &[MapPoint], axis: Axis, coupling: f64, s: &Scenario, checks: &[(f64, bool, f64)]) -> Result<Vec<u8>> {
+fn plot(
+    map: &[MapPoint],
+    axis: Axis,
+    coupling: f64,
+    s: &Scenario,
+    checks: &[(f64, bool, f64)],
+) -> Result<Vec<u8>> {
     crate::plot::register_font();
     let (w, h) = (1100u32, 800u32);
     let mut rgb = vec![0u8; (w * h * 3) as usize];
@@ -100,7 +139,8 @@ fn plot(map: &[MapPoint], axis: Axis, coupling: f64, s: &Scenario, checks: &[(f6
         let root = BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| anyhow!("{e}"))?;
         let an = axis.name();
-        let title = format!("Stable displayed stiffness K_{an} (fingertip coupling {coupling} N/mm)");
+        let title =
+            format!("Stable displayed stiffness K_{an} (fingertip coupling {coupling} N/mm)");
         let mut chart = ChartBuilder::on(&root)
             .caption(title, ("sans-serif", 20))
             .margin(15)
@@ -127,21 +167,35 @@ fn plot(map: &[MapPoint], axis: Axis, coupling: f64, s: &Scenario, checks: &[(f6
                 .draw_series(LineSeries::new(pts.clone(), colour.stroke_width(2)))
                 .map_err(|e| anyhow!("{e}"))?
                 .label(format!("lower limit, T_q = {} ms", tq * 1e3))
-                .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], colour.stroke_width(2)));
-            chart.draw_series(pts.iter().map(|&p| Circle::new(p, 3, colour.filled()))).map_err(|e| anyhow!("{e}"))?;
+                .legend(move |(x, y)| {
+                    PathElement::new([(x, y), (x + 20, y)], colour.stroke_width(2))
+                });
+            chart
+                .draw_series(pts.iter().map(|&p| Circle::new(p, 3, colour.filled())))
+                .map_err(|e| anyhow!("{e}"))?;
             let upper: Vec<(f64, f64)> = map
                 .iter()
-                .filter(|p| p.observer_time_constant_s == tq && p.range.k_max_n_per_mm.is_finite() && !p.range.open_above)
+                .filter(|p| {
+                    p.observer_time_constant_s == tq
+                        && p.range.k_max_n_per_mm.is_finite()
+                        && !p.range.open_above
+                })
                 .map(|p| (p.sample_period_s * 1e3, p.range.k_max_n_per_mm))
                 .collect();
-            chart.draw_series(LineSeries::new(upper, colour.stroke_width(1))).map_err(|e| anyhow!("{e}"))?;
+            chart
+                .draw_series(LineSeries::new(upper, colour.stroke_width(1)))
+                .map_err(|e| anyhow!("{e}"))?;
         }
         let ts_ms = s.control.sample_period_s * 1e3;
         for (k, stable, peak) in checks {
             let at_rest = *peak < 0.01;
             let c = if at_rest { GREEN } else { RED };
             chart
-                .draw_series(std::iter::once(TriangleMarker::new((ts_ms, *k), 8, c.filled())))
+                .draw_series(std::iter::once(TriangleMarker::new(
+                    (ts_ms, *k),
+                    8,
+                    c.filled(),
+                )))
                 .map_err(|e| anyhow!("{e}"))?
                 .label(format!(
                     "simulated K = {k:.3}: {} (predicted {})",

@@ -12,8 +12,15 @@ fn forward_kinematics(c: &mut Criterion) {
     let l = g.inverse(&h).unwrap();
     // Warm start from a pose 0.1 mm / 1 mrad away, as between two control ticks.
     let guess = h + Hand::new(1e-4, -1e-4, 1e-4, 1e-3, -1e-3, 1e-3);
-    c.bench_function("fk_solve_warm", |b| b.iter(|| g.forward(black_box(&l), black_box(&guess), 1e-10, 20).unwrap()));
-    c.bench_function("fk_solve_cold", |b| b.iter(|| g.forward(black_box(&l), &Hand::zeros(), 1e-10, 20).unwrap()));
+    c.bench_function("fk_solve_warm", |b| {
+        b.iter(|| {
+            g.forward(black_box(&l), black_box(&guess), 1e-10, 20)
+                .unwrap()
+        })
+    });
+    c.bench_function("fk_solve_cold", |b| {
+        b.iter(|| g.forward(black_box(&l), &Hand::zeros(), 1e-10, 20).unwrap())
+    });
 }
 
 fn control_tick(c: &mut Criterion) {
@@ -26,7 +33,9 @@ fn fig7_run(c: &mut Criterion) {
     let scenario = Scenario::load("fig7").unwrap();
     let mut group = c.benchmark_group("experiment");
     group.sample_size(10);
-    group.bench_function("fig7_100s", |b| b.iter(|| compliance_sim::experiment::run(black_box(&scenario))));
+    group.bench_function("fig7_100s", |b| {
+        b.iter(|| compliance_sim::experiment::run(black_box(&scenario)))
+    });
     group.finish();
 }
 

@@ -73,7 +73,11 @@ impl PositionGains {
         let k3 = (a - b / m) * t - 1.0;
         let k2 = b_coef * t * m - b * (1.0 + k3);
         let k1 = c * t * m;
-        Self { k1_n_per_m: k1, k2_n_s_per_m: k2, k3 }
+        Self {
+            k1_n_per_m: k1,
+            k2_n_s_per_m: k2,
+            k3,
+        }
     }
 }
 
@@ -90,12 +94,22 @@ pub struct DisturbanceObserver {
 
 impl DisturbanceObserver {
     /// Updates with measured `f_c` and velocity; `alpha = exp(-T_s/T_q)`.
-    pub fn update(&mut self, f_c_n: f64, v_m_per_s: f64, friction_n: f64, nominal: &CylinderParams, t_q_s: f64, alpha: f64) -> f64 {
+    pub fn update(
+        &mut self,
+        f_c_n: f64,
+        v_m_per_s: f64,
+        friction_n: f64,
+        nominal: &CylinderParams,
+        t_q_s: f64,
+        alpha: f64,
+    ) -> f64 {
         let x = f_c_n - nominal.viscous_n_s_per_m * v_m_per_s - friction_n;
         self.filtered_force_n = alpha * self.filtered_force_n + (1.0 - alpha) * x;
-        self.filtered_velocity_m_per_s = alpha * self.filtered_velocity_m_per_s + (1.0 - alpha) * v_m_per_s;
+        self.filtered_velocity_m_per_s =
+            alpha * self.filtered_velocity_m_per_s + (1.0 - alpha) * v_m_per_s;
         let g = nominal.mass_kg / t_q_s;
-        self.estimate_n = self.filtered_force_n - g * v_m_per_s + g * self.filtered_velocity_m_per_s;
+        self.estimate_n =
+            self.filtered_force_n - g * v_m_per_s + g * self.filtered_velocity_m_per_s;
         self.estimate_n
     }
 }
@@ -167,7 +181,11 @@ impl Controller {
     /// A controller at rest in the standard posture.
     pub fn new(params: ControlParams, nominal: CylinderParams, dac_bits: u32) -> Self {
         let gains = PositionGains::design(&params, &nominal);
-        let zero = Measurement { displacement_m: Links::zeros(), p1_pa: Links::zeros(), p2_pa: Links::zeros() };
+        let zero = Measurement {
+            displacement_m: Links::zeros(),
+            p1_pa: Links::zeros(),
+            p2_pa: Links::zeros(),
+        };
         Self {
             params,
             nominal,
@@ -188,7 +206,11 @@ impl Controller {
             force_reference_n: Links::zeros(),
             valve_command_v: Links::zeros(),
             flags: ControlFlags::default(),
-            dac: Quantizer { min: -nominal.valve_limit_v, max: nominal.valve_limit_v, bits: dac_bits },
+            dac: Quantizer {
+                min: -nominal.valve_limit_v,
+                max: nominal.valve_limit_v,
+                bits: dac_bits,
+            },
         }
     }
 
@@ -199,7 +221,12 @@ impl Controller {
     }
 
     /// One control tick: returns the valve voltages to hold until the next tick.
-    pub fn tick(&mut self, geometry: &Geometry, field: &StiffnessField, meas: &Measurement) -> Links {
+    pub fn tick(
+        &mut self,
+        geometry: &Geometry,
+        field: &StiffnessField,
+        meas: &Measurement,
+    ) -> Links {
         let ts = self.params.sample_period_s;
         let n = self.nominal;
         let mut flags = ControlFlags::default();
@@ -207,7 +234,8 @@ impl Controller {
         // Hold the last valid reading of any channel that reads NaN.
         let mut m = *meas;
         for i in 0..6 {
-            let ok = m.displacement_m[i].is_finite() && m.p1_pa[i].is_finite() && m.p2_pa[i].is_finite();
+            let ok =
+                m.displacement_m[i].is_finite() && m.p1_pa[i].is_finite() && m.p2_pa[i].is_finite();
             if ok {
                 self.last_valid.displacement_m[i] = m.displacement_m[i];
                 self.last_valid.p1_pa[i] = m.p1_pa[i];
@@ -237,8 +265,10 @@ impl Controller {
         // Friction of the nominal model (zero unless identified), from a
         // smoothed velocity: the 12-bit position step makes raw v too coarse.
         let beta = (-ts / FRICTION_VELOCITY_FILTER_S).exp();
-        self.friction_velocity_stage_m_per_s = self.friction_velocity_stage_m_per_s * beta + v * (1.0 - beta);
-        self.friction_velocity_m_per_s = self.friction_velocity_m_per_s * beta + self.friction_velocity_stage_m_per_s * (1.0 - beta);
+        self.friction_velocity_stage_m_per_s =
+            self.friction_velocity_stage_m_per_s * beta + v * (1.0 - beta);
+        self.friction_velocity_m_per_s = self.friction_velocity_m_per_s * beta
+            + self.friction_velocity_stage_m_per_s * (1.0 - beta);
         let friction = self.friction_velocity_m_per_s.map(|vf| n.friction(vf));
         self.friction_model_n = friction;
 
@@ -271,9 +301,17 @@ impl Controller {
         };
         // Keep the reference inside a sane workspace whatever the estimate says.
         for k in 0..6 {
-            let limit = if k < 3 { 0.5 * (geometry.stroke_max_m - geometry.stroke_min_m) } else { 0.35 };
+            let limit = if k < 3 {
+                0.5 * (geometry.stroke_max_m - geometry.stroke_min_m)
+            } else {
+                0.35
+            };
             let r = self.pose_reference[k];
-            self.pose_reference[k] = if r.is_finite() { r.clamp(-limit, limit) } else { self.home[k] };
+            self.pose_reference[k] = if r.is_finite() {
+                r.clamp(-limit, limit)
+            } else {
+                self.home[k]
+            };
         }
         let mut l_r = geometry.inverse_unchecked(&self.pose_reference);
         for i in 0..6 {
@@ -293,7 +331,11 @@ impl Controller {
         let g = self.gains;
         let area = n.area_head_m2 + n.area_rod_m2;
         for i in 0..6 {
-            let ff = if self.params.feedforward_enabled { self.link_load_estimate_n[i] + friction[i] } else { 0.0 };
+            let ff = if self.params.feedforward_enabled {
+                self.link_load_estimate_n[i] + friction[i]
+            } else {
+                0.0
+            };
             // Degraded leg: hold the last estimated load, no feedback on stale data.
             let f_ref = if flags.sensor_invalid[i] {
                 self.link_load_estimate_n[i]
@@ -301,7 +343,8 @@ impl Controller {
                 g.k1_n_per_m * (l_r[i] - l[i]) - g.k2_n_s_per_m * v[i] - g.k3 * (f_c[i] - ff) + ff
             };
             self.force_reference_n[i] = f_ref;
-            let u = ((n.pressure_time_constant_s / self.params.force_time_constant_s) * (f_ref - f_c[i])
+            let u = ((n.pressure_time_constant_s / self.params.force_time_constant_s)
+                * (f_ref - f_c[i])
                 + f_c[i]
                 + n.velocity_coefficient_pa_s_per_m * area * v[i])
                 / (n.pressure_gain_pa_per_v * area);
@@ -328,7 +371,10 @@ mod tests {
 
     #[test]
     fn design_gains_match_design_md() {
-        let c = ControlParams { reference_poles_rad_per_s: [20.0; 3], ..Default::default() };
+        let c = ControlParams {
+            reference_poles_rad_per_s: [20.0; 3],
+            ..Default::default()
+        };
         let g = PositionGains::design(&c, &CylinderParams::design());
         assert!((g.k1_n_per_m - 48.0).abs() < 1e-9);
         assert!((g.k2_n_s_per_m - 4.2).abs() < 1e-9);

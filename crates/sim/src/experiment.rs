@@ -46,19 +46,33 @@ pub fn run(scenario: &Scenario) -> Run {
         samples.push(sim.sample());
     }
     let metrics = measure(scenario, &samples);
-    Run { scenario: scenario.clone(), samples, metrics }
+    Run {
+        scenario: scenario.clone(),
+        samples,
+        metrics,
+    }
 }
 
 /// Computes [`Metrics`] over the samples after the settling time.
 pub fn measure(scenario: &Scenario, samples: &[Sample]) -> Metrics {
     let axis = scenario.displayed_axis.index().min(2);
-    let kept: Vec<&Sample> = samples.iter().filter(|s| s.t_s >= scenario.settle_s).collect();
-    let rms = |v: &[f64]| if v.is_empty() { f64::NAN } else { (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt() };
+    let kept: Vec<&Sample> = samples
+        .iter()
+        .filter(|s| s.t_s >= scenario.settle_s)
+        .collect();
+    let rms = |v: &[f64]| {
+        if v.is_empty() {
+            f64::NAN
+        } else {
+            (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt()
+        }
+    };
     let rel = |pick: fn(&Sample) -> f64| -> Vec<f64> {
         kept.iter()
             .filter_map(|s| {
                 let k = pick(s);
-                k.is_finite().then(|| (k - s.k_model_n_per_mm) / s.k_model_n_per_mm)
+                k.is_finite()
+                    .then(|| (k - s.k_model_n_per_mm) / s.k_model_n_per_mm)
             })
             .collect()
     };
@@ -67,13 +81,24 @@ pub fn measure(scenario: &Scenario, samples: &[Sample]) -> Metrics {
     let force: Vec<f64> = kept
         .iter()
         .map(|s| {
-            let d: f64 = (0..3).map(|k| (s.force_est_n[k] - s.force_true_n[k]).powi(2)).sum();
+            let d: f64 = (0..3)
+                .map(|k| (s.force_est_n[k] - s.force_true_n[k]).powi(2))
+                .sum();
             d.sqrt()
         })
         .collect();
-    let force_axis: Vec<f64> = kept.iter().map(|s| s.force_est_n[axis] - s.force_true_n[axis]).collect();
-    let k_min = kept.iter().map(|s| s.k_model_n_per_mm).fold(f64::INFINITY, f64::min);
-    let k_max = kept.iter().map(|s| s.k_model_n_per_mm).fold(f64::NEG_INFINITY, f64::max);
+    let force_axis: Vec<f64> = kept
+        .iter()
+        .map(|s| s.force_est_n[axis] - s.force_true_n[axis])
+        .collect();
+    let k_min = kept
+        .iter()
+        .map(|s| s.k_model_n_per_mm)
+        .fold(f64::INFINITY, f64::min);
+    let k_max = kept
+        .iter()
+        .map(|s| s.k_model_n_per_mm)
+        .fold(f64::NEG_INFINITY, f64::max);
     Metrics {
         stiffness_rms_rel_error: rms(&e_true),
         stiffness_est_rms_rel_error: rms(&e_est),
@@ -81,7 +106,11 @@ pub fn measure(scenario: &Scenario, samples: &[Sample]) -> Metrics {
         force_axis_rms_error_n: rms(&force_axis),
         k_model_min: k_min,
         k_model_max: k_max,
-        defined_fraction: if kept.is_empty() { 0.0 } else { e_true.len() as f64 / kept.len() as f64 },
+        defined_fraction: if kept.is_empty() {
+            0.0
+        } else {
+            e_true.len() as f64 / kept.len() as f64
+        },
         samples: kept.len(),
     }
 }

@@ -15,11 +15,11 @@
 
 use nalgebra::{DMatrix, DVector};
 
+use crate::Hand;
 use crate::operator::OperatorParams;
 use crate::pneumatics::CylinderParams;
 use crate::scenario::Scenario;
 use crate::simulation::Simulation;
-use crate::Hand;
 
 /// Smoothing velocity of the friction regressor (m/s).
 const FRICTION_VELOCITY_SCALE_M_PER_S: f64 = 0.5e-3;
@@ -99,7 +99,10 @@ fn least_squares(rows: &[Vec<f64>], b: &[f64]) -> Option<(Vec<f64>, f64)> {
     let bv = DVector::from_column_slice(b);
     let x = a.clone().svd(true, true).solve(&bv, 1e-12).ok()?;
     let res = &a * &x - &bv;
-    Some((x.iter().copied().collect(), (res.norm_squared() / rows.len() as f64).sqrt()))
+    Some((
+        x.iter().copied().collect(),
+        (res.norm_squared() / rows.len() as f64).sqrt(),
+    ))
 }
 
 /// Excites the scenario's plant and fits the nominal model from sensor data.
@@ -147,7 +150,9 @@ pub fn identify(scenario: &Scenario) -> Identified {
             rows.push(vec![d[k][i], u[k][i], v_avg]);
             rhs.push(d[k + 1][i]);
         }
-        let Some((p, _)) = least_squares(&rows, &rhs) else { continue };
+        let Some((p, _)) = least_squares(&rows, &rhs) else {
+            continue;
+        };
         let a = p[0].clamp(1e-6, 1.0 - 1e-9);
         let t_p = -ts / a.ln();
         let k_p = p[1] / (2.0 * (1.0 - a));
@@ -163,20 +168,32 @@ pub fn identify(scenario: &Scenario) -> Identified {
         // The friction sign comes from a smoothed velocity (the raw one is
         // quantised to 1.2 mm/s steps); it is filtered again like the rest.
         let vel_smooth = low_pass(&vel, ts);
-        let fric: Vec<f64> = vel_smooth.iter().map(|v| (v / FRICTION_VELOCITY_SCALE_M_PER_S).tanh()).collect();
+        let fric: Vec<f64> = vel_smooth
+            .iter()
+            .map(|v| (v / FRICTION_VELOCITY_SCALE_M_PER_S).tanh())
+            .collect();
         let fc: Vec<f64> = (0..n).map(|k| f_c[k][i]).collect();
-        let (acc_f, vel_ff, fric_f, fc_f) = (low_pass(&acc, ts), low_pass(&vel, ts), low_pass(&fric, ts), low_pass(&fc, ts));
+        let (acc_f, vel_ff, fric_f, fc_f) = (
+            low_pass(&acc, ts),
+            low_pass(&vel, ts),
+            low_pass(&fric, ts),
+            low_pass(&fc, ts),
+        );
         let mut rows = Vec::new();
         let mut rhs = Vec::new();
         for k in skip..n - 1 {
             rows.push(vec![acc_f[k], vel_ff[k], fric_f[k]]);
             rhs.push(fc_f[k]);
         }
-        let Some((q, rms)) = least_squares(&rows, &rhs) else { continue };
+        let Some((q, rms)) = least_squares(&rows, &rhs) else {
+            continue;
+        };
         fits.push((q[0], q[1], q[2], t_p, k_p, k_v, rms, rows.len()));
     }
     let count = fits.len().max(1) as f64;
-    let mean = |f: fn(&(f64, f64, f64, f64, f64, f64, f64, usize)) -> f64| fits.iter().map(f).sum::<f64>() / count;
+    let mean = |f: fn(&(f64, f64, f64, f64, f64, f64, f64, usize)) -> f64| {
+        fits.iter().map(f).sum::<f64>() / count
+    };
     Identified {
         mass_kg: mean(|f| f.0),
         viscous_n_s_per_m: mean(|f| f.1),

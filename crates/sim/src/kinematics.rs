@@ -72,7 +72,9 @@ impl Default for GeometryParams {
 #[derive(Debug, Clone, Error, PartialEq)]
 pub enum KinematicsError {
     /// Forward kinematics did not converge within the iteration cap.
-    #[error("forward kinematics did not converge in {iterations} iterations (residual {residual_m:.3e} m)")]
+    #[error(
+        "forward kinematics did not converge in {iterations} iterations (residual {residual_m:.3e} m)"
+    )]
     NoConvergence {
         /// Iterations spent.
         iterations: usize,
@@ -86,7 +88,9 @@ pub enum KinematicsError {
         condition: f64,
     },
     /// A link displacement lies outside the stroke.
-    #[error("leg {leg} needs displacement {displacement_mm:.3} mm, outside the stroke [{min_mm:.1}, {max_mm:.1}] mm")]
+    #[error(
+        "leg {leg} needs displacement {displacement_mm:.3} mm, outside the stroke [{min_mm:.1}, {max_mm:.1}] mm"
+    )]
     OutOfStroke {
         /// Leg index 0..6.
         leg: usize,
@@ -126,8 +130,13 @@ impl Geometry {
                 let leg = 2 * i + k;
                 let ab = c + sign * p.base_half_angle_rad;
                 let ap = c + sign * p.platform_half_angle_rad;
-                base[leg] = Vector3::new(p.base_radius_m * ab.cos(), p.base_radius_m * ab.sin(), 0.0);
-                plat[leg] = Vector3::new(p.platform_radius_m * ap.cos(), p.platform_radius_m * ap.sin(), 0.0);
+                base[leg] =
+                    Vector3::new(p.base_radius_m * ab.cos(), p.base_radius_m * ab.sin(), 0.0);
+                plat[leg] = Vector3::new(
+                    p.platform_radius_m * ap.cos(),
+                    p.platform_radius_m * ap.sin(),
+                    0.0,
+                );
             }
         }
         let mut g = Self {
@@ -313,7 +322,9 @@ mod tests {
         let mut out = Vec::new();
         let mut s: u64 = 12345;
         let mut next = || {
-            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             ((s >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
         };
         for _ in 0..500 {
@@ -335,7 +346,9 @@ mod tests {
         let mut worst = 0.0f64;
         for h in workspace_poses() {
             let l = g.inverse(&h).expect("pose in workspace");
-            let h_fk = g.forward(&l, &Hand::zeros(), 1e-13, 50).expect("fk converges");
+            let h_fk = g
+                .forward(&l, &Hand::zeros(), 1e-13, 50)
+                .expect("fk converges");
             let pos_err = (h_fk.fixed_rows::<3>(0) - h.fixed_rows::<3>(0)).amax();
             let ang_err = (h_fk.fixed_rows::<3>(3) - h.fixed_rows::<3>(3)).amax();
             worst = worst.max(pos_err).max(ang_err * 0.03);
@@ -384,22 +397,32 @@ mod tests {
     #[test]
     fn out_of_stroke_pose_is_an_error() {
         let g = geometry();
-        let err = g.inverse(&Hand::new(0.0, 0.0, 0.040, 0.0, 0.0, 0.0)).unwrap_err();
+        let err = g
+            .inverse(&Hand::new(0.0, 0.0, 0.040, 0.0, 0.0, 0.0))
+            .unwrap_err();
         assert!(matches!(err, KinematicsError::OutOfStroke { .. }), "{err}");
     }
 
     #[test]
     fn fk_reports_non_convergence() {
         let g = geometry();
-        let l = g.inverse(&Hand::new(0.01, 0.0, 0.0, 0.1, 0.0, 0.0)).unwrap();
+        let l = g
+            .inverse(&Hand::new(0.01, 0.0, 0.0, 0.1, 0.0, 0.0))
+            .unwrap();
         let err = g.forward(&l, &Hand::zeros(), 1e-15, 0).unwrap_err();
         assert!(matches!(err, KinematicsError::NoConvergence { .. }));
-        assert!(g.forward(&Links::from_element(f64::NAN), &Hand::zeros(), 1e-12, 10).is_err());
+        assert!(
+            g.forward(&Links::from_element(f64::NAN), &Hand::zeros(), 1e-12, 10)
+                .is_err()
+        );
     }
 
     #[test]
     fn singular_jacobian_is_reported() {
         let a = Matrix6::<f64>::zeros();
-        assert!(matches!(solve6(&a, &Vector6::zeros()), Err(KinematicsError::Singular { .. })));
+        assert!(matches!(
+            solve6(&a, &Vector6::zeros()),
+            Err(KinematicsError::Singular { .. })
+        ));
     }
 }

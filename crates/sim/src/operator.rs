@@ -101,10 +101,17 @@ impl Operator {
     /// An operator with these parameters.
     pub fn new(params: OperatorParams) -> Self {
         let random_state = match &params.motion {
-            Motion::Random { seed, .. } => Some((SensorRng::new(*seed), f64::NEG_INFINITY, params.centre_m)),
+            Motion::Random { seed, .. } => {
+                Some((SensorRng::new(*seed), f64::NEG_INFINITY, params.centre_m))
+            }
             _ => None,
         };
-        Self { params, external_target_m: None, extra_force_n: Vector3::zeros(), random_state }
+        Self {
+            params,
+            external_target_m: None,
+            extra_force_n: Vector3::zeros(),
+            random_state,
+        }
     }
 
     /// Smooth 0..1 ramp of the pressing force at time `t_s`.
@@ -118,12 +125,23 @@ impl Operator {
 
     /// Advances the scripted target to time `t_s` (call once per control tick).
     pub fn advance(&mut self, t_s: f64) {
-        if let (Some((rng, next_t, target)), Motion::Random { half_extent_m, interval_s, .. }) =
-            (self.random_state.as_mut(), &self.params.motion)
+        if let (
+            Some((rng, next_t, target)),
+            Motion::Random {
+                half_extent_m,
+                interval_s,
+                ..
+            },
+        ) = (self.random_state.as_mut(), &self.params.motion)
         {
             if t_s >= *next_t {
-                *next_t = if next_t.is_finite() { *next_t + interval_s } else { t_s + interval_s };
-                let r = Vector3::new(rng.uniform(), rng.uniform(), rng.uniform()) * 2.0 - Vector3::repeat(1.0);
+                *next_t = if next_t.is_finite() {
+                    *next_t + interval_s
+                } else {
+                    t_s + interval_s
+                };
+                let r = Vector3::new(rng.uniform(), rng.uniform(), rng.uniform()) * 2.0
+                    - Vector3::repeat(1.0);
                 *target = self.params.centre_m + r.component_mul(half_extent_m);
             }
         }
@@ -137,18 +155,33 @@ impl Operator {
         let c = self.params.centre_m;
         match &self.params.motion {
             Motion::Hold => c,
-            Motion::Reciprocate { axis, amplitude_m, period_s } => {
+            Motion::Reciprocate {
+                axis,
+                amplitude_m,
+                period_s,
+            } => {
                 let mut p = c;
                 p[axis.index()] += amplitude_m * (std::f64::consts::TAU * t_s / period_s).sin();
                 p
             }
-            Motion::Raster { fast_axis, slow_axis, half_extent_fast_m, half_extent_slow_m, lines, pass_s } => {
+            Motion::Raster {
+                fast_axis,
+                slow_axis,
+                half_extent_fast_m,
+                half_extent_slow_m,
+                lines,
+                pass_s,
+            } => {
                 let lines = (*lines).max(1);
                 let pass = (t_s / pass_s).floor().max(0.0);
                 let frac = t_s / pass_s - pass;
                 let line = (pass as u64 % (2 * lines as u64 - 2).max(1)) as i64;
                 // Go across the lines and back again.
-                let line = if line < lines as i64 { line } else { 2 * lines as i64 - 2 - line };
+                let line = if line < lines as i64 {
+                    line
+                } else {
+                    2 * lines as i64 - 2 - line
+                };
                 let dir = if (pass as u64) % 2 == 0 { 1.0 } else { -1.0 };
                 let fast = half_extent_fast_m * dir * (2.0 * frac - 1.0);
                 let slow = if lines == 1 {
@@ -178,7 +211,13 @@ impl Operator {
         }
         // A fingertip pushes at most MAX_FORCE_N, whatever the spring asks.
         let norm = f.norm();
-        if norm > MAX_FORCE_N { f * (MAX_FORCE_N / norm) } else if norm.is_finite() { f } else { Vector3::zeros() }
+        if norm > MAX_FORCE_N {
+            f * (MAX_FORCE_N / norm)
+        } else if norm.is_finite() {
+            f
+        } else {
+            Vector3::zeros()
+        }
     }
 }
 
@@ -207,7 +246,11 @@ mod tests {
         let op = Operator::new(OperatorParams {
             coupling_stiffness_n_per_m: 1000.0,
             coupled: [false, true, false],
-            motion: Motion::Reciprocate { axis: Axis::Y, amplitude_m: 0.01, period_s: 40.0 },
+            motion: Motion::Reciprocate {
+                axis: Axis::Y,
+                amplitude_m: 0.01,
+                period_s: 40.0,
+            },
             ..Default::default()
         });
         let z = Vector3::zeros();
@@ -229,8 +272,12 @@ mod tests {
             },
             ..Default::default()
         });
-        let xs: Vec<f64> = (0..6).map(|k| op.target_m(k as f64 * 2.0 + 1.0).x).collect();
-        assert!((xs[0] + 0.005).abs() < 1e-12 && xs[1].abs() < 1e-12 && (xs[2] - 0.005).abs() < 1e-12);
+        let xs: Vec<f64> = (0..6)
+            .map(|k| op.target_m(k as f64 * 2.0 + 1.0).x)
+            .collect();
+        assert!(
+            (xs[0] + 0.005).abs() < 1e-12 && xs[1].abs() < 1e-12 && (xs[2] - 0.005).abs() < 1e-12
+        );
         assert!(xs[3].abs() < 1e-12 && (xs[4] + 0.005).abs() < 1e-12);
         assert!((op.target_m(0.0).y + 0.01).abs() < 1e-12);
         assert!((op.target_m(2.0).y - 0.01).abs() < 1e-12);

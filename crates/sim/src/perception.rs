@@ -28,9 +28,15 @@ mod tests {
     #[test]
     fn fig7_and_fig8_levels() {
         // ln 3 / ln 1.15 = 7.86 -> 7 steps, 8 levels.
-        assert_eq!(distinguishable_levels(0.5, 1.5, STIFFNESS_WEBER_FRACTION), 8);
+        assert_eq!(
+            distinguishable_levels(0.5, 1.5, STIFFNESS_WEBER_FRACTION),
+            8
+        );
         // ln 4 / ln 1.15 = 9.92 -> 10 levels.
-        assert_eq!(distinguishable_levels(0.5, 2.0, STIFFNESS_WEBER_FRACTION), 10);
+        assert_eq!(
+            distinguishable_levels(0.5, 2.0, STIFFNESS_WEBER_FRACTION),
+            10
+        );
         assert_eq!(distinguishable_levels(1.0, 1.0, 0.15), 1);
         assert_eq!(distinguishable_levels(0.0, 1.0, 0.15), 0);
         let levels = jnd_levels(0.5, 1.5, 0.15);

@@ -49,7 +49,12 @@ pub struct PlantState {
 impl PlantState {
     /// At rest in the standard posture.
     pub fn rest() -> Self {
-        Self { pose: Hand::zeros(), velocity: Hand::zeros(), p1_pa: Links::zeros(), p2_pa: Links::zeros() }
+        Self {
+            pose: Hand::zeros(),
+            velocity: Hand::zeros(),
+            p1_pa: Links::zeros(),
+            p2_pa: Links::zeros(),
+        }
     }
 
     fn add_scaled(&self, d: &PlantState, k: f64) -> PlantState {
@@ -62,7 +67,12 @@ impl PlantState {
     }
 
     fn is_finite(&self) -> bool {
-        self.pose.iter().chain(self.velocity.iter()).chain(self.p1_pa.iter()).chain(self.p2_pa.iter()).all(|v| v.is_finite())
+        self.pose
+            .iter()
+            .chain(self.velocity.iter())
+            .chain(self.p1_pa.iter())
+            .chain(self.p2_pa.iter())
+            .all(|v| v.is_finite())
     }
 }
 
@@ -78,7 +88,10 @@ pub struct PlatformInertia {
 impl Default for PlatformInertia {
     /// A 50 g aluminium disc of 30 mm radius.
     fn default() -> Self {
-        Self { mass_kg: 0.05, inertia_kg_m2: 2.0e-5 }
+        Self {
+            mass_kg: 0.05,
+            inertia_kg_m2: 2.0e-5,
+        }
     }
 }
 
@@ -107,7 +120,10 @@ pub fn step(
     wrench: &dyn Fn(f64, &Hand, &Hand) -> Hand,
 ) -> StepReport {
     let mut report = StepReport::default();
-    let (stop_lo, stop_hi) = (geometry.stroke_min_m + STOP_CUSHION_M, geometry.stroke_max_m - STOP_CUSHION_M);
+    let (stop_lo, stop_hi) = (
+        geometry.stroke_min_m + STOP_CUSHION_M,
+        geometry.stroke_max_m - STOP_CUSHION_M,
+    );
     let p = cylinder;
     let deriv = |lin: &Linearization, t: f64, s: &PlantState| -> PlantState {
         let l = lin.l + lin.j * (s.pose - lin.h);
@@ -141,12 +157,19 @@ pub fn step(
             }
         }
         let acc = lin.mass.solve(&generalized);
-        PlantState { pose: s.velocity, velocity: acc, p1_pa: dp1, p2_pa: dp2 }
+        PlantState {
+            pose: s.velocity,
+            velocity: acc,
+            p1_pa: dp1,
+            p2_pa: dp2,
+        }
     };
     let n = substeps.max(1);
     let dt = period_s / n as f64;
     let (lo, hi) = p.pressure_bounds();
-    let hi = hi.min(p.supply_pressure_pa * supply_scale - p.operating_pressure_pa).max(lo);
+    let hi = hi
+        .min(p.supply_pressure_pa * supply_scale - p.operating_pressure_pa)
+        .max(lo);
     let mut s = *state;
     let Some(mut lin) = Linearization::at(geometry, cylinder, platform, &s.pose) else {
         report.numerical_resets += 1;
@@ -182,7 +205,8 @@ pub fn step(
         let k4 = deriv(&lin, t_abs + h, &s.add_scaled(&k3, h));
         let mut next = s;
         next.pose += (k1.pose + k2.pose * 2.0 + k3.pose * 2.0 + k4.pose) * (h / 6.0);
-        next.velocity += (k1.velocity + k2.velocity * 2.0 + k3.velocity * 2.0 + k4.velocity) * (h / 6.0);
+        next.velocity +=
+            (k1.velocity + k2.velocity * 2.0 + k3.velocity * 2.0 + k4.velocity) * (h / 6.0);
         next.p1_pa += (k1.p1_pa + k2.p1_pa * 2.0 + k3.p1_pa * 2.0 + k4.p1_pa) * (h / 6.0);
         next.p2_pa += (k1.p2_pa + k2.p2_pa * 2.0 + k3.p2_pa * 2.0 + k4.p2_pa) * (h / 6.0);
         next.p1_pa = next.p1_pa.map(|x| x.clamp(lo, hi));
@@ -242,7 +266,15 @@ fn hard_stop(geometry: &Geometry, s: &mut PlantState) -> bool {
         let j = geometry.jacobian(&s.pose);
         let lu = j.lu();
         let l_dot = j * s.velocity;
-        let dv = Links::from_fn(|i, _| if dl[i] > 0.0 { -l_dot[i].min(0.0) } else if dl[i] < 0.0 { -l_dot[i].max(0.0) } else { 0.0 });
+        let dv = Links::from_fn(|i, _| {
+            if dl[i] > 0.0 {
+                -l_dot[i].min(0.0)
+            } else if dl[i] < 0.0 {
+                -l_dot[i].max(0.0)
+            } else {
+                0.0
+            }
+        });
         match (lu.solve(&dl), lu.solve(&dv)) {
             (Some(dh), Some(dhv))
                 if dh.iter().chain(dhv.iter()).all(|v| v.is_finite())
@@ -256,7 +288,9 @@ fn hard_stop(geometry: &Geometry, s: &mut PlantState) -> bool {
             _ => return false,
         }
     }
-    geometry.check_stroke(&geometry.inverse_unchecked(&s.pose)).is_ok()
+    geometry
+        .check_stroke(&geometry.inverse_unchecked(&s.pose))
+        .is_ok()
 }
 
 /// The plant's dynamics linearised about one pose.
@@ -268,13 +302,27 @@ struct Linearization {
 }
 
 impl Linearization {
-    fn at(geometry: &Geometry, cylinder: &CylinderParams, platform: &PlatformInertia, h: &Hand) -> Option<Self> {
+    fn at(
+        geometry: &Geometry,
+        cylinder: &CylinderParams,
+        platform: &PlatformInertia,
+        h: &Hand,
+    ) -> Option<Self> {
         let j = geometry.jacobian(h);
         let mut mass = j.transpose() * j * cylinder.mass_kg;
         for k in 0..6 {
-            mass[(k, k)] += if k < 3 { platform.mass_kg } else { platform.inertia_kg_m2 };
+            mass[(k, k)] += if k < 3 {
+                platform.mass_kg
+            } else {
+                platform.inertia_kg_m2
+            };
         }
-        Some(Self { h: *h, l: geometry.inverse_unchecked(h), j, mass: mass.cholesky()? })
+        Some(Self {
+            h: *h,
+            l: geometry.inverse_unchecked(h),
+            j,
+            mass: mass.cholesky()?,
+        })
     }
 
     /// Cheap test with the linearised kinematics: every rod at least 0.5 mm
@@ -283,7 +331,8 @@ impl Linearization {
         let l = self.l + self.j * (h - self.h);
         let margin = 5e-4;
         h[2] > PLATFORM_CLEARANCE_M - geometry.standard_height_m
-            && l.iter().all(|&x| x > geometry.stroke_min_m + margin && x < geometry.stroke_max_m - margin)
+            && l.iter()
+                .all(|&x| x > geometry.stroke_min_m + margin && x < geometry.stroke_max_m - margin)
     }
 
     /// True once the pose is 0.2 mm or 2 mrad away from the linearisation point.

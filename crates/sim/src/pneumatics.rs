@@ -67,7 +67,10 @@ impl CylinderParams {
     /// Lowest and highest pressure deviation that keeps the absolute pressure
     /// inside `[0, p_s]` (Pa).
     pub fn pressure_bounds(&self) -> (f64, f64) {
-        (-self.operating_pressure_pa, self.supply_pressure_pa - self.operating_pressure_pa)
+        (
+            -self.operating_pressure_pa,
+            self.supply_pressure_pa - self.operating_pressure_pa,
+        )
     }
 
     /// Largest extending and retracting force the cylinder can make (N).
@@ -137,7 +140,13 @@ impl CylinderState {
     /// Keeps the state physical: absolute pressures in `[0, supply]` and the rod
     /// inside its stroke (an inelastic end stop). Returns true when the rod sits
     /// on an end stop.
-    pub fn enforce_limits(&mut self, p: &CylinderParams, supply_scale: f64, stroke_min_m: f64, stroke_max_m: f64) -> bool {
+    pub fn enforce_limits(
+        &mut self,
+        p: &CylinderParams,
+        supply_scale: f64,
+        stroke_min_m: f64,
+        stroke_max_m: f64,
+    ) -> bool {
         let lo = -p.operating_pressure_pa;
         let hi = p.supply_pressure_pa * supply_scale - p.operating_pressure_pa;
         self.p1_pa = self.p1_pa.clamp(lo, hi.max(lo));
@@ -186,7 +195,12 @@ mod tests {
     #[test]
     fn limits_clamp_pressure_and_stroke() {
         let p = CylinderParams::design();
-        let mut s = CylinderState { displacement_m: 0.03, velocity_m_per_s: 0.1, p1_pa: 1e6, p2_pa: -1e6 };
+        let mut s = CylinderState {
+            displacement_m: 0.03,
+            velocity_m_per_s: 0.1,
+            p1_pa: 1e6,
+            p2_pa: -1e6,
+        };
         assert!(s.enforce_limits(&p, 1.0, -0.025, 0.025));
         assert_eq!(s.displacement_m, 0.025);
         assert_eq!(s.velocity_m_per_s, 0.0);

@@ -20,8 +20,14 @@ use crate::pneumatics::CylinderParams;
 pub const BUILT_INS: &[(&str, &str)] = &[
     ("fig7", include_str!("../../../assets/scenarios/fig7.toml")),
     ("fig8", include_str!("../../../assets/scenarios/fig8.toml")),
-    ("fig7-mismatch", include_str!("../../../assets/scenarios/fig7-mismatch.toml")),
-    ("explore", include_str!("../../../assets/scenarios/explore.toml")),
+    (
+        "fig7-mismatch",
+        include_str!("../../../assets/scenarios/fig7-mismatch.toml"),
+    ),
+    (
+        "explore",
+        include_str!("../../../assets/scenarios/explore.toml"),
+    ),
     ("free", include_str!("../../../assets/scenarios/free.toml")),
 ];
 
@@ -53,7 +59,12 @@ pub struct ExperimentSection {
 
 impl Default for ExperimentSection {
     fn default() -> Self {
-        Self { displayed_axis: Axis::Z, field_plane: Plane::Xy, settle_s: 5.0, min_displacement_mm: 0.05 }
+        Self {
+            displayed_axis: Axis::Z,
+            field_plane: Plane::Xy,
+            settle_s: 5.0,
+            min_displacement_mm: 0.05,
+        }
     }
 }
 
@@ -149,7 +160,12 @@ pub struct SensorSection {
 
 impl Default for SensorSection {
     fn default() -> Self {
-        Self { adc_bits: 12, dac_bits: 12, position_noise_um: 0.0, pressure_noise_pa: 0.0 }
+        Self {
+            adc_bits: 12,
+            dac_bits: 12,
+            position_noise_um: 0.0,
+            pressure_noise_pa: 0.0,
+        }
     }
 }
 
@@ -226,9 +242,24 @@ impl Default for StiffnessSection {
 #[allow(missing_docs)]
 pub enum MotionSection {
     Hold,
-    Reciprocate { axis: Axis, amplitude_mm: f64, period_s: f64 },
-    Raster { fast_axis: Axis, slow_axis: Axis, half_extent_fast_mm: f64, half_extent_slow_mm: f64, lines: u32, pass_s: f64 },
-    Random { half_extent_mm: [f64; 3], interval_s: f64, seed: u64 },
+    Reciprocate {
+        axis: Axis,
+        amplitude_mm: f64,
+        period_s: f64,
+    },
+    Raster {
+        fast_axis: Axis,
+        slow_axis: Axis,
+        half_extent_fast_mm: f64,
+        half_extent_slow_mm: f64,
+        lines: u32,
+        pass_s: f64,
+    },
+    Random {
+        half_extent_mm: [f64; 3],
+        interval_s: f64,
+        seed: u64,
+    },
 }
 
 /// `[operator]`.
@@ -350,7 +381,10 @@ impl Scenario {
             return Err(ScenarioError {
                 file: name_or_path.to_string(),
                 key: "-".into(),
-                reason: format!("no built-in of that name ({}) and no such file", names.join(", ")),
+                reason: format!(
+                    "no built-in of that name ({}) and no such file",
+                    names.join(", ")
+                ),
             });
         }
         Self::from_path(path)
@@ -390,9 +424,19 @@ impl Scenario {
 
         let g = &f.geometry;
         v.pos("geometry.base_radius_mm", g.base_radius_mm)?;
-        v.range("geometry.base_half_angle_deg", g.base_half_angle_deg, 0.5, 59.5)?;
+        v.range(
+            "geometry.base_half_angle_deg",
+            g.base_half_angle_deg,
+            0.5,
+            59.5,
+        )?;
         v.pos("geometry.platform_radius_mm", g.platform_radius_mm)?;
-        v.range("geometry.platform_half_angle_deg", g.platform_half_angle_deg, 0.5, 59.5)?;
+        v.range(
+            "geometry.platform_half_angle_deg",
+            g.platform_half_angle_deg,
+            0.5,
+            59.5,
+        )?;
         v.pos("geometry.standard_height_mm", g.standard_height_mm)?;
         v.pos("geometry.stroke_mm", g.stroke_mm)?;
         if (g.base_half_angle_deg - g.platform_half_angle_deg).abs() < 1.0 {
@@ -418,9 +462,17 @@ impl Scenario {
 
         let c = &f.control;
         v.range("control.sample_period_ms", c.sample_period_ms, 0.1, 100.0)?;
-        v.range("control.plant_substeps", c.plant_substeps as f64, 1.0, 1000.0)?;
+        v.range(
+            "control.plant_substeps",
+            c.plant_substeps as f64,
+            1.0,
+            1000.0,
+        )?;
         v.pos("control.force_time_constant_ms", c.force_time_constant_ms)?;
-        v.pos("control.observer_time_constant_ms", c.observer_time_constant_ms)?;
+        v.pos(
+            "control.observer_time_constant_ms",
+            c.observer_time_constant_ms,
+        )?;
         for (i, p) in c.reference_poles_rad_per_s.iter().enumerate() {
             v.pos(&format!("control.reference_poles_rad_per_s[{i}]"), *p)?;
         }
@@ -470,12 +522,20 @@ impl Scenario {
         let mut points = vec![c];
         let ext = match &self.operator.motion {
             Motion::Hold => vec![],
-            Motion::Reciprocate { axis, amplitude_m, .. } => {
+            Motion::Reciprocate {
+                axis, amplitude_m, ..
+            } => {
                 let mut d = Vector3::zeros();
                 d[axis.index()] = *amplitude_m;
                 vec![d, -d]
             }
-            Motion::Raster { fast_axis, slow_axis, half_extent_fast_m, half_extent_slow_m, .. } => {
+            Motion::Raster {
+                fast_axis,
+                slow_axis,
+                half_extent_fast_m,
+                half_extent_slow_m,
+                ..
+            } => {
                 let mut out = Vec::new();
                 for (a, b) in [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)] {
                     let mut d = Vector3::zeros();
@@ -527,30 +587,58 @@ struct Validator<'a> {
 
 impl Validator<'_> {
     fn err(&self, key: &str, reason: &str) -> ScenarioError {
-        ScenarioError { file: self.file.to_string(), key: key.to_string(), reason: reason.to_string() }
+        ScenarioError {
+            file: self.file.to_string(),
+            key: key.to_string(),
+            reason: reason.to_string(),
+        }
     }
     fn finite(&self, key: &str, x: f64) -> Result<(), ScenarioError> {
-        if x.is_finite() { Ok(()) } else { Err(self.err(key, &format!("must be a finite number, got {x}"))) }
+        if x.is_finite() {
+            Ok(())
+        } else {
+            Err(self.err(key, &format!("must be a finite number, got {x}")))
+        }
     }
     fn pos(&self, key: &str, x: f64) -> Result<(), ScenarioError> {
         self.finite(key, x)?;
-        if x > 0.0 { Ok(()) } else { Err(self.err(key, &format!("must be positive, got {x}"))) }
+        if x > 0.0 {
+            Ok(())
+        } else {
+            Err(self.err(key, &format!("must be positive, got {x}")))
+        }
     }
     fn nonneg(&self, key: &str, x: f64) -> Result<(), ScenarioError> {
         self.finite(key, x)?;
-        if x >= 0.0 { Ok(()) } else { Err(self.err(key, &format!("must not be negative, got {x}"))) }
+        if x >= 0.0 {
+            Ok(())
+        } else {
+            Err(self.err(key, &format!("must not be negative, got {x}")))
+        }
     }
     fn range(&self, key: &str, x: f64, lo: f64, hi: f64) -> Result<(), ScenarioError> {
         self.finite(key, x)?;
-        if (lo..=hi).contains(&x) { Ok(()) } else { Err(self.err(key, &format!("must lie in [{lo}, {hi}], got {x}"))) }
+        if (lo..=hi).contains(&x) {
+            Ok(())
+        } else {
+            Err(self.err(key, &format!("must lie in [{lo}, {hi}], got {x}")))
+        }
     }
 }
 
-fn areas(v: &Validator, section: &str, bore_mm: f64, rod_mm: f64) -> Result<(f64, f64), ScenarioError> {
+fn areas(
+    v: &Validator,
+    section: &str,
+    bore_mm: f64,
+    rod_mm: f64,
+) -> Result<(f64, f64), ScenarioError> {
     v.pos(&format!("{section}.bore_mm"), bore_mm)?;
     v.pos(&format!("{section}.rod_mm"), rod_mm)?;
     if rod_mm >= bore_mm {
-        return Err(v.err(&format!("{section}.rod_mm"), "must be smaller than the bore"));
+        return Err(v.err(
+            &format!("{section}.rod_mm"),
+            "must be smaller than the bore",
+        ));
     }
     let a1 = std::f64::consts::PI * (bore_mm * 1e-3).powi(2) / 4.0;
     let a2 = a1 - std::f64::consts::PI * (rod_mm * 1e-3).powi(2) / 4.0;
@@ -562,14 +650,23 @@ fn plant_params(v: &Validator, p: &PlantSection) -> Result<CylinderParams, Scena
     v.pos("plant.mass_kg", p.mass_kg)?;
     v.nonneg("plant.viscous_n_s_per_m", p.viscous_n_s_per_m)?;
     v.nonneg("plant.coulomb_friction_n", p.coulomb_friction_n)?;
-    v.pos("plant.friction_velocity_scale_mm_per_s", p.friction_velocity_scale_mm_per_s)?;
-    v.pos("plant.pressure_time_constant_ms", p.pressure_time_constant_ms)?;
+    v.pos(
+        "plant.friction_velocity_scale_mm_per_s",
+        p.friction_velocity_scale_mm_per_s,
+    )?;
+    v.pos(
+        "plant.pressure_time_constant_ms",
+        p.pressure_time_constant_ms,
+    )?;
     v.pos("plant.pressure_gain_kpa_per_v", p.pressure_gain_kpa_per_v)?;
     v.pos("plant.velocity_length_mm", p.velocity_length_mm)?;
     v.pos("plant.supply_pressure_kpa", p.supply_pressure_kpa)?;
     v.pos("plant.operating_pressure_kpa", p.operating_pressure_kpa)?;
     if p.operating_pressure_kpa >= p.supply_pressure_kpa {
-        return Err(v.err("plant.operating_pressure_kpa", "must be below the supply pressure"));
+        return Err(v.err(
+            "plant.operating_pressure_kpa",
+            "must be below the supply pressure",
+        ));
     }
     v.pos("plant.valve_limit_v", p.valve_limit_v)?;
     let t_p = p.pressure_time_constant_ms * 1e-3;
@@ -590,15 +687,23 @@ fn plant_params(v: &Validator, p: &PlantSection) -> Result<CylinderParams, Scena
     })
 }
 
-fn nominal_params(v: &Validator, p: &PlantSection, n: &NominalSection) -> Result<CylinderParams, ScenarioError> {
+fn nominal_params(
+    v: &Validator,
+    p: &PlantSection,
+    n: &NominalSection,
+) -> Result<CylinderParams, ScenarioError> {
     let merged = PlantSection {
         bore_mm: n.bore_mm.unwrap_or(p.bore_mm),
         rod_mm: n.rod_mm.unwrap_or(p.rod_mm),
         mass_kg: n.mass_kg.unwrap_or(p.mass_kg),
         viscous_n_s_per_m: n.viscous_n_s_per_m.unwrap_or(p.viscous_n_s_per_m),
         coulomb_friction_n: n.coulomb_friction_n.unwrap_or(0.0),
-        pressure_time_constant_ms: n.pressure_time_constant_ms.unwrap_or(p.pressure_time_constant_ms),
-        pressure_gain_kpa_per_v: n.pressure_gain_kpa_per_v.unwrap_or(p.pressure_gain_kpa_per_v),
+        pressure_time_constant_ms: n
+            .pressure_time_constant_ms
+            .unwrap_or(p.pressure_time_constant_ms),
+        pressure_gain_kpa_per_v: n
+            .pressure_gain_kpa_per_v
+            .unwrap_or(p.pressure_gain_kpa_per_v),
         velocity_length_mm: n.velocity_length_mm.unwrap_or(p.velocity_length_mm),
         ..p.clone()
     };
@@ -615,29 +720,52 @@ fn field_from(v: &Validator, s: &StiffnessSection) -> Result<StiffnessField, Sce
                 v.finite(&format!("stiffness.matrix_si[{r}][{c}]"), *x)?;
             }
         }
-        StiffnessField { base_si: Matrix6::from_fn(|r, c| m[r][c]), bumps: Vec::new() }
+        StiffnessField {
+            base_si: Matrix6::from_fn(|r, c| m[r][c]),
+            bumps: Vec::new(),
+        }
     } else {
         v.pos("stiffness.x_n_per_mm", s.x_n_per_mm)?;
         v.pos("stiffness.y_n_per_mm", s.y_n_per_mm)?;
         v.pos("stiffness.z_n_per_mm", s.z_n_per_mm)?;
         v.pos("stiffness.rotational_n_m_per_rad", s.rotational_n_m_per_rad)?;
         let r = s.rotational_n_m_per_rad;
-        StiffnessField::diagonal([s.x_n_per_mm * 1e3, s.y_n_per_mm * 1e3, s.z_n_per_mm * 1e3, r, r, r])
+        StiffnessField::diagonal([
+            s.x_n_per_mm * 1e3,
+            s.y_n_per_mm * 1e3,
+            s.z_n_per_mm * 1e3,
+            r,
+            r,
+            r,
+        ])
     };
     for (i, b) in s.bump.iter().enumerate() {
         let key = |k: &str| format!("stiffness.bump[{i}].{k}");
-        let amplitude_si = match (b.axis.is_translation(), b.amplitude_n_per_mm, b.amplitude_n_m_per_rad) {
-            (true, Some(a), None) => {
-                v.finite(&key("amplitude_n_per_mm"), a)?;
-                a * 1e3
-            }
-            (false, None, Some(a)) => {
-                v.finite(&key("amplitude_n_m_per_rad"), a)?;
-                a
-            }
-            (true, _, _) => return Err(v.err(&key("amplitude_n_per_mm"), "a translation axis needs amplitude_n_per_mm (and no amplitude_n_m_per_rad)")),
-            (false, _, _) => return Err(v.err(&key("amplitude_n_m_per_rad"), "a rotation axis needs amplitude_n_m_per_rad (and no amplitude_n_per_mm)")),
-        };
+        let amplitude_si =
+            match (
+                b.axis.is_translation(),
+                b.amplitude_n_per_mm,
+                b.amplitude_n_m_per_rad,
+            ) {
+                (true, Some(a), None) => {
+                    v.finite(&key("amplitude_n_per_mm"), a)?;
+                    a * 1e3
+                }
+                (false, None, Some(a)) => {
+                    v.finite(&key("amplitude_n_m_per_rad"), a)?;
+                    a
+                }
+                (true, _, _) => return Err(v.err(
+                    &key("amplitude_n_per_mm"),
+                    "a translation axis needs amplitude_n_per_mm (and no amplitude_n_m_per_rad)",
+                )),
+                (false, _, _) => {
+                    return Err(v.err(
+                        &key("amplitude_n_m_per_rad"),
+                        "a rotation axis needs amplitude_n_m_per_rad (and no amplitude_n_per_mm)",
+                    ));
+                }
+            };
         v.pos(&key("width_mm2"), b.width_mm2)?;
         for (k, c) in b.centre_mm.iter().enumerate() {
             v.finite(&format!("stiffness.bump[{i}].centre_mm[{k}]"), *c)?;
@@ -658,38 +786,72 @@ fn operator_from(v: &Validator, o: &OperatorSection) -> Result<OperatorParams, S
     for (k, x) in o.press_force_n.iter().enumerate() {
         v.finite(&format!("operator.press_force_n[{k}]"), *x)?;
         if x.abs() > crate::operator::MAX_FORCE_N {
-            return Err(v.err(&format!("operator.press_force_n[{k}]"), &format!("more than a fingertip's {} N", crate::operator::MAX_FORCE_N)));
+            return Err(v.err(
+                &format!("operator.press_force_n[{k}]"),
+                &format!("more than a fingertip's {} N", crate::operator::MAX_FORCE_N),
+            ));
         }
     }
     v.nonneg("operator.ramp_s", o.ramp_s)?;
-    v.nonneg("operator.coupling_stiffness_n_per_mm", o.coupling_stiffness_n_per_mm)?;
-    v.nonneg("operator.coupling_damping_n_s_per_m", o.coupling_damping_n_s_per_m)?;
+    v.nonneg(
+        "operator.coupling_stiffness_n_per_mm",
+        o.coupling_stiffness_n_per_mm,
+    )?;
+    v.nonneg(
+        "operator.coupling_damping_n_s_per_m",
+        o.coupling_damping_n_s_per_m,
+    )?;
     for (k, x) in o.centre_mm.iter().enumerate() {
         v.finite(&format!("operator.centre_mm[{k}]"), *x)?;
     }
     let mut coupled = [false; 3];
     for a in &o.coupled_axes {
         if !a.is_translation() {
-            return Err(v.err("operator.coupled_axes", &format!("only x, y, z can be coupled, got {}", a.name())));
+            return Err(v.err(
+                "operator.coupled_axes",
+                &format!("only x, y, z can be coupled, got {}", a.name()),
+            ));
         }
         coupled[a.index()] = true;
     }
     if coupled.iter().any(|c| *c) && o.coupling_stiffness_n_per_mm <= 0.0 {
-        return Err(v.err("operator.coupling_stiffness_n_per_mm", "must be positive when coupled_axes is not empty"));
+        return Err(v.err(
+            "operator.coupling_stiffness_n_per_mm",
+            "must be positive when coupled_axes is not empty",
+        ));
     }
     let motion = match &o.motion {
         MotionSection::Hold => Motion::Hold,
-        MotionSection::Reciprocate { axis, amplitude_mm, period_s } => {
+        MotionSection::Reciprocate {
+            axis,
+            amplitude_mm,
+            period_s,
+        } => {
             if !axis.is_translation() {
                 return Err(v.err("operator.motion.axis", "must be x, y or z"));
             }
             v.nonneg("operator.motion.amplitude_mm", *amplitude_mm)?;
             v.pos("operator.motion.period_s", *period_s)?;
-            Motion::Reciprocate { axis: *axis, amplitude_m: amplitude_mm * 1e-3, period_s: *period_s }
+            Motion::Reciprocate {
+                axis: *axis,
+                amplitude_m: amplitude_mm * 1e-3,
+                period_s: *period_s,
+            }
         }
-        MotionSection::Raster { fast_axis, slow_axis, half_extent_fast_mm, half_extent_slow_mm, lines, pass_s } => {
-            if !fast_axis.is_translation() || !slow_axis.is_translation() || fast_axis == slow_axis {
-                return Err(v.err("operator.motion.slow_axis", "fast_axis and slow_axis must be two different translation axes"));
+        MotionSection::Raster {
+            fast_axis,
+            slow_axis,
+            half_extent_fast_mm,
+            half_extent_slow_mm,
+            lines,
+            pass_s,
+        } => {
+            if !fast_axis.is_translation() || !slow_axis.is_translation() || fast_axis == slow_axis
+            {
+                return Err(v.err(
+                    "operator.motion.slow_axis",
+                    "fast_axis and slow_axis must be two different translation axes",
+                ));
             }
             v.nonneg("operator.motion.half_extent_fast_mm", *half_extent_fast_mm)?;
             v.nonneg("operator.motion.half_extent_slow_mm", *half_extent_slow_mm)?;
@@ -704,12 +866,20 @@ fn operator_from(v: &Validator, o: &OperatorSection) -> Result<OperatorParams, S
                 pass_s: *pass_s,
             }
         }
-        MotionSection::Random { half_extent_mm, interval_s, seed } => {
+        MotionSection::Random {
+            half_extent_mm,
+            interval_s,
+            seed,
+        } => {
             for (k, x) in half_extent_mm.iter().enumerate() {
                 v.nonneg(&format!("operator.motion.half_extent_mm[{k}]"), *x)?;
             }
             v.pos("operator.motion.interval_s", *interval_s)?;
-            Motion::Random { half_extent_m: Vector3::from(*half_extent_mm) * 1e-3, interval_s: *interval_s, seed: *seed }
+            Motion::Random {
+                half_extent_m: Vector3::from(*half_extent_mm) * 1e-3,
+                interval_s: *interval_s,
+                seed: *seed,
+            }
         }
     };
     Ok(OperatorParams {
@@ -734,20 +904,31 @@ fn parse_error(file: &str, text: &str, e: &toml::de::Error) -> ScenarioError {
         let start = span.start.min(text.len());
         let line_no = text[..start].matches('\n').count() + 1;
         let line_start = text[..start].rfind('\n').map(|i| i + 1).unwrap_or(0);
-        let line_end = text[start..].find('\n').map(|i| start + i).unwrap_or(text.len());
+        let line_end = text[start..]
+            .find('\n')
+            .map(|i| start + i)
+            .unwrap_or(text.len());
         let line = text[line_start..line_end].trim();
         let header = |l: &str| {
             let t = l.trim();
-            (t.starts_with('[') && t.ends_with(']')).then(|| t.trim_matches(|c| c == '[' || c == ']').trim().to_string())
+            (t.starts_with('[') && t.ends_with(']'))
+                .then(|| t.trim_matches(|c| c == '[' || c == ']').trim().to_string())
         };
         let section = text[..line_start].lines().rev().find_map(header);
         let name = if header(line).is_some() {
             String::new()
         } else {
-            line.split('=').next().unwrap_or("").trim().trim_matches('"').to_string()
+            line.split('=')
+                .next()
+                .unwrap_or("")
+                .trim()
+                .trim_matches('"')
+                .to_string()
         };
         key = match (section, name.is_empty()) {
-            (_, true) if header(line).is_some() => format!("{} (line {line_no})", header(line).unwrap_or_default()),
+            (_, true) if header(line).is_some() => {
+                format!("{} (line {line_no})", header(line).unwrap_or_default())
+            }
             (Some(s), false) => format!("{s}.{name} (line {line_no})"),
             (None, false) => format!("{name} (line {line_no})"),
             (Some(s), true) => format!("{s} (line {line_no})"),
@@ -758,7 +939,11 @@ fn parse_error(file: &str, text: &str, e: &toml::de::Error) -> ScenarioError {
     if let Some(suggestion) = suggest_unknown(&message) {
         reason.push_str(&format!("; did you mean `{suggestion}`?"));
     }
-    ScenarioError { file: file.to_string(), key, reason }
+    ScenarioError {
+        file: file.to_string(),
+        key,
+        reason,
+    }
 }
 
 /// From serde's "unknown field `x`, expected one of `a`, `b`" picks the closest.

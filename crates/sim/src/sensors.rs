@@ -27,7 +27,11 @@ impl Quantizer {
 
     /// Clamps to the range and rounds to the nearest code. NaN maps to `min`.
     pub fn quantize(&self, v: f64) -> f64 {
-        let v = if v.is_nan() { self.min } else { v.clamp(self.min, self.max) };
+        let v = if v.is_nan() {
+            self.min
+        } else {
+            v.clamp(self.min, self.max)
+        };
         let step = self.step();
         if step == 0.0 {
             v
@@ -71,7 +75,12 @@ pub struct SensorChannel {
 impl SensorChannel {
     /// A healthy channel.
     pub fn new(adc: Quantizer, noise_std: f64) -> Self {
-        Self { adc, noise_std, fault: SensorFault::None, stuck_value: None }
+        Self {
+            adc,
+            noise_std,
+            fault: SensorFault::None,
+            stuck_value: None,
+        }
     }
 
     /// Reads the true value `v`; may return NaN for a dropped-out channel.
@@ -103,7 +112,10 @@ pub struct SensorRng {
 impl SensorRng {
     /// A generator with a fixed seed: same seed, same stream.
     pub fn new(seed: u64) -> Self {
-        Self { rng: Pcg64Mcg::seed_from_u64(seed), normal: Normal::new(0.0, 1.0).expect("unit normal") }
+        Self {
+            rng: Pcg64Mcg::seed_from_u64(seed),
+            normal: Normal::new(0.0, 1.0).expect("unit normal"),
+        }
     }
 
     /// One standard normal sample.
@@ -124,7 +136,11 @@ mod tests {
 
     #[test]
     fn twelve_bit_step_and_clamp() {
-        let q = Quantizer { min: -10.0, max: 10.0, bits: 12 };
+        let q = Quantizer {
+            min: -10.0,
+            max: 10.0,
+            bits: 12,
+        };
         assert!((q.step() - 20.0 / 4095.0).abs() < 1e-15);
         assert_eq!(q.quantize(100.0), 10.0);
         assert_eq!(q.quantize(-100.0), -10.0);
@@ -135,7 +151,14 @@ mod tests {
     #[test]
     fn faults_behave() {
         let mut rng = SensorRng::new(1);
-        let mut ch = SensorChannel::new(Quantizer { min: -1.0, max: 1.0, bits: 12 }, 0.0);
+        let mut ch = SensorChannel::new(
+            Quantizer {
+                min: -1.0,
+                max: 1.0,
+                bits: 12,
+            },
+            0.0,
+        );
         ch.fault = SensorFault::Dropout;
         assert!(ch.read(0.5, &mut rng).is_nan());
         ch.fault = SensorFault::Stuck;

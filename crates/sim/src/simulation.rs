@@ -13,7 +13,7 @@ use crate::control::Controller;
 use crate::field::{Axis, StiffnessField};
 use crate::kinematics::{Geometry, Hand, Links};
 use crate::operator::Operator;
-use crate::plant::{self, PlatformInertia, PlantState};
+use crate::plant::{self, PlantState, PlatformInertia};
 use crate::pneumatics::{CylinderParams, CylinderState};
 use crate::scenario::Scenario;
 use crate::sensors::{Quantizer, SensorChannel, SensorFault, SensorRng};
@@ -101,9 +101,17 @@ impl Simulation {
         let geometry = Geometry::new(&scenario.geometry);
         let plant = scenario.plant;
         let s = scenario.sensors;
-        let pos_adc = Quantizer { min: geometry.stroke_min_m, max: geometry.stroke_max_m, bits: s.adc_bits };
+        let pos_adc = Quantizer {
+            min: geometry.stroke_min_m,
+            max: geometry.stroke_max_m,
+            bits: s.adc_bits,
+        };
         let (p_lo, p_hi) = plant.pressure_bounds();
-        let p_adc = Quantizer { min: p_lo, max: p_hi, bits: s.adc_bits };
+        let p_adc = Quantizer {
+            min: p_lo,
+            max: p_hi,
+            bits: s.adc_bits,
+        };
         let channel = |q: Quantizer, std: f64| std::array::from_fn(|_| SensorChannel::new(q, std));
         let controller = Controller::new(scenario.control, scenario.nominal, s.dac_bits);
         let operator = Operator::new(scenario.operator.clone());
@@ -186,7 +194,8 @@ impl Simulation {
 
     /// True link loads f_e = -J^-T w (N); zeros at a singular pose.
     pub fn link_load_true_n(&self) -> Links {
-        plant::link_loads(&self.geometry, &self.pose_true, &self.wrench_true).unwrap_or_else(Links::zeros)
+        plant::link_loads(&self.geometry, &self.pose_true, &self.wrench_true)
+            .unwrap_or_else(Links::zeros)
     }
 
     /// States of the six cylinders.
@@ -211,7 +220,11 @@ impl Simulation {
 
     /// Scales the supply pressure (1 = nominal; 0.5 = a 50 % drop).
     pub fn set_supply_scale(&mut self, scale: f64) {
-        self.supply_scale = if scale.is_finite() { scale.clamp(0.0, 1.0) } else { 1.0 };
+        self.supply_scale = if scale.is_finite() {
+            scale.clamp(0.0, 1.0)
+        } else {
+            1.0
+        };
     }
 
     /// Injects (or clears, with [`SensorFault::None`]) a sensor fault.
@@ -238,8 +251,12 @@ impl Simulation {
             displacement_m: Links::from_fn(|i, _| {
                 self.position_sensors[i].read(self.cylinders[i].displacement_m, &mut self.rng)
             }),
-            p1_pa: Links::from_fn(|i, _| self.head_sensors[i].read(self.cylinders[i].p1_pa, &mut self.rng)),
-            p2_pa: Links::from_fn(|i, _| self.rod_sensors[i].read(self.cylinders[i].p2_pa, &mut self.rng)),
+            p1_pa: Links::from_fn(|i, _| {
+                self.head_sensors[i].read(self.cylinders[i].p1_pa, &mut self.rng)
+            }),
+            p2_pa: Links::from_fn(|i, _| {
+                self.rod_sensors[i].read(self.cylinders[i].p2_pa, &mut self.rng)
+            }),
         };
         self.valve_v = self.controller.tick(&self.geometry, &self.field, &meas);
         self.last_measurement = meas;
@@ -333,7 +350,11 @@ impl Simulation {
         Sample {
             t_s: self.time_s,
             pose: self.pose_true.into(),
-            force_true_n: [self.wrench_true[0], self.wrench_true[1], self.wrench_true[2]],
+            force_true_n: [
+                self.wrench_true[0],
+                self.wrench_true[1],
+                self.wrench_true[2],
+            ],
             force_est_n: [est[0], est[1], est[2]],
             k_model_n_per_mm: self.model_stiffness(axis),
             k_realized_true_n_per_mm: self.realized_stiffness(axis, self.wrench_true[a]),
@@ -349,9 +370,13 @@ impl Simulation {
             if flags.sensor_invalid[leg] {
                 out.push(Fault::SensorInvalid { leg });
             }
-            let injected = [&self.position_sensors[leg], &self.head_sensors[leg], &self.rod_sensors[leg]]
-                .iter()
-                .any(|c| c.fault != SensorFault::None);
+            let injected = [
+                &self.position_sensors[leg],
+                &self.head_sensors[leg],
+                &self.rod_sensors[leg],
+            ]
+            .iter()
+            .any(|c| c.fault != SensorFault::None);
             if injected {
                 out.push(Fault::SensorFaultInjected { leg });
             }
@@ -360,7 +385,10 @@ impl Simulation {
             }
             let c = &self.cylinders[leg];
             let (p_lo, p_hi) = self.plant.pressure_bounds();
-            let p_hi = p_hi.min(self.plant.supply_pressure_pa * self.supply_scale - self.plant.operating_pressure_pa);
+            let p_hi = p_hi.min(
+                self.plant.supply_pressure_pa * self.supply_scale
+                    - self.plant.operating_pressure_pa,
+            );
             let near = |p: f64| p <= p_lo + 1.0 || p >= p_hi - 1.0;
             if near(c.p1_pa) || near(c.p2_pa) {
                 out.push(Fault::PressureAtLimit { leg });
@@ -380,7 +408,11 @@ impl Simulation {
         }
         let (retract, extend) = self.plant.force_limits();
         let (lo, hi) = (extend.min(retract), extend.max(retract));
-        if self.link_load_true_n().iter().any(|f| *f < lo * self.supply_scale || *f > hi * self.supply_scale) {
+        if self
+            .link_load_true_n()
+            .iter()
+            .any(|f| *f < lo * self.supply_scale || *f > hi * self.supply_scale)
+        {
             out.push(Fault::ForceBeyondCapacity);
         }
         out
@@ -400,8 +432,14 @@ impl Simulation {
             }
         }
         let c = self.operator.params.centre_m;
-        let (u0, u1) = (c[ua.index()] - GRID_HALF_EXTENT_M, c[ua.index()] + GRID_HALF_EXTENT_M);
-        let (v0, v1) = (c[va.index()] - GRID_HALF_EXTENT_M, c[va.index()] + GRID_HALF_EXTENT_M);
+        let (u0, u1) = (
+            c[ua.index()] - GRID_HALF_EXTENT_M,
+            c[ua.index()] + GRID_HALF_EXTENT_M,
+        );
+        let (v0, v1) = (
+            c[va.index()] - GRID_HALF_EXTENT_M,
+            c[va.index()] + GRID_HALF_EXTENT_M,
+        );
         let scale = if axis.is_translation() { 1e-3 } else { 1.0 };
         let n = GRID_SAMPLES;
         let mut values = Vec::with_capacity(n * n);
@@ -447,9 +485,13 @@ impl Simulation {
         m[3] = [c.x as f32, c.y as f32, c.z as f32, 1.0];
         let to32 = |v: Vector3<f64>| [v.x as f32, v.y as f32, v.z as f32];
         let sample = self.sample();
-        let target = if self.operator.params.coupled.iter().any(|c| *c) || self.operator.external_target_m.is_some() {
+        let target = if self.operator.params.coupled.iter().any(|c| *c)
+            || self.operator.external_target_m.is_some()
+        {
             let t = self.operator.target_m(self.time_s);
-            Some(to32(g.platform_centre_world(&Hand::new(t.x, t.y, t.z, 0.0, 0.0, 0.0))))
+            Some(to32(g.platform_centre_world(&Hand::new(
+                t.x, t.y, t.z, 0.0, 0.0, 0.0,
+            ))))
         } else {
             None
         };
@@ -467,7 +509,12 @@ impl Simulation {
             leg_displacement_m: std::array::from_fn(|i| self.cylinders[i].displacement_m as f32),
             leg_standard_length_m: std::array::from_fn(|i| g.standard_leg_length_m[i] as f32),
             stroke_range_m: [g.stroke_min_m as f32, g.stroke_max_m as f32],
-            pressures_pa: std::array::from_fn(|i| [self.cylinders[i].p1_pa as f32, self.cylinders[i].p2_pa as f32]),
+            pressures_pa: std::array::from_fn(|i| {
+                [
+                    self.cylinders[i].p1_pa as f32,
+                    self.cylinders[i].p2_pa as f32,
+                ]
+            }),
             valve_v: std::array::from_fn(|i| self.valve_v[i] as f32),
             valve_limit_v: self.plant.valve_limit_v as f32,
             force_true_n: sample.force_true_n.map(|v| v as f32),

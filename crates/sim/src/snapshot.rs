@@ -50,14 +50,18 @@ pub enum Fault {
 impl std::fmt::Display for Fault {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            Fault::SensorInvalid { leg } => write!(f, "leg {leg}: sensor invalid, holding last value"),
+            Fault::SensorInvalid { leg } => {
+                write!(f, "leg {leg}: sensor invalid, holding last value")
+            }
             Fault::SensorFaultInjected { leg } => write!(f, "leg {leg}: sensor fault injected"),
             Fault::ValveSaturated { leg } => write!(f, "leg {leg}: valve saturated"),
             Fault::PressureAtLimit { leg } => write!(f, "leg {leg}: chamber pressure at its limit"),
             Fault::EndStop { leg } => write!(f, "leg {leg}: at end stop"),
             Fault::ReferenceClamped { leg } => write!(f, "leg {leg}: reference clamped to stroke"),
             Fault::SupplyLow => write!(f, "supply pressure low"),
-            Fault::ForwardKinematicsFailed => write!(f, "forward kinematics failed, holding last pose"),
+            Fault::ForwardKinematicsFailed => {
+                write!(f, "forward kinematics failed, holding last pose")
+            }
             Fault::ForceBeyondCapacity => write!(f, "push beyond what the cylinders can hold"),
         }
     }

@@ -33,7 +33,9 @@ pub struct SoakReport {
 impl SoakReport {
     /// True when every bound held.
     pub fn healthy(&self) -> bool {
-        !self.non_finite && self.numerical_resets == 0 && self.max_pressure_pa <= self.pressure_bound_pa + 1e-9
+        !self.non_finite
+            && self.numerical_resets == 0
+            && self.max_pressure_pa <= self.pressure_bound_pa + 1e-9
     }
 }
 
@@ -50,7 +52,11 @@ pub fn soak_scenario(seed: u64) -> Scenario {
         coupling_damping_n_s_per_m: 5.0,
         coupled: [true, true, true],
         centre_m: Vector3::zeros(),
-        motion: Motion::Random { half_extent_m: Vector3::repeat(0.010), interval_s: 1.5, seed },
+        motion: Motion::Random {
+            half_extent_m: Vector3::repeat(0.010),
+            interval_s: 1.5,
+            seed,
+        },
     };
     s
 }
@@ -78,11 +84,17 @@ pub fn soak(seconds: f64, seed: u64, mut progress: impl FnMut(f64)) -> SoakRepor
             r.max_pressure_pa = r.max_pressure_pa.max(c.p1_pa.abs()).max(c.p2_pa.abs());
             r.stroke_seen_m[0] = r.stroke_seen_m[0].min(c.displacement_m);
             r.stroke_seen_m[1] = r.stroke_seen_m[1].max(c.displacement_m);
-            r.non_finite |= ![c.displacement_m, c.velocity_m_per_s, c.p1_pa, c.p2_pa].iter().all(|v| v.is_finite());
+            r.non_finite |= ![c.displacement_m, c.velocity_m_per_s, c.p1_pa, c.p2_pa]
+                .iter()
+                .all(|v| v.is_finite());
         }
         let w = sim.wrench_true();
         let e = sim.controller.wrench_estimate;
-        r.non_finite |= !(w.iter().chain(e.iter()).chain(sim.pose().iter()).all(|v| v.is_finite()));
+        r.non_finite |= !(w
+            .iter()
+            .chain(e.iter())
+            .chain(sim.pose().iter())
+            .all(|v| v.is_finite()));
         r.max_force_true_n = r.max_force_true_n.max(w.fixed_rows::<3>(0).norm());
         r.max_force_est_n = r.max_force_est_n.max(e.fixed_rows::<3>(0).norm());
         if k % every == 0 {
@@ -104,7 +116,10 @@ mod tests {
     fn short_soak_stays_bounded() {
         let r = soak(120.0, 11, |_| {});
         assert!(r.healthy(), "{r:?}");
-        assert!(r.stroke_seen_m[1] - r.stroke_seen_m[0] > 0.005, "the fingertip moved the platform: {r:?}");
+        assert!(
+            r.stroke_seen_m[1] - r.stroke_seen_m[0] > 0.005,
+            "the fingertip moved the platform: {r:?}"
+        );
         assert!(r.max_force_true_n < 20.0, "{r:?}");
     }
 }

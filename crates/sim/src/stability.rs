@@ -49,7 +49,11 @@ impl LoopModel {
         // Continuous plant: x = [h, h', f_c], input u (6).
         let mut mass = j.transpose() * j * p.mass_kg;
         for k in 0..6 {
-            mass[(k, k)] += if k < 3 { self.platform.mass_kg } else { self.platform.inertia_kg_m2 };
+            mass[(k, k)] += if k < 3 {
+                self.platform.mass_kg
+            } else {
+                self.platform.inertia_kg_m2
+            };
         }
         let m_inv = mass.try_inverse().unwrap_or_else(Matrix6::zeros);
         let mut kc = Matrix6::zeros();
@@ -61,11 +65,32 @@ impl LoopModel {
         let mut a = DMatrix::<f64>::zeros(18 + 6, 18 + 6); // augmented with u for the ZOH
         set(&mut a, 0, 6, &Matrix6::identity());
         set(&mut a, 6, 0, &(-m_inv * kc));
-        set(&mut a, 6, 6, &(-m_inv * (j.transpose() * j * p.viscous_n_s_per_m + cc)));
+        set(
+            &mut a,
+            6,
+            6,
+            &(-m_inv * (j.transpose() * j * p.viscous_n_s_per_m + cc)),
+        );
         set(&mut a, 6, 12, &(m_inv * j.transpose()));
-        set(&mut a, 12, 6, &(-(j * (p.velocity_coefficient_pa_s_per_m * area_p / p.pressure_time_constant_s))));
-        set(&mut a, 12, 12, &(-Matrix6::identity() / p.pressure_time_constant_s));
-        set(&mut a, 12, 18, &(Matrix6::identity() * (p.pressure_gain_pa_per_v * area_p / p.pressure_time_constant_s)));
+        set(
+            &mut a,
+            12,
+            6,
+            &(-(j * (p.velocity_coefficient_pa_s_per_m * area_p / p.pressure_time_constant_s))),
+        );
+        set(
+            &mut a,
+            12,
+            12,
+            &(-Matrix6::identity() / p.pressure_time_constant_s),
+        );
+        set(
+            &mut a,
+            12,
+            18,
+            &(Matrix6::identity()
+                * (p.pressure_gain_pa_per_v * area_p / p.pressure_time_constant_s)),
+        );
         let e = (a * ts).exp();
         let phi = e.view((0, 0), (18, 18)).into_owned();
         let gamma = e.view((0, 18), (18, 6)).into_owned();
@@ -91,11 +116,26 @@ impl LoopModel {
         let v_new = &v_state * alpha + &v * (1.0 - alpha);
         let gq = n.mass_kg / c.observer_time_constant_s;
         let f_hat = &f_new - &v * gq + &v_new * gq;
-        let k_inv = to_d(&self.stiffness_si.try_inverse().unwrap_or_else(Matrix6::zeros));
-        let l_r = if c.compliance_enabled { &jd * &k_inv * (-(jd.transpose() * &f_hat)) } else { DMatrix::zeros(6, N) };
+        let k_inv = to_d(
+            &self
+                .stiffness_si
+                .try_inverse()
+                .unwrap_or_else(Matrix6::zeros),
+        );
+        let l_r = if c.compliance_enabled {
+            &jd * &k_inv * (-(jd.transpose() * &f_hat))
+        } else {
+            DMatrix::zeros(6, N)
+        };
         let gains = PositionGains::design(c, n);
-        let ff = if c.feedforward_enabled { f_hat.clone() } else { DMatrix::zeros(6, N) };
-        let f_ref = (&l_r - &l) * gains.k1_n_per_m - &v * gains.k2_n_s_per_m - (&f_c - &ff) * gains.k3 + &ff;
+        let ff = if c.feedforward_enabled {
+            f_hat.clone()
+        } else {
+            DMatrix::zeros(6, N)
+        };
+        let f_ref =
+            (&l_r - &l) * gains.k1_n_per_m - &v * gains.k2_n_s_per_m - (&f_c - &ff) * gains.k3
+                + &ff;
         let u = ((&f_ref - &f_c) * (n.pressure_time_constant_s / c.force_time_constant_s)
             + &f_c
             + &v * (n.velocity_coefficient_pa_s_per_m * area_n))
@@ -179,11 +219,18 @@ pub const SCAN_N_PER_MM: (f64, f64) = (0.005, 100.0);
 /// Finds the stable range on `axis` by a log scan with bisection at the edges.
 pub fn stable_range(model: &LoopModel, axis: Axis, steps: usize) -> StableRange {
     let (lo, hi) = SCAN_N_PER_MM;
-    let ks: Vec<f64> = (0..steps).map(|i| lo * (hi / lo).powf(i as f64 / (steps - 1) as f64)).collect();
+    let ks: Vec<f64> = (0..steps)
+        .map(|i| lo * (hi / lo).powf(i as f64 / (steps - 1) as f64))
+        .collect();
     let stable = |k: f64| model.with_axis_stiffness(axis, k * 1e3).is_stable();
     let flags: Vec<bool> = ks.iter().map(|&k| stable(k)).collect();
     let Some(first) = flags.iter().position(|s| *s) else {
-        return StableRange { k_min_n_per_mm: f64::NAN, k_max_n_per_mm: f64::NAN, open_above: false, open_below: false };
+        return StableRange {
+            k_min_n_per_mm: f64::NAN,
+            k_max_n_per_mm: f64::NAN,
+            open_above: false,
+            open_below: false,
+        };
     };
     let last = flags.iter().rposition(|s| *s).unwrap_or(first);
     let bisect = |mut a: f64, mut b: f64| {
@@ -195,9 +242,22 @@ pub fn stable_range(model: &LoopModel, axis: Axis, steps: usize) -> StableRange 
         }
         if sa { a } else { b }
     };
-    let k_min = if first == 0 { ks[0] } else { bisect(ks[first - 1], ks[first]) };
-    let k_max = if last == steps - 1 { ks[steps - 1] } else { bisect(ks[last + 1], ks[last]) };
-    StableRange { k_min_n_per_mm: k_min, k_max_n_per_mm: k_max, open_above: last == steps - 1, open_below: first == 0 }
+    let k_min = if first == 0 {
+        ks[0]
+    } else {
+        bisect(ks[first - 1], ks[first])
+    };
+    let k_max = if last == steps - 1 {
+        ks[steps - 1]
+    } else {
+        bisect(ks[last + 1], ks[last])
+    };
+    StableRange {
+        k_min_n_per_mm: k_min,
+        k_max_n_per_mm: k_max,
+        open_above: last == steps - 1,
+        open_below: first == 0,
+    }
 }
 
 /// One point of the stability map.
@@ -234,14 +294,24 @@ impl LoopModel {
 
 /// The stable range on `axis` over a grid of sampling periods and observer
 /// time constants.
-pub fn stability_map(base: &LoopModel, axis: Axis, periods_s: &[f64], observer_s: &[f64], steps: usize) -> Vec<MapPoint> {
+pub fn stability_map(
+    base: &LoopModel,
+    axis: Axis,
+    periods_s: &[f64],
+    observer_s: &[f64],
+    steps: usize,
+) -> Vec<MapPoint> {
     let mut out = Vec::new();
     for &ts in periods_s {
         for &tq in observer_s {
             let mut m = base.clone();
             m.control.sample_period_s = ts;
             m.control.observer_time_constant_s = tq;
-            out.push(MapPoint { sample_period_s: ts, observer_time_constant_s: tq, range: stable_range(&m, axis, steps) });
+            out.push(MapPoint {
+                sample_period_s: ts,
+                observer_time_constant_s: tq,
+                range: stable_range(&m, axis, steps),
+            });
         }
     }
     out
@@ -253,13 +323,21 @@ pub fn stability_map(base: &LoopModel, axis: Axis, periods_s: &[f64], observer_s
 /// largest |speed| along the axis in the last second of a 6 s run (m/s): about
 /// 1 mm/s (A/D quantisation) when stable, tenths of m/s in the limit cycle of
 /// an unstable loop.
-pub fn simulate_point(s: &crate::scenario::Scenario, axis: Axis, coupling_n_per_m: f64, k_n_per_mm: f64) -> f64 {
+pub fn simulate_point(
+    s: &crate::scenario::Scenario,
+    axis: Axis,
+    coupling_n_per_m: f64,
+    k_n_per_mm: f64,
+) -> f64 {
     use crate::operator::{Motion, OperatorParams};
     let mut sc = s.clone();
     let a = axis.index().min(2);
     let mut base = sc.field.matrix_at(&Hand::zeros());
     base[(a, a)] = k_n_per_mm * 1e3;
-    sc.field = crate::field::StiffnessField { base_si: base, bumps: Vec::new() };
+    sc.field = crate::field::StiffnessField {
+        base_si: base,
+        bumps: Vec::new(),
+    };
     let mut coupled = [false; 3];
     coupled[a] = true;
     let mut centre = nalgebra::Vector3::zeros();
@@ -308,7 +386,9 @@ pub fn scenario_warnings(s: &crate::scenario::Scenario) -> Vec<String> {
         let (lo, hi) = (lo * 1e-3, hi * 1e-3);
         let name = axis.name();
         if !range.k_min_n_per_mm.is_finite() {
-            out.push(format!("K_{name}: no displayed stiffness is stable with these settings"));
+            out.push(format!(
+                "K_{name}: no displayed stiffness is stable with these settings"
+            ));
         } else if lo < range.k_min_n_per_mm {
             out.push(format!(
                 "K_{name} goes down to {lo:.3} N/mm, below the stable limit {:.3} N/mm for a {:.2} N/mm fingertip: expect oscillation",
@@ -316,7 +396,10 @@ pub fn scenario_warnings(s: &crate::scenario::Scenario) -> Vec<String> {
                 coupling * 1e-3
             ));
         } else if !range.open_above && hi > range.k_max_n_per_mm {
-            out.push(format!("K_{name} reaches {hi:.2} N/mm, above the stable limit {:.2} N/mm", range.k_max_n_per_mm));
+            out.push(format!(
+                "K_{name} reaches {hi:.2} N/mm, above the stable limit {:.2} N/mm",
+                range.k_max_n_per_mm
+            ));
         }
     }
     out
@@ -352,7 +435,11 @@ mod tests {
     fn built_in_scenarios_are_stable_and_a_soft_field_warns() {
         for name in ["fig7", "fig8", "free", "explore"] {
             let s = Scenario::load(name).unwrap();
-            assert!(scenario_warnings(&s).is_empty(), "{name}: {:?}", scenario_warnings(&s));
+            assert!(
+                scenario_warnings(&s).is_empty(),
+                "{name}: {:?}",
+                scenario_warnings(&s)
+            );
         }
         let mut s = Scenario::load("fig7").unwrap();
         s.field.base_si[(2, 2)] = 50.0; // K_z from 0.05 N/mm against a 1 N/mm finger
@@ -368,7 +455,10 @@ mod tests {
         assert!(r.k_min_n_per_mm > 0.01 && r.k_min_n_per_mm < 1.0, "{r:?}");
         let inside = simulate_point(&s, Axis::Z, 1000.0, r.k_min_n_per_mm * 1.4);
         let outside = simulate_point(&s, Axis::Z, 1000.0, r.k_min_n_per_mm * 0.7);
-        assert!(inside < 0.01, "inside the stable range the platform rests (peak {inside} m/s)");
+        assert!(
+            inside < 0.01,
+            "inside the stable range the platform rests (peak {inside} m/s)"
+        );
         assert!(outside > 0.05, "outside it oscillates (peak {outside} m/s)");
     }
 }

@@ -14,7 +14,10 @@ fn sim_with(op: OperatorParams) -> Simulation {
 
 #[test]
 fn observer_converges_to_constant_force_with_time_constant_tq() {
-    let mut sim = sim_with(OperatorParams { press_force_n: Vector3::new(0.0, 0.0, -2.0), ..Default::default() });
+    let mut sim = sim_with(OperatorParams {
+        press_force_n: Vector3::new(0.0, 0.0, -2.0),
+        ..Default::default()
+    });
     let tq = sim.controller.params.observer_time_constant_s;
     let ts = sim.sample_period_s();
     let mut est = Vec::new();
@@ -24,10 +27,23 @@ fn observer_converges_to_constant_force_with_time_constant_tq() {
     }
     let at = |t: f64| est.iter().find(|(ti, _)| *ti >= t - 1e-9).unwrap().1 / -2.0;
     let first_order = |t: f64| 1.0 - (-t / tq).exp();
-    eprintln!("fraction at T_q {:.3}, 2T_q {:.3}, 5T_q {:.3}", at(tq), at(2.0 * tq), at(5.0 * tq));
+    eprintln!(
+        "fraction at T_q {:.3}, 2T_q {:.3}, 5T_q {:.3}",
+        at(tq),
+        at(2.0 * tq),
+        at(5.0 * tq)
+    );
     // One sample of delay in the discrete observer: compare with the lag a tick later.
-    assert!((at(tq) - first_order(tq)).abs() < 0.15, "at T_q: {}", at(tq));
-    assert!((at(2.0 * tq) - first_order(2.0 * tq)).abs() < 0.1, "at 2 T_q: {}", at(2.0 * tq));
+    assert!(
+        (at(tq) - first_order(tq)).abs() < 0.15,
+        "at T_q: {}",
+        at(tq)
+    );
+    assert!(
+        (at(2.0 * tq) - first_order(2.0 * tq)).abs() < 0.1,
+        "at 2 T_q: {}",
+        at(2.0 * tq)
+    );
     assert!(at(5.0 * tq) > 0.97, "at 5 T_q: {}", at(5.0 * tq));
     sim.run_until(3.0);
     let f = sim.controller.wrench_estimate[2];
@@ -58,7 +74,10 @@ fn position_loop_step_matches_third_order_model() {
             worst = worst.max(e);
         }
     }
-    eprintln!("worst deviation from the 3rd-order model: {:.3} of the step", worst);
+    eprintln!(
+        "worst deviation from the 3rd-order model: {:.3} of the step",
+        worst
+    );
     assert!(worst < 0.08, "worst deviation {worst}");
     let z = sim.pose()[2];
     assert!((z - step_m).abs() < 20e-6, "final z {z}");
@@ -67,7 +86,10 @@ fn position_loop_step_matches_third_order_model() {
 #[test]
 fn pressures_and_strokes_stay_inside_limits_under_saturation() {
     // ~97 N, mostly sideways: beyond what the six cylinders (~30 N each) hold.
-    let mut sim = sim_with(OperatorParams { press_force_n: Vector3::new(60.0, -40.0, -60.0), ..Default::default() });
+    let mut sim = sim_with(OperatorParams {
+        press_force_n: Vector3::new(60.0, -40.0, -60.0),
+        ..Default::default()
+    });
     let (lo, hi) = sim.plant.pressure_bounds();
     let mut saw_saturation = false;
     let mut saw_capacity = false;
@@ -75,19 +97,38 @@ fn pressures_and_strokes_stay_inside_limits_under_saturation() {
         sim.tick();
         for c in sim.cylinders() {
             assert!(c.p1_pa >= lo && c.p1_pa <= hi && c.p2_pa >= lo && c.p2_pa <= hi);
-            assert!(c.displacement_m >= sim.geometry.stroke_min_m && c.displacement_m <= sim.geometry.stroke_max_m);
+            assert!(
+                c.displacement_m >= sim.geometry.stroke_min_m
+                    && c.displacement_m <= sim.geometry.stroke_max_m
+            );
             assert!(c.velocity_m_per_s.is_finite());
         }
         let faults = sim.faults();
-        saw_saturation |= faults.iter().any(|f| matches!(f, Fault::ValveSaturated { .. } | Fault::PressureAtLimit { .. }));
+        saw_saturation |= faults.iter().any(|f| {
+            matches!(
+                f,
+                Fault::ValveSaturated { .. } | Fault::PressureAtLimit { .. }
+            )
+        });
         saw_capacity |= faults.contains(&Fault::ForceBeyondCapacity);
         assert!(sim.valve_v().amax() <= sim.plant.valve_limit_v + 1e-12);
     }
     assert!(saw_saturation, "no valve or pressure saturation reported");
     assert!(saw_capacity, "no over-capacity reported");
-    assert!(sim.faults().iter().any(|f| matches!(f, Fault::EndStop { .. })));
-    eprintln!("pose under the push: {:?}, controller estimate {:?}", sim.pose().as_slice(), sim.controller.pose_estimate.as_slice());
+    assert!(
+        sim.faults()
+            .iter()
+            .any(|f| matches!(f, Fault::EndStop { .. }))
+    );
+    eprintln!(
+        "pose under the push: {:?}, controller estimate {:?}",
+        sim.pose().as_slice(),
+        sim.controller.pose_estimate.as_slice()
+    );
     // Given way, but physically: above the base plate, joints near their binding.
-    assert!(sim.pose()[2] >= -0.045 - 1e-9 && sim.pose().fixed_rows::<3>(3).amax() < 0.6, "physical pose");
+    assert!(
+        sim.pose()[2] >= -0.045 - 1e-9 && sim.pose().fixed_rows::<3>(3).amax() < 0.6,
+        "physical pose"
+    );
     assert!(sim.pose().iter().all(|v| v.is_finite()));
 }

@@ -1,7 +1,7 @@
 //! The paper's experiments, measured: realised stiffness and force-estimate error.
 
-use compliance_sim::experiment::run;
 use compliance_sim::Scenario;
+use compliance_sim::experiment::run;
 
 fn check(name: &str, peak: f64, valley: f64, force_tol_n: f64) {
     let scenario = Scenario::load(name).expect("built-in loads");
@@ -9,11 +9,31 @@ fn check(name: &str, peak: f64, valley: f64, force_tol_n: f64) {
     let r = run(&scenario);
     let m = r.metrics;
     eprintln!("{name}: {m:?} in {:?}", started.elapsed());
-    assert!(m.stiffness_rms_rel_error < 0.05, "{name}: stiffness RMS error {}", m.stiffness_rms_rel_error);
-    assert!(m.k_model_max > peak * 0.98, "{name}: peak {} not reached", m.k_model_max);
-    assert!(m.k_model_min < valley * 1.02, "{name}: valley {} not reached", m.k_model_min);
-    assert!(m.defined_fraction > 0.99, "{name}: defined {}", m.defined_fraction);
-    assert!(m.force_rms_error_n < force_tol_n, "{name}: force error {}", m.force_rms_error_n);
+    assert!(
+        m.stiffness_rms_rel_error < 0.05,
+        "{name}: stiffness RMS error {}",
+        m.stiffness_rms_rel_error
+    );
+    assert!(
+        m.k_model_max > peak * 0.98,
+        "{name}: peak {} not reached",
+        m.k_model_max
+    );
+    assert!(
+        m.k_model_min < valley * 1.02,
+        "{name}: valley {} not reached",
+        m.k_model_min
+    );
+    assert!(
+        m.defined_fraction > 0.99,
+        "{name}: defined {}",
+        m.defined_fraction
+    );
+    assert!(
+        m.force_rms_error_n < force_tol_n,
+        "{name}: force error {}",
+        m.force_rms_error_n
+    );
 }
 
 #[test]
@@ -31,7 +51,10 @@ fn mismatch_preset_gives_paper_sized_force_error() {
     let scenario = Scenario::load("fig7-mismatch").unwrap();
     let m = run(&scenario).metrics;
     eprintln!("fig7-mismatch: {m:?}");
-    assert!(m.force_rms_error_n > 0.5 && m.force_rms_error_n < 2.0, "{m:?}");
+    assert!(
+        m.force_rms_error_n > 0.5 && m.force_rms_error_n < 2.0,
+        "{m:?}"
+    );
     assert!(m.force_axis_rms_error_n > 0.3, "{m:?}");
 }
 
@@ -47,8 +70,21 @@ fn same_scenario_and_seed_give_bit_identical_samples() {
     for (x, y) in a.iter().zip(&b) {
         let bits = |s: &compliance_sim::Sample| {
             let mut v: Vec<u64> = vec![s.t_s.to_bits()];
-            v.extend(s.pose.iter().chain(&s.force_true_n).chain(&s.force_est_n).map(|f| f.to_bits()));
-            v.extend([s.k_model_n_per_mm, s.k_realized_true_n_per_mm, s.k_realized_est_n_per_mm].map(f64::to_bits));
+            v.extend(
+                s.pose
+                    .iter()
+                    .chain(&s.force_true_n)
+                    .chain(&s.force_est_n)
+                    .map(|f| f.to_bits()),
+            );
+            v.extend(
+                [
+                    s.k_model_n_per_mm,
+                    s.k_realized_true_n_per_mm,
+                    s.k_realized_est_n_per_mm,
+                ]
+                .map(f64::to_bits),
+            );
             v
         };
         assert_eq!(bits(x), bits(y), "differs at t = {}", x.t_s);
@@ -56,5 +92,9 @@ fn same_scenario_and_seed_give_bit_identical_samples() {
     // A different seed gives a different noise stream.
     s.seed += 1;
     let c = run(&s).samples;
-    assert!(a.iter().zip(&c).any(|(x, y)| x.force_est_n != y.force_est_n));
+    assert!(
+        a.iter()
+            .zip(&c)
+            .any(|(x, y)| x.force_est_n != y.force_est_n)
+    );
 }

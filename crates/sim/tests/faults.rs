@@ -20,10 +20,21 @@ fn run_bounded(sim: &mut Simulation, seconds: f64) -> Vec<Fault> {
         for c in sim.cylinders() {
             assert!(c.displacement_m.is_finite() && c.velocity_m_per_s.is_finite());
             assert!(c.p1_pa >= lo && c.p1_pa <= hi && c.p2_pa >= lo && c.p2_pa <= hi);
-            assert!(c.displacement_m >= sim.geometry.stroke_min_m && c.displacement_m <= sim.geometry.stroke_max_m);
+            assert!(
+                c.displacement_m >= sim.geometry.stroke_min_m
+                    && c.displacement_m <= sim.geometry.stroke_max_m
+            );
         }
-        assert!(sim.pose().iter().all(|v| v.is_finite()), "pose {:?}", sim.pose());
-        assert_eq!(sim.numerical_resets(), 0, "a non-finite state had to be reset");
+        assert!(
+            sim.pose().iter().all(|v| v.is_finite()),
+            "pose {:?}",
+            sim.pose()
+        );
+        assert_eq!(
+            sim.numerical_resets(),
+            0,
+            "a non-finite state had to be reset"
+        );
         assert!(sim.controller.wrench_estimate.iter().all(|v| v.is_finite()));
         for f in sim.faults() {
             if !seen.contains(&f) {
@@ -44,21 +55,36 @@ fn position_sensor_dropout_is_held_and_reported() {
     assert!(seen.contains(&Fault::SensorInvalid { leg: 2 }), "{seen:?}");
     assert!(seen.contains(&Fault::SensorFaultInjected { leg: 2 }));
     // Degraded, not runaway: the platform stays within a few mm of where it was.
-    assert!((sim.pose()[2] - z_before).abs() < 0.005, "z moved {} mm", (sim.pose()[2] - z_before) * 1e3);
+    assert!(
+        (sim.pose()[2] - z_before).abs() < 0.005,
+        "z moved {} mm",
+        (sim.pose()[2] - z_before) * 1e3
+    );
     sim.inject_sensor_fault(2, SensorKind::Position, SensorFault::None);
     run_bounded(&mut sim, 3.0);
-    assert!(!sim.faults().iter().any(|f| matches!(f, Fault::SensorInvalid { .. })));
+    assert!(
+        !sim.faults()
+            .iter()
+            .any(|f| matches!(f, Fault::SensorInvalid { .. }))
+    );
 }
 
 #[test]
 fn pressure_sensor_dropout_stuck_and_noise_stay_bounded() {
-    for fault in [SensorFault::Dropout, SensorFault::Stuck, SensorFault::Noisy(20e3)] {
+    for fault in [
+        SensorFault::Dropout,
+        SensorFault::Stuck,
+        SensorFault::Noisy(20e3),
+    ] {
         let mut sim = fig7();
         sim.run_until(5.0);
         sim.inject_sensor_fault(0, SensorKind::PressureHead, fault);
         sim.inject_sensor_fault(3, SensorKind::PressureRod, fault);
         let seen = run_bounded(&mut sim, 5.0);
-        assert!(seen.contains(&Fault::SensorFaultInjected { leg: 0 }), "{fault:?}: {seen:?}");
+        assert!(
+            seen.contains(&Fault::SensorFaultInjected { leg: 0 }),
+            "{fault:?}: {seen:?}"
+        );
     }
 }
 
@@ -82,7 +108,10 @@ fn supply_drop_is_reported_and_bounded() {
     // A supply of 55 % leaves the 2 N press well inside the capacity.
     assert!(sim.pose()[2] < -0.0005, "platform still displays the press");
     sim.set_supply_scale(f64::NAN);
-    assert!(!sim.faults().contains(&Fault::SupplyLow), "NaN supply scale is ignored");
+    assert!(
+        !sim.faults().contains(&Fault::SupplyLow),
+        "NaN supply scale is ignored"
+    );
 }
 
 #[test]
@@ -93,7 +122,11 @@ fn valve_saturation_is_reported() {
     s.nominal.valve_limit_v = 0.02;
     let mut sim = Simulation::new(s);
     let seen = run_bounded(&mut sim, 3.0);
-    assert!(seen.iter().any(|f| matches!(f, Fault::ValveSaturated { .. })), "{seen:?}");
+    assert!(
+        seen.iter()
+            .any(|f| matches!(f, Fault::ValveSaturated { .. })),
+        "{seen:?}"
+    );
     assert!(sim.valve_v().amax() <= 0.02 + 1e-12);
 }
 
@@ -103,7 +136,11 @@ fn end_stop_is_reported() {
     s.operator.press_force_n.z = -25.0; // K_z 0.5 N/mm: asks for 50 mm of travel
     let mut sim = Simulation::new(s);
     let seen = run_bounded(&mut sim, 4.0);
-    assert!(seen.iter().any(|f| matches!(f, Fault::EndStop { .. } | Fault::ReferenceClamped { .. })), "{seen:?}");
+    assert!(
+        seen.iter()
+            .any(|f| matches!(f, Fault::EndStop { .. } | Fault::ReferenceClamped { .. })),
+        "{seen:?}"
+    );
 }
 
 #[test]

@@ -27,28 +27,89 @@ fn each_bad_value_names_its_key() {
         ("mass_kg = 0.3", "mass_kg = nan", "plant.mass_kg"),
         ("mass_kg = 0.3", "mass_kg = inf", "plant.mass_kg"),
         ("bore_mm = 10.0", "bore_mm = 2.0", "plant.rod_mm"),
-        ("viscous_n_s_per_m = 3.0", "viscous_n_s_per_m = -3.0", "plant.viscous_n_s_per_m"),
-        ("pressure_time_constant_ms = 30.0", "pressure_time_constant_ms = 0.0", "plant.pressure_time_constant_ms"),
-        ("supply_pressure_kpa = 400.0", "supply_pressure_kpa = 100.0", "plant.operating_pressure_kpa"),
+        (
+            "viscous_n_s_per_m = 3.0",
+            "viscous_n_s_per_m = -3.0",
+            "plant.viscous_n_s_per_m",
+        ),
+        (
+            "pressure_time_constant_ms = 30.0",
+            "pressure_time_constant_ms = 0.0",
+            "plant.pressure_time_constant_ms",
+        ),
+        (
+            "supply_pressure_kpa = 400.0",
+            "supply_pressure_kpa = 100.0",
+            "plant.operating_pressure_kpa",
+        ),
         ("duration_s = 100.0", "duration_s = -1.0", "duration_s"),
-        ("sample_period_ms = 10.0", "sample_period_ms = 0.0", "control.sample_period_ms"),
-        ("plant_substeps = 5", "plant_substeps = 0", "control.plant_substeps"),
-        ("observer_time_constant_ms = 30.0", "observer_time_constant_ms = -30.0", "control.observer_time_constant_ms"),
-        ("reference_poles_rad_per_s = [30.0, 30.0, 30.0]", "reference_poles_rad_per_s = [30.0, 0.0, 30.0]", "control.reference_poles_rad_per_s[1]"),
+        (
+            "sample_period_ms = 10.0",
+            "sample_period_ms = 0.0",
+            "control.sample_period_ms",
+        ),
+        (
+            "plant_substeps = 5",
+            "plant_substeps = 0",
+            "control.plant_substeps",
+        ),
+        (
+            "observer_time_constant_ms = 30.0",
+            "observer_time_constant_ms = -30.0",
+            "control.observer_time_constant_ms",
+        ),
+        (
+            "reference_poles_rad_per_s = [30.0, 30.0, 30.0]",
+            "reference_poles_rad_per_s = [30.0, 0.0, 30.0]",
+            "control.reference_poles_rad_per_s[1]",
+        ),
         ("stroke_mm = 50.0", "stroke_mm = 0.0", "geometry.stroke_mm"),
-        ("base_half_angle_deg = 15.0", "base_half_angle_deg = 45.0", "geometry.platform_half_angle_deg"),
-        ("z_n_per_mm = 0.5", "z_n_per_mm = 0.0", "stiffness.z_n_per_mm"),
-        ("amplitude_n_per_mm = 1.0", "amplitude_n_per_mm = -0.7", "stiffness"),
-        ("width_mm2 = 10.0", "width_mm2 = 0.0", "stiffness.bump[0].width_mm2"),
+        (
+            "base_half_angle_deg = 15.0",
+            "base_half_angle_deg = 45.0",
+            "geometry.platform_half_angle_deg",
+        ),
+        (
+            "z_n_per_mm = 0.5",
+            "z_n_per_mm = 0.0",
+            "stiffness.z_n_per_mm",
+        ),
+        (
+            "amplitude_n_per_mm = 1.0",
+            "amplitude_n_per_mm = -0.7",
+            "stiffness",
+        ),
+        (
+            "width_mm2 = 10.0",
+            "width_mm2 = 0.0",
+            "stiffness.bump[0].width_mm2",
+        ),
         ("amplitude_mm = 13.2", "amplitude_mm = 100.0", "operator"),
-        ("period_s = 40.0", "period_s = 0.0", "operator.motion.period_s"),
-        ("coupling_stiffness_n_per_mm = 1.0", "coupling_stiffness_n_per_mm = 0.0", "operator.coupling_stiffness_n_per_mm"),
+        (
+            "period_s = 40.0",
+            "period_s = 0.0",
+            "operator.motion.period_s",
+        ),
+        (
+            "coupling_stiffness_n_per_mm = 1.0",
+            "coupling_stiffness_n_per_mm = 0.0",
+            "operator.coupling_stiffness_n_per_mm",
+        ),
         ("adc_bits = 12", "adc_bits = 40", "sensors.adc_bits"),
-        ("position_noise_um = 0.0", "position_noise_um = -1.0", "sensors.position_noise_um"),
+        (
+            "position_noise_um = 0.0",
+            "position_noise_um = -1.0",
+            "sensors.position_noise_um",
+        ),
     ];
     for (old, new, key) in cases {
         let e = err_of(&edited(old, new));
-        assert!(e.key.starts_with(key), "{new}: expected key {key}, got '{}' ({})", e.key, e.reason);
+        assert!(
+            e.key.starts_with(key),
+            "{new}: expected key {key}, got '{}' ({})",
+            e.key,
+            e.reason
+        );
         assert_eq!(e.file, "test.toml");
         assert!(!e.reason.is_empty());
     }
