@@ -1,16 +1,21 @@
 // The stiffness field as a colour-mapped, translucent surface in its plane,
 // with faint iso-lines every tenth of the range. Needs scene_common.wgsl
-// prepended.
-
-struct FieldParams {
-    // x: opacity; y: iso-line darkening 0..1; z: emissive share 0..1;
-    // w: number of iso-line intervals.
-    params: vec4<f32>,
-};
+// prepended. The visible sheet and its faint hidden parts are two pipelines
+// of this shader with different constants (`FieldParams` in field.rs).
 
 @group(1) @binding(0) var lut: texture_2d<f32>;
 @group(1) @binding(1) var lut_sampler: sampler;
-@group(1) @binding(2) var<uniform> field: FieldParams;
+
+// Opacity.
+override FIELD_OPACITY: f32 = 1.0;
+// Iso-line darkening 0..1.
+override FIELD_LINE_DARKENING: f32 = 0.0;
+// Emissive share 0..1.
+override FIELD_EMISSIVE: f32 = 0.0;
+// Number of iso-line intervals.
+override FIELD_LINE_INTERVALS: f32 = 10.0;
+// Entries of the colour-map look-up texture.
+override LUT_SIZE: f32 = 256.0;
 
 struct VertexIn {
     @location(0) position: vec3<f32>,
@@ -21,18 +26,24 @@ struct VertexIn {
 
 struct VsOut {
     @builtin(position) clip: vec4<f32>,
-    @location(0) world_pos: vec3<f32>,
-    @location(1) normal: vec3<f32>,
-    @location(2) t: f32,
+    @location(0) t: f32,
+    // Diffuse light and rim light at the vertex (see `diffuse`). Lit per
+    // vertex: the sheet is a fine grid and mostly emissive, and per-vertex
+    // light spares the fragment stage (and the setup of every triangle) the
+    // normal and eye vectors.
+    @location(1) light: vec3<f32>,
+    @location(2) rim: vec3<f32>,
 };
 
 @vertex
 fn vs_main(v: VertexIn) -> VsOut {
+    let s = scene_varyings(v.position);
+    let d = diffuse(facing(v.normal, s.to_eye), s.key_dir, s.fill_dir);
     var out: VsOut;
     out.clip = scene.clip_from_world * vec4<f32>(v.position, 1.0);
-    out.world_pos = v.position;
-    out.normal = v.normal;
     out.t = v.t;
+    out.light = d.light;
+    out.rim = d.rim;
     return out;
 }
 
@@ -40,16 +51,14 @@ fn vs_main(v: VertexIn) -> VsOut {
 fn fs_main(in: VsOut) -> @location(0) vec4<f32> {
     let t = clamp(in.t, 0.0, 1.0);
     // Texel centres: entry 0 at t = 0, the last entry at t = 1.
-    let size = f32(textureDimensions(lut).x);
-    let u = (t * (size - 1.0) + 0.5) / size;
+    let u = (t * (LUT_SIZE - 1.0) + 0.5) / LUT_SIZE;
     let base = textureSampleLevel(lut, lut_sampler, vec2<f32>(u, 0.5), 0.0).rgb;
     // No specular: highlights would shift the colours away from the colour bar.
-    let material = vec4<f32>(0.0, 1.0, 0.0, field.params.z);
-    var c = shade(base, in.normal, in.world_pos, material);
-    let levels = t * field.params.w;
+    var c = mix(base * in.light + in.rim, base, clamp(FIELD_EMISSIVE, 0.0, 1.0));
+    let levels = t * FIELD_LINE_INTERVALS;
     let f = fract(levels);
     let d = min(f, 1.0 - f) / max(fwidth(levels), 1e-5);
     let line = 1.0 - smoothstep(0.5, 1.5, d);
-    c = c * (1.0 - field.params.y * line);
-    return vec4<f32>(encode_output(c), field.params.x);
+    c = c * (1.0 - FIELD_LINE_DARKENING * line);
+    return vec4<f32>(encode_output(c), FIELD_OPACITY);
 }

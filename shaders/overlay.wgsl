@@ -1,8 +1,10 @@
 // 2D overlay in pixels: solid panels, text from the glyph atlas, and the
-// colour bar from the colour-map look-up texture.
+// colour bar from the colour-map look-up texture. One fragment entry point
+// per kind of quad (fs_solid, fs_text, fs_colour_map): the overlay is drawn
+// in runs of one kind, so no pixel pays for the texture reads of another.
 
 struct Overlay {
-    // xy: viewport size (px); z: 1 when the shader must encode sRGB; w: unused.
+    // xy: viewport size (px); zw: unused.
     viewport: vec4<f32>,
 };
 
@@ -11,6 +13,11 @@ struct Overlay {
 @group(0) @binding(2) var atlas_sampler: sampler;
 @group(0) @binding(3) var lut: texture_2d<f32>;
 @group(0) @binding(4) var lut_sampler: sampler;
+
+// True when the target is not sRGB and the shader must encode.
+override ENCODE_SRGB: bool = false;
+// Entries of the colour-map look-up texture.
+override LUT_SIZE: f32 = 256.0;
 
 struct VertexIn {
     @location(0) pos_px: vec2<f32>,
@@ -25,8 +32,7 @@ struct VertexIn {
 struct VsOut {
     @builtin(position) clip: vec4<f32>,
     @location(0) uv: vec2<f32>,
-    @location(1) colour: vec4<f32>,
-    @location(2) mode: f32,
+    @location(1) @interpolate(flat) colour: vec4<f32>,
 };
 
 @vertex
@@ -39,12 +45,11 @@ fn vs_main(v: VertexIn) -> VsOut {
     out.clip = vec4<f32>(ndc, 0.0, 1.0);
     out.uv = v.uv;
     out.colour = v.colour;
-    out.mode = v.mode;
     return out;
 }
 
 fn encode(c: vec3<f32>) -> vec3<f32> {
-    if (overlay.viewport.z < 0.5) {
+    if (!ENCODE_SRGB) {
         return c;
     }
     let x = clamp(c, vec3<f32>(0.0), vec3<f32>(1.0));
@@ -52,17 +57,19 @@ fn encode(c: vec3<f32>) -> vec3<f32> {
 }
 
 @fragment
-fn fs_main(in: VsOut) -> @location(0) vec4<f32> {
-    // Sample both unconditionally (uniform control flow), then pick.
+fn fs_solid(in: VsOut) -> @location(0) vec4<f32> {
+    return vec4<f32>(encode(in.colour.rgb), in.colour.a);
+}
+
+@fragment
+fn fs_text(in: VsOut) -> @location(0) vec4<f32> {
     let coverage = textureSampleLevel(atlas, atlas_sampler, in.uv, 0.0).r;
-    let size = f32(textureDimensions(lut).x);
-    let u = (clamp(in.uv.x, 0.0, 1.0) * (size - 1.0) + 0.5) / size;
+    return vec4<f32>(encode(in.colour.rgb), in.colour.a * coverage);
+}
+
+@fragment
+fn fs_colour_map(in: VsOut) -> @location(0) vec4<f32> {
+    let u = (clamp(in.uv.x, 0.0, 1.0) * (LUT_SIZE - 1.0) + 0.5) / LUT_SIZE;
     let mapped = textureSampleLevel(lut, lut_sampler, vec2<f32>(u, 0.5), 0.0).rgb;
-    var c = in.colour;
-    if (in.mode > 1.5) {
-        c = vec4<f32>(mapped * in.colour.rgb, in.colour.a);
-    } else if (in.mode > 0.5) {
-        c = vec4<f32>(in.colour.rgb, in.colour.a * coverage);
-    }
-    return vec4<f32>(encode(c.rgb), c.a);
+    return vec4<f32>(encode(mapped * in.colour.rgb), in.colour.a);
 }

@@ -48,17 +48,69 @@ impl Shape {
         Shape::Tube,
     ];
 
-    /// The mesh of this shape.
+    /// The mesh of this shape at its full detail.
     pub fn mesh(self) -> MeshData {
+        self.mesh_with(self.max_segments())
+    }
+
+    /// Segments around the axis at full detail (what a part filling the
+    /// screen needs).
+    pub fn max_segments(self) -> u32 {
         match self {
-            Shape::Cylinder => cylinder(48),
-            Shape::Sphere => sphere(32, 16),
-            Shape::Cone => cone(32),
-            Shape::Capsule => capsule(32, 8, CAPSULE_LENGTH),
-            Shape::Tube => tube(8),
+            Shape::Cylinder => 48,
+            Shape::Sphere | Shape::Cone | Shape::Capsule => 32,
+            Shape::Tube => 8,
         }
     }
+
+    /// The tessellations this shape is stored in, coarsest first: every
+    /// entry of [`SEGMENT_LEVELS`] up to [`Self::max_segments`].
+    pub fn segment_levels(self) -> impl Iterator<Item = u32> {
+        let max = self.max_segments();
+        SEGMENT_LEVELS.into_iter().filter(move |&n| n <= max)
+    }
+
+    /// The mesh of this shape with `segments` around its axis (spheres and
+    /// capsule caps get rings in proportion).
+    pub fn mesh_with(self, segments: u32) -> MeshData {
+        let n = segments.max(3);
+        match self {
+            Shape::Cylinder => cylinder(n),
+            Shape::Sphere => sphere(n, (n / 2).max(2)),
+            Shape::Cone => cone(n),
+            Shape::Capsule => capsule(n, (n / 4).max(2), CAPSULE_LENGTH),
+            Shape::Tube => tube(n),
+        }
+    }
+
+    /// The coarsest stored tessellation whose silhouette stays within
+    /// [`MAX_SILHOUETTE_ERROR_PX`] of the true circle when the shape's radius
+    /// spans `radius_px` pixels on screen; full detail for NaN or infinity.
+    ///
+    /// A polygon of n segments around a circle of radius r deviates from it
+    /// by r (1 - cos(pi / n)). Small parts (joints, rods, trail tubes) then
+    /// need far fewer triangles than the full-detail meshes give them, and
+    /// tiny triangles cost a software rasteriser dearly.
+    pub fn segments_for_radius_px(self, radius_px: f32) -> u32 {
+        let max = self.max_segments();
+        if !radius_px.is_finite() {
+            return max;
+        }
+        self.segment_levels()
+            .find(|&n| {
+                radius_px * (1.0 - (std::f32::consts::PI / n as f32).cos())
+                    <= MAX_SILHOUETTE_ERROR_PX
+            })
+            .unwrap_or(max)
+    }
 }
+
+/// Tessellations (segments around the axis) the unit shapes are stored in.
+pub const SEGMENT_LEVELS: [u32; 7] = [6, 8, 12, 16, 24, 32, 48];
+
+/// Largest distance (px) between a part's drawn silhouette and the true one
+/// that the level of detail allows.
+pub const MAX_SILHOUETTE_ERROR_PX: f32 = 0.3;
 
 /// Distance between the capsule's two hemisphere centres, in radii.
 pub const CAPSULE_LENGTH: f32 = 3.0;
@@ -213,34 +265,37 @@ pub struct MeshRange {
     pub base_vertex: i32,
 }
 
-/// All unit meshes in one vertex and one index buffer.
+/// All unit meshes, at every stored level of detail, in one vertex and one
+/// index buffer.
 #[derive(Debug)]
 pub struct MeshLibrary {
     /// Vertices of all shapes.
     pub vertex_buffer: wgpu::Buffer,
     /// Indices of all shapes.
     pub index_buffer: wgpu::Buffer,
-    ranges: Vec<(Shape, MeshRange)>,
+    ranges: Vec<((Shape, u32), MeshRange)>,
 }
 
 impl MeshLibrary {
-    /// Builds and uploads every [`Shape`].
+    /// Builds and uploads every [`Shape`] at each of its segment levels.
     pub fn new(device: &wgpu::Device) -> Self {
         let mut vertices = Vec::new();
         let mut indices = Vec::new();
         let mut ranges = Vec::new();
         for shape in Shape::ALL {
-            let mesh = shape.mesh();
-            ranges.push((
-                shape,
-                MeshRange {
-                    first_index: indices.len() as u32,
-                    index_count: mesh.indices.len() as u32,
-                    base_vertex: vertices.len() as i32,
-                },
-            ));
-            vertices.extend(mesh.vertices);
-            indices.extend(mesh.indices);
+            for segments in shape.segment_levels() {
+                let mesh = shape.mesh_with(segments);
+                ranges.push((
+                    (shape, segments),
+                    MeshRange {
+                        first_index: indices.len() as u32,
+                        index_count: mesh.indices.len() as u32,
+                        base_vertex: vertices.len() as i32,
+                    },
+                ));
+                vertices.extend(mesh.vertices);
+                indices.extend(mesh.indices);
+            }
         }
         let vertex_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("mesh vertices"),
@@ -259,12 +314,17 @@ impl MeshLibrary {
         }
     }
 
-    /// The index range of `shape`.
-    pub fn range(&self, shape: Shape) -> MeshRange {
-        self.ranges
-            .iter()
-            .find(|(s, _)| *s == shape)
-            .map(|(_, r)| *r)
+    /// The index range of `shape` with `segments` around its axis (one of
+    /// [`Shape::segment_levels`]; full detail otherwise).
+    pub fn range(&self, shape: Shape, segments: u32) -> MeshRange {
+        let find = |n: u32| {
+            self.ranges
+                .iter()
+                .find(|(key, _)| *key == (shape, n))
+                .map(|(_, r)| *r)
+        };
+        find(segments)
+            .or_else(|| find(shape.max_segments()))
             .unwrap_or(MeshRange {
                 first_index: 0,
                 index_count: 0,
@@ -302,8 +362,29 @@ mod tests {
     #[test]
     fn shapes_wind_outwards_with_unit_normals() {
         for shape in Shape::ALL {
-            check_outward(&shape.mesh());
+            for segments in shape.segment_levels() {
+                check_outward(&shape.mesh_with(segments));
+            }
         }
+    }
+
+    #[test]
+    fn detail_grows_with_the_size_on_screen() {
+        for shape in Shape::ALL {
+            let mut last = 0;
+            for r in [0.0, 0.5, 2.0, 8.0, 20.0, 60.0, 200.0, 1000.0, 1e6] {
+                let n = shape.segments_for_radius_px(r);
+                assert!(n >= last, "{shape:?} at {r} px");
+                assert!(shape.segment_levels().any(|m| m == n));
+                last = n;
+            }
+            assert_eq!(last, shape.max_segments(), "{shape:?} at full size");
+            assert_eq!(shape.segments_for_radius_px(f32::NAN), shape.max_segments());
+            assert_eq!(shape.segments_for_radius_px(0.0), SEGMENT_LEVELS[0]);
+        }
+        // A joint sphere ~14 px across its radius: the silhouette error bound holds.
+        let n = Shape::Sphere.segments_for_radius_px(14.0);
+        assert!(n < 32 && 14.0 * (1.0 - (std::f32::consts::PI / n as f32).cos()) <= 0.3);
     }
 
     #[test]

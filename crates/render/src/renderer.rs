@@ -6,7 +6,10 @@ use std::ops::Range;
 use compliance_sim::{FieldGrid, Snapshot};
 
 use crate::error::check_size;
-use crate::mesh::{MeshLibrary, Shape};
+use glam::{Mat4, Vec3};
+
+use crate::device_model::Part;
+use crate::mesh::{CAPSULE_LENGTH, MeshLibrary, Shape};
 use crate::pipelines::background::BackgroundPipeline;
 use crate::pipelines::field::FieldPipeline;
 use crate::pipelines::mesh::{Instance, MeshPipeline};
@@ -16,12 +19,75 @@ use crate::targets::Targets;
 use crate::text::GlyphAtlas;
 use crate::{OrbitCamera, RenderError, colormap, device_model, field_mesh, hud};
 
-/// One instanced draw: a shape over a range of the instance buffer.
+/// One instanced draw: a shape at one level of detail over a range of the
+/// instance buffer.
 #[derive(Debug, Clone, PartialEq)]
-struct Batch {
-    shape: Shape,
-    instances: Range<u32>,
-    translucent: bool,
+pub struct Batch {
+    /// The unit shape.
+    pub shape: Shape,
+    /// Its tessellation (segments around the axis).
+    pub segments: u32,
+    /// Which instances.
+    pub instances: Range<u32>,
+    /// Drawn after the field, alpha-blended.
+    pub translucent: bool,
+}
+
+/// How many pixels the radius of `part` spans where it comes closest to the
+/// camera, in an image `height_px` tall.
+pub fn radius_px(part: &Part, camera: &OrbitCamera, height_px: u32) -> f32 {
+    let m = Mat4::from_cols_array_2d(&part.instance.world_from_model);
+    let radius = m.x_axis.truncate().length().max(m.y_axis.truncate().length());
+    let length = match part.shape {
+        Shape::Sphere => 0.0,
+        Shape::Capsule => CAPSULE_LENGTH,
+        Shape::Cylinder | Shape::Cone | Shape::Tube => 1.0,
+    };
+    let (eye, forward) = (camera.eye(), camera.forward());
+    let depth = |p: Vec3| (p - eye).dot(forward);
+    let nearest = depth(m.transform_point3(Vec3::ZERO)).min(depth(m.transform_point3(Vec3::Z * length)))
+        - radius;
+    let focal_px = 0.5 * height_px as f32 / (0.5 * camera.fov_y_rad.clamp(0.01, 3.0)).tan();
+    radius * focal_px / nearest.max(camera.distance_m * 0.05).max(1e-4)
+}
+
+/// The instances in draw order and the batches over them: opaque before
+/// translucent, grouped by shape and level of detail (each part as finely
+/// tessellated as its size on screen needs), opaque parts nearest first so
+/// that the depth test spares shading what they hide; translucent parts keep
+/// their order.
+pub fn draw_list(parts: &[Part], camera: &OrbitCamera, height_px: u32) -> (Vec<Instance>, Vec<Batch>) {
+    let (eye, forward) = (camera.eye(), camera.forward());
+    let mut keyed: Vec<(bool, Shape, u32, f32, &Part)> = parts
+        .iter()
+        .map(|p| {
+            let segments = p.shape.segments_for_radius_px(radius_px(p, camera, height_px));
+            let centre = Vec3::from_slice(&p.instance.world_from_model[3][..3]);
+            let depth = if p.translucent { 0.0 } else { (centre - eye).dot(forward) };
+            (p.translucent, p.shape, segments, depth, p)
+        })
+        .collect();
+    keyed.sort_by(|a, b| {
+        (a.0, a.1, a.2)
+            .cmp(&(b.0, b.1, b.2))
+            .then(a.3.total_cmp(&b.3))
+    });
+    let mut batches: Vec<Batch> = Vec::new();
+    for (i, (translucent, shape, segments, _, _)) in keyed.iter().enumerate() {
+        let i = i as u32;
+        match batches.last_mut() {
+            Some(b) if b.shape == *shape && b.segments == *segments && b.translucent == *translucent => {
+                b.instances.end = i + 1
+            }
+            _ => batches.push(Batch {
+                shape: *shape,
+                segments: *segments,
+                instances: i..i + 1,
+                translucent: *translucent,
+            }),
+        }
+    }
+    (keyed.iter().map(|k| k.4.instance).collect(), batches)
 }
 
 /// Draws snapshots of the compliance display.
@@ -204,11 +270,13 @@ impl Renderer {
             multiview_mask: None,
         });
         pass.set_viewport(0.0, 0.0, width as f32, height as f32, 0.0, 1.0);
-        self.background.draw(&mut pass);
-        self.draw_meshes(&mut pass, false);
-        self.field.draw(&mut pass, &self.scene.bind_group);
-        self.draw_meshes(&mut pass, true);
-        self.overlay.draw(&mut pass);
+        let skip = std::env::var("PROFILE_SKIP").unwrap_or_default();
+        let on = |n: &str| !skip.split(',').any(|s| s == n);
+        if on("bg") { self.background.draw(&mut pass); }
+        if on("opaque") { self.draw_meshes(&mut pass, false); }
+        if on("field") { self.field.draw(&mut pass, &self.scene.bind_group); }
+        if on("translucent") { self.draw_meshes(&mut pass, true); }
+        if on("overlay") { self.overlay.draw(&mut pass); }
         Ok(())
     }
 
@@ -239,27 +307,12 @@ impl Renderer {
         let aspect = width as f32 / height as f32;
         self.scene.update(
             queue,
-            &SceneUniforms::new(camera, aspect, !self.format.is_srgb()),
+            &SceneUniforms::new(camera, aspect),
         );
 
-        // Instances, grouped by (translucent, shape) in a stable order.
-        let mut parts = device_model::build(snapshot, camera);
-        parts.sort_by_key(|p| (p.translucent, p.shape));
-        self.batches.clear();
-        for (i, part) in parts.iter().enumerate() {
-            let i = i as u32;
-            match self.batches.last_mut() {
-                Some(b) if b.shape == part.shape && b.translucent == part.translucent => {
-                    b.instances.end = i + 1
-                }
-                _ => self.batches.push(Batch {
-                    shape: part.shape,
-                    instances: i..i + 1,
-                    translucent: part.translucent,
-                }),
-            }
-        }
-        let instances: Vec<Instance> = parts.iter().map(|p| p.instance).collect();
+        let parts = device_model::build(snapshot, camera);
+        let (instances, batches) = draw_list(&parts, camera, height);
+        self.batches = batches;
         let bytes: &[u8] = bytemuck::cast_slice(&instances);
         if self
             .instance_buffer
@@ -312,7 +365,7 @@ impl Renderer {
             wgpu::IndexFormat::Uint32,
         );
         for batch in self.batches.iter().filter(|b| b.translucent == translucent) {
-            let r = self.meshes.range(batch.shape);
+            let r = self.meshes.range(batch.shape, batch.segments);
             pass.draw_indexed(
                 r.first_index..r.first_index + r.index_count,
                 r.base_vertex,

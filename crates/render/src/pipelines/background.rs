@@ -13,22 +13,24 @@ pub struct BackgroundUniforms {
     pub top: [f32; 4],
     /// Linear colour at the bottom of the image.
     pub bottom: [f32; 4],
-    /// x: 1 when the shader must encode sRGB; y: vignette strength.
+    /// x: vignette strength; yzw: unused.
     pub options: [f32; 4],
 }
 
 impl BackgroundUniforms {
     /// A cool studio gradient, light at the top, slate at the bottom.
-    pub fn studio(encode_srgb: bool) -> Self {
+    pub fn studio() -> Self {
         Self {
             top: srgb_hex(0x5d6f86, 1.0),
             bottom: srgb_hex(0x1b2029, 1.0),
-            options: [if encode_srgb { 1.0 } else { 0.0 }, 0.9, 0.0, 0.0],
+            options: [0.9, 0.0, 0.0, 0.0],
         }
     }
 }
 
-/// Draws one full-screen triangle.
+/// Draws one full-screen triangle, first and without depth test: on
+/// llvmpipe that is cheaper than drawing it last behind the geometry, as a
+/// depth-tested pixel costs about as much as this shader.
 #[derive(Debug)]
 pub struct BackgroundPipeline {
     pipeline: wgpu::RenderPipeline,
@@ -43,7 +45,7 @@ impl BackgroundPipeline {
             label: Some("background layout"),
             entries: &[uniform_entry(0)],
         });
-        let uniforms = BackgroundUniforms::studio(!format.is_srgb());
+        let uniforms = BackgroundUniforms::studio();
         let buffer = uniform_buffer(device, "background uniforms", &uniforms);
         let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("background bind group"),
@@ -58,13 +60,18 @@ impl BackgroundPipeline {
             bind_group_layouts: &[Some(&layout)],
             immediate_size: 0,
         });
+        let constants = [("ENCODE_SRGB", if format.is_srgb() { 0.0 } else { 1.0 })];
+        let compilation_options = wgpu::PipelineCompilationOptions {
+            constants: &constants,
+            ..Default::default()
+        };
         let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
             label: Some("background"),
             layout: Some(&pipeline_layout),
             vertex: wgpu::VertexState {
                 module: &module,
                 entry_point: Some("vs_main"),
-                compilation_options: Default::default(),
+                compilation_options: compilation_options.clone(),
                 buffers: &[],
             },
             primitive: wgpu::PrimitiveState::default(),
@@ -73,7 +80,7 @@ impl BackgroundPipeline {
             fragment: Some(wgpu::FragmentState {
                 module: &module,
                 entry_point: Some("fs_main"),
-                compilation_options: Default::default(),
+                compilation_options,
                 targets: &[colour_target(format, false)],
             }),
             multiview_mask: None,

@@ -3,16 +3,13 @@
 
 use wgpu::util::DeviceExt;
 
-use super::{
-    DepthMode, colour_target, depth_state, multisample, sampler_entry, texture_entry,
-    uniform_buffer, uniform_entry,
-};
+use super::scene::Lighting;
+use super::{DepthMode, colour_target, depth_state, multisample, sampler_entry, texture_entry};
 use crate::field_mesh::{FieldMesh, FieldVertex};
-use crate::shaders;
+use crate::{colormap, shaders};
 
-/// Mirror of WGSL `struct FieldParams`.
-#[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+/// How one pipeline of field.wgsl draws the sheet (its overridable constants).
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FieldParams {
     /// x: opacity; y: iso-line darkening; z: emissive share; w: iso-line intervals.
     pub params: [f32; 4],
@@ -30,17 +27,30 @@ impl FieldParams {
     pub const HIDDEN: FieldParams = FieldParams {
         params: [0.3, 0.0, 0.8, 10.0],
     };
+
+    /// The values of field.wgsl's own overridable constants.
+    pub fn pipeline_constants(&self) -> [(&'static str, f64); 5] {
+        let [opacity, darkening, emissive, intervals] = self.params.map(f64::from);
+        [
+            ("FIELD_OPACITY", opacity),
+            ("FIELD_LINE_DARKENING", darkening),
+            ("FIELD_EMISSIVE", emissive),
+            ("FIELD_LINE_INTERVALS", intervals),
+            ("LUT_SIZE", colormap::LUT_SIZE as f64),
+        ]
+    }
 }
 
 const VERTEX_ATTRIBUTES: [wgpu::VertexAttribute; 3] =
     wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32];
 
-/// Pipelines (visible and hidden parts), their bind groups, and the
+/// Pipelines (visible and hidden parts), the colour-map bind group, and the
 /// uploaded surface.
 #[derive(Debug)]
 pub struct FieldPipeline {
-    visible: (wgpu::RenderPipeline, wgpu::BindGroup),
-    hidden: (wgpu::RenderPipeline, wgpu::BindGroup),
+    visible: wgpu::RenderPipeline,
+    hidden: wgpu::RenderPipeline,
+    bind_group: wgpu::BindGroup,
     buffers: Option<(wgpu::Buffer, wgpu::Buffer, u32)>,
 }
 
@@ -57,42 +67,42 @@ impl FieldPipeline {
         let module = shaders::module(device, "field.wgsl", shaders::FIELD_WGSL);
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("field layout"),
-            entries: &[texture_entry(0), sampler_entry(1), uniform_entry(2)],
+            entries: &[texture_entry(0), sampler_entry(1)],
         });
-        let bind_group = |label: &str, params: &FieldParams| {
-            let params = uniform_buffer(device, label, params);
-            device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some(label),
-                layout: &layout,
-                entries: &[
-                    wgpu::BindGroupEntry {
-                        binding: 0,
-                        resource: wgpu::BindingResource::TextureView(lut_view),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 1,
-                        resource: wgpu::BindingResource::Sampler(lut_sampler),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 2,
-                        resource: params.as_entire_binding(),
-                    },
-                ],
-            })
-        };
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("field bind group"),
+            layout: &layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: wgpu::BindingResource::TextureView(lut_view),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: wgpu::BindingResource::Sampler(lut_sampler),
+                },
+            ],
+        });
         let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("field pipeline layout"),
             bind_group_layouts: &[Some(scene_layout), Some(&layout)],
             immediate_size: 0,
         });
-        let pipeline = |label: &str, depth: wgpu::DepthStencilState| {
+        let lighting = Lighting::studio().pipeline_constants(!format.is_srgb());
+        let pipeline = |label: &str, depth: wgpu::DepthStencilState, params: &FieldParams| {
+            let mut constants = lighting.clone();
+            constants.extend(params.pipeline_constants());
+            let compilation_options = wgpu::PipelineCompilationOptions {
+                constants: &constants,
+                ..Default::default()
+            };
             device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                 label: Some(label),
                 layout: Some(&pipeline_layout),
                 vertex: wgpu::VertexState {
                     module: &module,
                     entry_point: Some("vs_main"),
-                    compilation_options: Default::default(),
+                    compilation_options: compilation_options.clone(),
                     buffers: &[Some(wgpu::VertexBufferLayout {
                         array_stride: std::mem::size_of::<FieldVertex>() as u64,
                         step_mode: wgpu::VertexStepMode::Vertex,
@@ -108,7 +118,7 @@ impl FieldPipeline {
                 fragment: Some(wgpu::FragmentState {
                     module: &module,
                     entry_point: Some("fs_main"),
-                    compilation_options: Default::default(),
+                    compilation_options,
                     targets: &[colour_target(format, true)],
                 }),
                 multiview_mask: None,
@@ -120,14 +130,13 @@ impl FieldPipeline {
             ..depth_state(DepthMode::TestOnly)
         };
         Self {
-            visible: (
-                pipeline("field visible", depth_state(DepthMode::TestOnly)),
-                bind_group("field visible", &FieldParams::VISIBLE),
+            visible: pipeline(
+                "field visible",
+                depth_state(DepthMode::TestOnly),
+                &FieldParams::VISIBLE,
             ),
-            hidden: (
-                pipeline("field hidden", hidden_depth),
-                bind_group("field hidden", &FieldParams::HIDDEN),
-            ),
+            hidden: pipeline("field hidden", hidden_depth, &FieldParams::HIDDEN),
+            bind_group,
             buffers: None,
         }
     }
@@ -158,11 +167,13 @@ impl FieldPipeline {
             return;
         };
         pass.set_bind_group(0, scene_bind_group, &[]);
+        pass.set_bind_group(1, &self.bind_group, &[]);
         pass.set_vertex_buffer(0, vertices.slice(..));
         pass.set_index_buffer(indices.slice(..), wgpu::IndexFormat::Uint32);
-        for (pipeline, bind_group) in [&self.hidden, &self.visible] {
+        let skip = std::env::var("PROFILE_SKIP").unwrap_or_default();
+        for (i, pipeline) in [&self.hidden, &self.visible].into_iter().enumerate() {
+            if (i == 0 && skip.contains("hidden")) || (i == 1 && skip.contains("visible")) { continue; }
             pass.set_pipeline(pipeline);
-            pass.set_bind_group(1, bind_group, &[]);
             pass.draw_indexed(0..*count, 0, 0..1);
         }
     }
@@ -174,11 +185,19 @@ mod tests {
     use crate::shaders::check;
 
     #[test]
-    fn size_matches_wgsl() {
-        assert_eq!(
-            check::struct_size(shaders::FIELD_WGSL, "FieldParams") as usize,
-            std::mem::size_of::<FieldParams>()
-        );
+    fn every_constant_is_declared_in_the_shader() {
+        let (module, _) = check::validated("field", shaders::FIELD_WGSL);
+        for params in [FieldParams::VISIBLE, FieldParams::HIDDEN] {
+            for (name, _) in params.pipeline_constants() {
+                assert!(
+                    module
+                        .overrides
+                        .iter()
+                        .any(|(_, o)| o.name.as_deref() == Some(name)),
+                    "{name} is not an override"
+                );
+            }
+        }
     }
 
     #[test]

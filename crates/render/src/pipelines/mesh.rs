@@ -3,6 +3,7 @@
 
 use glam::{Mat3, Mat4};
 
+use super::scene::Lighting;
 use super::{DepthMode, colour_target, depth_state, multisample};
 use crate::mesh::Vertex;
 use crate::shaders;
@@ -162,14 +163,24 @@ impl MeshPipeline {
                 attributes: &Instance::ATTRIBUTES,
             }),
         ];
+        let constants = Lighting::studio().pipeline_constants(!format.is_srgb());
+        let compilation_options = || wgpu::PipelineCompilationOptions {
+            constants: &constants,
+            ..Default::default()
+        };
         let make = |label: &str, translucent: bool| {
+            let (vs, fs) = if translucent {
+                ("vs_translucent", "fs_translucent")
+            } else {
+                ("vs_opaque", "fs_opaque")
+            };
             device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                 label: Some(label),
                 layout: Some(&layout),
                 vertex: wgpu::VertexState {
                     module: &module,
-                    entry_point: Some("vs_main"),
-                    compilation_options: Default::default(),
+                    entry_point: Some(vs),
+                    compilation_options: compilation_options(),
                     buffers: &buffers,
                 },
                 primitive: wgpu::PrimitiveState {
@@ -184,8 +195,8 @@ impl MeshPipeline {
                 multisample: multisample(sample_count),
                 fragment: Some(wgpu::FragmentState {
                     module: &module,
-                    entry_point: Some("fs_main"),
-                    compilation_options: Default::default(),
+                    entry_point: Some(fs),
+                    compilation_options: compilation_options(),
                     targets: &[colour_target(format, translucent)],
                 }),
                 multiview_mask: None,

@@ -5,13 +5,15 @@ use super::{
     DepthMode, colour_target, depth_state, multisample, sampler_entry, texture_entry,
     uniform_buffer, uniform_entry,
 };
-use crate::shaders;
+use std::ops::Range;
+
+use crate::{colormap, shaders};
 
 /// Mirror of WGSL `struct Overlay`.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct OverlayUniforms {
-    /// xy: viewport size (px); z: 1 when the shader must encode sRGB.
+    /// xy: viewport size (px); zw: unused.
     pub viewport: [f32; 4],
 }
 
@@ -43,16 +45,52 @@ pub enum QuadMode {
 const VERTEX_ATTRIBUTES: [wgpu::VertexAttribute; 4] =
     wgpu::vertex_attr_array![0 => Float32x2, 1 => Float32x2, 2 => Float32x4, 3 => Float32];
 
-/// Pipeline, bind group (atlas + colour map), and a growable vertex buffer.
+impl QuadMode {
+    /// The mode stored in [`OverlayVertex::mode`] (anything unknown is solid).
+    pub fn of(vertex: &OverlayVertex) -> Self {
+        if vertex.mode > 1.5 {
+            QuadMode::ColourMap
+        } else if vertex.mode > 0.5 {
+            QuadMode::Text
+        } else {
+            QuadMode::Solid
+        }
+    }
+
+    /// The fragment entry point of overlay.wgsl that draws this mode.
+    fn entry_point(self) -> &'static str {
+        match self {
+            QuadMode::Solid => "fs_solid",
+            QuadMode::Text => "fs_text",
+            QuadMode::ColourMap => "fs_colour_map",
+        }
+    }
+}
+
+/// Consecutive vertices of one mode, so the overlay is drawn in its own
+/// order with one pipeline per run.
+pub fn runs(vertices: &[OverlayVertex]) -> Vec<(QuadMode, Range<u32>)> {
+    let mut out: Vec<(QuadMode, Range<u32>)> = Vec::new();
+    for (i, v) in vertices.iter().enumerate() {
+        let (mode, i) = (QuadMode::of(v), i as u32);
+        match out.last_mut() {
+            Some((m, r)) if *m == mode => r.end = i + 1,
+            _ => out.push((mode, i..i + 1)),
+        }
+    }
+    out
+}
+
+/// Pipelines (one per [`QuadMode`]), bind group (atlas + colour map), and a
+/// growable vertex buffer.
 #[derive(Debug)]
 pub struct OverlayPipeline {
-    pipeline: wgpu::RenderPipeline,
+    pipelines: [(QuadMode, wgpu::RenderPipeline); 3],
     layout: wgpu::BindGroupLayout,
     uniforms: wgpu::Buffer,
     bind_group: Option<wgpu::BindGroup>,
     vertex_buffer: Option<wgpu::Buffer>,
-    vertex_count: u32,
-    encode_srgb: bool,
+    runs: Vec<(QuadMode, Range<u32>)>,
 }
 
 impl OverlayPipeline {
@@ -69,7 +107,6 @@ impl OverlayPipeline {
                 sampler_entry(4),
             ],
         });
-        let encode_srgb = !format.is_srgb();
         let uniforms = uniform_buffer(
             device,
             "overlay uniforms",
@@ -82,13 +119,22 @@ impl OverlayPipeline {
             bind_group_layouts: &[Some(&layout)],
             immediate_size: 0,
         });
-        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("overlay"),
+        let constants = [
+            ("ENCODE_SRGB", if format.is_srgb() { 0.0 } else { 1.0 }),
+            ("LUT_SIZE", colormap::LUT_SIZE as f64),
+        ];
+        let compilation_options = wgpu::PipelineCompilationOptions {
+            constants: &constants,
+            ..Default::default()
+        };
+        let pipeline = |mode: QuadMode| {
+            let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some(mode.entry_point()),
             layout: Some(&pipeline_layout),
             vertex: wgpu::VertexState {
                 module: &module,
                 entry_point: Some("vs_main"),
-                compilation_options: Default::default(),
+                compilation_options: compilation_options.clone(),
                 buffers: &[Some(wgpu::VertexBufferLayout {
                     array_stride: std::mem::size_of::<OverlayVertex>() as u64,
                     step_mode: wgpu::VertexStepMode::Vertex,
@@ -100,21 +146,26 @@ impl OverlayPipeline {
             multisample: multisample(sample_count),
             fragment: Some(wgpu::FragmentState {
                 module: &module,
-                entry_point: Some("fs_main"),
-                compilation_options: Default::default(),
+                entry_point: Some(mode.entry_point()),
+                compilation_options: compilation_options.clone(),
                 targets: &[colour_target(format, true)],
             }),
             multiview_mask: None,
             cache: None,
-        });
+            });
+            (mode, pipeline)
+        };
         Self {
-            pipeline,
+            pipelines: [
+                pipeline(QuadMode::Solid),
+                pipeline(QuadMode::Text),
+                pipeline(QuadMode::ColourMap),
+            ],
             layout,
             uniforms,
             bind_group: None,
             vertex_buffer: None,
-            vertex_count: 0,
-            encode_srgb,
+            runs: Vec::new(),
         }
     }
 
@@ -165,15 +216,10 @@ impl OverlayPipeline {
         height: u32,
     ) {
         let u = OverlayUniforms {
-            viewport: [
-                width as f32,
-                height as f32,
-                if self.encode_srgb { 1.0 } else { 0.0 },
-                0.0,
-            ],
+            viewport: [width as f32, height as f32, 0.0, 0.0],
         };
         queue.write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&u));
-        self.vertex_count = vertices.len() as u32;
+        self.runs = runs(vertices);
         if vertices.is_empty() {
             return;
         }
@@ -200,13 +246,17 @@ impl OverlayPipeline {
         let (Some(bind_group), Some(buffer)) = (&self.bind_group, &self.vertex_buffer) else {
             return;
         };
-        if self.vertex_count == 0 {
+        if self.runs.is_empty() {
             return;
         }
-        pass.set_pipeline(&self.pipeline);
         pass.set_bind_group(0, bind_group, &[]);
         pass.set_vertex_buffer(0, buffer.slice(..));
-        pass.draw(0..self.vertex_count, 0..1);
+        for (mode, range) in &self.runs {
+            if let Some((_, pipeline)) = self.pipelines.iter().find(|(m, _)| m == mode) {
+                pass.set_pipeline(pipeline);
+                pass.draw(range.clone(), 0..1);
+            }
+        }
     }
 }
 
@@ -221,6 +271,25 @@ mod tests {
             check::struct_size(shaders::OVERLAY_WGSL, "Overlay") as usize,
             std::mem::size_of::<OverlayUniforms>()
         );
+    }
+
+    #[test]
+    fn runs_keep_the_order_and_cover_every_vertex() {
+        let v = |mode: QuadMode| OverlayVertex {
+            pos_px: [0.0; 2],
+            uv: [0.0; 2],
+            colour: [1.0; 4],
+            mode: mode as u32 as f32,
+        };
+        use QuadMode::*;
+        let vertices: Vec<_> = [Solid, Solid, Text, Text, Text, ColourMap, Solid]
+            .map(v)
+            .to_vec();
+        assert_eq!(
+            runs(&vertices),
+            [(Solid, 0..2), (Text, 2..5), (ColourMap, 5..6), (Solid, 6..7)]
+        );
+        assert!(runs(&[]).is_empty());
     }
 
     #[test]

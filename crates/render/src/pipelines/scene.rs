@@ -6,7 +6,8 @@ use glam::{Mat4, Vec3};
 use super::{srgb_hex, uniform_buffer, uniform_entry};
 use crate::OrbitCamera;
 
-/// Mirror of WGSL `struct Scene`.
+/// Mirror of WGSL `struct Scene`: what changes with the camera. The fixed
+/// light colours are pipeline constants ([`Lighting`]).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct SceneUniforms {
@@ -16,42 +17,71 @@ pub struct SceneUniforms {
     pub eye_world: [f32; 4],
     /// Unit vector towards the key light.
     pub key_dir: [f32; 4],
-    /// Key light colour times intensity (linear).
-    pub key_colour: [f32; 4],
     /// Unit vector towards the fill light.
     pub fill_dir: [f32; 4],
-    /// Fill light colour times intensity (linear).
-    pub fill_colour: [f32; 4],
-    /// Ambient from above (linear).
-    pub sky_colour: [f32; 4],
-    /// Ambient from below (linear).
-    pub ground_colour: [f32; 4],
-    /// x: 1 when the shader must encode sRGB.
-    pub options: [f32; 4],
 }
 
 impl SceneUniforms {
     /// The uniforms for `camera` at `aspect`. The lights are fixed relative to
     /// the camera (key from the upper left behind the viewer), so the device is
     /// well lit from every orbit angle.
-    pub fn new(camera: &OrbitCamera, aspect: f32, encode_srgb: bool) -> Self {
+    pub fn new(camera: &OrbitCamera, aspect: f32) -> Self {
         let clip_from_world: Mat4 = camera.view_proj(aspect);
         let (right, up) = camera.right_up();
         let back = -camera.forward();
         let key = (-0.55 * right + 0.9 * up + 0.6 * back + 0.5 * Vec3::Z).normalize();
         let fill = (0.8 * right + 0.1 * up + 0.5 * back).normalize();
-        let scale = |c: [f32; 4], k: f32| [c[0] * k, c[1] * k, c[2] * k, 1.0];
         Self {
             clip_from_world: clip_from_world.to_cols_array_2d(),
             eye_world: camera.eye().extend(1.0).to_array(),
             key_dir: key.extend(0.0).to_array(),
-            key_colour: scale(srgb_hex(0xfff4e6, 1.0), 0.95),
             fill_dir: fill.extend(0.0).to_array(),
-            fill_colour: scale(srgb_hex(0xc8dcff, 1.0), 0.25),
-            sky_colour: scale(srgb_hex(0xb4c4d8, 1.0), 0.42),
-            ground_colour: scale(srgb_hex(0x6b6358, 1.0), 0.2),
-            options: [if encode_srgb { 1.0 } else { 0.0 }, 0.0, 0.0, 0.0],
         }
+    }
+}
+
+/// The light colours (linear rgb, times intensity) of scene_common.wgsl,
+/// compiled into the mesh and field pipelines as overridable constants.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Lighting {
+    /// Key light.
+    pub key: [f32; 3],
+    /// Fill light.
+    pub fill: [f32; 3],
+    /// Ambient from above.
+    pub sky: [f32; 3],
+    /// Ambient from below.
+    pub ground: [f32; 3],
+}
+
+impl Lighting {
+    /// A warm key, a cool fill, a bluish sky and a warm grey floor.
+    pub fn studio() -> Self {
+        let scale = |hex: u32, k: f32| {
+            let c = srgb_hex(hex, 1.0);
+            [c[0] * k, c[1] * k, c[2] * k]
+        };
+        Self {
+            key: scale(0xfff4e6, 0.95),
+            fill: scale(0xc8dcff, 0.25),
+            sky: scale(0xb4c4d8, 0.42),
+            ground: scale(0x6b6358, 0.2),
+        }
+    }
+
+    /// The values of the overridable constants of scene_common.wgsl, for a
+    /// target that needs the shader to encode sRGB (`encode_srgb`) or not.
+    pub fn pipeline_constants(&self, encode_srgb: bool) -> Vec<(&'static str, f64)> {
+        let mut out = vec![("ENCODE_SRGB", if encode_srgb { 1.0 } else { 0.0 })];
+        for (names, c) in [
+            (["KEY_R", "KEY_G", "KEY_B"], self.key),
+            (["FILL_R", "FILL_G", "FILL_B"], self.fill),
+            (["SKY_R", "SKY_G", "SKY_B"], self.sky),
+            (["GROUND_R", "GROUND_G", "GROUND_B"], self.ground),
+        ] {
+            out.extend(names.into_iter().zip(c.map(f64::from)));
+        }
+        out
     }
 }
 
@@ -117,8 +147,25 @@ mod tests {
     }
 
     #[test]
+    fn every_constant_is_declared_in_both_shaders() {
+        for src in [MESH_WGSL, FIELD_WGSL] {
+            let (module, _) = check::validated("scene", src);
+            for (name, value) in Lighting::studio().pipeline_constants(true) {
+                assert!(value.is_finite());
+                assert!(
+                    module
+                        .overrides
+                        .iter()
+                        .any(|(_, o)| o.name.as_deref() == Some(name)),
+                    "{name} is not an override"
+                );
+            }
+        }
+    }
+
+    #[test]
     fn lights_are_unit_vectors() {
-        let u = SceneUniforms::new(&OrbitCamera::default(), 16.0 / 9.0, false);
+        let u = SceneUniforms::new(&OrbitCamera::default(), 16.0 / 9.0);
         for d in [u.key_dir, u.fill_dir] {
             assert!((Vec3::new(d[0], d[1], d[2]).length() - 1.0).abs() < 1e-5);
         }
