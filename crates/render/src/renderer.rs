@@ -37,7 +37,11 @@ pub struct Batch {
 /// camera, in an image `height_px` tall.
 pub fn radius_px(part: &Part, camera: &OrbitCamera, height_px: u32) -> f32 {
     let m = Mat4::from_cols_array_2d(&part.instance.world_from_model);
-    let radius = m.x_axis.truncate().length().max(m.y_axis.truncate().length());
+    let radius = m
+        .x_axis
+        .truncate()
+        .length()
+        .max(m.y_axis.truncate().length());
     let length = match part.shape {
         Shape::Sphere => 0.0,
         Shape::Capsule => CAPSULE_LENGTH,
@@ -45,7 +49,8 @@ pub fn radius_px(part: &Part, camera: &OrbitCamera, height_px: u32) -> f32 {
     };
     let (eye, forward) = (camera.eye(), camera.forward());
     let depth = |p: Vec3| (p - eye).dot(forward);
-    let nearest = depth(m.transform_point3(Vec3::ZERO)).min(depth(m.transform_point3(Vec3::Z * length)))
+    let nearest = depth(m.transform_point3(Vec3::ZERO))
+        .min(depth(m.transform_point3(Vec3::Z * length)))
         - radius;
     let focal_px = 0.5 * height_px as f32 / (0.5 * camera.fov_y_rad.clamp(0.01, 3.0)).tan();
     radius * focal_px / nearest.max(camera.distance_m * 0.05).max(1e-4)
@@ -56,14 +61,24 @@ pub fn radius_px(part: &Part, camera: &OrbitCamera, height_px: u32) -> f32 {
 /// tessellated as its size on screen needs), opaque parts nearest first so
 /// that the depth test spares shading what they hide; translucent parts keep
 /// their order.
-pub fn draw_list(parts: &[Part], camera: &OrbitCamera, height_px: u32) -> (Vec<Instance>, Vec<Batch>) {
+pub fn draw_list(
+    parts: &[Part],
+    camera: &OrbitCamera,
+    height_px: u32,
+) -> (Vec<Instance>, Vec<Batch>) {
     let (eye, forward) = (camera.eye(), camera.forward());
     let mut keyed: Vec<(bool, Shape, u32, f32, &Part)> = parts
         .iter()
         .map(|p| {
-            let segments = p.shape.segments_for_radius_px(radius_px(p, camera, height_px));
+            let segments = p
+                .shape
+                .segments_for_radius_px(radius_px(p, camera, height_px));
             let centre = Vec3::from_slice(&p.instance.world_from_model[3][..3]);
-            let depth = if p.translucent { 0.0 } else { (centre - eye).dot(forward) };
+            let depth = if p.translucent {
+                0.0
+            } else {
+                (centre - eye).dot(forward)
+            };
             (p.translucent, p.shape, segments, depth, p)
         })
         .collect();
@@ -76,7 +91,11 @@ pub fn draw_list(parts: &[Part], camera: &OrbitCamera, height_px: u32) -> (Vec<I
     for (i, (translucent, shape, segments, _, _)) in keyed.iter().enumerate() {
         let i = i as u32;
         match batches.last_mut() {
-            Some(b) if b.shape == *shape && b.segments == *segments && b.translucent == *translucent => {
+            Some(b)
+                if b.shape == *shape
+                    && b.segments == *segments
+                    && b.translucent == *translucent =>
+            {
                 b.instances.end = i + 1
             }
             _ => batches.push(Batch {
@@ -272,11 +291,21 @@ impl Renderer {
         pass.set_viewport(0.0, 0.0, width as f32, height as f32, 0.0, 1.0);
         let skip = std::env::var("PROFILE_SKIP").unwrap_or_default();
         let on = |n: &str| !skip.split(',').any(|s| s == n);
-        if on("bg") { self.background.draw(&mut pass); }
-        if on("opaque") { self.draw_meshes(&mut pass, false); }
-        if on("field") { self.field.draw(&mut pass, &self.scene.bind_group); }
-        if on("translucent") { self.draw_meshes(&mut pass, true); }
-        if on("overlay") { self.overlay.draw(&mut pass); }
+        if on("bg") {
+            self.background.draw(&mut pass);
+        }
+        if on("opaque") {
+            self.draw_meshes(&mut pass, false);
+        }
+        if on("field") {
+            self.field.draw(&mut pass, &self.scene.bind_group);
+        }
+        if on("translucent") {
+            self.draw_meshes(&mut pass, true);
+        }
+        if on("overlay") {
+            self.overlay.draw(&mut pass);
+        }
         Ok(())
     }
 
@@ -305,10 +334,8 @@ impl Renderer {
             self.upload_atlas(device, queue);
         }
         let aspect = width as f32 / height as f32;
-        self.scene.update(
-            queue,
-            &SceneUniforms::new(camera, aspect),
-        );
+        self.scene
+            .update(queue, &SceneUniforms::new(camera, aspect));
 
         let parts = device_model::build(snapshot, camera);
         let (instances, batches) = draw_list(&parts, camera, height);

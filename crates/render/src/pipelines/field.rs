@@ -172,7 +172,9 @@ impl FieldPipeline {
         pass.set_index_buffer(indices.slice(..), wgpu::IndexFormat::Uint32);
         let skip = std::env::var("PROFILE_SKIP").unwrap_or_default();
         for (i, pipeline) in [&self.hidden, &self.visible].into_iter().enumerate() {
-            if (i == 0 && skip.contains("hidden")) || (i == 1 && skip.contains("visible")) { continue; }
+            if (i == 0 && skip.contains("hidden")) || (i == 1 && skip.contains("visible")) {
+                continue;
+            }
             pass.set_pipeline(pipeline);
             pass.draw_indexed(0..*count, 0, 0..1);
         }

@@ -129,29 +129,29 @@ impl OverlayPipeline {
         };
         let pipeline = |mode: QuadMode| {
             let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some(mode.entry_point()),
-            layout: Some(&pipeline_layout),
-            vertex: wgpu::VertexState {
-                module: &module,
-                entry_point: Some("vs_main"),
-                compilation_options: compilation_options.clone(),
-                buffers: &[Some(wgpu::VertexBufferLayout {
-                    array_stride: std::mem::size_of::<OverlayVertex>() as u64,
-                    step_mode: wgpu::VertexStepMode::Vertex,
-                    attributes: &VERTEX_ATTRIBUTES,
-                })],
-            },
-            primitive: wgpu::PrimitiveState::default(),
-            depth_stencil: Some(depth_state(DepthMode::Ignore)),
-            multisample: multisample(sample_count),
-            fragment: Some(wgpu::FragmentState {
-                module: &module,
-                entry_point: Some(mode.entry_point()),
-                compilation_options: compilation_options.clone(),
-                targets: &[colour_target(format, true)],
-            }),
-            multiview_mask: None,
-            cache: None,
+                label: Some(mode.entry_point()),
+                layout: Some(&pipeline_layout),
+                vertex: wgpu::VertexState {
+                    module: &module,
+                    entry_point: Some("vs_main"),
+                    compilation_options: compilation_options.clone(),
+                    buffers: &[Some(wgpu::VertexBufferLayout {
+                        array_stride: std::mem::size_of::<OverlayVertex>() as u64,
+                        step_mode: wgpu::VertexStepMode::Vertex,
+                        attributes: &VERTEX_ATTRIBUTES,
+                    })],
+                },
+                primitive: wgpu::PrimitiveState::default(),
+                depth_stencil: Some(depth_state(DepthMode::Ignore)),
+                multisample: multisample(sample_count),
+                fragment: Some(wgpu::FragmentState {
+                    module: &module,
+                    entry_point: Some(mode.entry_point()),
+                    compilation_options: compilation_options.clone(),
+                    targets: &[colour_target(format, true)],
+                }),
+                multiview_mask: None,
+                cache: None,
             });
             (mode, pipeline)
         };
@@ -287,7 +287,12 @@ mod tests {
             .to_vec();
         assert_eq!(
             runs(&vertices),
-            [(Solid, 0..2), (Text, 2..5), (ColourMap, 5..6), (Solid, 6..7)]
+            [
+                (Solid, 0..2),
+                (Text, 2..5),
+                (ColourMap, 5..6),
+                (Solid, 6..7)
+            ]
         );
         assert!(runs(&[]).is_empty());
     }
