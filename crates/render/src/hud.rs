@@ -231,7 +231,22 @@ pub fn build(s: &Snapshot, atlas: &GlyphAtlas, width: u32, height: u32) -> Vec<O
     let tick = (line * 0.3).round();
     let bar_top = margin + pad + 1.6 * line;
     let bar_bottom = (bar_top + h * 0.42).min(h - margin - 2.0 * line);
-    let caption = format!("plane {}", g.plane.name());
+    // Just-noticeable differences (15 % Weber fraction): one tick per
+    // distinguishable level on the bar's right edge.
+    let weber = compliance_sim::perception::STIFFNESS_WEBER_FRACTION as f32;
+    let jnd: Vec<f32> = if g.min > 0.0 && g.max > g.min {
+        compliance_sim::perception::jnd_levels(g.min as f64, g.max as f64, weber as f64)
+            .into_iter()
+            .map(|v| v as f32)
+            .collect()
+    } else {
+        Vec::new()
+    };
+    let caption = if jnd.len() > 1 {
+        format!("plane {}, {} JND levels", g.plane.name(), jnd.len())
+    } else {
+        format!("plane {}", g.plane.name())
+    };
     let panel_left = (bar_left - tick - 4.0 - label_w - pad)
         .min(bar_right - atlas.measure(&title))
         .min(bar_right - atlas.measure(&caption))
@@ -260,6 +275,15 @@ pub fn build(s: &Snapshot, atlas: &GlyphAtlas, width: u32, height: u32) -> Vec<O
                 label,
                 bar_left - tick - 4.0,
                 (y - 0.5 * line).round(),
+                white,
+            );
+        }
+        for level in &jnd {
+            let t = crate::colormap::normalise(*level, g.min, g.max);
+            let y = (bar_bottom - (bar_bottom - bar_top) * t).round();
+            b.rect(
+                [bar_right + 1.0, y - 0.5],
+                [bar_right + 1.0 + 0.6 * tick, y + 0.5],
                 white,
             );
         }
