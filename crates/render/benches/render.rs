@@ -1,12 +1,16 @@
 //! Frame time of headless rendering: render + readback at 1280x720 and
-//! 640x360 (4x MSAA), and PNG encoding of a frame, as medians.
+//! 640x360, and PNG encoding of a frame, as medians.
 //!
-//! `cargo bench -p compliance-render --bench render`. Without a GPU adapter
-//! it prints a warning and exits successfully.
+//! `cargo bench -p compliance-render --bench render`. Samples per pixel are
+//! the adapter's recommendation (4 on GPUs, 1 on llvmpipe) unless
+//! `BENCH_MSAA=1` or `BENCH_MSAA=4` says otherwise. `BENCH_PASSES=1` adds
+//! what each pass costs: the median frame time with that pass left out,
+//! measured interleaved with full frames so that a busy machine skews both
+//! alike. Without a GPU adapter it prints a warning and exits successfully.
 
 use std::time::{Duration, Instant};
 
-use compliance_render::{Gpu, OrbitCamera};
+use compliance_render::{Gpu, OrbitCamera, Passes};
 use compliance_sim::{Scenario, Simulation};
 
 const WARM_UP: usize = 3;
@@ -39,8 +43,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let camera = OrbitCamera::default();
     let samples_per_pixel: u32 = std::env::var("BENCH_MSAA")
         .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(4);
+        .and_then(|v| v.trim().parse().ok())
+        .unwrap_or_else(|| gpu.recommended_sample_count());
+    let per_pass = std::env::var("BENCH_PASSES").is_ok_and(|v| v == "1");
     let mut renderer = gpu.renderer(samples_per_pixel)?;
     let frames = if quick { 2 } else { FRAMES };
 
@@ -64,6 +69,34 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             ms(m),
             1.0 / m.as_secs_f64()
         );
+
+        if per_pass {
+            // Round robin over "all passes" and "all but one", so load from
+            // elsewhere on the machine lands on every variant alike.
+            let variants: Vec<(&str, Passes)> = std::iter::once(("(none left out)", Passes::ALL))
+                .chain(Passes::NAMES.iter().map(|&n| (n, Passes::ALL.without(n))))
+                .chain(std::iter::once(("(all left out)", Passes::NONE)))
+                .collect();
+            let mut times = vec![Vec::with_capacity(frames); variants.len()];
+            for _ in 0..frames.div_ceil(3) {
+                for (k, (_, passes)) in variants.iter().enumerate() {
+                    renderer.set_passes(*passes);
+                    gpu.render_rgba(&mut renderer, &snapshot, &camera, width, height)?;
+                    for _ in 0..3 {
+                        let start = Instant::now();
+                        gpu.render_rgba(&mut renderer, &snapshot, &camera, width, height)?;
+                        times[k].push(start.elapsed());
+                    }
+                }
+            }
+            renderer.set_passes(Passes::ALL);
+            let full = ms(median(times[0].clone()));
+            println!("  per pass at {width}x{height}: median frame without it, and the difference");
+            for ((name, _), t) in variants.iter().zip(times) {
+                let m = ms(median(t));
+                println!("    {name:<16} {m:7.2} ms  {:+7.2} ms", m - full);
+            }
+        }
     }
 
     if let Some(image) = last {

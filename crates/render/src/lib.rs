@@ -15,7 +15,8 @@
 //! let mut sim = Simulation::new(Scenario::load("fig7")?);
 //! sim.run_until(20.0);
 //! let gpu = Gpu::headless()?; // honours WGPU_BACKEND and WGPU_ADAPTER_NAME
-//! let mut renderer = gpu.renderer(4)?; // 4x MSAA, Rgba8UnormSrgb
+//! // 4x MSAA on GPUs, 1x on software rasterisers (llvmpipe); Rgba8UnormSrgb.
+//! let mut renderer = gpu.renderer(gpu.recommended_sample_count())?;
 //! let image = gpu.render_rgba(&mut renderer, &sim.snapshot(), &OrbitCamera::default(), 640, 360)?;
 //! image.save("fig7.png")?;
 //! // In a window: Renderer::new(&device, &queue, surface_format, 4)?, then each
@@ -46,4 +47,4 @@ pub mod text;
 pub use camera::OrbitCamera;
 pub use error::RenderError;
 pub use gpu::{Gpu, OFFSCREEN_FORMAT};
-pub use renderer::Renderer;
+pub use renderer::{Passes, Renderer};

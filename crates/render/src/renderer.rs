@@ -109,6 +109,75 @@ pub fn draw_list(
     (keyed.iter().map(|k| k.4.instance).collect(), batches)
 }
 
+/// The passes of a frame, in draw order; [`Renderer::set_passes`] can leave
+/// any of them out when profiling.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Passes {
+    /// The background gradient.
+    pub background: bool,
+    /// The opaque parts of the device.
+    pub opaque: bool,
+    /// The field sheet where opaque parts hide it, drawn faintly.
+    pub field_hidden: bool,
+    /// The field sheet where it is visible.
+    pub field_visible: bool,
+    /// The translucent parts (fingertip, base shadow).
+    pub translucent: bool,
+    /// The HUD: text, panels, colour bar.
+    pub overlay: bool,
+}
+
+impl Passes {
+    /// Every pass (the default).
+    pub const ALL: Passes = Passes {
+        background: true,
+        opaque: true,
+        field_hidden: true,
+        field_visible: true,
+        translucent: true,
+        overlay: true,
+    };
+    /// No pass: only the clears.
+    pub const NONE: Passes = Passes {
+        background: false,
+        opaque: false,
+        field_hidden: false,
+        field_visible: false,
+        translucent: false,
+        overlay: false,
+    };
+    /// The names of the passes, as [`Self::without`] takes them.
+    pub const NAMES: [&'static str; 6] = [
+        "background",
+        "opaque",
+        "field_hidden",
+        "field_visible",
+        "translucent",
+        "overlay",
+    ];
+
+    /// These passes without the one called `name` (one of [`Self::NAMES`]);
+    /// unchanged for an unknown name.
+    pub fn without(mut self, name: &str) -> Self {
+        match name {
+            "background" => self.background = false,
+            "opaque" => self.opaque = false,
+            "field_hidden" => self.field_hidden = false,
+            "field_visible" => self.field_visible = false,
+            "translucent" => self.translucent = false,
+            "overlay" => self.overlay = false,
+            _ => {}
+        }
+        self
+    }
+}
+
+impl Default for Passes {
+    fn default() -> Self {
+        Self::ALL
+    }
+}
+
 /// Draws snapshots of the compliance display.
 ///
 /// Owns its pipelines, meshes, glyph atlas, depth buffer and (with 4x MSAA)
@@ -133,6 +202,7 @@ pub struct Renderer {
     batches: Vec<Batch>,
     field_key: Option<(FieldGrid, f32)>,
     targets: Option<Targets>,
+    passes: Passes,
 }
 
 impl Renderer {
@@ -191,6 +261,7 @@ impl Renderer {
             batches: Vec::new(),
             field_key: None,
             targets: None,
+            passes: Passes::ALL,
         };
         renderer.upload_atlas(device, queue);
         Ok(renderer)
@@ -289,24 +360,37 @@ impl Renderer {
             multiview_mask: None,
         });
         pass.set_viewport(0.0, 0.0, width as f32, height as f32, 0.0, 1.0);
-        let skip = std::env::var("PROFILE_SKIP").unwrap_or_default();
-        let on = |n: &str| !skip.split(',').any(|s| s == n);
-        if on("bg") {
+        let passes = self.passes;
+        if passes.background {
             self.background.draw(&mut pass);
         }
-        if on("opaque") {
+        if passes.opaque {
             self.draw_meshes(&mut pass, false);
         }
-        if on("field") {
-            self.field.draw(&mut pass, &self.scene.bind_group);
-        }
-        if on("translucent") {
+        self.field.draw(
+            &mut pass,
+            &self.scene.bind_group,
+            passes.field_hidden,
+            passes.field_visible,
+        );
+        if passes.translucent {
             self.draw_meshes(&mut pass, true);
         }
-        if on("overlay") {
+        if passes.overlay {
             self.overlay.draw(&mut pass);
         }
         Ok(())
+    }
+
+    /// Which passes are drawn (all unless changed with [`Self::set_passes`]).
+    pub fn passes(&self) -> Passes {
+        self.passes
+    }
+
+    /// Leaves passes out of every following frame: a profiling aid (what
+    /// each pass costs is the frame time it saves), not part of the look.
+    pub fn set_passes(&mut self, passes: Passes) {
+        self.passes = passes;
     }
 
     /// Uploads everything this frame needs.

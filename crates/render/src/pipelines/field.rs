@@ -161,22 +161,30 @@ impl FieldPipeline {
     }
 
     /// Records the draws of the uploaded surface, if any: first its parts
-    /// hidden behind opaque geometry (faint), then its visible parts.
-    pub fn draw(&self, pass: &mut wgpu::RenderPass<'_>, scene_bind_group: &wgpu::BindGroup) {
+    /// hidden behind opaque geometry (faint, when `hidden`), then its visible
+    /// parts (when `visible`).
+    pub fn draw(
+        &self,
+        pass: &mut wgpu::RenderPass<'_>,
+        scene_bind_group: &wgpu::BindGroup,
+        hidden: bool,
+        visible: bool,
+    ) {
         let Some((vertices, indices, count)) = &self.buffers else {
             return;
         };
+        if !(hidden || visible) {
+            return;
+        }
         pass.set_bind_group(0, scene_bind_group, &[]);
         pass.set_bind_group(1, &self.bind_group, &[]);
         pass.set_vertex_buffer(0, vertices.slice(..));
         pass.set_index_buffer(indices.slice(..), wgpu::IndexFormat::Uint32);
-        let skip = std::env::var("PROFILE_SKIP").unwrap_or_default();
-        for (i, pipeline) in [&self.hidden, &self.visible].into_iter().enumerate() {
-            if (i == 0 && skip.contains("hidden")) || (i == 1 && skip.contains("visible")) {
-                continue;
+        for (pipeline, on) in [(&self.hidden, hidden), (&self.visible, visible)] {
+            if on {
+                pass.set_pipeline(pipeline);
+                pass.draw_indexed(0..*count, 0, 0..1);
             }
-            pass.set_pipeline(pipeline);
-            pass.draw_indexed(0..*count, 0, 0..1);
         }
     }
 }
