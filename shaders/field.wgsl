@@ -2,9 +2,13 @@
 // with faint iso-lines every tenth of the range. Needs scene_common.wgsl
 // prepended. The visible sheet and its faint hidden parts are two pipelines
 // of this shader with different constants (`FieldParams` in field.rs).
+// The mesh is as coarse as the sheet's size on screen allows; the value (and
+// so the colour and the iso-lines) is interpolated from every grid sample.
 
 @group(1) @binding(0) var lut: texture_2d<f32>;
 @group(1) @binding(1) var lut_sampler: sampler;
+// The normalised value of every grid sample (r), one texel each.
+@group(1) @binding(2) var values: texture_2d<f32>;
 
 // Opacity.
 override FIELD_OPACITY: f32 = 1.0;
@@ -20,19 +24,23 @@ override LUT_SIZE: f32 = 256.0;
 struct VertexIn {
     @location(0) position: vec3<f32>,
     @location(1) normal: vec3<f32>,
-    // Value normalised to the field's min..max.
-    @location(2) t: f32,
+    // Grid coordinates of the sample.
+    @location(3) grid: vec2<f32>,
 };
 
 struct VsOut {
     @builtin(position) clip: vec4<f32>,
-    @location(0) t: f32,
+    // Where on the grid the fragment lies (samples): the mesh may use only
+    // every few samples, the value comes from all of them (`value_at`).
+    @location(0) grid: vec2<f32>,
     // Diffuse light and rim light at the vertex (see `diffuse`). Lit per
-    // vertex: the sheet is a fine grid and mostly emissive, and per-vertex
-    // light spares the fragment stage (and the setup of every triangle) the
-    // normal and eye vectors.
+    // vertex: the sheet is mostly emissive and its normals vary slowly, and
+    // per-vertex light spares the fragment stage (and the setup of every
+    // triangle) the normal and eye vectors.
     @location(1) light: vec3<f32>,
     @location(2) rim: vec3<f32>,
+    // The last cell of the grid (samples - 2 in each direction).
+    @location(3) @interpolate(flat) last_cell: vec2<f32>,
 };
 
 @vertex
@@ -41,15 +49,33 @@ fn vs_main(v: VertexIn) -> VsOut {
     let d = diffuse(facing(v.normal, s.to_eye), s.key_dir, s.fill_dir);
     var out: VsOut;
     out.clip = scene.clip_from_world * vec4<f32>(v.position, 1.0);
-    out.t = v.t;
+    out.grid = v.grid;
     out.light = d.light;
     out.rim = d.rim;
+    out.last_cell = vec2<f32>(textureDimensions(values)) - 2.0;
     return out;
+}
+
+// The value at grid position `g`, interpolated over the triangle of the full
+// grid that contains it, exactly as a mesh through every sample would
+// (cells split along their (0, 0)-(1, 1) diagonal, see field_mesh.rs).
+fn value_at(g: vec2<f32>, last_cell: vec2<f32>) -> f32 {
+    let cell = clamp(floor(g), vec2<f32>(0.0), max(last_cell, vec2<f32>(0.0)));
+    let f = clamp(g - cell, vec2<f32>(0.0), vec2<f32>(1.0));
+    let c = vec2<i32>(cell);
+    let lower = f.x >= f.y;
+    let t00 = textureLoad(values, c, 0).r;
+    let t11 = textureLoad(values, c + vec2<i32>(1, 1), 0).r;
+    // (1, 0) for the lower triangle, (0, 1) for the upper one.
+    let side = textureLoad(values, c + select(vec2<i32>(0, 1), vec2<i32>(1, 0), lower), 0).r;
+    let a = select(f.y, f.x, lower);
+    let b = select(f.x, f.y, lower);
+    return t00 + a * (side - t00) + b * (t11 - side);
 }
 
 @fragment
 fn fs_main(in: VsOut) -> @location(0) vec4<f32> {
-    let t = clamp(in.t, 0.0, 1.0);
+    let t = clamp(value_at(in.grid, in.last_cell), 0.0, 1.0);
     // Texel centres: entry 0 at t = 0, the last entry at t = 1.
     let u = (t * (LUT_SIZE - 1.0) + 0.5) / LUT_SIZE;
     let base = textureSampleLevel(lut, lut_sampler, vec2<f32>(u, 0.5), 0.0).rgb;

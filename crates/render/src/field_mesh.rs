@@ -16,7 +16,8 @@ use crate::colormap::normalise;
 /// Height (m) an `xy` sheet rises at the field's maximum.
 pub const FIELD_LIFT_M: f32 = 0.003;
 
-/// One field vertex: world position, unit normal, normalised value.
+/// One field vertex: world position, unit normal, normalised value and
+/// where on the grid it lies.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct FieldVertex {
@@ -26,16 +27,23 @@ pub struct FieldVertex {
     pub normal: [f32; 3],
     /// Value normalised to the grid's `min..max`.
     pub t: f32,
+    /// Grid coordinates (`iu`, `iv`) of the sample.
+    pub grid: [f32; 2],
 }
 
 /// A triangle mesh of the field surface.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct FieldMesh {
-    /// One vertex per grid sample, row-major like the grid.
+    /// One vertex per grid sample used, row-major like the grid.
     pub vertices: Vec<FieldVertex>,
-    /// Two triangles per grid cell.
+    /// Two triangles per cell, split along the cell's (0, 0)-(1, 1)
+    /// diagonal.
     pub indices: Vec<u32>,
 }
+
+/// Steps (in samples) between the vertices of the coarser surfaces, finest
+/// first; the last sample of each row and column is always kept.
+pub const STRIDES: [usize; 10] = [1, 2, 3, 4, 6, 8, 12, 16, 32, 64];
 
 /// True when the grid's sizes and value count agree and it has at least 2x2 samples.
 pub fn grid_is_usable(grid: &FieldGrid) -> bool {
@@ -91,14 +99,32 @@ pub fn peak_sample(grid: &FieldGrid) -> Option<(usize, usize)> {
 
 /// Builds the surface of `grid`; empty for an unusable grid.
 pub fn build(grid: &FieldGrid, standard_height_m: f32) -> FieldMesh {
+    build_with_stride(grid, standard_height_m, 1)
+}
+
+/// The sample indices 0, `stride`, 2 `stride`, ... and always `n - 1`.
+fn kept(n: usize, stride: usize) -> Vec<usize> {
+    let mut out: Vec<usize> = (0..n).step_by(stride.max(1)).collect();
+    if out.last() != Some(&(n - 1)) {
+        out.push(n - 1);
+    }
+    out
+}
+
+/// The surface of `grid` through every `stride`-th sample in each direction
+/// (and the last ones): the same sheet with fewer, larger cells. The value
+/// between the kept samples comes from the full grid in the shader, so only
+/// the shape is coarser ([`interpolation_error_m`] says by how much).
+pub fn build_with_stride(grid: &FieldGrid, standard_height_m: f32, stride: usize) -> FieldMesh {
     if !grid_is_usable(grid) {
         return FieldMesh::default();
     }
     let (nu, nv) = (grid.nu, grid.nv);
     let pos = |iu: usize, iv: usize| sample_world(grid, standard_height_m, iu, iv);
-    let mut vertices = Vec::with_capacity(nu * nv);
-    for iv in 0..nv {
-        for iu in 0..nu {
+    let (us, vs) = (kept(nu, stride), kept(nv, stride));
+    let mut vertices = Vec::with_capacity(us.len() * vs.len());
+    for &iv in &vs {
+        for &iu in &us {
             // Central differences along the grid give the surface tangents.
             let du = pos((iu + 1).min(nu - 1), iv) - pos(iu.saturating_sub(1), iv);
             let dv = pos(iu, (iv + 1).min(nv - 1)) - pos(iu, iv.saturating_sub(1));
@@ -107,18 +133,64 @@ pub fn build(grid: &FieldGrid, standard_height_m: f32) -> FieldMesh {
                 position: pos(iu, iv).to_array(),
                 normal: n.to_array(),
                 t: sample_t(grid, iu, iv),
+                grid: [iu as f32, iv as f32],
             });
         }
     }
-    let mut indices = Vec::with_capacity((nu - 1) * (nv - 1) * 6);
-    for iv in 0..nv - 1 {
-        for iu in 0..nu - 1 {
-            let a = (iv * nu + iu) as u32;
-            let b = a + nu as u32;
+    let row = us.len() as u32;
+    let mut indices = Vec::with_capacity((us.len() - 1) * (vs.len() - 1) * 6);
+    for r in 0..vs.len() as u32 - 1 {
+        for c in 0..row - 1 {
+            let a = r * row + c;
+            let b = a + row;
             indices.extend([a, a + 1, b + 1, a, b + 1, b]);
         }
     }
     FieldMesh { vertices, indices }
+}
+
+/// Largest distance (m) between a sample of `grid` and the surface
+/// [`build_with_stride`] draws through fewer samples, at the same grid
+/// position; 0 for an unusable grid.
+pub fn interpolation_error_m(grid: &FieldGrid, standard_height_m: f32, stride: usize) -> f32 {
+    if !grid_is_usable(grid) {
+        return 0.0;
+    }
+    let (nu, nv) = (grid.nu, grid.nv);
+    let pos = |iu: usize, iv: usize| sample_world(grid, standard_height_m, iu, iv);
+    let (us, vs) = (kept(nu, stride), kept(nv, stride));
+    let mut worst: f32 = 0.0;
+    for rows in vs.windows(2) {
+        for cols in us.windows(2) {
+            let (u0, u1, v0, v1) = (cols[0], cols[1], rows[0], rows[1]);
+            let (p00, p10, p01, p11) = (pos(u0, v0), pos(u1, v0), pos(u0, v1), pos(u1, v1));
+            for iv in v0..=v1 {
+                for iu in u0..=u1 {
+                    let fu = (iu - u0) as f32 / (u1 - u0) as f32;
+                    let fv = (iv - v0) as f32 / (v1 - v0) as f32;
+                    // The cell's two triangles, as in `build_with_stride`.
+                    let drawn = if fu >= fv {
+                        p00 + fu * (p10 - p00) + fv * (p11 - p10)
+                    } else {
+                        p00 + fv * (p01 - p00) + fu * (p11 - p01)
+                    };
+                    worst = worst.max((pos(iu, iv) - drawn).length());
+                }
+            }
+        }
+    }
+    worst
+}
+
+/// The normalised value of every sample, row-major like the grid (the
+/// texture the field shader reads); empty for an unusable grid.
+pub fn values(grid: &FieldGrid) -> Vec<f32> {
+    if !grid_is_usable(grid) {
+        return Vec::new();
+    }
+    (0..grid.nv)
+        .flat_map(|iv| (0..grid.nu).map(move |iu| sample_t(grid, iu, iv)))
+        .collect()
 }
 
 #[cfg(test)]
@@ -182,10 +254,44 @@ mod tests {
     }
 
     #[test]
+    fn coarser_surfaces_keep_the_corners_and_bound_their_error() {
+        let g = grid(Plane::Xy);
+        let fine = build(&g, 0.06);
+        assert_eq!(interpolation_error_m(&g, 0.06, 1), 0.0);
+        let coarse = build_with_stride(&g, 0.06, 3);
+        // Samples 0, 3 and the last one, 4, in each direction.
+        assert_eq!(coarse.vertices.len(), 9);
+        assert_eq!(coarse.indices.len(), 2 * 2 * 6);
+        let corners = |m: &FieldMesh| {
+            [0, m.vertices.len() - 1].map(|i| (m.vertices[i].position, m.vertices[i].grid))
+        };
+        assert_eq!(corners(&fine), corners(&coarse));
+        assert_eq!(coarse.vertices[4].grid, [3.0, 3.0]);
+        // The peak (3, 2) is not a kept sample: the coarse sheet misses some
+        // of its lift, and the error says so.
+        let err = interpolation_error_m(&g, 0.06, 3);
+        assert!(
+            err > 0.1 * FIELD_LIFT_M && err <= FIELD_LIFT_M + 1e-7,
+            "{err}"
+        );
+        // A flat (vertical) sheet is exact at any stride.
+        let flat = grid(Plane::Yz);
+        for stride in STRIDES {
+            assert!(interpolation_error_m(&flat, 0.06, stride) < 1e-7);
+            let m = build_with_stride(&flat, 0.06, stride);
+            assert!(!m.indices.is_empty() && m.indices.len() <= fine.indices.len());
+        }
+        assert_eq!(values(&g).len(), 25);
+        assert_eq!(values(&g)[2 * 5 + 3], 1.0);
+    }
+
+    #[test]
     fn malformed_grids_build_nothing() {
         let mut g = grid(Plane::Xy);
         g.values.pop();
         assert!(build(&g, 0.06).indices.is_empty());
+        assert!(build_with_stride(&g, 0.06, 4).indices.is_empty());
+        assert!(values(&g).is_empty());
         assert_eq!(peak_sample(&g), None);
         g.nu = 0;
         assert!(!grid_is_usable(&g));

@@ -3,7 +3,7 @@
 
 use std::ops::Range;
 
-use compliance_sim::{FieldGrid, Snapshot};
+use compliance_sim::Snapshot;
 
 use crate::error::check_size;
 use glam::{Mat4, Vec3};
@@ -17,7 +17,7 @@ use crate::pipelines::overlay::OverlayPipeline;
 use crate::pipelines::scene::{SceneBinding, SceneUniforms};
 use crate::targets::Targets;
 use crate::text::GlyphAtlas;
-use crate::{OrbitCamera, RenderError, colormap, device_model, field_mesh, hud};
+use crate::{OrbitCamera, RenderError, colormap, device_model, hud};
 
 /// One instanced draw: a shape at one level of detail over a range of the
 /// instance buffer.
@@ -200,7 +200,6 @@ pub struct Renderer {
     atlas_sampler: wgpu::Sampler,
     instance_buffer: Option<wgpu::Buffer>,
     batches: Vec<Batch>,
-    field_key: Option<(FieldGrid, f32)>,
     targets: Option<Targets>,
     passes: Passes,
 }
@@ -259,7 +258,6 @@ impl Renderer {
             atlas_sampler,
             instance_buffer: None,
             batches: Vec::new(),
-            field_key: None,
             targets: None,
             passes: Passes::ALL,
         };
@@ -441,18 +439,11 @@ impl Renderer {
             queue.write_buffer(buffer, 0, bytes);
         }
 
-        // The field surface, rebuilt only when the grid or height changes.
-        let key_matches = self
-            .field_key
-            .as_ref()
-            .is_some_and(|(grid, h)| *h == snapshot.standard_height_m && *grid == snapshot.field);
-        if !key_matches {
-            self.field.upload(
-                device,
-                &field_mesh::build(&snapshot.field, snapshot.standard_height_m),
-            );
-            self.field_key = Some((snapshot.field.clone(), snapshot.standard_height_m));
-        }
+        // The field: its values uploaded when the grid or height changes, its
+        // mesh as fine as its size on screen needs.
+        self.field
+            .set_grid(device, queue, &snapshot.field, snapshot.standard_height_m);
+        self.field.prepare(device, camera, height);
 
         let overlay = hud::build(snapshot, &self.atlas, width, height);
         self.overlay.upload(device, queue, &overlay, width, height);

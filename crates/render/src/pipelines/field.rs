@@ -1,12 +1,14 @@
 //! The field surface pipeline (`field.wgsl`): the colour-mapped stiffness
 //! sheet, translucent, two-sided, with iso-lines.
 
+use compliance_sim::FieldGrid;
+use glam::Vec3;
 use wgpu::util::DeviceExt;
 
 use super::scene::Lighting;
 use super::{DepthMode, colour_target, depth_state, multisample, sampler_entry, texture_entry};
-use crate::field_mesh::{FieldMesh, FieldVertex};
-use crate::{colormap, shaders};
+use crate::field_mesh::{self, FieldVertex};
+use crate::{OrbitCamera, colormap, shaders};
 
 /// How one pipeline of field.wgsl draws the sheet (its overridable constants).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -41,17 +43,37 @@ impl FieldParams {
     }
 }
 
-const VERTEX_ATTRIBUTES: [wgpu::VertexAttribute; 3] =
-    wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32];
+const VERTEX_ATTRIBUTES: [wgpu::VertexAttribute; 4] = wgpu::vertex_attr_array![
+    0 => Float32x3, 1 => Float32x3, 2 => Float32, 3 => Float32x2
+];
 
-/// Pipelines (visible and hidden parts), the colour-map bind group, and the
-/// uploaded surface.
+/// Largest distance (px) between the drawn sheet and the true one that the
+/// choice of a coarser mesh allows.
+pub const MAX_SHAPE_ERROR_PX: f32 = 0.5;
+
+/// One uploaded grid: its values as a texture (and the bind group with it),
+/// the shape error of each coarser mesh, the corners of its bounding box.
+#[derive(Debug)]
+struct Uploaded {
+    grid: FieldGrid,
+    standard_height_m: f32,
+    bind_group: wgpu::BindGroup,
+    errors_m: Vec<(usize, f32)>,
+    bounds: [Vec3; 8],
+    /// The mesh drawn now: its stride, vertices, indices and index count.
+    mesh: Option<(usize, wgpu::Buffer, wgpu::Buffer, u32)>,
+}
+
+/// Pipelines (visible and hidden parts), the bind group layout of the colour
+/// map and the value texture, and the uploaded surface.
 #[derive(Debug)]
 pub struct FieldPipeline {
     visible: wgpu::RenderPipeline,
     hidden: wgpu::RenderPipeline,
-    bind_group: wgpu::BindGroup,
-    buffers: Option<(wgpu::Buffer, wgpu::Buffer, u32)>,
+    layout: wgpu::BindGroupLayout,
+    lut_view: wgpu::TextureView,
+    lut_sampler: wgpu::Sampler,
+    uploaded: Option<Uploaded>,
 }
 
 impl FieldPipeline {
@@ -67,19 +89,18 @@ impl FieldPipeline {
         let module = shaders::module(device, "field.wgsl", shaders::FIELD_WGSL);
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("field layout"),
-            entries: &[texture_entry(0), sampler_entry(1)],
-        });
-        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("field bind group"),
-            layout: &layout,
             entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: wgpu::BindingResource::TextureView(lut_view),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: wgpu::BindingResource::Sampler(lut_sampler),
+                texture_entry(0),
+                sampler_entry(1),
+                wgpu::BindGroupLayoutEntry {
+                    binding: 2,
+                    visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+                    ty: wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                        multisampled: false,
+                    },
+                    count: None,
                 },
             ],
         });
@@ -136,15 +157,159 @@ impl FieldPipeline {
                 &FieldParams::VISIBLE,
             ),
             hidden: pipeline("field hidden", hidden_depth, &FieldParams::HIDDEN),
-            bind_group,
-            buffers: None,
+            layout,
+            lut_view: lut_view.clone(),
+            lut_sampler: lut_sampler.clone(),
+            uploaded: None,
         }
     }
 
-    /// Uploads a new surface (or clears it when the mesh is empty).
-    pub fn upload(&mut self, device: &wgpu::Device, mesh: &FieldMesh) {
+    /// Shows `grid` from now on (for a device of standard height
+    /// `standard_height_m`); does nothing when it is already shown, clears
+    /// the surface for an unusable grid or one too large for a texture.
+    pub fn set_grid(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        grid: &FieldGrid,
+        standard_height_m: f32,
+    ) {
+        if self
+            .uploaded
+            .as_ref()
+            .is_some_and(|u| u.standard_height_m == standard_height_m && u.grid == *grid)
+        {
+            return;
+        }
+        self.uploaded = None;
+        let max = device.limits().max_texture_dimension_2d as usize;
+        if !field_mesh::grid_is_usable(grid) || grid.nu > max || grid.nv > max {
+            return;
+        }
+        let size = wgpu::Extent3d {
+            width: grid.nu as u32,
+            height: grid.nv as u32,
+            depth_or_array_layers: 1,
+        };
+        let texture = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("field values"),
+            size,
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: wgpu::TextureFormat::R32Float,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+            view_formats: &[],
+        });
+        queue.write_texture(
+            texture.as_image_copy(),
+            bytemuck::cast_slice(&field_mesh::values(grid)),
+            wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(4 * size.width),
+                rows_per_image: Some(size.height),
+            },
+            size,
+        );
+        let values = texture.create_view(&wgpu::TextureViewDescriptor::default());
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("field bind group"),
+            layout: &self.layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: wgpu::BindingResource::TextureView(&self.lut_view),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: wgpu::BindingResource::Sampler(&self.lut_sampler),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: wgpu::BindingResource::TextureView(&values),
+                },
+            ],
+        });
+        let errors_m = field_mesh::STRIDES
+            .iter()
+            .map(|&s| {
+                (
+                    s,
+                    field_mesh::interpolation_error_m(grid, standard_height_m, s),
+                )
+            })
+            .collect();
+        let corner = |iu, iv| field_mesh::sample_world(grid, standard_height_m, iu, iv);
+        let (lo, hi) = [
+            corner(0, 0),
+            corner(grid.nu - 1, 0),
+            corner(0, grid.nv - 1),
+            corner(grid.nu - 1, grid.nv - 1),
+        ]
+        .iter()
+        .fold(
+            (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)),
+            |(lo, hi), p| (lo.min(*p), hi.max(*p)),
+        );
+        // An xy sheet rises by up to FIELD_LIFT_M with the value.
+        let hi = hi.max(lo + Vec3::Z * field_mesh::FIELD_LIFT_M);
+        let bounds = std::array::from_fn(|k| {
+            Vec3::new(
+                if k & 1 == 0 { lo.x } else { hi.x },
+                if k & 2 == 0 { lo.y } else { hi.y },
+                if k & 4 == 0 { lo.z } else { hi.z },
+            )
+        });
+        self.uploaded = Some(Uploaded {
+            grid: grid.clone(),
+            standard_height_m,
+            bind_group,
+            errors_m,
+            bounds,
+            mesh: None,
+        });
+    }
+
+    /// The stride of the mesh to draw for `camera` in an image `height_px`
+    /// tall: the coarsest whose shape stays within [`MAX_SHAPE_ERROR_PX`]
+    /// where the sheet comes closest to the camera; `None` without a grid.
+    pub fn stride_for(&self, camera: &OrbitCamera, height_px: u32) -> Option<usize> {
+        let u = self.uploaded.as_ref()?;
+        let (eye, forward) = (camera.eye(), camera.forward());
+        let nearest = u
+            .bounds
+            .iter()
+            .map(|p| (*p - eye).dot(forward))
+            .fold(f32::MAX, f32::min)
+            .max(camera.distance_m * 0.05)
+            .max(1e-4);
+        let focal_px = 0.5 * height_px as f32 / (0.5 * camera.fov_y_rad.clamp(0.01, 3.0)).tan();
+        let px_per_m = focal_px / nearest;
+        Some(
+            u.errors_m
+                .iter()
+                .filter(|(_, e)| e * px_per_m <= MAX_SHAPE_ERROR_PX)
+                .map(|(s, _)| *s)
+                .max()
+                .unwrap_or(1),
+        )
+    }
+
+    /// Makes the mesh drawn next the one [`Self::stride_for`] chooses,
+    /// building it when the stride changes.
+    pub fn prepare(&mut self, device: &wgpu::Device, camera: &OrbitCamera, height_px: u32) {
+        let Some(stride) = self.stride_for(camera, height_px) else {
+            return;
+        };
+        let Some(u) = self.uploaded.as_mut() else {
+            return;
+        };
+        if u.mesh.as_ref().is_some_and(|m| m.0 == stride) {
+            return;
+        }
+        let mesh = field_mesh::build_with_stride(&u.grid, u.standard_height_m, stride);
         if mesh.indices.is_empty() {
-            self.buffers = None;
+            u.mesh = None;
             return;
         }
         let vertices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
@@ -157,7 +322,7 @@ impl FieldPipeline {
             contents: bytemuck::cast_slice(&mesh.indices),
             usage: wgpu::BufferUsages::INDEX,
         });
-        self.buffers = Some((vertices, indices, mesh.indices.len() as u32));
+        u.mesh = Some((stride, vertices, indices, mesh.indices.len() as u32));
     }
 
     /// Records the draws of the uploaded surface, if any: first its parts
@@ -170,14 +335,18 @@ impl FieldPipeline {
         hidden: bool,
         visible: bool,
     ) {
-        let Some((vertices, indices, count)) = &self.buffers else {
+        let Some((bind_group, (_, vertices, indices, count))) = self
+            .uploaded
+            .as_ref()
+            .and_then(|u| Some((&u.bind_group, u.mesh.as_ref()?)))
+        else {
             return;
         };
         if !(hidden || visible) {
             return;
         }
         pass.set_bind_group(0, scene_bind_group, &[]);
-        pass.set_bind_group(1, &self.bind_group, &[]);
+        pass.set_bind_group(1, bind_group, &[]);
         pass.set_vertex_buffer(0, vertices.slice(..));
         pass.set_index_buffer(indices.slice(..), wgpu::IndexFormat::Uint32);
         for (pipeline, on) in [(&self.hidden, hidden), (&self.visible, visible)] {
@@ -213,6 +382,6 @@ mod tests {
     #[test]
     fn vertex_layout_covers_the_struct() {
         let last = VERTEX_ATTRIBUTES.last().expect("attributes");
-        assert_eq!(last.offset as usize + 4, std::mem::size_of::<FieldVertex>());
+        assert_eq!(last.offset as usize + 8, std::mem::size_of::<FieldVertex>());
     }
 }
