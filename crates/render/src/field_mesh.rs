@@ -41,10 +41,6 @@ pub struct FieldMesh {
     pub indices: Vec<u32>,
 }
 
-/// Steps (in samples) between the vertices of the coarser surfaces, finest
-/// first; the last sample of each row and column is always kept.
-pub const STRIDES: [usize; 10] = [1, 2, 3, 4, 6, 8, 12, 16, 32, 64];
-
 /// True when the grid's sizes and value count agree and it has at least 2x2 samples.
 pub fn grid_is_usable(grid: &FieldGrid) -> bool {
     grid.nu >= 2 && grid.nv >= 2 && grid.nu.checked_mul(grid.nv) == Some(grid.values.len())
@@ -97,34 +93,31 @@ pub fn peak_sample(grid: &FieldGrid) -> Option<(usize, usize)> {
     Some((i % grid.nu, i / grid.nu))
 }
 
-/// Builds the surface of `grid`; empty for an unusable grid.
+/// Builds the surface of `grid` through every sample; empty for an unusable
+/// grid.
 pub fn build(grid: &FieldGrid, standard_height_m: f32) -> FieldMesh {
-    build_with_stride(grid, standard_height_m, 1)
-}
-
-/// The sample indices 0, `stride`, 2 `stride`, ... and always `n - 1`.
-fn kept(n: usize, stride: usize) -> Vec<usize> {
-    let mut out: Vec<usize> = (0..n).step_by(stride.max(1)).collect();
-    if out.last() != Some(&(n - 1)) {
-        out.push(n - 1);
-    }
-    out
-}
-
-/// The surface of `grid` through every `stride`-th sample in each direction
-/// (and the last ones): the same sheet with fewer, larger cells. The value
-/// between the kept samples comes from the full grid in the shader, so only
-/// the shape is coarser ([`interpolation_error_m`] says by how much).
-pub fn build_with_stride(grid: &FieldGrid, standard_height_m: f32, stride: usize) -> FieldMesh {
     if !grid_is_usable(grid) {
+        return FieldMesh::default();
+    }
+    let all = |n: usize| (0..n).collect::<Vec<_>>();
+    build_on(grid, standard_height_m, &all(grid.nu), &all(grid.nv))
+}
+
+/// The surface of `grid` through the samples in columns `us` and rows `vs`
+/// (increasing, each from the first to the last sample): the same sheet
+/// with fewer, larger cells. The value between the kept samples comes from
+/// the full grid in the shader, so only the shape is coarser
+/// ([`interpolation_error_m`] says by how much). Empty for an unusable grid
+/// or fewer than two columns or rows.
+pub fn build_on(grid: &FieldGrid, standard_height_m: f32, us: &[usize], vs: &[usize]) -> FieldMesh {
+    if !grid_is_usable(grid) || us.len() < 2 || vs.len() < 2 {
         return FieldMesh::default();
     }
     let (nu, nv) = (grid.nu, grid.nv);
     let pos = |iu: usize, iv: usize| sample_world(grid, standard_height_m, iu, iv);
-    let (us, vs) = (kept(nu, stride), kept(nv, stride));
     let mut vertices = Vec::with_capacity(us.len() * vs.len());
-    for &iv in &vs {
-        for &iu in &us {
+    for &iv in vs {
+        for &iu in us {
             // Central differences along the grid give the surface tangents.
             let du = pos((iu + 1).min(nu - 1), iv) - pos(iu.saturating_sub(1), iv);
             let dv = pos(iu, (iv + 1).min(nv - 1)) - pos(iu, iv.saturating_sub(1));
@@ -150,15 +143,18 @@ pub fn build_with_stride(grid: &FieldGrid, standard_height_m: f32, stride: usize
 }
 
 /// Largest distance (m) between a sample of `grid` and the surface
-/// [`build_with_stride`] draws through fewer samples, at the same grid
+/// [`build_on`] draws through columns `us` and rows `vs`, at the same grid
 /// position; 0 for an unusable grid.
-pub fn interpolation_error_m(grid: &FieldGrid, standard_height_m: f32, stride: usize) -> f32 {
+pub fn interpolation_error_m(
+    grid: &FieldGrid,
+    standard_height_m: f32,
+    us: &[usize],
+    vs: &[usize],
+) -> f32 {
     if !grid_is_usable(grid) {
         return 0.0;
     }
-    let (nu, nv) = (grid.nu, grid.nv);
     let pos = |iu: usize, iv: usize| sample_world(grid, standard_height_m, iu, iv);
-    let (us, vs) = (kept(nu, stride), kept(nv, stride));
     let mut worst: f32 = 0.0;
     for rows in vs.windows(2) {
         for cols in us.windows(2) {
@@ -168,7 +164,7 @@ pub fn interpolation_error_m(grid: &FieldGrid, standard_height_m: f32, stride: u
                 for iu in u0..=u1 {
                     let fu = (iu - u0) as f32 / (u1 - u0) as f32;
                     let fv = (iv - v0) as f32 / (v1 - v0) as f32;
-                    // The cell's two triangles, as in `build_with_stride`.
+                    // The cell's two triangles, as in `build_on`.
                     let drawn = if fu >= fv {
                         p00 + fu * (p10 - p00) + fv * (p11 - p10)
                     } else {
@@ -180,6 +176,70 @@ pub fn interpolation_error_m(grid: &FieldGrid, standard_height_m: f32, stride: u
         }
     }
     worst
+}
+
+/// Greedy choice of kept indices 0..n: from each kept index, the farthest
+/// next one whose straight line stays within `tolerance` of everything in
+/// between (`deviation(i, j)` measures that).
+fn greedy(n: usize, tolerance: f32, deviation: impl Fn(usize, usize) -> f32) -> Vec<usize> {
+    let mut kept = vec![0];
+    let mut i = 0;
+    while i + 1 < n {
+        let mut j = i + 1;
+        while j + 1 < n && deviation(i, j + 1) <= tolerance {
+            j += 1;
+        }
+        kept.push(j);
+        i = j;
+    }
+    kept
+}
+
+/// Columns and rows of `grid` for a coarser surface whose shape stays
+/// within `tolerance_m` of the full one ([`interpolation_error_m`]): dense
+/// where the surface bends, sparse where it is flat. Every column and row
+/// for an unusable grid (nothing to drop), and for a tolerance of zero.
+pub fn kept_samples(
+    grid: &FieldGrid,
+    standard_height_m: f32,
+    tolerance_m: f32,
+) -> (Vec<usize>, Vec<usize>) {
+    let all = |n: usize| (0..n).collect::<Vec<_>>();
+    if !grid_is_usable(grid) || !(tolerance_m > 0.0) {
+        return (all(grid.nu), all(grid.nv));
+    }
+    let (nu, nv) = (grid.nu, grid.nv);
+    let points: Vec<Vec3> = (0..nv)
+        .flat_map(|iv| (0..nu).map(move |iu| sample_world(grid, standard_height_m, iu, iv)))
+        .collect();
+    let p = |iu: usize, iv: usize| points[iv * nu + iu];
+    // Worst distance of the samples between a and b from their chord, over
+    // every line of samples (rows for columns, columns for rows).
+    let chord = |lines: usize, at: &dyn Fn(usize, usize) -> Vec3, a: usize, b: usize| {
+        let mut worst: f32 = 0.0;
+        for line in 0..lines {
+            let (pa, pb) = (at(line, a), at(line, b));
+            for k in a + 1..b {
+                let f = (k - a) as f32 / (b - a) as f32;
+                worst = worst.max((at(line, k) - pa.lerp(pb, f)).length());
+            }
+        }
+        worst
+    };
+    let along_u = |iv: usize, iu: usize| p(iu, iv);
+    let along_v = |iu: usize, iv: usize| p(iu, iv);
+    // Each direction gets half the budget; the surface through both is
+    // checked, and the budget tightened in the rare case it is exceeded.
+    let mut budget = 0.5 * tolerance_m;
+    for _ in 0..6 {
+        let us = greedy(nu, budget, |a, b| chord(nv, &along_u, a, b));
+        let vs = greedy(nv, budget, |a, b| chord(nu, &along_v, a, b));
+        if interpolation_error_m(grid, standard_height_m, &us, &vs) <= tolerance_m {
+            return (us, vs);
+        }
+        budget *= 0.5;
+    }
+    (all(nu), all(nv))
 }
 
 /// The normalised value of every sample, row-major like the grid (the
@@ -257,9 +317,10 @@ mod tests {
     fn coarser_surfaces_keep_the_corners_and_bound_their_error() {
         let g = grid(Plane::Xy);
         let fine = build(&g, 0.06);
-        assert_eq!(interpolation_error_m(&g, 0.06, 1), 0.0);
-        let coarse = build_with_stride(&g, 0.06, 3);
-        // Samples 0, 3 and the last one, 4, in each direction.
+        let all = [0, 1, 2, 3, 4];
+        assert_eq!(build_on(&g, 0.06, &all, &all), fine);
+        assert_eq!(interpolation_error_m(&g, 0.06, &all, &all), 0.0);
+        let coarse = build_on(&g, 0.06, &[0, 3, 4], &[0, 3, 4]);
         assert_eq!(coarse.vertices.len(), 9);
         assert_eq!(coarse.indices.len(), 2 * 2 * 6);
         let corners = |m: &FieldMesh| {
@@ -269,18 +330,26 @@ mod tests {
         assert_eq!(coarse.vertices[4].grid, [3.0, 3.0]);
         // The peak (3, 2) is not a kept sample: the coarse sheet misses some
         // of its lift, and the error says so.
-        let err = interpolation_error_m(&g, 0.06, 3);
+        let err = interpolation_error_m(&g, 0.06, &[0, 3, 4], &[0, 3, 4]);
         assert!(
             err > 0.1 * FIELD_LIFT_M && err <= FIELD_LIFT_M + 1e-7,
             "{err}"
         );
-        // A flat (vertical) sheet is exact at any stride.
-        let flat = grid(Plane::Yz);
-        for stride in STRIDES {
-            assert!(interpolation_error_m(&flat, 0.06, stride) < 1e-7);
-            let m = build_with_stride(&flat, 0.06, stride);
-            assert!(!m.indices.is_empty() && m.indices.len() <= fine.indices.len());
+        // The chosen samples keep the peak's row and column, and the error
+        // within the tolerance, at any tolerance.
+        for tolerance in [0.0, 1e-5, 1e-4, 1e-3, 1e-2] {
+            let (us, vs) = kept_samples(&g, 0.06, tolerance);
+            assert!(interpolation_error_m(&g, 0.06, &us, &vs) <= tolerance);
+            assert_eq!((us[0], vs[0]), (0, 0));
+            assert_eq!((*us.last().unwrap(), *vs.last().unwrap()), (4, 4));
+            if tolerance < 0.5 * FIELD_LIFT_M {
+                assert!(us.contains(&3) && vs.contains(&2), "{us:?} {vs:?}");
+            }
         }
+        // A flat (vertical) sheet needs its corners only.
+        let flat = grid(Plane::Yz);
+        assert_eq!(kept_samples(&flat, 0.06, 1e-6), (vec![0, 4], vec![0, 4]));
+        assert_eq!(build_on(&flat, 0.06, &[0, 4], &[0, 4]).indices.len(), 6);
         assert_eq!(values(&g).len(), 25);
         assert_eq!(values(&g)[2 * 5 + 3], 1.0);
     }
@@ -290,7 +359,7 @@ mod tests {
         let mut g = grid(Plane::Xy);
         g.values.pop();
         assert!(build(&g, 0.06).indices.is_empty());
-        assert!(build_with_stride(&g, 0.06, 4).indices.is_empty());
+        assert!(build_on(&g, 0.06, &[0, 4], &[0, 4]).indices.is_empty());
         assert!(values(&g).is_empty());
         assert_eq!(peak_sample(&g), None);
         g.nu = 0;

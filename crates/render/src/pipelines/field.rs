@@ -51,17 +51,38 @@ const VERTEX_ATTRIBUTES: [wgpu::VertexAttribute; 4] = wgpu::vertex_attr_array![
 /// choice of a coarser mesh allows.
 pub const MAX_SHAPE_ERROR_PX: f32 = 0.5;
 
-/// One uploaded grid: its values as a texture (and the bind group with it),
-/// the shape error of each coarser mesh, the corners of its bounding box.
+/// One uploaded grid: its values as a texture (and the bind group with it)
+/// and the corners of its bounding box.
 #[derive(Debug)]
 struct Uploaded {
     grid: FieldGrid,
     standard_height_m: f32,
     bind_group: wgpu::BindGroup,
-    errors_m: Vec<(usize, f32)>,
     bounds: [Vec3; 8],
-    /// The mesh drawn now: its stride, vertices, indices and index count.
-    mesh: Option<(usize, wgpu::Buffer, wgpu::Buffer, u32)>,
+    /// The mesh drawn now: its [`tolerance_step`], vertices, indices and
+    /// index count.
+    mesh: Option<(i32, wgpu::Buffer, wgpu::Buffer, u32)>,
+}
+
+/// Shape tolerances are rounded down to powers of the square root of two
+/// (1 um times 2^(step / 2)), so the mesh is rebuilt only when the zoom
+/// changes by that much.
+pub fn tolerance_step(tolerance_m: f32) -> i32 {
+    if !(tolerance_m > 0.0) {
+        return i32::MIN;
+    }
+    (2.0 * (tolerance_m / 1e-6).log2())
+        .floor()
+        .clamp(-1000.0, 1000.0) as i32
+}
+
+/// The tolerance (m) of a [`tolerance_step`].
+pub fn step_tolerance_m(step: i32) -> f32 {
+    if step == i32::MIN {
+        0.0
+    } else {
+        1e-6 * (0.5 * step as f32).exp2()
+    }
 }
 
 /// Pipelines (visible and hidden parts), the bind group layout of the colour
@@ -230,15 +251,6 @@ impl FieldPipeline {
                 },
             ],
         });
-        let errors_m = field_mesh::STRIDES
-            .iter()
-            .map(|&s| {
-                (
-                    s,
-                    field_mesh::interpolation_error_m(grid, standard_height_m, s),
-                )
-            })
-            .collect();
         let corner = |iu, iv| field_mesh::sample_world(grid, standard_height_m, iu, iv);
         let (lo, hi) = [
             corner(0, 0),
@@ -264,16 +276,15 @@ impl FieldPipeline {
             grid: grid.clone(),
             standard_height_m,
             bind_group,
-            errors_m,
             bounds,
             mesh: None,
         });
     }
 
-    /// The stride of the mesh to draw for `camera` in an image `height_px`
-    /// tall: the coarsest whose shape stays within [`MAX_SHAPE_ERROR_PX`]
-    /// where the sheet comes closest to the camera; `None` without a grid.
-    pub fn stride_for(&self, camera: &OrbitCamera, height_px: u32) -> Option<usize> {
+    /// How far (m) the drawn sheet may deviate from the true one for
+    /// `camera` in an image `height_px` tall: [`MAX_SHAPE_ERROR_PX`] where
+    /// the sheet comes closest to the camera; `None` without a grid.
+    pub fn tolerance_m(&self, camera: &OrbitCamera, height_px: u32) -> Option<f32> {
         let u = self.uploaded.as_ref()?;
         let (eye, forward) = (camera.eye(), camera.forward());
         let nearest = u
@@ -284,30 +295,26 @@ impl FieldPipeline {
             .max(camera.distance_m * 0.05)
             .max(1e-4);
         let focal_px = 0.5 * height_px as f32 / (0.5 * camera.fov_y_rad.clamp(0.01, 3.0)).tan();
-        let px_per_m = focal_px / nearest;
-        Some(
-            u.errors_m
-                .iter()
-                .filter(|(_, e)| e * px_per_m <= MAX_SHAPE_ERROR_PX)
-                .map(|(s, _)| *s)
-                .max()
-                .unwrap_or(1),
-        )
+        Some(MAX_SHAPE_ERROR_PX * nearest / focal_px)
     }
 
-    /// Makes the mesh drawn next the one [`Self::stride_for`] chooses,
-    /// building it when the stride changes.
+    /// Makes the mesh drawn next as coarse as [`Self::tolerance_m`] allows
+    /// (see [`field_mesh::kept_samples`]), building it when the tolerance
+    /// changes by a [`tolerance_step`].
     pub fn prepare(&mut self, device: &wgpu::Device, camera: &OrbitCamera, height_px: u32) {
-        let Some(stride) = self.stride_for(camera, height_px) else {
+        let Some(tolerance_m) = self.tolerance_m(camera, height_px) else {
             return;
         };
         let Some(u) = self.uploaded.as_mut() else {
             return;
         };
-        if u.mesh.as_ref().is_some_and(|m| m.0 == stride) {
+        let step = tolerance_step(tolerance_m);
+        if u.mesh.as_ref().is_some_and(|m| m.0 == step) {
             return;
         }
-        let mesh = field_mesh::build_with_stride(&u.grid, u.standard_height_m, stride);
+        let (us, vs) =
+            field_mesh::kept_samples(&u.grid, u.standard_height_m, step_tolerance_m(step));
+        let mesh = field_mesh::build_on(&u.grid, u.standard_height_m, &us, &vs);
         if mesh.indices.is_empty() {
             u.mesh = None;
             return;
@@ -322,7 +329,15 @@ impl FieldPipeline {
             contents: bytemuck::cast_slice(&mesh.indices),
             usage: wgpu::BufferUsages::INDEX,
         });
-        u.mesh = Some((stride, vertices, indices, mesh.indices.len() as u32));
+        u.mesh = Some((step, vertices, indices, mesh.indices.len() as u32));
+    }
+
+    /// Triangles of the mesh drawn now (each pass draws them once).
+    pub fn triangle_count(&self) -> u32 {
+        self.uploaded
+            .as_ref()
+            .and_then(|u| u.mesh.as_ref())
+            .map_or(0, |m| m.3 / 3)
     }
 
     /// Records the draws of the uploaded surface, if any: first its parts
@@ -377,6 +392,19 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn tolerance_steps_round_down_by_at_most_a_square_root_of_two() {
+        for t in [1e-7f32, 3e-6, 1e-4, 2.5e-4, 0.01] {
+            let stepped = step_tolerance_m(tolerance_step(t));
+            assert!(
+                stepped <= t * 1.0001 && stepped > t / 1.4143,
+                "{t} -> {stepped}"
+            );
+        }
+        assert_eq!(step_tolerance_m(tolerance_step(0.0)), 0.0);
+        assert_eq!(step_tolerance_m(tolerance_step(f32::NAN)), 0.0);
     }
 
     #[test]
