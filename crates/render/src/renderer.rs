@@ -326,9 +326,58 @@ impl Renderer {
     ) -> Result<(), RenderError> {
         check_size(width, height, device.limits().max_texture_dimension_2d)?;
         self.prepare(device, queue, snapshot, camera, width, height)?;
-        let targets = match &self.targets {
+        let passes = self.passes;
+        let targets = match &mut self.targets {
             Some(t) => t,
             None => return Err(RenderError::Readback("render targets missing".into())),
+        };
+        // Single-sampled frames start from a copy of the background when the
+        // target allows it (drawn once per size), others draw it first.
+        let copy_background =
+            passes.background && targets.background_for(target_view.texture()).is_some();
+        if copy_background && !targets.background_drawn {
+            if let Some(background) = &targets.background {
+                let view = background.create_view(&wgpu::TextureViewDescriptor::default());
+                let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                    label: Some("background"),
+                    color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                        view: &view,
+                        depth_slice: None,
+                        resolve_target: None,
+                        ops: wgpu::Operations {
+                            load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                            store: wgpu::StoreOp::Store,
+                        },
+                    })],
+                    depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                        view: &targets.depth,
+                        depth_ops: Some(wgpu::Operations {
+                            load: wgpu::LoadOp::Clear(1.0),
+                            store: wgpu::StoreOp::Discard,
+                        }),
+                        stencil_ops: None,
+                    }),
+                    timestamp_writes: None,
+                    occlusion_query_set: None,
+                    multiview_mask: None,
+                });
+                pass.set_viewport(0.0, 0.0, width as f32, height as f32, 0.0, 1.0);
+                self.background.draw(&mut pass);
+            }
+            targets.background_drawn = true;
+        }
+        if copy_background && let Some(background) = targets.background_for(target_view.texture()) {
+            encoder.copy_texture_to_texture(
+                background.as_image_copy(),
+                target_view.texture().as_image_copy(),
+                background.size(),
+            );
+        }
+        let targets = &*targets;
+        let colour_load = if copy_background {
+            wgpu::LoadOp::Load
+        } else {
+            wgpu::LoadOp::Clear(wgpu::Color::BLACK)
         };
         let (view, resolve_target, store) = match &targets.msaa_colour {
             Some(msaa) => (msaa, Some(target_view), wgpu::StoreOp::Discard),
@@ -341,7 +390,7 @@ impl Renderer {
                 depth_slice: None,
                 resolve_target,
                 ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                    load: colour_load,
                     store,
                 },
             })],
@@ -358,8 +407,7 @@ impl Renderer {
             multiview_mask: None,
         });
         pass.set_viewport(0.0, 0.0, width as f32, height as f32, 0.0, 1.0);
-        let passes = self.passes;
-        if passes.background {
+        if passes.background && !copy_background {
             self.background.draw(&mut pass);
         }
         if passes.opaque {

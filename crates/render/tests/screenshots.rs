@@ -490,3 +490,91 @@ fn bad_sizes_are_refused_with_clear_errors() {
             .is_ok()
     );
 }
+
+/// Reads back a `width` x `height` RGBA8 texture that allows COPY_SRC.
+fn read_texture(gpu: &Gpu, texture: &wgpu::Texture) -> RgbaImage {
+    let size = texture.size();
+    let bytes_per_row = compliance_render::gpu::padded_bytes_per_row(size.width);
+    let buffer = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("test readback"),
+        size: bytes_per_row as u64 * size.height as u64,
+        usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+        mapped_at_creation: false,
+    });
+    let mut encoder = gpu
+        .device
+        .create_command_encoder(&wgpu::CommandEncoderDescriptor::default());
+    encoder.copy_texture_to_buffer(
+        texture.as_image_copy(),
+        wgpu::TexelCopyBufferInfo {
+            buffer: &buffer,
+            layout: wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(bytes_per_row),
+                rows_per_image: Some(size.height),
+            },
+        },
+        size,
+    );
+    gpu.queue.submit([encoder.finish()]);
+    buffer.map_async(wgpu::MapMode::Read, .., |r| r.expect("map"));
+    gpu.device
+        .poll(wgpu::PollType::wait_indefinitely())
+        .expect("poll");
+    let mapped = buffer.get_mapped_range(..).expect("mapped");
+    let mut pixels = Vec::new();
+    for row in mapped.chunks_exact(bytes_per_row as usize) {
+        pixels.extend_from_slice(&row[..(size.width * 4) as usize]);
+    }
+    RgbaImage::from_raw(size.width, size.height, pixels).expect("size")
+}
+
+#[test]
+fn copied_background_matches_a_drawn_one() {
+    // Single-sampled frames start from a copy of the background when the
+    // target can be copied into (render_rgba's can); a target that cannot
+    // gets it drawn. Both must give the same image.
+    let Some(gpu) = gpu() else { return };
+    let s = snapshot("fig7", 20.0);
+    let mut renderer = gpu.renderer(1).expect("renderer");
+    let copied = gpu
+        .render_rgba(&mut renderer, &s, &camera(), WIDTH, HEIGHT)
+        .expect("render");
+    let texture = gpu.device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("no COPY_DST"),
+        size: wgpu::Extent3d {
+            width: WIDTH,
+            height: HEIGHT,
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: compliance_render::OFFSCREEN_FORMAT,
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+        view_formats: &[],
+    });
+    let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+    renderer
+        .render(&gpu.device, &gpu.queue, &s, &camera(), &view, WIDTH, HEIGHT)
+        .expect("render");
+    let drawn = read_texture(gpu, &texture);
+    let differ = drawn
+        .pixels()
+        .zip(copied.pixels())
+        .filter(|(a, b)| a != b)
+        .count();
+    assert_eq!(differ, 0, "{differ} pixels differ");
+    // And the copy follows a change of size.
+    let small = gpu
+        .render_rgba(&mut renderer, &s, &camera(), 320, 180)
+        .expect("render");
+    let mut fresh = gpu.renderer(1).expect("renderer");
+    let small_fresh = gpu
+        .render_rgba(&mut fresh, &s, &camera(), 320, 180)
+        .expect("render");
+    assert!(
+        small == small_fresh,
+        "a resized frame differs from a fresh renderer's"
+    );
+}
