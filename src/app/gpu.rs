@@ -6,12 +6,20 @@ use std::sync::Arc;
 use anyhow::{Context, Result, anyhow, bail};
 use winit::window::Window;
 
-/// Format of the offscreen viewport texture the scene is drawn into. egui samples
-/// it through an `Rgba8Unorm` view (it expects gamma-encoded texels), the
-/// renderer writes through this sRGB view, so the colours come out right.
-pub const VIEWPORT_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
-/// The view format egui reads the viewport texture through.
-pub const VIEWPORT_SAMPLE_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+/// Formats of the offscreen viewport texture for a window whose surface is
+/// `surface_format`: the texture's own (sRGB: the renderer writes linear
+/// colours through it) and the non-sRGB view egui samples it through (egui
+/// expects gamma-encoded texels). The texture has the surface's channel order,
+/// so the lean painter can copy it into the surface instead of sampling it.
+pub fn viewport_formats(
+    surface_format: wgpu::TextureFormat,
+) -> (wgpu::TextureFormat, wgpu::TextureFormat) {
+    use wgpu::TextureFormat as F;
+    match surface_format.remove_srgb_suffix() {
+        F::Bgra8Unorm => (F::Bgra8UnormSrgb, F::Bgra8Unorm),
+        _ => (F::Rgba8UnormSrgb, F::Rgba8Unorm),
+    }
+}
 
 /// Device, queue and the window surface.
 pub struct Gpu {
@@ -101,11 +109,9 @@ impl Gpu {
             bail!("the window surface only offers {format:?}; an 8-bit RGBA/BGRA format is needed");
         }
         let surface_copy_src = caps.usages.contains(wgpu::TextureUsages::COPY_SRC);
-        let usage = if surface_copy_src {
-            wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC
-        } else {
-            wgpu::TextureUsages::RENDER_ATTACHMENT
-        };
+        // COPY_SRC for screenshots, COPY_DST for copying the 3D view in.
+        let usage = wgpu::TextureUsages::RENDER_ATTACHMENT
+            | (caps.usages & (wgpu::TextureUsages::COPY_SRC | wgpu::TextureUsages::COPY_DST));
         let size = window.inner_size();
         let config = wgpu::SurfaceConfiguration {
             usage,
@@ -273,7 +279,8 @@ impl ColourTarget {
             format,
             usage: wgpu::TextureUsages::RENDER_ATTACHMENT
                 | wgpu::TextureUsages::TEXTURE_BINDING
-                | wgpu::TextureUsages::COPY_SRC,
+                | wgpu::TextureUsages::COPY_SRC
+                | wgpu::TextureUsages::COPY_DST,
             view_formats,
         });
         let render_view = texture.create_view(&wgpu::TextureViewDescriptor::default());

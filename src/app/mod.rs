@@ -9,6 +9,7 @@
 mod editors;
 mod gpu;
 mod interaction;
+mod lean_painter;
 mod model;
 mod painter;
 mod panels;
@@ -17,6 +18,7 @@ mod recording;
 mod script;
 mod sim_driver;
 mod style;
+mod ui_draws;
 mod viewport;
 
 use std::path::PathBuf;
@@ -192,6 +194,7 @@ impl App {
             &gpu.device,
             &gpu.queue,
             &mut painter,
+            gpu.config.format,
             (w / 2, h / 2),
             viewport::default_sample_count(&gpu.adapter),
         )?;
@@ -445,8 +448,15 @@ fn draw(
     let mut commands = r
         .painter
         .prepare(device, queue, &mut encoder, jobs, size_px, ppp);
-    r.painter
-        .paint(&mut encoder, &view, CLEAR, jobs, size_px, ppp);
+    r.painter.paint(
+        &mut encoder,
+        &frame.texture,
+        &view,
+        CLEAR,
+        jobs,
+        size_px,
+        ppp,
+    );
     let recorded = match m.recording {
         Some(_) => Some(Readback::record(
             device,
@@ -470,8 +480,15 @@ fn draw(
                 r.gpu.config.format,
                 r.gpu.config.format,
             );
-            r.painter
-                .paint(&mut encoder, &target.render_view, CLEAR, jobs, size_px, ppp);
+            r.painter.paint(
+                &mut encoder,
+                &target.texture,
+                &target.render_view,
+                CLEAR,
+                jobs,
+                size_px,
+                ppp,
+            );
             Some(Readback::record(device, &mut encoder, &target.texture)?)
         }
     };

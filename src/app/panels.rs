@@ -304,7 +304,7 @@ fn readouts_panel(ui: &mut Ui, model: &mut Model, s: &Snapshot) {
         match recording {
             None => {
                 if ui
-                    .button("⏺ Record")
+                    .button("● Record")
                     .on_hover_text("the 3D view, 30 frames per simulated second")
                     .clicked()
                 {
@@ -312,7 +312,7 @@ fn readouts_panel(ui: &mut Ui, model: &mut Model, s: &Snapshot) {
                 }
             }
             Some(n) => {
-                if ui.button(format!("⏹ Stop ({n})")).clicked() {
+                if ui.button(format!("■ Stop ({n})")).clicked() {
                     model.stop_recording();
                 }
             }
@@ -360,7 +360,13 @@ fn viewport(ui: &mut Ui, model: &mut Model, snapshot: &Snapshot, slot: &mut View
         ((size.x * scale).round() as u32).max(1),
         ((size.y * scale).round() as u32).max(1),
     );
-    let (rect, response) = ui.allocate_exact_size(size, egui::Sense::click_and_drag());
+    let (allocated, response) = ui.allocate_exact_size(size, egui::Sense::click_and_drag());
+    // The image on whole pixels, so that at full 3D resolution each texel is
+    // one pixel (and the painter can copy the texture in instead of sampling it).
+    let rect = egui::Rect::from_min_size(
+        (allocated.min * ppp).round() / ppp,
+        egui::vec2(slot.wanted_px.0 as f32, slot.wanted_px.1 as f32) / scale,
+    );
     slot.rect = Some(rect);
     let uv = egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0));
     ui.painter()

@@ -52,3 +52,43 @@ pub fn install(ctx: &egui::Context) {
         v.selection.bg_fill = Color32::from_rgb(40, 96, 150);
     });
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every non-ASCII character in the UI's source code (outside comments),
+    /// such as the symbols on buttons, has a glyph in the bundled font: a
+    /// missing one would show as an empty box.
+    #[test]
+    fn every_symbol_in_the_ui_has_a_glyph() {
+        let ctx = egui::Context::default();
+        install(&ctx);
+        let _ = ctx.run_ui(egui::RawInput::default(), |_| {});
+        let sources = [
+            ("panels.rs", include_str!("panels.rs")),
+            ("editors.rs", include_str!("editors.rs")),
+            ("plots.rs", include_str!("plots.rs")),
+            ("mod.rs", include_str!("mod.rs")),
+            ("interaction.rs", include_str!("interaction.rs")),
+            ("model.rs", include_str!("model.rs")),
+        ];
+        let font = FontId::proportional(12.5);
+        let mut missing = Vec::new();
+        for (file, text) in sources {
+            for (n, line) in text.lines().enumerate() {
+                let code = line.split("//").next().unwrap_or("");
+                for c in code.chars().filter(|c| !c.is_ascii()) {
+                    if !ctx.fonts_mut(|f| f.has_glyph(&font, c)) {
+                        missing.push(format!("{file}:{}: {c:?} (U+{:04X})", n + 1, c as u32));
+                    }
+                }
+            }
+        }
+        assert!(
+            missing.is_empty(),
+            "characters without a glyph:\n{}",
+            missing.join("\n")
+        );
+    }
+}

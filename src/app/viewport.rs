@@ -5,7 +5,7 @@ use anyhow::{Context, Result};
 use compliance_render::{OrbitCamera, Renderer};
 use compliance_sim::Snapshot;
 
-use super::gpu::{ColourTarget, VIEWPORT_FORMAT, VIEWPORT_SAMPLE_FORMAT};
+use super::gpu::{ColourTarget, viewport_formats};
 use super::painter::UiPainter;
 
 /// MSAA samples of the scene: 4 on a GPU, 1 on a software rasteriser such as
@@ -29,35 +29,36 @@ pub struct Viewport {
     /// The egui texture showing the offscreen target.
     pub texture_id: egui::TextureId,
     filter: wgpu::FilterMode,
+    /// Texture and sample-view formats (see [`viewport_formats`]).
+    formats: (wgpu::TextureFormat, wgpu::TextureFormat),
     /// What the target shows now.
     shown: Option<(Snapshot, OrbitCamera)>,
 }
 
 impl Viewport {
-    /// Creates the scene renderer and a first target of `size` pixels.
+    /// Creates the scene renderer and a first target of `size` pixels, for a
+    /// window whose surface has `surface_format`.
     pub fn new(
         device: &wgpu::Device,
         queue: &wgpu::Queue,
         painter: &mut UiPainter,
+        surface_format: wgpu::TextureFormat,
         size: (u32, u32),
         sample_count: u32,
     ) -> Result<Self> {
-        let renderer = Renderer::new(device, queue, VIEWPORT_FORMAT, sample_count)
+        let formats = viewport_formats(surface_format);
+        let renderer = Renderer::new(device, queue, formats.0, sample_count)
             .context("cannot set up the 3D renderer")?;
-        let target = ColourTarget::new(
-            device,
-            "viewport",
-            size,
-            VIEWPORT_FORMAT,
-            VIEWPORT_SAMPLE_FORMAT,
-        );
+        let target = ColourTarget::new(device, "viewport", size, formats.0, formats.1);
         let filter = wgpu::FilterMode::Linear;
-        let texture_id = painter.register_native_texture(device, &target.sample_view, filter);
+        let texture_id =
+            painter.register_native_texture(device, &target.texture, &target.sample_view, filter);
         Ok(Self {
             renderer,
             target,
             texture_id,
             filter,
+            formats,
             shown: None,
         })
     }
@@ -94,17 +95,18 @@ impl Viewport {
             return;
         }
         if size != self.target.size {
-            self.target = ColourTarget::new(
-                device,
-                "viewport",
-                size,
-                VIEWPORT_FORMAT,
-                VIEWPORT_SAMPLE_FORMAT,
-            );
+            self.target =
+                ColourTarget::new(device, "viewport", size, self.formats.0, self.formats.1);
         }
         self.filter = filter;
         self.shown = None;
-        painter.update_native_texture(device, &self.target.sample_view, filter, self.texture_id);
+        painter.update_native_texture(
+            device,
+            &self.target.texture,
+            &self.target.sample_view,
+            filter,
+            self.texture_id,
+        );
     }
 
     /// Records the scene of `snapshot` into `encoder`, unless the target already

@@ -6,7 +6,8 @@
 //! `BENCH_MSAA=1` or `BENCH_MSAA=4` says otherwise. `BENCH_PASSES=1` adds
 //! what each pass costs: the median frame time with that pass left out,
 //! measured interleaved with full frames so that a busy machine skews both
-//! alike. Without a GPU adapter it prints a warning and exits successfully.
+//! alike. `BENCH_SIZES=739x494,...` measures other sizes (that one is the
+//! desktop app's 3D view in a 1280x720 window). Without a GPU adapter it prints a warning and exits successfully.
 
 use std::time::{Duration, Instant};
 
@@ -50,7 +51,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let frames = if quick { 2 } else { FRAMES };
 
     let mut last = None;
-    for (width, height) in [(1280u32, 720u32), (640, 360)] {
+    // BENCH_SIZES=WxH,WxH replaces the two standard sizes (e.g. the app's 3D view).
+    let sizes: Vec<(u32, u32)> = match std::env::var("BENCH_SIZES") {
+        Ok(list) => list
+            .split(',')
+            .filter_map(|s| {
+                let (w, h) = s.trim().split_once('x')?;
+                Some((w.parse().ok()?, h.parse().ok()?))
+            })
+            .collect(),
+        Err(_) => vec![(1280, 720), (640, 360)],
+    };
+    for (width, height) in sizes {
         for _ in 0..WARM_UP {
             gpu.render_rgba(&mut renderer, &snapshot, &camera, width, height)?;
         }

@@ -21,12 +21,18 @@ pub const BACKGROUND_WGSL: &str = include_str!("../../../shaders/background.wgsl
 /// The 2D overlay: panels, text, colour bar.
 pub const OVERLAY_WGSL: &str = include_str!("../../../shaders/overlay.wgsl");
 
+/// The desktop app's lean egui painter (2D textured and solid triangles).
+/// It lives here so that every WGSL file of the project is validated by the
+/// same naga test; the render crate itself does not use it.
+pub const UI_WGSL: &str = include_str!("../../../shaders/ui.wgsl");
+
 /// Every complete shader module, by name.
-pub const ALL: [(&str, &str); 4] = [
+pub const ALL: [(&str, &str); 5] = [
     ("mesh", MESH_WGSL),
     ("field", FIELD_WGSL),
     ("background", BACKGROUND_WGSL),
     ("overlay", OVERLAY_WGSL),
+    ("ui", UI_WGSL),
 ];
 
 /// Creates a shader module from WGSL source.
