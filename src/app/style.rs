@@ -50,6 +50,19 @@ pub fn install(ctx: &egui::Context) {
         v.faint_bg_color = Color32::from_rgb(34, 37, 42);
         v.window_fill = Color32::from_rgb(32, 35, 40);
         v.selection.bg_fill = Color32::from_rgb(40, 96, 150);
+        // Square widget frames: a rounded one tessellates into about four
+        // times the triangles (corner arcs, each feathered and stroked), and
+        // triangles are what a software rasteriser pays for. At 1280x720 the
+        // whole UI went from 8589 to 4537 triangles per frame.
+        for w in [
+            &mut v.widgets.noninteractive,
+            &mut v.widgets.inactive,
+            &mut v.widgets.hovered,
+            &mut v.widgets.active,
+            &mut v.widgets.open,
+        ] {
+            w.corner_radius = egui::CornerRadius::ZERO;
+        }
     });
 }
 
