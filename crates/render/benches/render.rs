@@ -7,12 +7,15 @@
 //! what each pass costs: the median frame time with that pass left out,
 //! measured interleaved with full frames so that a busy machine skews both
 //! alike. `BENCH_SIZES=739x494,...` measures other sizes (that one is the
-//! desktop app's 3D view in a 1280x720 window). Without a GPU adapter it prints a warning and exits successfully.
+//! desktop app's 3D view in a 1280x720 window). Each size also prints the
+//! device's mesh triangles per frame at the level of detail chosen for it.
+//! Without a GPU adapter it prints a warning and exits successfully.
 
 use std::time::{Duration, Instant};
 
-use compliance_render::{Gpu, OrbitCamera, Passes};
-use compliance_sim::{Scenario, Simulation};
+use compliance_render::mesh::Shape;
+use compliance_render::{Gpu, OrbitCamera, Passes, device_model, renderer};
+use compliance_sim::{Scenario, Simulation, Snapshot};
 
 const WARM_UP: usize = 3;
 const FRAMES: usize = 30;
@@ -24,6 +27,24 @@ fn median(mut samples: Vec<Duration>) -> Duration {
 
 fn ms(d: Duration) -> f64 {
     d.as_secs_f64() * 1e3
+}
+
+/// Triangles of the device's meshes per frame (opaque and translucent) at
+/// an image `height` tall, as the renderer's level of detail picks them, and
+/// the number of trail tubes among the parts.
+fn scene_triangles(snapshot: &Snapshot, camera: &OrbitCamera, height: u32) -> String {
+    let parts = device_model::build(snapshot, camera);
+    let (_, batches) = renderer::draw_list(&parts, camera, height);
+    let mut triangles = [0usize; 2];
+    for b in &batches {
+        let per_instance = b.shape.mesh_with(b.segments).indices.len() / 3;
+        triangles[b.translucent as usize] += per_instance * b.instances.len();
+    }
+    let tubes = parts.iter().filter(|p| p.shape == Shape::Tube).count();
+    format!(
+        "mesh triangles: {} opaque, {} translucent ({} tubes)",
+        triangles[0], triangles[1], tubes
+    )
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -76,6 +97,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             }
         }
         let m = median(samples);
+        println!("  {}", scene_triangles(&snapshot, &camera, height));
         println!(
             "render+readback {width}x{height} {samples_per_pixel}x MSAA: median {:.2} ms ({:.1} fps) over {frames} frames",
             ms(m),

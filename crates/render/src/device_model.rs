@@ -12,6 +12,7 @@ use crate::OrbitCamera;
 use crate::mesh::Shape;
 use crate::pipelines::mesh::{Instance, Material};
 use crate::pipelines::srgb_hex;
+use crate::trail;
 
 /// Force arrow length per newton (m/N).
 pub const FORCE_ARROW_M_PER_N: f32 = 0.006;
@@ -51,6 +52,14 @@ const TRAIL_COLOUR: u32 = 0xff9f43;
 const TRAIL_OLD_COLOUR: u32 = 0x7a4a22;
 /// At most this many trail segments are drawn (older points are thinned).
 const TRAIL_MAX_SEGMENTS: usize = 600;
+/// Radius of the trail's tube (m).
+pub const TRAIL_RADIUS_M: f32 = 0.00045;
+/// How far (in tube radii) the simplified trail may deviate from the
+/// contact points: a fifth of the radius cannot be seen at any zoom.
+const TRAIL_TOLERANCE_RADII: f32 = 0.2;
+/// The trail is drawn in at least this many pieces (when it has as many
+/// points), so that its old-to-new colour fade shows no steps.
+const TRAIL_FADE_STEPS: usize = 64;
 
 /// One placed shape.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -309,10 +318,19 @@ pub fn build(snapshot: &Snapshot, camera: &OrbitCamera) -> Vec<Part> {
         if points.last() != trail.last() {
             points.extend(trail.last().copied());
         }
+        // Straight stretches drawn as one tube each (invisibly: within a
+        // fifth of the tube's radius), but in at least TRAIL_FADE_STEPS
+        // pieces so that the colour fades smoothly.
+        let n = points.len() - 1;
+        let kept = trail::simplify(
+            &points,
+            TRAIL_TOLERANCE_RADII * TRAIL_RADIUS_M,
+            (n / TRAIL_FADE_STEPS).max(1),
+        );
         let (old, new) = (srgb_hex(TRAIL_OLD_COLOUR, 1.0), srgb_hex(TRAIL_COLOUR, 1.0));
-        let n = points.len().max(2) - 1;
-        for (k, w) in points.windows(2).enumerate() {
-            let a = (k as f32 + 1.0) / n as f32;
+        for w in kept.windows(2) {
+            // The colour of the segment's newer end, by its age along the trail.
+            let a = w[1] as f32 / n as f32;
             let colour = std::array::from_fn(|c| {
                 if c == 3 {
                     1.0
@@ -321,7 +339,12 @@ pub fn build(snapshot: &Snapshot, camera: &OrbitCamera) -> Vec<Part> {
                 }
             });
             let lift = Vec3::Z * 0.0004;
-            p.line(w[0] + lift, w[1] + lift, 0.00045, colour);
+            p.line(
+                points[w[0]] + lift,
+                points[w[1]] + lift,
+                TRAIL_RADIUS_M,
+                colour,
+            );
         }
     }
 
@@ -461,6 +484,55 @@ mod tests {
             [Shape::Cylinder, Shape::Capsule],
             "the shadow and the fingertip are translucent"
         );
+    }
+
+    #[test]
+    fn trail_is_simplified_but_ends_at_the_newest_point_and_fades_smoothly() {
+        let s = snapshot(30.0);
+        let trail: Vec<Vec3> = s.trail_world_m.iter().map(|q| v3(*q)).collect();
+        assert!(trail.len() > 4 * TRAIL_FADE_STEPS, "a long trail");
+        let parts = build(&s, &OrbitCamera::default());
+        let tubes: Vec<&Part> = parts
+            .iter()
+            .filter(|p| {
+                p.shape == Shape::Tube
+                    && (Vec3::from_slice(&p.instance.world_from_model[0][..3]).length()
+                        - TRAIL_RADIUS_M)
+                        .abs()
+                        < 1e-7
+            })
+            .collect();
+        assert!(
+            (TRAIL_FADE_STEPS..trail.len() / 2).contains(&tubes.len()),
+            "{} tubes for {} points",
+            tubes.len(),
+            trail.len()
+        );
+        let lift = Vec3::Z * 0.0004;
+        let (first, _) = end_of(tubes[0]);
+        let (_, last) = end_of(tubes[tubes.len() - 1]);
+        assert!((first - lift - trail[0]).length() < 1e-6);
+        assert!((last - lift - trail[trail.len() - 1]).length() < 1e-6);
+        // Joined end to end, each within tolerance of the trail, and the
+        // colour brightening from old to new in small steps.
+        for w in tubes.windows(2) {
+            assert!((end_of(w[0]).1 - end_of(w[1]).0).length() < 1e-6);
+            let (a, b) = (w[0].instance.colour, w[1].instance.colour);
+            assert!(b[0] > a[0] && b[0] - a[0] < 0.05, "{a:?} -> {b:?}");
+        }
+        for p in &trail {
+            let d = tubes
+                .iter()
+                .map(|t| {
+                    let (a, b) = end_of(t);
+                    crate::trail::distance_to_segment(*p + lift, a, b)
+                })
+                .fold(f32::MAX, f32::min);
+            assert!(
+                d <= TRAIL_TOLERANCE_RADII * TRAIL_RADIUS_M + 1e-6,
+                "{p} {d}"
+            );
+        }
     }
 
     #[test]

@@ -43,6 +43,7 @@ pub mod renderer;
 pub mod shaders;
 pub mod targets;
 pub mod text;
+pub mod trail;
 
 pub use camera::OrbitCamera;
 pub use error::RenderError;

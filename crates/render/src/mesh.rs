@@ -34,7 +34,7 @@ pub enum Shape {
     /// Radius 1, hemisphere centres at z = 0 and z = [`CAPSULE_LENGTH`].
     Capsule,
     /// A low-poly open cylinder (radius 1, z from 0 to 1) for thin lines
-    /// such as the trail, where hundreds are drawn.
+    /// such as the trail, where many are drawn.
     Tube,
 }
 
