@@ -13,7 +13,7 @@
 
 use std::time::{Duration, Instant};
 
-use compliance_render::mesh::Shape;
+use compliance_render::mesh::{self, Shape};
 use compliance_render::{Gpu, OrbitCamera, Passes, device_model, renderer};
 use compliance_sim::{Scenario, Simulation, Snapshot};
 
@@ -32,9 +32,15 @@ fn ms(d: Duration) -> f64 {
 /// Triangles of the device's meshes per frame (opaque and translucent) at
 /// an image `height` tall, as the renderer's level of detail picks them, and
 /// the number of trail tubes among the parts.
-fn scene_triangles(snapshot: &Snapshot, camera: &OrbitCamera, height: u32) -> String {
+fn scene_triangles(
+    snapshot: &Snapshot,
+    camera: &OrbitCamera,
+    height: u32,
+    samples_per_pixel: u32,
+) -> String {
     let parts = device_model::build(snapshot, camera);
-    let (_, batches) = renderer::draw_list(&parts, camera, height);
+    let max_error_px = mesh::max_silhouette_error_px(samples_per_pixel);
+    let (_, batches) = renderer::draw_list(&parts, camera, height, max_error_px);
     let mut triangles = [0usize; 2];
     for b in &batches {
         let per_instance = b.shape.mesh_with(b.segments).indices.len() / 3;
@@ -97,7 +103,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             }
         }
         let m = median(samples);
-        println!("  {}", scene_triangles(&snapshot, &camera, height));
+        println!(
+            "  {}",
+            scene_triangles(&snapshot, &camera, height, samples_per_pixel)
+        );
         println!(
             "render+readback {width}x{height} {samples_per_pixel}x MSAA: median {:.2} ms ({:.1} fps) over {frames} frames",
             ms(m),

@@ -84,23 +84,21 @@ impl Shape {
     }
 
     /// The coarsest stored tessellation whose silhouette stays within
-    /// [`MAX_SILHOUETTE_ERROR_PX`] of the true circle when the shape's radius
-    /// spans `radius_px` pixels on screen; full detail for NaN or infinity.
+    /// `max_error_px` of the true circle when the shape's radius spans
+    /// `radius_px` pixels on screen; full detail for NaN or infinity.
+    /// [`max_silhouette_error_px`] gives the tolerance for a sample count.
     ///
     /// A polygon of n segments around a circle of radius r deviates from it
     /// by r (1 - cos(pi / n)). Small parts (joints, rods, trail tubes) then
     /// need far fewer triangles than the full-detail meshes give them, and
     /// tiny triangles cost a software rasteriser dearly.
-    pub fn segments_for_radius_px(self, radius_px: f32) -> u32 {
+    pub fn segments_for_radius_px(self, radius_px: f32, max_error_px: f32) -> u32 {
         let max = self.max_segments();
         if !radius_px.is_finite() {
             return max;
         }
         self.segment_levels()
-            .find(|&n| {
-                radius_px * (1.0 - (std::f32::consts::PI / n as f32).cos())
-                    <= MAX_SILHOUETTE_ERROR_PX
-            })
+            .find(|&n| radius_px * (1.0 - (std::f32::consts::PI / n as f32).cos()) <= max_error_px)
             .unwrap_or(max)
     }
 }
@@ -109,8 +107,28 @@ impl Shape {
 pub const SEGMENT_LEVELS: [u32; 7] = [6, 8, 12, 16, 24, 32, 48];
 
 /// Largest distance (px) between a part's drawn silhouette and the true one
-/// that the level of detail allows.
-pub const MAX_SILHOUETTE_ERROR_PX: f32 = 0.3;
+/// that the level of detail allows with multisampling: edges are smoothed
+/// over four coverage levels per pixel, so a polygon's corners would show
+/// from about a third of a pixel on.
+pub const MAX_SILHOUETTE_ERROR_PX_MSAA: f32 = 0.3;
+
+/// The same for single-sampled frames (the default on software
+/// rasterisers): every edge pixel is either in or out by its centre, so the
+/// drawn edge already steps up to half a pixel off the true one, and a
+/// polygon within half a pixel of the circle only moves those steps; it
+/// cannot be told from it.
+pub const MAX_SILHOUETTE_ERROR_PX_ALIASED: f32 = 0.5;
+
+/// The silhouette tolerance (px) of the level of detail for frames with
+/// `sample_count` samples per pixel: [`MAX_SILHOUETTE_ERROR_PX_ALIASED`] for
+/// one (or zero), [`MAX_SILHOUETTE_ERROR_PX_MSAA`] for more.
+pub fn max_silhouette_error_px(sample_count: u32) -> f32 {
+    if sample_count > 1 {
+        MAX_SILHOUETTE_ERROR_PX_MSAA
+    } else {
+        MAX_SILHOUETTE_ERROR_PX_ALIASED
+    }
+}
 
 /// Distance between the capsule's two hemisphere centres, in radii.
 pub const CAPSULE_LENGTH: f32 = 3.0;
@@ -370,21 +388,62 @@ mod tests {
 
     #[test]
     fn detail_grows_with_the_size_on_screen() {
-        for shape in Shape::ALL {
-            let mut last = 0;
-            for r in [0.0, 0.5, 2.0, 8.0, 20.0, 60.0, 200.0, 1000.0, 1e6] {
-                let n = shape.segments_for_radius_px(r);
-                assert!(n >= last, "{shape:?} at {r} px");
-                assert!(shape.segment_levels().any(|m| m == n));
-                last = n;
+        for samples in [1, 4] {
+            let tolerance = max_silhouette_error_px(samples);
+            for shape in Shape::ALL {
+                let mut last = 0;
+                for r in [0.0, 0.5, 2.0, 8.0, 20.0, 60.0, 200.0, 1000.0, 1e6] {
+                    let n = shape.segments_for_radius_px(r, tolerance);
+                    assert!(n >= last, "{shape:?} at {r} px");
+                    assert!(shape.segment_levels().any(|m| m == n));
+                    last = n;
+                }
+                assert_eq!(last, shape.max_segments(), "{shape:?} at full size");
+                assert_eq!(
+                    shape.segments_for_radius_px(f32::NAN, tolerance),
+                    shape.max_segments()
+                );
+                assert_eq!(
+                    shape.segments_for_radius_px(0.0, tolerance),
+                    SEGMENT_LEVELS[0]
+                );
             }
-            assert_eq!(last, shape.max_segments(), "{shape:?} at full size");
-            assert_eq!(shape.segments_for_radius_px(f32::NAN), shape.max_segments());
-            assert_eq!(shape.segments_for_radius_px(0.0), SEGMENT_LEVELS[0]);
         }
-        // A joint sphere ~14 px across its radius: the silhouette error bound holds.
-        let n = Shape::Sphere.segments_for_radius_px(14.0);
-        assert!(n < 32 && 14.0 * (1.0 - (std::f32::consts::PI / n as f32).cos()) <= 0.3);
+    }
+
+    #[test]
+    fn silhouette_tolerance_follows_the_sample_count() {
+        assert_eq!(max_silhouette_error_px(4), 0.3);
+        assert_eq!(max_silhouette_error_px(1), 0.5);
+        assert_eq!(max_silhouette_error_px(0), 0.5);
+        let error = |r: f32, n: u32| r * (1.0 - (std::f32::consts::PI / n as f32).cos());
+        // A joint sphere ~14 px across its radius: the bound holds at both
+        // tolerances, and single-sampled frames get the coarser sphere.
+        let (aliased, msaa) = (
+            Shape::Sphere.segments_for_radius_px(14.0, max_silhouette_error_px(1)),
+            Shape::Sphere.segments_for_radius_px(14.0, max_silhouette_error_px(4)),
+        );
+        assert!(error(14.0, msaa) <= 0.3 && error(14.0, aliased) <= 0.5);
+        assert!(aliased < msaa && msaa < 32, "{aliased} / {msaa}");
+        // Never finer without MSAA, and each the coarsest that meets its bound.
+        for shape in Shape::ALL {
+            for r in (0..400).map(|i| i as f32 * 0.37) {
+                for samples in [1, 4] {
+                    let tolerance = max_silhouette_error_px(samples);
+                    let n = shape.segments_for_radius_px(r, tolerance);
+                    if n < shape.max_segments() {
+                        assert!(error(r, n) <= tolerance, "{shape:?} {r} px {n}");
+                    }
+                    if let Some(coarser) = shape.segment_levels().take_while(|&m| m < n).last() {
+                        assert!(error(r, coarser) > tolerance, "{shape:?} {r} px {n}");
+                    }
+                }
+                assert!(
+                    shape.segments_for_radius_px(r, max_silhouette_error_px(1))
+                        <= shape.segments_for_radius_px(r, max_silhouette_error_px(4))
+                );
+            }
+        }
     }
 
     #[test]

@@ -9,7 +9,7 @@ use crate::error::check_size;
 use glam::{Mat4, Vec3};
 
 use crate::device_model::Part;
-use crate::mesh::{CAPSULE_LENGTH, MeshLibrary, Shape};
+use crate::mesh::{self, CAPSULE_LENGTH, MeshLibrary, Shape};
 use crate::pipelines::background::BackgroundPipeline;
 use crate::pipelines::field::FieldPipeline;
 use crate::pipelines::mesh::{Instance, MeshPipeline};
@@ -58,13 +58,15 @@ pub fn radius_px(part: &Part, camera: &OrbitCamera, height_px: u32) -> f32 {
 
 /// The instances in draw order and the batches over them: opaque before
 /// translucent, grouped by shape and level of detail (each part as finely
-/// tessellated as its size on screen needs), opaque parts nearest first so
-/// that the depth test spares shading what they hide; translucent parts keep
-/// their order.
+/// tessellated as its size on screen needs for silhouettes within
+/// `max_error_px`, see [`mesh::max_silhouette_error_px`]), opaque parts
+/// nearest first so that the depth test spares shading what they hide;
+/// translucent parts keep their order.
 pub fn draw_list(
     parts: &[Part],
     camera: &OrbitCamera,
     height_px: u32,
+    max_error_px: f32,
 ) -> (Vec<Instance>, Vec<Batch>) {
     let (eye, forward) = (camera.eye(), camera.forward());
     let mut keyed: Vec<(bool, Shape, u32, f32, &Part)> = parts
@@ -72,7 +74,7 @@ pub fn draw_list(
         .map(|p| {
             let segments = p
                 .shape
-                .segments_for_radius_px(radius_px(p, camera, height_px));
+                .segments_for_radius_px(radius_px(p, camera, height_px), max_error_px);
             let centre = Vec3::from_slice(&p.instance.world_from_model[3][..3]);
             let depth = if p.translucent {
                 0.0
@@ -468,7 +470,9 @@ impl Renderer {
             .update(queue, &SceneUniforms::new(camera, aspect));
 
         let parts = device_model::build(snapshot, camera);
-        let (instances, batches) = draw_list(&parts, camera, height);
+        // Coarser parts where aliased edges would hide the difference.
+        let max_error_px = mesh::max_silhouette_error_px(self.sample_count);
+        let (instances, batches) = draw_list(&parts, camera, height, max_error_px);
         self.batches = batches;
         let bytes: &[u8] = bytemuck::cast_slice(&instances);
         if self
@@ -591,4 +595,56 @@ fn create_lut(device: &wgpu::Device, queue: &wgpu::Queue) -> (wgpu::Texture, wgp
     );
     let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
     (texture, view)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn triangles(batches: &[Batch]) -> usize {
+        batches
+            .iter()
+            .map(|b| b.shape.mesh_with(b.segments).indices.len() / 3 * b.instances.len())
+            .sum()
+    }
+
+    #[test]
+    fn single_sampled_frames_draw_coarser_parts_than_msaa_ones() {
+        let mut sim =
+            compliance_sim::Simulation::new(compliance_sim::Scenario::load("fig7").expect("fig7"));
+        sim.run_until(20.0);
+        let camera = OrbitCamera::default();
+        let parts = device_model::build(&sim.snapshot(), &camera);
+        let list =
+            |samples: u32| draw_list(&parts, &camera, 494, mesh::max_silhouette_error_px(samples));
+        let ((aliased_instances, aliased), (msaa_instances, msaa)) = (list(1), list(4));
+        assert_eq!(aliased_instances.len(), parts.len(), "every part drawn");
+        assert_eq!(msaa_instances.len(), parts.len());
+        // Per part: never finer without MSAA.
+        let segments_of = |instances: &[Instance], batches: &[Batch], part: &Part| {
+            let i = instances
+                .iter()
+                .position(|inst| inst == &part.instance)
+                .expect("part drawn") as u32;
+            batches
+                .iter()
+                .find(|b| b.instances.contains(&i))
+                .expect("in a batch")
+                .segments
+        };
+        for part in &parts {
+            assert!(
+                segments_of(&aliased_instances, &aliased, part)
+                    <= segments_of(&msaa_instances, &msaa, part),
+                "{:?}",
+                part.shape
+            );
+        }
+        assert!(
+            triangles(&aliased) < triangles(&msaa),
+            "{} vs {}",
+            triangles(&aliased),
+            triangles(&msaa)
+        );
+    }
 }
