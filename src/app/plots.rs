@@ -9,8 +9,11 @@ use egui_plot::{Corner, Legend, Line, Plot, PlotPoints};
 
 /// Length of the scrolling window (s of simulated time).
 pub const WINDOW_S: f64 = 20.0;
-/// Most points drawn per line (denser data is decimated; a plot is ~400 px wide).
-const MAX_POINTS: usize = 400;
+/// Each line keeps its lowest and its highest sample per this many pixels of
+/// plot width: the envelope of a noisy signal survives (plain thinning would
+/// alias it), and a line has at most two thirds of a point per pixel, which
+/// keeps its triangles (what a software rasteriser pays for) in check.
+const BUCKET_PX: f32 = 3.0;
 
 /// True-force colour (as the render crate draws its arrow).
 pub fn true_colour() -> Color32 {
@@ -27,28 +30,61 @@ pub fn hex(c: u32) -> Color32 {
     Color32::from_rgb((c >> 16) as u8, (c >> 8) as u8, c as u8)
 }
 
-/// The samples of the last [`WINDOW_S`], thinned to at most [`MAX_POINTS`].
+/// The samples of the last [`WINDOW_S`].
 fn window(history: &VecDeque<Sample>) -> Vec<&Sample> {
     let Some(last) = history.back() else {
         return Vec::new();
     };
     let t0 = last.t_s - WINDOW_S;
     let start = history.partition_point(|s| s.t_s < t0);
-    let n = history.len() - start;
-    let stride = n.div_ceil(MAX_POINTS).max(1);
-    let mut out: Vec<&Sample> = history.range(start..).step_by(stride).collect();
-    if n > 0 && !(n - 1).is_multiple_of(stride) {
-        out.push(last);
-    }
-    out
+    history.range(start..).collect()
 }
 
-fn series(samples: &[&Sample], f: impl Fn(&Sample) -> f64) -> PlotPoints<'static> {
-    samples
+/// `f` of `samples` (in time order) as plot points, reduced to the lowest and
+/// highest finite value per time bucket of `bucket_s`, in time order, plus
+/// the last sample; non-finite values are left out.
+fn series(samples: &[&Sample], bucket_s: f64, f: impl Fn(&Sample) -> f64) -> PlotPoints<'static> {
+    let mut out: Vec<[f64; 2]> = Vec::new();
+    let mut bucket: Option<(i64, [f64; 2], [f64; 2])> = None;
+    let flush = |out: &mut Vec<[f64; 2]>, (_, lo, hi): (i64, [f64; 2], [f64; 2])| {
+        let (a, b) = if lo[0] <= hi[0] { (lo, hi) } else { (hi, lo) };
+        out.push(a);
+        if b != a {
+            out.push(b);
+        }
+    };
+    for s in samples {
+        let p = [s.t_s, f(s)];
+        if !p[1].is_finite() {
+            continue;
+        }
+        let k = (s.t_s / bucket_s.max(1e-9)).floor() as i64;
+        bucket = match bucket {
+            Some((kb, lo, hi)) if kb == k => Some((
+                k,
+                if p[1] < lo[1] { p } else { lo },
+                if p[1] > hi[1] { p } else { hi },
+            )),
+            Some(done) => {
+                flush(&mut out, done);
+                Some((k, p, p))
+            }
+            None => Some((k, p, p)),
+        };
+    }
+    if let Some(done) = bucket {
+        flush(&mut out, done);
+    }
+    if let Some(last) = samples
         .iter()
+        .rev()
         .map(|s| [s.t_s, f(s)])
-        .filter(|p| p[1].is_finite())
-        .collect()
+        .find(|p| p[1].is_finite())
+        && out.last() != Some(&last)
+    {
+        out.push(last);
+    }
+    out.into()
 }
 
 /// Draws the three plots side by side in `ui`, for `axis` (the displayed one);
@@ -56,6 +92,9 @@ fn series(samples: &[&Sample], f: impl Fn(&Sample) -> f64) -> PlotPoints<'static
 /// stiffness plot's scale (realised stiffness is wild at tiny displacements).
 pub fn show(ui: &mut Ui, history: &VecDeque<Sample>, axis: Axis, k_range: [f32; 2]) {
     let samples = window(history);
+    // Each plot is a third of the width; its time axis spans WINDOW_S.
+    let plot_px = (ui.available_width() / 3.0 * ui.pixels_per_point()).max(30.0);
+    let bucket_s = WINDOW_S * f64::from(BUCKET_PX / plot_px);
     let t_end = history.back().map_or(0.0, |s| s.t_s);
     let t_start = (t_end - WINDOW_S).max(0.0).min(t_end);
     let fa = if axis.is_translation() {
@@ -94,14 +133,17 @@ pub fn show(ui: &mut Ui, history: &VecDeque<Sample>, axis: Axis, k_range: [f32; 
     ui.columns(3, |cols| {
         plot("plot_force", format!("F_{fname} (N)")).show(&mut cols[0], |p| {
             p.line(
-                Line::new("true", series(&samples, |s| s.force_true_n[fa]))
+                Line::new("true", series(&samples, bucket_s, |s| s.force_true_n[fa]))
                     .color(true_colour())
                     .width(1.6),
             );
             p.line(
-                Line::new("estimated", series(&samples, |s| s.force_est_n[fa]))
-                    .color(est_colour())
-                    .width(1.6),
+                Line::new(
+                    "estimated",
+                    series(&samples, bucket_s, |s| s.force_est_n[fa]),
+                )
+                .color(est_colour())
+                .width(1.6),
             );
         });
         plot("plot_disp", "pose (mm)".into()).show(&mut cols[1], |p| {
@@ -112,7 +154,7 @@ pub fn show(ui: &mut Ui, history: &VecDeque<Sample>, axis: Axis, k_range: [f32; 
             ];
             for (k, name) in ["x", "y", "z"].into_iter().enumerate() {
                 p.line(
-                    Line::new(name, series(&samples, |s| s.pose[k] * 1e3))
+                    Line::new(name, series(&samples, bucket_s, |s| s.pose[k] * 1e3))
                         .color(colours[k])
                         .width(1.4),
                 );
@@ -125,14 +167,14 @@ pub fn show(ui: &mut Ui, history: &VecDeque<Sample>, axis: Axis, k_range: [f32; 
             .show(&mut cols[2], |p| {
                 p.set_plot_bounds_y(k_lo..=k_hi);
                 p.line(
-                    Line::new("model", series(&samples, |s| s.k_model_n_per_mm))
+                    Line::new("model", series(&samples, bucket_s, |s| s.k_model_n_per_mm))
                         .color(Color32::from_gray(220))
                         .width(1.6),
                 );
                 p.line(
                     Line::new(
                         "realised (true F)",
-                        series(&samples, |s| s.k_realized_true_n_per_mm),
+                        series(&samples, bucket_s, |s| s.k_realized_true_n_per_mm),
                     )
                     .color(true_colour())
                     .width(1.2),
@@ -140,7 +182,7 @@ pub fn show(ui: &mut Ui, history: &VecDeque<Sample>, axis: Axis, k_range: [f32; 
                 p.line(
                     Line::new(
                         "realised (est. F)",
-                        series(&samples, |s| s.k_realized_est_n_per_mm),
+                        series(&samples, bucket_s, |s| s.k_realized_est_n_per_mm),
                     )
                     .color(est_colour())
                     .width(1.2),
@@ -166,20 +208,73 @@ mod tests {
     }
 
     #[test]
-    fn window_keeps_the_last_20_s_thinned() {
+    fn window_keeps_the_last_20_s() {
         let h: VecDeque<Sample> = (0..10_000).map(|i| sample(i as f64 * 0.01)).collect();
         let w = window(&h);
-        assert!(w.len() <= MAX_POINTS + 1, "{}", w.len());
+        assert!((2000..=2001).contains(&w.len()), "{}", w.len()); // the edge sample is a float comparison
         assert!(w[0].t_s >= 99.99 - WINDOW_S - 1e-9);
         assert_eq!(w.last().map(|s| s.t_s), h.back().map(|s| s.t_s));
         assert!(window(&VecDeque::new()).is_empty());
     }
 
     #[test]
+    fn series_keeps_each_buckets_extremes_in_time_order() {
+        // A noisy signal: a slow sine plus a fast alternation of +-0.3.
+        let h: VecDeque<Sample> = (0..2000)
+            .map(|i| {
+                let t = i as f64 * 0.01;
+                let mut s = sample(t);
+                s.force_est_n[2] = (0.5 * t).sin() + if i % 2 == 0 { 0.3 } else { -0.3 };
+                s
+            })
+            .collect();
+        let w = window(&h);
+        let bucket_s = 0.15;
+        let pts = series(&w, bucket_s, |s| s.force_est_n[2]);
+        let pts = pts.points();
+        let buckets = (20.0 / bucket_s).ceil() as usize + 1;
+        assert!(pts.len() <= 2 * buckets + 1, "{} points", pts.len());
+        assert!(pts.len() >= buckets, "{} points", pts.len());
+        assert!(
+            pts.windows(2).all(|p| p[0].x <= p[1].x),
+            "not in time order"
+        );
+        // The envelope survives: every bucket's extremes are kept exactly.
+        for k in 0..buckets {
+            let in_bucket: Vec<f64> = w
+                .iter()
+                .filter(|s| (s.t_s / bucket_s).floor() as usize == k)
+                .map(|s| s.force_est_n[2])
+                .collect();
+            if in_bucket.is_empty() {
+                continue;
+            }
+            let lo = in_bucket.iter().copied().fold(f64::INFINITY, f64::min);
+            let hi = in_bucket.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            let kept: Vec<f64> = pts
+                .iter()
+                .filter(|p| (p.x / bucket_s).floor() as usize == k)
+                .map(|p| p.y)
+                .collect();
+            assert!(
+                kept.contains(&lo) && kept.contains(&hi),
+                "bucket {k}: {kept:?} lacks {lo} or {hi}"
+            );
+        }
+        // The newest sample is always drawn.
+        assert_eq!(pts.last().map(|p| p.x), h.back().map(|s| s.t_s));
+    }
+
+    #[test]
     fn nan_points_are_left_out() {
         let h: VecDeque<Sample> = (0..10).map(|i| sample(i as f64)).collect();
         let w = window(&h);
-        assert_eq!(series(&w, |s| s.k_realized_true_n_per_mm).points().len(), 0);
-        assert_eq!(series(&w, |s| s.k_model_n_per_mm).points().len(), 10);
+        assert_eq!(
+            series(&w, 0.1, |s| s.k_realized_true_n_per_mm)
+                .points()
+                .len(),
+            0
+        );
+        assert_eq!(series(&w, 0.1, |s| s.k_model_n_per_mm).points().len(), 10);
     }
 }
