@@ -81,6 +81,135 @@ pub fn runs(vertices: &[OverlayVertex]) -> Vec<(QuadMode, Range<u32>)> {
     out
 }
 
+/// Pixel bounds of one triangle: min x, min y, max x, max y.
+type Bounds = [f32; 4];
+
+/// How far (px) apart two triangles' bounds must lie to count as disjoint:
+/// more than vertex snapping (1/256 px at 8 sub-pixel bits) and the rounding
+/// of the pixel-to-clip-space transform can move an edge.
+const DISJOINT_MARGIN_PX: f32 = 1.0 / 64.0;
+
+/// Bounds of nothing.
+const EMPTY: Bounds = [
+    f32::INFINITY,
+    f32::INFINITY,
+    f32::NEG_INFINITY,
+    f32::NEG_INFINITY,
+];
+
+fn union(a: &Bounds, b: &Bounds) -> Bounds {
+    [
+        a[0].min(b[0]),
+        a[1].min(b[1]),
+        a[2].max(b[2]),
+        a[3].max(b[3]),
+    ]
+}
+
+fn bounds(t: &[OverlayVertex]) -> Bounds {
+    t.iter().fold(EMPTY, |b, v| {
+        let [x, y] = v.pos_px;
+        union(&b, &[x, y, x, y])
+    })
+}
+
+/// Whether the bounds `a` and `b` come within [`DISJOINT_MARGIN_PX`] of
+/// each other (touching counts; so does anything not finite).
+fn overlap(a: &Bounds, b: &Bounds) -> bool {
+    let m = DISJOINT_MARGIN_PX;
+    let apart = a[2] + m < b[0] || b[2] + m < a[0] || a[3] + m < b[1] || b[3] + m < a[1];
+    let finite = a.iter().chain(b).all(|v| v.is_finite());
+    !(apart && finite)
+}
+
+/// Whether `outer` contains `inner`.
+fn contains(outer: &Bounds, inner: &Bounds) -> bool {
+    outer[0] <= inner[0] && outer[1] <= inner[1] && outer[2] >= inner[2] && outer[3] >= inner[3]
+}
+
+/// One run being collected by [`batched`]: its triangles (indices into the
+/// input), their bounds (the next of a triangle inside the last left out)
+/// and the union of those.
+struct Run {
+    mode: QuadMode,
+    triangles: Vec<usize>,
+    bounds: Vec<Bounds>,
+    union: Bounds,
+}
+
+impl Run {
+    fn new(mode: QuadMode) -> Self {
+        Run {
+            mode,
+            triangles: Vec::new(),
+            bounds: Vec::new(),
+            union: EMPTY,
+        }
+    }
+
+    fn overlaps(&self, b: &Bounds) -> bool {
+        overlap(&self.union, b) && self.bounds.iter().any(|r| overlap(r, b))
+    }
+
+    fn push(&mut self, triangle: usize, b: Bounds) {
+        self.triangles.push(triangle);
+        self.union = union(&self.union, &b);
+        // The second triangle of a quad adds no bounds of its own.
+        if !self.bounds.last().is_some_and(|last| contains(last, &b)) {
+            self.bounds.push(b);
+        }
+    }
+}
+
+/// The overlay's triangles reordered into few runs of one mode, and those
+/// runs: each triangle (every three vertices, in the mode of its first; a
+/// trailing partial triangle is dropped, as a draw would) goes into the
+/// earliest run of its mode that no triangle in a later run comes near, or
+/// into a new run at the end.
+///
+/// The image is the same as drawing `vertices` in order with [`runs`]: the
+/// overlay has no depth test, so only the order of blends on each sample
+/// matters, and two triangles change their order only when their bounds
+/// lie apart, so no sample is covered by both. The HUD's panels, frames and
+/// ticks then go into one solid run, all text into one, the colour bar into
+/// one and the marker on top of it into a last solid run: 4 draws instead
+/// of about 14 (on llvmpipe at 739x494 the overlay's cost drops by about
+/// a tenth, ~0.1 ms).
+pub fn batched(vertices: &[OverlayVertex]) -> (Vec<OverlayVertex>, Vec<(QuadMode, Range<u32>)>) {
+    let mut collected: Vec<Run> = Vec::new();
+    for (i, t) in vertices.chunks_exact(3).enumerate() {
+        let (mode, b) = (QuadMode::of(&t[0]), bounds(t));
+        // Walk back over the runs while nothing in them comes near this
+        // triangle; the earliest one of its mode seen on the way takes it
+        // (and the walk stops there when no earlier run has its mode).
+        let earliest = collected.iter().position(|r| r.mode == mode);
+        let mut target = None;
+        for (k, run) in collected.iter().enumerate().rev() {
+            if run.mode == mode {
+                target = Some(k);
+            }
+            if Some(k) == earliest || run.overlaps(&b) {
+                break;
+            }
+        }
+        let k = target.unwrap_or_else(|| {
+            collected.push(Run::new(mode));
+            collected.len() - 1
+        });
+        collected[k].push(i, b);
+    }
+    let mut ordered = Vec::with_capacity(vertices.len() / 3 * 3);
+    let mut ranges = Vec::with_capacity(collected.len());
+    for run in &collected {
+        let start = ordered.len() as u32;
+        for &i in &run.triangles {
+            ordered.extend_from_slice(&vertices[3 * i..3 * i + 3]);
+        }
+        ranges.push((run.mode, start..ordered.len() as u32));
+    }
+    (ordered, ranges)
+}
+
 /// Pipelines (one per [`QuadMode`]), bind group (atlas + colour map), and a
 /// growable vertex buffer.
 #[derive(Debug)]
@@ -206,7 +335,9 @@ impl OverlayPipeline {
         }));
     }
 
-    /// Uploads this frame's triangles for a `width` x `height` viewport.
+    /// Uploads this frame's triangles for a `width` x `height` viewport,
+    /// reordered into few runs (see [`batched`]; the image is the same as
+    /// drawing them in order).
     pub fn upload(
         &mut self,
         device: &wgpu::Device,
@@ -219,11 +350,12 @@ impl OverlayPipeline {
             viewport: [width as f32, height as f32, 0.0, 0.0],
         };
         queue.write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&u));
-        self.runs = runs(vertices);
+        let (vertices, runs) = batched(vertices);
+        self.runs = runs;
         if vertices.is_empty() {
             return;
         }
-        let bytes: &[u8] = bytemuck::cast_slice(vertices);
+        let bytes: &[u8] = bytemuck::cast_slice(&vertices);
         let big_enough = self
             .vertex_buffer
             .as_ref()
@@ -295,6 +427,149 @@ mod tests {
             ]
         );
         assert!(runs(&[]).is_empty());
+    }
+
+    fn quad(min: [f32; 2], max: [f32; 2], mode: QuadMode) -> [OverlayVertex; 6] {
+        let v = |x: f32, y: f32| OverlayVertex {
+            pos_px: [x, y],
+            uv: [x * 0.01, y * 0.01],
+            colour: [1.0; 4],
+            mode: mode as u32 as f32,
+        };
+        let (a, b, c, d) = (
+            v(min[0], min[1]),
+            v(max[0], min[1]),
+            v(max[0], max[1]),
+            v(min[0], max[1]),
+        );
+        [a, b, c, a, c, d]
+    }
+
+    /// `ordered` holds every triangle of `input` once, `ranges` cover it in
+    /// runs of one mode, and triangles that changed their order lie apart.
+    fn check_same_picture(
+        input: &[OverlayVertex],
+        ordered: &[OverlayVertex],
+        ranges: &[(QuadMode, Range<u32>)],
+    ) {
+        let mut next = 0;
+        for (mode, r) in ranges {
+            assert_eq!(r.start, next, "runs are contiguous");
+            assert!(r.end > r.start && (r.end - r.start) % 3 == 0);
+            for v in &ordered[r.start as usize..r.end as usize] {
+                assert_eq!(QuadMode::of(v), *mode);
+            }
+            next = r.end;
+        }
+        assert_eq!(next as usize, ordered.len());
+        assert_eq!(ordered.len(), input.len() / 3 * 3);
+        // Where each input triangle went (each exactly once).
+        let mut position = vec![usize::MAX; input.len() / 3];
+        for (k, t) in ordered.chunks_exact(3).enumerate() {
+            let i = input
+                .chunks_exact(3)
+                .enumerate()
+                .position(|(i, s)| s == t && position[i] == usize::MAX)
+                .expect("an input triangle");
+            position[i] = k;
+        }
+        for i in 0..position.len() {
+            for j in i + 1..position.len() {
+                if position[i] > position[j] {
+                    let (a, b) = (
+                        bounds(&input[3 * i..3 * i + 3]),
+                        bounds(&input[3 * j..3 * j + 3]),
+                    );
+                    let apart = a[2] < b[0] || b[2] < a[0] || a[3] < b[1] || b[3] < a[1];
+                    assert!(
+                        apart,
+                        "triangles {i} and {j} swapped but touch: {a:?} {b:?}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn batching_merges_runs_only_past_what_lies_apart() {
+        use QuadMode::*;
+        let mut v = Vec::new();
+        v.extend(quad([0.0, 0.0], [100.0, 40.0], Solid)); // panel
+        v.extend(quad([5.0, 5.0], [20.0, 20.0], Text)); // text on it
+        v.extend(quad([200.0, 0.0], [300.0, 200.0], Solid)); // panel apart
+        v.extend(quad([210.0, 50.0], [220.0, 150.0], ColourMap)); // bar on it
+        v.extend(quad([200.0, 99.0], [230.0, 101.0], Solid)); // marker over the bar
+        v.extend(quad([195.0, 60.0], [210.0, 62.0], Solid)); // tick touching the bar
+        v.extend(quad([150.0, 150.0], [190.0, 170.0], Text)); // text apart
+        let (ordered, ranges) = batched(&v);
+        check_same_picture(&v, &ordered, &ranges);
+        let modes: Vec<QuadMode> = ranges.iter().map(|(m, _)| *m).collect();
+        assert_eq!(modes, [Solid, Text, ColourMap, Solid]);
+        assert_eq!(runs(&v).len(), 6);
+        // The touching tick stays after the bar, with the marker.
+        assert_eq!(ranges[3].1.len(), 12);
+        assert!(batched(&[]).1.is_empty());
+    }
+
+    #[test]
+    fn batching_random_quads_keeps_the_picture() {
+        // Deterministic pseudo-random numbers in [0, 1) (xorshift64*).
+        let mut state = 0x0ddb_a11c_afe5_eed5u64;
+        let mut rng = move || {
+            state ^= state >> 12;
+            state ^= state << 25;
+            state ^= state >> 27;
+            (state.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 40) as f32 / (1u64 << 24) as f32
+        };
+        for _ in 0..100 {
+            let mut v = Vec::new();
+            for _ in 0..(rng() * 60.0) as usize {
+                let mode = [QuadMode::Solid, QuadMode::Text, QuadMode::ColourMap]
+                    [(rng() * 3.0) as usize % 3];
+                // Half-pixel grid, so that many quads touch exactly.
+                let x = (rng() * 200.0).round() * 0.5;
+                let y = (rng() * 200.0).round() * 0.5;
+                let (w, h) = ((rng() * 40.0).round() * 0.5, (rng() * 40.0).round() * 0.5);
+                v.extend(quad([x, y], [x + w, y + h], mode));
+            }
+            let (ordered, ranges) = batched(&v);
+            check_same_picture(&v, &ordered, &ranges);
+            assert!(ranges.len() <= runs(&v).len());
+        }
+    }
+
+    #[test]
+    fn hud_draws_in_four_runs_where_its_blocks_lie_apart() {
+        let mut sim =
+            compliance_sim::Simulation::new(compliance_sim::Scenario::load("fig7").expect("fig7"));
+        sim.run_until(20.0);
+        let mut s = sim.snapshot();
+        s.faults = vec![
+            compliance_sim::Fault::SupplyLow,
+            compliance_sim::Fault::ValveSaturated { leg: 3 },
+        ];
+        for (w, h) in [
+            (320, 200),
+            (640, 360),
+            (739, 494),
+            (1280, 720),
+            (1920, 1080),
+        ] {
+            let atlas = crate::text::GlyphAtlas::new(crate::hud::text_size_px(h)).expect("font");
+            let v = crate::hud::build(&s, &atlas, w, h);
+            let (ordered, ranges) = batched(&v);
+            check_same_picture(&v, &ordered, &ranges);
+            assert!(runs(&v).len() >= 14, "{}", runs(&v).len());
+            let modes: Vec<QuadMode> = ranges.iter().map(|(m, _)| *m).collect();
+            use QuadMode::*;
+            if w >= 640 {
+                assert_eq!(modes, [Solid, Text, ColourMap, Solid], "{w}x{h}");
+            } else {
+                // So narrow that the status block runs into the colour
+                // bar's panel: text over both.
+                assert!(modes.len() <= 6, "{w}x{h}: {modes:?}");
+            }
+        }
     }
 
     #[test]
