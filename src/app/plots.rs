@@ -11,9 +11,9 @@ use egui_plot::{Corner, Legend, Line, Plot, PlotPoints};
 pub const WINDOW_S: f64 = 20.0;
 /// Each line keeps its lowest and its highest sample per this many pixels of
 /// plot width: the envelope of a noisy signal survives (plain thinning would
-/// alias it), and a line has at most two thirds of a point per pixel, which
+/// alias it), and a line has at most half a point per pixel, which
 /// keeps its triangles (what a software rasteriser pays for) in check.
-const BUCKET_PX: f32 = 3.0;
+const BUCKET_PX: f32 = 4.0;
 
 /// True-force colour (as the render crate draws its arrow).
 pub fn true_colour() -> Color32 {
@@ -132,11 +132,7 @@ pub fn show(ui: &mut Ui, history: &VecDeque<Sample>, axis: Axis, k_range: [f32; 
     };
     ui.columns(3, |cols| {
         plot("plot_force", format!("F_{fname} (N)")).show(&mut cols[0], |p| {
-            p.line(
-                Line::new("true", series(&samples, bucket_s, |s| s.force_true_n[fa]))
-                    .color(true_colour())
-                    .width(1.6),
-            );
+            // The estimate's noise band first, the true force on top of it.
             p.line(
                 Line::new(
                     "estimated",
@@ -144,6 +140,11 @@ pub fn show(ui: &mut Ui, history: &VecDeque<Sample>, axis: Axis, k_range: [f32; 
                 )
                 .color(est_colour())
                 .width(1.6),
+            );
+            p.line(
+                Line::new("true", series(&samples, bucket_s, |s| s.force_true_n[fa]))
+                    .color(true_colour())
+                    .width(1.6),
             );
         });
         plot("plot_disp", "pose (mm)".into()).show(&mut cols[1], |p| {
