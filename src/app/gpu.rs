@@ -37,6 +37,8 @@ pub struct Gpu {
     pub surface_copy_src: bool,
     /// Whether the surface is configured (false while the window has no area).
     configured: bool,
+    /// The last frame, submitted but not yet presented (see [`Self::defer_present`]).
+    pending: Option<wgpu::SurfaceTexture>,
     instance: wgpu::Instance,
     window: Arc<Window>,
 }
@@ -140,6 +142,7 @@ impl Gpu {
             config,
             surface_copy_src,
             configured: false,
+            pending: None,
             instance,
             window,
         };
@@ -156,6 +159,7 @@ impl Gpu {
     /// Reconfigures the surface for a new window size; a zero side (minimised)
     /// leaves it unconfigured until the window has an area again.
     pub fn resize(&mut self, width: u32, height: u32) {
+        self.present_pending();
         let max = self.device.limits().max_texture_dimension_2d;
         self.config.width = width.min(max);
         self.config.height = height.min(max);
@@ -167,8 +171,28 @@ impl Gpu {
         self.configured = true;
     }
 
-    /// The next surface texture, handling every way acquiring one can fail.
+    /// Keeps `frame` (its commands submitted) to be presented by the next
+    /// [`Self::acquire`] or [`Self::present_pending`]. Presenting blocks until
+    /// the GPU has drawn the frame (on lavapipe, and then the copy to the X
+    /// server too); deferred, the next frame's simulation and UI layout run on
+    /// the CPU while the GPU draws this one.
+    pub fn defer_present(&mut self, frame: wgpu::SurfaceTexture) {
+        self.present_pending();
+        self.pending = Some(frame);
+    }
+
+    /// Presents the deferred frame, if any.
+    pub fn present_pending(&mut self) {
+        if let Some(frame) = self.pending.take() {
+            self.window.pre_present_notify();
+            self.queue.present(frame);
+        }
+    }
+
+    /// The next surface texture (after presenting the deferred one), handling
+    /// every way acquiring one can fail.
     pub fn acquire(&mut self) -> Acquired {
+        self.present_pending();
         if !self.configured {
             return Acquired::Skip;
         }

@@ -112,8 +112,12 @@ struct Running {
 struct Profile {
     sim_s: f64,
     ui_s: f64,
-    record_s: f64,
-    gpu_s: f64,
+    /// Presenting the previous frame (waits for the GPU to finish it) and
+    /// acquiring the next surface texture.
+    present_s: f64,
+    /// Recording the 3D view and the UI into a command encoder.
+    encode_s: f64,
+    submit_s: f64,
 }
 
 /// Longest wait between two frames while paused.
@@ -368,11 +372,12 @@ impl App {
                 let p = &self.profile;
                 let per = |x: f64| x * 1e3 / n as f64;
                 println!(
-                    "gui: per frame: sim {:.2} ms, UI {:.2} ms, recording {:.2} ms, GPU submit+present {:.2} ms",
+                    "gui: per frame: sim {:.2} ms, UI {:.2} ms, present previous + acquire {:.2} ms, encode {:.2} ms, submit {:.2} ms",
                     per(p.sim_s),
                     per(p.ui_s),
-                    per(p.record_s),
-                    per(p.gpu_s)
+                    per(p.present_s),
+                    per(p.encode_s),
+                    per(p.submit_s)
                 );
                 print_state(&self.model, &snapshot);
                 self.outcome = Some(Ok(()));
@@ -427,7 +432,10 @@ fn draw(
     let PaintedUi { jobs, ppp } = ui;
     let camera = &m.camera;
     let t0 = Instant::now();
-    let frame = match r.gpu.acquire() {
+    let acquired = r.gpu.acquire();
+    let t_acquired = Instant::now();
+    profile.present_s += (t_acquired - t0).as_secs_f64();
+    let frame = match acquired {
         Acquired::Frame(f) => f,
         Acquired::Skip => return Ok(false),
     };
@@ -494,11 +502,13 @@ fn draw(
     };
     commands.push(encoder.finish());
     let t1 = Instant::now();
-    profile.record_s += (t1 - t0).as_secs_f64();
+    profile.encode_s += (t1 - t_acquired).as_secs_f64();
     queue.submit(commands);
-    r.window.pre_present_notify();
-    queue.present(frame);
-    profile.gpu_s += t1.elapsed().as_secs_f64();
+    profile.submit_s += t1.elapsed().as_secs_f64();
+    // Presented when the next frame starts drawing, after its simulation
+    // step and UI layout: the GPU draws this one meanwhile.
+    r.gpu.defer_present(frame);
+    let device = &r.gpu.device;
     if let Some(rb) = recorded {
         match rb.finish(device) {
             Ok(img) => m.record_frame(img),
@@ -633,13 +643,14 @@ impl ApplicationHandler for App {
     }
 
     fn about_to_wait(&mut self, event_loop: &ActiveEventLoop) {
-        let Some(r) = self.running.as_ref() else {
+        let Some(r) = self.running.as_mut() else {
             return;
         };
         let now = Instant::now();
         let size = r.window.inner_size();
         if size.width == 0 || size.height == 0 || r.window.is_minimized() == Some(true) {
             // Minimised: nothing to draw, but the simulation keeps its clock.
+            r.gpu.present_pending();
             event_loop.set_control_flow(ControlFlow::WaitUntil(now + Duration::from_millis(100)));
             r.window.request_redraw();
         } else if self.script.is_none() && self.model.driver.is_idle() {
@@ -647,6 +658,9 @@ impl ApplicationHandler for App {
             let due = self.next_repaint.unwrap_or(now + IDLE_REPAINT);
             if due <= now {
                 r.window.request_redraw();
+            } else {
+                // No frame follows at once to present this one.
+                r.gpu.present_pending();
             }
             event_loop
                 .set_control_flow(ControlFlow::WaitUntil(due.max(now).min(now + IDLE_REPAINT)));
