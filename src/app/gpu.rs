@@ -235,6 +235,14 @@ impl Gpu {
     }
 }
 
+impl Drop for Gpu {
+    /// Releases the deferred frame while its surface still exists (fields
+    /// drop in declaration order, the surface first).
+    fn drop(&mut self) {
+        drop(self.pending.take());
+    }
+}
+
 /// Picks the adapter: the one named by `WGPU_ADAPTER_NAME` (substring, any case)
 /// or the default one, either way able to present to `surface`.
 fn pick_adapter(instance: &wgpu::Instance, surface: &wgpu::Surface<'_>) -> Result<wgpu::Adapter> {
