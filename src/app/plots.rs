@@ -41,24 +41,39 @@ fn window(history: &VecDeque<Sample>) -> Vec<&Sample> {
 }
 
 /// `f` of `samples` (in time order) as plot points, reduced to the lowest and
-/// highest finite value per time bucket of `bucket_s`, in time order, plus
-/// the last sample; non-finite values are left out.
+/// highest finite value per time bucket of `bucket_s`, in the order they
+/// occurred, plus the last sample; non-finite values are left out.
+///
+/// A completed bucket's two points are drawn a quarter and three quarters
+/// into it (at most half a bucket, 2 px, from where they happened): at their
+/// own times a smooth signal's extremes sit at the bucket edges, so every
+/// other segment would be a fraction of a pixel long, and egui's line joins
+/// break up on such segments (the pose lines showed as dashes). The newest,
+/// still filling bucket keeps its real times, so the line ends at the latest sample.
 fn series(samples: &[&Sample], bucket_s: f64, f: impl Fn(&Sample) -> f64) -> PlotPoints<'static> {
+    let bucket_s = bucket_s.max(1e-9);
     let mut out: Vec<[f64; 2]> = Vec::new();
     let mut bucket: Option<(i64, [f64; 2], [f64; 2])> = None;
-    let flush = |out: &mut Vec<[f64; 2]>, (_, lo, hi): (i64, [f64; 2], [f64; 2])| {
-        let (a, b) = if lo[0] <= hi[0] { (lo, hi) } else { (hi, lo) };
-        out.push(a);
-        if b != a {
-            out.push(b);
-        }
-    };
+    let flush =
+        |out: &mut Vec<[f64; 2]>, (k, lo, hi): (i64, [f64; 2], [f64; 2]), complete: bool| {
+            let (a, b) = if lo[0] <= hi[0] { (lo, hi) } else { (hi, lo) };
+            let (a, b) = if complete {
+                let t0 = k as f64 * bucket_s;
+                ([t0 + 0.25 * bucket_s, a[1]], [t0 + 0.75 * bucket_s, b[1]])
+            } else {
+                (a, b)
+            };
+            out.push(a);
+            if lo != hi {
+                out.push(b);
+            }
+        };
     for s in samples {
         let p = [s.t_s, f(s)];
         if !p[1].is_finite() {
             continue;
         }
-        let k = (s.t_s / bucket_s.max(1e-9)).floor() as i64;
+        let k = (s.t_s / bucket_s).floor() as i64;
         bucket = match bucket {
             Some((kb, lo, hi)) if kb == k => Some((
                 k,
@@ -66,14 +81,14 @@ fn series(samples: &[&Sample], bucket_s: f64, f: impl Fn(&Sample) -> f64) -> Plo
                 if p[1] > hi[1] { p } else { hi },
             )),
             Some(done) => {
-                flush(&mut out, done);
+                flush(&mut out, done, true);
                 Some((k, p, p))
             }
             None => Some((k, p, p)),
         };
     }
     if let Some(done) = bucket {
-        flush(&mut out, done);
+        flush(&mut out, done, false);
     }
     if let Some(last) = samples
         .iter()
@@ -262,6 +277,14 @@ mod tests {
                 "bucket {k}: {kept:?} lacks {lo} or {hi}"
             );
         }
+        // No segment shorter than a quarter bucket (but the newest bucket's).
+        let n = pts.len();
+        assert!(
+            pts[..n.saturating_sub(3)]
+                .windows(2)
+                .all(|p| p[1].x - p[0].x >= 0.25 * bucket_s - 1e-12),
+            "near-duplicate points"
+        );
         // The newest sample is always drawn.
         assert_eq!(pts.last().map(|p| p.x), h.back().map(|s| s.t_s));
     }
