@@ -29,6 +29,7 @@ pub enum Command {
         identified: bool,
     },
     /// Simulate to a time and write one frame of the device as PNG (headless GPU).
+    /// 4x MSAA on GPUs, 1x on a software rasteriser; COMPLIANCE_MSAA=1 or 4 overrides.
     Render {
         /// Built-in name or scenario TOML path.
         #[arg(long, default_value = "fig7")]

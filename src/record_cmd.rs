@@ -82,7 +82,7 @@ pub fn frame_count(duration_s: f64, fps: u32) -> u64 {
 
 /// MSAA samples: the adapter's recommendation, or `COMPLIANCE_MSAA` (1 or 4),
 /// as in the desktop app.
-fn sample_count(gpu: &Gpu) -> u32 {
+pub(crate) fn sample_count(gpu: &Gpu) -> u32 {
     match std::env::var("COMPLIANCE_MSAA")
         .ok()
         .and_then(|v| v.trim().parse::<u32>().ok())

@@ -51,7 +51,7 @@ pub fn run(scenario: &str, time_s: f64, size: (u32, u32), out: &Path) -> Result<
     }
     let scenario = Scenario::load(scenario)?;
     let gpu = open_gpu()?;
-    let mut renderer = gpu.renderer(gpu.recommended_sample_count())?;
+    let mut renderer = gpu.renderer(crate::record_cmd::sample_count(&gpu))?;
     let mut sim = Simulation::new(scenario);
     sim.run_until(time_s);
     let image = gpu.render_rgba(
