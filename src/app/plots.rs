@@ -30,6 +30,13 @@ pub fn hex(c: u32) -> Color32 {
     Color32::from_rgb((c >> 16) as u8, (c >> 8) as u8, c as u8)
 }
 
+/// Grid lines closer together than the first value (points) are left out,
+/// and fade in up to the second. egui_plot's default starts at 8, which also
+/// draws the faint 1-s marks of the 20-s time axis (about 19 points apart)
+/// and the finest value marks; on a software rasteriser those cost about
+/// 1 ms a frame (the whole grid ~1.2 ms), so the plots keep the labelled marks only.
+const GRID_SPACING_PX: std::ops::RangeInclusive<f32> = 20.0..=300.0;
+
 /// The samples of the last [`WINDOW_S`].
 fn window(history: &VecDeque<Sample>) -> Vec<&Sample> {
     let Some(last) = history.back() else {
@@ -144,6 +151,7 @@ pub fn show(ui: &mut Ui, history: &VecDeque<Sample>, axis: Axis, k_range: [f32; 
             .x_axis_label("t (s)")
             .y_axis_label(y_label)
             .y_axis_min_width(28.0)
+            .grid_spacing(GRID_SPACING_PX)
     };
     ui.columns(3, |cols| {
         plot("plot_force", format!("F_{fname} (N)")).show(&mut cols[0], |p| {
