@@ -104,7 +104,7 @@ impl Shape {
 }
 
 /// Tessellations (segments around the axis) the unit shapes are stored in.
-pub const SEGMENT_LEVELS: [u32; 7] = [6, 8, 12, 16, 24, 32, 48];
+pub const SEGMENT_LEVELS: [u32; 9] = [3, 4, 6, 8, 12, 16, 24, 32, 48];
 
 /// Largest distance (px) between a part's drawn silhouette and the true one
 /// that the level of detail allows with multisampling: edges are smoothed
