@@ -568,11 +568,16 @@ impl LeanPainter {
         pass.set_bind_group(0, &self.locals_group, &[]);
         pass.set_vertex_buffer(0, vertices.slice(..));
         pass.set_index_buffer(indices.slice(..), wgpu::IndexFormat::Uint32);
-        let mut current: Option<*const wgpu::RenderPipeline> = None;
-        let mut set_pipeline = |pass: &mut wgpu::RenderPass<'_>, p: &wgpu::RenderPipeline| {
-            if current != Some(std::ptr::from_ref(p)) {
-                current = Some(std::ptr::from_ref(p));
-                pass.set_pipeline(p);
+        // wgpu records every set_pipeline, so consecutive draws of one kind share one.
+        let mut current: Option<Pipeline> = None;
+        let mut set_pipeline = |pass: &mut wgpu::RenderPass<'_>, p: Pipeline| {
+            if current != Some(p) {
+                current = Some(p);
+                pass.set_pipeline(match p {
+                    Pipeline::Solid => &self.solid,
+                    Pipeline::Textured => &self.textured,
+                    Pipeline::Opaque => &self.opaque,
+                });
             }
         };
         for (n, draw) in draws.iter().enumerate() {
@@ -598,7 +603,7 @@ impl LeanPainter {
             let [x, y, w, h] = draw.scissor;
             pass.set_scissor_rect(x, y, w, h);
             match texture_id {
-                None => set_pipeline(pass, &self.solid),
+                None => set_pipeline(pass, Pipeline::Solid),
                 Some(id) => {
                     let Some(tex) = self.textures.get(&id) else {
                         continue;
@@ -606,9 +611,9 @@ impl LeanPainter {
                     set_pipeline(
                         pass,
                         if tex.opaque {
-                            &self.opaque
+                            Pipeline::Opaque
                         } else {
-                            &self.textured
+                            Pipeline::Textured
                         },
                     );
                     pass.set_bind_group(1, &tex.bind_group, &[]);
@@ -619,6 +624,14 @@ impl LeanPainter {
         }
         None
     }
+}
+
+/// The painter's three pipelines.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Pipeline {
+    Solid,
+    Textured,
+    Opaque,
 }
 
 fn managed(
