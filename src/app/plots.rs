@@ -37,6 +37,13 @@ pub fn hex(c: u32) -> Color32 {
 /// 1 ms a frame (the whole grid ~1.2 ms), so the plots keep the labelled marks only.
 const GRID_SPACING_PX: std::ops::RangeInclusive<f32> = 20.0..=300.0;
 
+/// Lines are simplified (Douglas-Peucker) until a dropped point would lie
+/// farther than this from the line drawn instead: a quarter pixel, less than
+/// a line's anti-aliased edge shows. Flat and slowly changing lines (the true
+/// force, the model stiffness) shrink to a few segments; each segment saved
+/// is six triangles egui would tessellate and a software rasteriser draw.
+const SIMPLIFY_TOLERANCE_PX: f32 = 0.25;
+
 /// The samples of the last [`WINDOW_S`].
 fn window(history: &VecDeque<Sample>) -> Vec<&Sample> {
     let Some(last) = history.back() else {
@@ -57,7 +64,7 @@ fn window(history: &VecDeque<Sample>) -> Vec<&Sample> {
 /// other segment would be a fraction of a pixel long, and egui's line joins
 /// break up on such segments (the pose lines showed as dashes). The newest,
 /// still filling bucket keeps its real times, so the line ends at the latest sample.
-fn series(samples: &[&Sample], bucket_s: f64, f: impl Fn(&Sample) -> f64) -> PlotPoints<'static> {
+fn series(samples: &[&Sample], bucket_s: f64, f: impl Fn(&Sample) -> f64) -> Vec<[f64; 2]> {
     let bucket_s = bucket_s.max(1e-9);
     let mut out: Vec<[f64; 2]> = Vec::new();
     let mut bucket: Option<(i64, [f64; 2], [f64; 2])> = None;
@@ -106,7 +113,52 @@ fn series(samples: &[&Sample], bucket_s: f64, f: impl Fn(&Sample) -> f64) -> Plo
     {
         out.push(last);
     }
-    out.into()
+    out
+}
+
+/// The lines of one plot, each simplified for a plot at most `plot_px`
+/// (width, height) pixels large showing [`WINDOW_S`] and at least the lines'
+/// own value range (or `y_range`, when the plot's bounds are fixed): the
+/// tolerance in pixels then holds or is beaten wherever egui_plot puts its
+/// margins.
+fn simplified(
+    lines: Vec<Vec<[f64; 2]>>,
+    plot_px: [f32; 2],
+    y_range: Option<[f64; 2]>,
+) -> Vec<PlotPoints<'static>> {
+    let [lo, hi] = y_range.unwrap_or_else(|| {
+        lines
+            .iter()
+            .flatten()
+            .fold([f64::INFINITY, f64::NEG_INFINITY], |[lo, hi], p| {
+                [lo.min(p[1]), hi.max(p[1])]
+            })
+    });
+    let x_px_per_s = f64::from(plot_px[0]) / WINDOW_S;
+    let y_px_per_unit = f64::from(plot_px[1]) / (hi - lo).max(1e-12);
+    lines
+        .into_iter()
+        .map(|points| {
+            let Some(t0) = points.first().map(|p| p[0]) else {
+                return PlotPoints::from(points);
+            };
+            let px: Vec<glam::Vec3> = points
+                .iter()
+                .map(|p| {
+                    glam::Vec3::new(
+                        ((p[0] - t0) * x_px_per_s) as f32,
+                        ((p[1] - lo) * y_px_per_unit) as f32,
+                        0.0,
+                    )
+                })
+                .collect();
+            let kept = compliance_render::trail::simplify(&px, SIMPLIFY_TOLERANCE_PX, usize::MAX);
+            kept.into_iter()
+                .map(|i| points[i])
+                .collect::<Vec<_>>()
+                .into()
+        })
+        .collect()
 }
 
 /// Draws the three plots side by side in `ui`, for `axis` (the displayed one);
@@ -132,6 +184,7 @@ pub fn show(ui: &mut Ui, history: &VecDeque<Sample>, axis: Axis, k_range: [f32; 
     };
     // Exactly the panel's height: less would shrink the (resizable) panel every frame.
     let height = ui.available_height().max(80.0);
+    let plot_size_px = [plot_px, height * ui.pixels_per_point()];
     let plot = |id: &str, y_label: String| {
         Plot::new(id.to_string())
             .height(height)
@@ -154,62 +207,63 @@ pub fn show(ui: &mut Ui, history: &VecDeque<Sample>, axis: Axis, k_range: [f32; 
             .grid_spacing(GRID_SPACING_PX)
     };
     ui.columns(3, |cols| {
+        let est = series(&samples, bucket_s, |s| s.force_est_n[fa]);
+        let truth = series(&samples, bucket_s, |s| s.force_true_n[fa]);
+        let [est, truth]: [PlotPoints<'static>; 2] =
+            simplified(vec![est, truth], plot_size_px, None)
+                .try_into()
+                .unwrap_or_else(|_| unreachable!("two lines in, two out"));
         plot("plot_force", format!("F_{fname} (N)")).show(&mut cols[0], |p| {
             // The estimate's noise band first, the true force on top of it.
-            p.line(
-                Line::new(
-                    "estimated",
-                    series(&samples, bucket_s, |s| s.force_est_n[fa]),
-                )
-                .color(est_colour())
-                .width(1.6),
-            );
-            p.line(
-                Line::new("true", series(&samples, bucket_s, |s| s.force_true_n[fa]))
-                    .color(true_colour())
-                    .width(1.6),
-            );
+            p.line(Line::new("estimated", est).color(est_colour()).width(1.6));
+            p.line(Line::new("true", truth).color(true_colour()).width(1.6));
         });
+        let pose = (0..3)
+            .map(|k| series(&samples, bucket_s, |s| s.pose[k] * 1e3))
+            .collect();
+        let pose = simplified(pose, plot_size_px, None);
         plot("plot_disp", "pose (mm)".into()).show(&mut cols[1], |p| {
             let colours = [
                 Color32::from_rgb(240, 100, 90),
                 Color32::from_rgb(110, 210, 120),
                 Color32::from_rgb(110, 160, 255),
             ];
-            for (k, name) in ["x", "y", "z"].into_iter().enumerate() {
-                p.line(
-                    Line::new(name, series(&samples, bucket_s, |s| s.pose[k] * 1e3))
-                        .color(colours[k])
-                        .width(1.4),
-                );
+            for ((name, colour), points) in ["x", "y", "z"].into_iter().zip(colours).zip(pose) {
+                p.line(Line::new(name, points).color(colour).width(1.4));
             }
         });
         let k_hi = f64::from(k_range[1].max(k_range[0])).max(1e-3) * 1.5;
         let k_lo = (f64::from(k_range[0]) * 0.5).min(0.0);
+        let k = simplified(
+            vec![
+                series(&samples, bucket_s, |s| s.k_model_n_per_mm),
+                series(&samples, bucket_s, |s| s.k_realized_true_n_per_mm),
+                series(&samples, bucket_s, |s| s.k_realized_est_n_per_mm),
+            ],
+            plot_size_px,
+            Some([k_lo, k_hi]),
+        );
+        let [model, realised_true, realised_est]: [PlotPoints<'static>; 3] = k
+            .try_into()
+            .unwrap_or_else(|_| unreachable!("three lines in, three out"));
         plot("plot_stiffness", format!("K_{} ({kunit})", axis.name()))
             .auto_bounds([true, false])
             .show(&mut cols[2], |p| {
                 p.set_plot_bounds_y(k_lo..=k_hi);
                 p.line(
-                    Line::new("model", series(&samples, bucket_s, |s| s.k_model_n_per_mm))
+                    Line::new("model", model)
                         .color(Color32::from_gray(220))
                         .width(1.6),
                 );
                 p.line(
-                    Line::new(
-                        "realised (true F)",
-                        series(&samples, bucket_s, |s| s.k_realized_true_n_per_mm),
-                    )
-                    .color(true_colour())
-                    .width(1.2),
+                    Line::new("realised (true F)", realised_true)
+                        .color(true_colour())
+                        .width(1.2),
                 );
                 p.line(
-                    Line::new(
-                        "realised (est. F)",
-                        series(&samples, bucket_s, |s| s.k_realized_est_n_per_mm),
-                    )
-                    .color(est_colour())
-                    .width(1.2),
+                    Line::new("realised (est. F)", realised_est)
+                        .color(est_colour())
+                        .width(1.2),
                 );
             });
     });
@@ -254,8 +308,10 @@ mod tests {
             .collect();
         let w = window(&h);
         let bucket_s = 0.15;
-        let pts = series(&w, bucket_s, |s| s.force_est_n[2]);
-        let pts = pts.points();
+        let pts: Vec<egui_plot::PlotPoint> = series(&w, bucket_s, |s| s.force_est_n[2])
+            .into_iter()
+            .map(egui_plot::PlotPoint::from)
+            .collect();
         let buckets = (20.0 / bucket_s).ceil() as usize + 1;
         assert!(pts.len() <= 2 * buckets + 1, "{} points", pts.len());
         assert!(pts.len() >= buckets, "{} points", pts.len());
@@ -298,15 +354,82 @@ mod tests {
     }
 
     #[test]
+    fn simplified_lines_stay_within_a_quarter_pixel() {
+        // 20 s at 100 Hz: a flat line, a slow ramp and a noisy sine, bucketed
+        // for a 400 x 150 px plot.
+        let h: VecDeque<Sample> = (0..2000)
+            .map(|i| {
+                let t = i as f64 * 0.01;
+                let mut s = sample(t);
+                s.force_true_n[2] = -2.0;
+                s.force_est_n[0] = 0.01 * t;
+                s.force_est_n[2] =
+                    -2.0 + 0.05 * (3.0 * t).sin() + if i % 3 == 0 { 0.01 } else { -0.01 };
+                s
+            })
+            .collect();
+        let w = window(&h);
+        let plot_px = [400.0_f32, 150.0];
+        let bucket_s = WINDOW_S * f64::from(BUCKET_PX / plot_px[0]);
+        let lines = vec![
+            series(&w, bucket_s, |s| s.force_true_n[2]),
+            series(&w, bucket_s, |s| s.force_est_n[0]),
+            series(&w, bucket_s, |s| s.force_est_n[2]),
+        ];
+        let lo = lines
+            .iter()
+            .flatten()
+            .map(|p| p[1])
+            .fold(f64::INFINITY, f64::min);
+        let hi = lines
+            .iter()
+            .flatten()
+            .map(|p| p[1])
+            .fold(f64::NEG_INFINITY, f64::max);
+        let out = simplified(lines.clone(), plot_px, None);
+        let counts: Vec<usize> = out.iter().map(|p| p.points().len()).collect();
+        assert_eq!(counts[0], 2, "a flat line is one segment: {counts:?}");
+        assert!(
+            counts[1] <= 4,
+            "a straight ramp is a segment or so: {counts:?}"
+        );
+        assert!(
+            counts[2] > lines[2].len() / 2,
+            "noise keeps its points: {counts:?}"
+        );
+        // Every dropped point lies within the tolerance (in plot pixels) of
+        // the kept segment spanning it; the end points are kept.
+        let to_px = |p: [f64; 2]| {
+            glam::Vec3::new(
+                (p[0] * f64::from(plot_px[0]) / WINDOW_S) as f32,
+                ((p[1] - lo) * f64::from(plot_px[1]) / (hi - lo)) as f32,
+                0.0,
+            )
+        };
+        for (line, kept) in lines.iter().zip(&out) {
+            let kept: Vec<[f64; 2]> = kept.points().iter().map(|p| [p.x, p.y]).collect();
+            assert_eq!(kept.first(), line.first());
+            assert_eq!(kept.last(), line.last());
+            for p in line {
+                let seg = kept
+                    .windows(2)
+                    .find(|k| k[0][0] <= p[0] && p[0] <= k[1][0])
+                    .expect("spanned");
+                let d = compliance_render::trail::distance_to_segment(
+                    to_px(*p),
+                    to_px(seg[0]),
+                    to_px(seg[1]),
+                );
+                assert!(d <= SIMPLIFY_TOLERANCE_PX + 1e-3, "{p:?} is {d} px off");
+            }
+        }
+    }
+
+    #[test]
     fn nan_points_are_left_out() {
         let h: VecDeque<Sample> = (0..10).map(|i| sample(i as f64)).collect();
         let w = window(&h);
-        assert_eq!(
-            series(&w, 0.1, |s| s.k_realized_true_n_per_mm)
-                .points()
-                .len(),
-            0
-        );
-        assert_eq!(series(&w, 0.1, |s| s.k_model_n_per_mm).points().len(), 10);
+        assert_eq!(series(&w, 0.1, |s| s.k_realized_true_n_per_mm).len(), 0);
+        assert_eq!(series(&w, 0.1, |s| s.k_model_n_per_mm).len(), 10);
     }
 }
