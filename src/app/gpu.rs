@@ -1,10 +1,12 @@
-//! The window's GPU side: instance, adapter, device, the presentation surface
-//! and its (re)configuration, offscreen colour targets and frame read-back.
+//! The window's GPU side: instance, adapter, device and presenter (see
+//! `present`), offscreen colour targets and frame read-back.
 
 use std::sync::Arc;
 
 use anyhow::{Context, Result, anyhow, bail};
 use winit::window::Window;
+
+use super::present::{PresentPath, Presenter, SoftbufferPresenter, SurfacePresenter};
 
 /// Formats of the offscreen viewport texture for a window whose surface is
 /// `surface_format`: the texture's own (sRGB: the renderer writes linear
@@ -21,7 +23,7 @@ pub fn viewport_formats(
     }
 }
 
-/// Device, queue and the window surface.
+/// Device, queue and how frames reach the window.
 pub struct Gpu {
     /// The adapter in use.
     pub adapter: wgpu::Adapter,
@@ -29,32 +31,15 @@ pub struct Gpu {
     pub device: wgpu::Device,
     /// Its queue.
     pub queue: wgpu::Queue,
-    /// The window's surface.
-    pub surface: wgpu::Surface<'static>,
-    /// The current surface configuration (width/height 0 while minimised).
-    pub config: wgpu::SurfaceConfiguration,
-    /// Whether the surface textures can be copied from (for screenshots).
-    pub surface_copy_src: bool,
-    /// Whether the surface is configured (false while the window has no area).
-    configured: bool,
-    /// The last frame, submitted but not yet presented (see [`Self::defer_present`]).
-    pending: Option<wgpu::SurfaceTexture>,
-    instance: wgpu::Instance,
-    window: Arc<Window>,
-}
-
-/// What [`Gpu::acquire`] got.
-pub enum Acquired {
-    /// A texture to draw this frame into.
-    Frame(wgpu::SurfaceTexture),
-    /// Nothing to draw into this time (minimised, timeout, reconfigured): skip the frame.
-    Skip,
+    /// Presents the frames.
+    pub presenter: Presenter,
 }
 
 impl Gpu {
     /// Sets up the GPU for `window`. Backends come from `WGPU_BACKEND` (default:
     /// the primary ones, which include Vulkan; GL cannot present from Xvfb here),
-    /// the adapter from `WGPU_ADAPTER_NAME` when set.
+    /// the adapter from `WGPU_ADAPTER_NAME` when set, the way frames are
+    /// presented from `COMPLIANCE_PRESENT` ([`PresentPath::choose`]).
     pub fn new(
         window: Arc<Window>,
         display: winit::event_loop::OwnedDisplayHandle,
@@ -82,164 +67,47 @@ impl Gpu {
         }))
         .with_context(|| format!("adapter {} could not create a device", info.name))?;
         device.on_uncaptured_error(Arc::new(|e| log::error!("wgpu: {e}")));
-
-        let caps = surface.get_capabilities(&adapter);
-        let format = caps
-            .formats
-            .iter()
-            .copied()
-            .find(|f| {
-                matches!(
-                    f,
-                    wgpu::TextureFormat::Bgra8Unorm | wgpu::TextureFormat::Rgba8Unorm
-                )
-            })
-            .or_else(|| caps.formats.first().copied())
-            .ok_or_else(|| {
-                anyhow!(
-                    "the window surface offers no texture format on adapter {}",
-                    info.name
-                )
-            })?;
-        if !matches!(
-            format,
-            wgpu::TextureFormat::Bgra8UnormSrgb
-                | wgpu::TextureFormat::Rgba8UnormSrgb
-                | wgpu::TextureFormat::Bgra8Unorm
-                | wgpu::TextureFormat::Rgba8Unorm
-        ) {
-            bail!("the window surface only offers {format:?}; an 8-bit RGBA/BGRA format is needed");
-        }
-        let surface_copy_src = caps.usages.contains(wgpu::TextureUsages::COPY_SRC);
-        // COPY_SRC for screenshots, COPY_DST for copying the 3D view in.
-        let usage = wgpu::TextureUsages::RENDER_ATTACHMENT
-            | (caps.usages & (wgpu::TextureUsages::COPY_SRC | wgpu::TextureUsages::COPY_DST));
-        let size = window.inner_size();
-        let config = wgpu::SurfaceConfiguration {
-            usage,
-            format,
-            color_space: wgpu::SurfaceColorSpace::Auto,
-            width: size.width,
-            height: size.height,
-            present_mode: if vsync {
-                wgpu::PresentMode::AutoVsync
-            } else {
-                wgpu::PresentMode::AutoNoVsync
-            },
-            desired_maximum_frame_latency: 2,
-            alpha_mode: caps
-                .alpha_modes
-                .first()
-                .copied()
-                .unwrap_or(wgpu::CompositeAlphaMode::Auto),
-            view_formats: vec![],
+        let on_surface = |surface| -> Result<Presenter> {
+            Ok(Presenter::Surface(SurfacePresenter::new(
+                instance.clone(),
+                surface,
+                &adapter,
+                &device,
+                queue.clone(),
+                window.clone(),
+                vsync,
+            )?))
         };
-        let mut gpu = Self {
+        let presenter = match PresentPath::choose(&adapter)? {
+            PresentPath::Surface => on_surface(surface)?,
+            PresentPath::Softbuffer => {
+                match SoftbufferPresenter::new(&device, window.clone(), vsync) {
+                    Ok(p) => Presenter::Softbuffer(p),
+                    Err(e) => {
+                        log::warn!("{e:#}; presenting through the wgpu surface instead");
+                        on_surface(surface)?
+                    }
+                }
+            }
+        };
+        log::info!("presenting through {}", presenter.path().name());
+        Ok(Self {
             adapter,
             device,
             queue,
-            surface,
-            config,
-            surface_copy_src,
-            configured: false,
-            pending: None,
-            instance,
-            window,
-        };
-        gpu.resize(size.width, size.height);
-        Ok(gpu)
+            presenter,
+        })
     }
 
-    /// A one-line description of the adapter, for the UI.
+    /// A one-line description of the adapter and the present path, for the UI.
     pub fn adapter_summary(&self) -> String {
         let i = self.adapter.get_info();
-        format!("{} ({:?})", i.name, i.backend)
-    }
-
-    /// Reconfigures the surface for a new window size; a zero side (minimised)
-    /// leaves it unconfigured until the window has an area again.
-    pub fn resize(&mut self, width: u32, height: u32) {
-        self.present_pending();
-        let max = self.device.limits().max_texture_dimension_2d;
-        self.config.width = width.min(max);
-        self.config.height = height.min(max);
-        if width == 0 || height == 0 {
-            self.configured = false;
-            return;
-        }
-        self.surface.configure(&self.device, &self.config);
-        self.configured = true;
-    }
-
-    /// Keeps `frame` (its commands submitted) to be presented by the next
-    /// [`Self::acquire`] or [`Self::present_pending`]. Presenting blocks until
-    /// the GPU has drawn the frame (on lavapipe, and then the copy to the X
-    /// server too); deferred, the next frame's simulation and UI layout run on
-    /// the CPU while the GPU draws this one.
-    pub fn defer_present(&mut self, frame: wgpu::SurfaceTexture) {
-        self.present_pending();
-        self.pending = Some(frame);
-    }
-
-    /// Presents the deferred frame, if any.
-    pub fn present_pending(&mut self) {
-        if let Some(frame) = self.pending.take() {
-            self.window.pre_present_notify();
-            self.queue.present(frame);
-        }
-    }
-
-    /// The next surface texture (after presenting the deferred one), handling
-    /// every way acquiring one can fail.
-    pub fn acquire(&mut self) -> Acquired {
-        self.present_pending();
-        if !self.configured {
-            return Acquired::Skip;
-        }
-        match self.surface.get_current_texture() {
-            wgpu::CurrentSurfaceTexture::Success(t) => Acquired::Frame(t),
-            wgpu::CurrentSurfaceTexture::Suboptimal(t) => {
-                // Draw this one; reconfigure for the next.
-                let size = self.window.inner_size();
-                if (size.width, size.height) != (self.config.width, self.config.height) {
-                    drop(t);
-                    self.resize(size.width, size.height);
-                    return Acquired::Skip;
-                }
-                Acquired::Frame(t)
-            }
-            wgpu::CurrentSurfaceTexture::Timeout | wgpu::CurrentSurfaceTexture::Occluded => {
-                Acquired::Skip
-            }
-            wgpu::CurrentSurfaceTexture::Outdated => {
-                let size = self.window.inner_size();
-                self.resize(size.width, size.height);
-                Acquired::Skip
-            }
-            wgpu::CurrentSurfaceTexture::Lost => {
-                match self.instance.create_surface(self.window.clone()) {
-                    Ok(s) => {
-                        self.surface = s;
-                        let size = self.window.inner_size();
-                        self.resize(size.width, size.height);
-                    }
-                    Err(e) => log::error!("surface lost and could not be recreated: {e}"),
-                }
-                Acquired::Skip
-            }
-            wgpu::CurrentSurfaceTexture::Validation => {
-                log::error!("validation error while acquiring the surface texture");
-                Acquired::Skip
-            }
-        }
-    }
-}
-
-impl Drop for Gpu {
-    /// Releases the deferred frame while its surface still exists (fields
-    /// drop in declaration order, the surface first).
-    fn drop(&mut self) {
-        drop(self.pending.take());
+        format!(
+            "{} ({:?}, {})",
+            i.name,
+            i.backend,
+            self.presenter.path().name()
+        )
     }
 }
 

@@ -14,6 +14,7 @@ mod model;
 mod painter;
 mod panels;
 mod plots;
+mod present;
 mod recording;
 mod script;
 mod sim_driver;
@@ -33,10 +34,11 @@ use winit::event::WindowEvent;
 use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
 use winit::window::{Window, WindowId};
 
-use gpu::{Acquired, ColourTarget, Gpu, ImageStats, Readback};
+use gpu::{ColourTarget, Gpu, ImageStats, Readback};
 use model::{Model, Msg};
 use painter::UiPainter;
 use panels::ViewportSlot;
+use present::Acquired;
 use script::{FRAME_DT_S, Script};
 use viewport::Viewport;
 
@@ -126,6 +128,10 @@ const IDLE_REPAINT: Duration = Duration::from_secs(1);
 /// Frames left out of the steady-state frame rate (shader compilation, first layout).
 const WARM_UP_FRAMES: u64 = 10;
 
+/// A scripted run also reports the frame rate of its last this many frames
+/// (5 s of simulated time: with a long run, the plots' whole window is full).
+const LAST_FRAMES: u64 = 300;
+
 struct App {
     opts: GuiOptions,
     model: Model,
@@ -137,6 +143,11 @@ struct App {
     last_viewport_rect: Option<egui::Rect>,
     started: Option<Instant>,
     warm_start: Option<Instant>,
+    /// When the last [`LAST_FRAMES`] frames of a scripted run began.
+    last_frames_start: Option<Instant>,
+    /// When the next frame is due where presenting does not pace the frames
+    /// (see `Presenter::frame_interval`).
+    next_frame_due: Option<Instant>,
     profile: Profile,
     /// When egui wants the next frame while paused.
     next_repaint: Option<Instant>,
@@ -156,6 +167,8 @@ impl App {
             last_viewport_rect: None,
             started: None,
             warm_start: None,
+            last_frames_start: None,
+            next_frame_due: None,
             profile: Profile::default(),
             next_repaint: None,
         }
@@ -193,12 +206,12 @@ impl App {
             window.theme(),
             Some(max_side),
         );
-        let mut painter = UiPainter::from_env(&gpu.device, gpu.config.format)?;
+        let mut painter = UiPainter::from_env(&gpu.device, gpu.presenter.format())?;
         let viewport = Viewport::new(
             &gpu.device,
             &gpu.queue,
             &mut painter,
-            gpu.config.format,
+            gpu.presenter.format(),
             (w / 2, h / 2),
             viewport::default_sample_count(&gpu.adapter),
         )?;
@@ -242,6 +255,12 @@ impl App {
         let t0 = Instant::now();
         if self.frame_index == WARM_UP_FRAMES {
             self.warm_start = Some(t0);
+        }
+        if let Some(s) = &self.script
+            && s.frames >= LAST_FRAMES + WARM_UP_FRAMES
+            && self.frame_index == s.frames - LAST_FRAMES
+        {
+            self.last_frames_start = Some(t0);
         }
         m.driver.apply_input(&m.operator_input());
         m.driver.advance(dt, self.script.is_some() || recording);
@@ -354,7 +373,7 @@ impl App {
                     }
                 }
                 let wall = started.elapsed().as_secs_f64();
-                let (w, h) = (r.gpu.config.width, r.gpu.config.height);
+                let (w, h) = r.gpu.presenter.size();
                 let n = self.frame_index;
                 let fps = n as f64 / wall.max(1e-9);
                 println!(
@@ -369,6 +388,15 @@ impl App {
                         warm_n as f64 / warm
                     );
                 }
+                if let Some(t) = self.last_frames_start {
+                    let secs = t.elapsed().as_secs_f64().max(1e-9);
+                    println!(
+                        "gui: last {LAST_FRAMES} frames: {:.1} fps (sim t = {:.1}..{:.1} s)",
+                        LAST_FRAMES as f64 / secs,
+                        snapshot.time_s - LAST_FRAMES as f64 * FRAME_DT_S,
+                        snapshot.time_s
+                    );
+                }
                 let p = &self.profile;
                 let per = |x: f64| x * 1e3 / n as f64;
                 println!(
@@ -380,6 +408,12 @@ impl App {
                     per(p.submit_s)
                 );
                 print_state(&self.model, &snapshot);
+                if let Some(path) = &self.opts.screenshot
+                    && let Err(e) = check_window_shows(r, path)
+                {
+                    self.fail(event_loop, e);
+                    return;
+                }
                 self.outcome = Some(Ok(()));
                 event_loop.exit();
             }
@@ -432,7 +466,7 @@ fn draw(
     let PaintedUi { jobs, ppp } = ui;
     let camera = &m.camera;
     let t0 = Instant::now();
-    let acquired = r.gpu.acquire();
+    let acquired = r.gpu.presenter.acquire(&r.gpu.device);
     let t_acquired = Instant::now();
     profile.present_s += (t_acquired - t0).as_secs_f64();
     let frame = match acquired {
@@ -452,7 +486,9 @@ fn draw(
     {
         log::error!("{e:#}");
     }
-    let size_px = [r.gpu.config.width, r.gpu.config.height];
+    let size = r.gpu.presenter.size();
+    let size_px = [size.0, size.1];
+    let format = r.gpu.presenter.format();
     let mut commands = r
         .painter
         .prepare(device, queue, &mut encoder, jobs, size_px, ppp);
@@ -473,21 +509,13 @@ fn draw(
         )?),
         None => None,
     };
+    let copy_src = r.gpu.presenter.frames_copy_src();
     let readback = match capture_to {
         None => None,
-        Some(_) if r.gpu.surface_copy_src => {
-            Some(Readback::record(device, &mut encoder, &frame.texture)?)
-        }
+        Some(_) if copy_src => Some(Readback::record(device, &mut encoder, &frame.texture)?),
         Some(_) => {
             // The surface cannot be copied from: draw the same UI into a texture that can.
-            let size = (r.gpu.config.width, r.gpu.config.height);
-            let target = ColourTarget::new(
-                device,
-                "capture",
-                size,
-                r.gpu.config.format,
-                r.gpu.config.format,
-            );
+            let target = ColourTarget::new(device, "capture", size, format, format);
             r.painter.paint(
                 &mut encoder,
                 &target.texture,
@@ -500,14 +528,17 @@ fn draw(
             Some(Readback::record(device, &mut encoder, &target.texture)?)
         }
     };
+    r.gpu.presenter.finish(device, &frame, &mut encoder);
     commands.push(encoder.finish());
     let t1 = Instant::now();
     profile.encode_s += (t1 - t_acquired).as_secs_f64();
-    queue.submit(commands);
-    profile.submit_s += t1.elapsed().as_secs_f64();
-    // Presented when the next frame starts drawing, after its simulation
-    // step and UI layout: the GPU draws this one meanwhile.
-    r.gpu.defer_present(frame);
+    let index = queue.submit(commands);
+    let t2 = Instant::now();
+    profile.submit_s += (t2 - t1).as_secs_f64();
+    // Presented once the next frame is submitted (after its simulation step
+    // and UI layout): the GPU draws this one meanwhile.
+    r.gpu.presenter.submitted(device, frame, index);
+    profile.present_s += t2.elapsed().as_secs_f64();
     let device = &r.gpu.device;
     if let Some(rb) = recorded {
         match rb.finish(device) {
@@ -529,8 +560,8 @@ fn draw(
                 println!(
                     "screenshot: {} ({w}x{h} {}, {} colours, luma mean {:.1} std {:.1})",
                     path.display(),
-                    if r.gpu.surface_copy_src {
-                        "read back from the surface"
+                    if copy_src {
+                        "read back from the frame"
                     } else {
                         "drawn again offscreen"
                     },
@@ -552,6 +583,31 @@ fn draw(
         });
     }
     Ok(true)
+}
+
+/// Checks that the window shows the frame saved to `screenshot` (where the
+/// window can be read back: the softbuffer path), and says so in the log.
+fn check_window_shows(r: &mut Running, screenshot: &std::path::Path) -> Result<()> {
+    r.gpu.presenter.present_pending(&r.gpu.device);
+    let Some(window) = r.gpu.presenter.window_pixels() else {
+        return Ok(());
+    };
+    let window = window?;
+    let frame = image::open(screenshot)
+        .with_context(|| format!("{}: cannot read the screenshot back", screenshot.display()))?
+        .to_rgba8();
+    let differing = present::differing_pixels(&window, &frame);
+    if differing > 0 {
+        anyhow::bail!(
+            "the window does not show the captured frame: {differing} of {} pixels differ",
+            window.len()
+        );
+    }
+    println!(
+        "window: shows the captured frame ({} pixels read back from the display, 0 differ)",
+        window.len()
+    );
+    Ok(())
 }
 
 /// The end state of a scripted run, for the log.
@@ -634,7 +690,9 @@ impl ApplicationHandler for App {
                 event_loop.exit();
             }
             WindowEvent::Resized(size) => {
-                r.gpu.resize(size.width, size.height);
+                r.gpu
+                    .presenter
+                    .resize(&r.gpu.device, size.width, size.height);
                 r.window.request_redraw();
             }
             WindowEvent::RedrawRequested => self.frame(event_loop),
@@ -650,7 +708,7 @@ impl ApplicationHandler for App {
         let size = r.window.inner_size();
         if size.width == 0 || size.height == 0 || r.window.is_minimized() == Some(true) {
             // Minimised: nothing to draw, but the simulation keeps its clock.
-            r.gpu.present_pending();
+            r.gpu.presenter.present_pending(&r.gpu.device);
             event_loop.set_control_flow(ControlFlow::WaitUntil(now + Duration::from_millis(100)));
             r.window.request_redraw();
         } else if self.script.is_none() && self.model.driver.is_idle() {
@@ -660,13 +718,31 @@ impl ApplicationHandler for App {
                 r.window.request_redraw();
             } else {
                 // No frame follows at once to present this one.
-                r.gpu.present_pending();
+                r.gpu.presenter.present_pending(&r.gpu.device);
             }
             event_loop
                 .set_control_flow(ControlFlow::WaitUntil(due.max(now).min(now + IDLE_REPAINT)));
         } else {
-            event_loop.set_control_flow(ControlFlow::Poll);
-            r.window.request_redraw();
+            // Running: the next frame at once, or when the display wants it
+            // where presenting does not wait for the display (softbuffer).
+            let due = match r.gpu.presenter.frame_interval() {
+                None => now,
+                Some(interval) => {
+                    let due = self.next_frame_due.unwrap_or(now);
+                    if due <= now {
+                        // On the beat, or a beat later when a frame ran long.
+                        let next = due + interval;
+                        self.next_frame_due = Some(if next > now { next } else { now + interval });
+                    }
+                    due
+                }
+            };
+            if due <= now {
+                event_loop.set_control_flow(ControlFlow::Poll);
+                r.window.request_redraw();
+            } else {
+                event_loop.set_control_flow(ControlFlow::WaitUntil(due));
+            }
         }
     }
 }
