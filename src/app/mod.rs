@@ -13,6 +13,7 @@ mod lean_painter;
 mod model;
 mod painter;
 mod panels;
+mod plot_line;
 mod plots;
 mod present;
 mod recording;

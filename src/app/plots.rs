@@ -5,7 +5,9 @@ use std::collections::VecDeque;
 
 use compliance_sim::{Axis, Sample};
 use egui::{Color32, Ui};
-use egui_plot::{Corner, Legend, Line, Plot, PlotPoints};
+use egui_plot::{Corner, Legend, Plot, PlotPoints};
+
+use super::plot_line::StripLine;
 
 /// Length of the scrolling window (s of simulated time).
 pub const WINDOW_S: f64 = 20.0;
@@ -215,8 +217,16 @@ pub fn show(ui: &mut Ui, history: &VecDeque<Sample>, axis: Axis, k_range: [f32; 
                 .unwrap_or_else(|_| unreachable!("two lines in, two out"));
         plot("plot_force", format!("F_{fname} (N)")).show(&mut cols[0], |p| {
             // The estimate's noise band first, the true force on top of it.
-            p.line(Line::new("estimated", est).color(est_colour()).width(1.6));
-            p.line(Line::new("true", truth).color(true_colour()).width(1.6));
+            p.add(
+                StripLine::new("estimated", est)
+                    .color(est_colour())
+                    .width(1.6),
+            );
+            p.add(
+                StripLine::new("true", truth)
+                    .color(true_colour())
+                    .width(1.6),
+            );
         });
         let pose = (0..3)
             .map(|k| series(&samples, bucket_s, |s| s.pose[k] * 1e3))
@@ -229,7 +239,7 @@ pub fn show(ui: &mut Ui, history: &VecDeque<Sample>, axis: Axis, k_range: [f32; 
                 Color32::from_rgb(110, 160, 255),
             ];
             for ((name, colour), points) in ["x", "y", "z"].into_iter().zip(colours).zip(pose) {
-                p.line(Line::new(name, points).color(colour).width(1.4));
+                p.add(StripLine::new(name, points).color(colour).width(1.4));
             }
         });
         let k_hi = f64::from(k_range[1].max(k_range[0])).max(1e-3) * 1.5;
@@ -250,18 +260,18 @@ pub fn show(ui: &mut Ui, history: &VecDeque<Sample>, axis: Axis, k_range: [f32; 
             .auto_bounds([true, false])
             .show(&mut cols[2], |p| {
                 p.set_plot_bounds_y(k_lo..=k_hi);
-                p.line(
-                    Line::new("model", model)
+                p.add(
+                    StripLine::new("model", model)
                         .color(Color32::from_gray(220))
                         .width(1.6),
                 );
-                p.line(
-                    Line::new("realised (true F)", realised_true)
+                p.add(
+                    StripLine::new("realised (true F)", realised_true)
                         .color(true_colour())
                         .width(1.2),
                 );
-                p.line(
-                    Line::new("realised (est. F)", realised_est)
+                p.add(
+                    StripLine::new("realised (est. F)", realised_est)
                         .color(est_colour())
                         .width(1.2),
                 );
