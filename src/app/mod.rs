@@ -481,9 +481,12 @@ fn draw(
     let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
         label: Some("app frame"),
     });
+    // The numbers block is drawn in the 3D view when asked for, and always
+    // into recordings (which have no panels beside them).
+    let status_box = m.hud_numbers || m.recording.is_some();
     if let Err(e) = r
         .viewport
-        .encode(device, queue, &mut encoder, snapshot, camera)
+        .encode(device, queue, &mut encoder, snapshot, camera, status_box)
     {
         log::error!("{e:#}");
     }

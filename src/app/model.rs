@@ -119,6 +119,10 @@ pub struct Model {
     pub adapter: String,
     /// Resolution of the 3D view relative to its on-screen size (0.5..1).
     pub render_scale: f32,
+    /// Whether the 3D view shows the HUD's numbers block (time, forces,
+    /// stiffness), which the force and stiffness panels beside it repeat;
+    /// recordings of the view always show it.
+    pub hud_numbers: bool,
     /// Where the running scenario leaves the stable region (linearised loop).
     pub stability_warnings: Vec<String>,
     /// Where "Record" writes (.gif, .png for APNG, .mp4).
@@ -147,6 +151,7 @@ impl Model {
             screenshot_requested: false,
             adapter: String::new(),
             render_scale: 1.0,
+            hud_numbers: false,
             stability_warnings: Vec::new(),
             record_path: "recording.gif".into(),
             recording: None,

@@ -326,6 +326,11 @@ fn readouts_panel(ui: &mut Ui, model: &mut Model, s: &Snapshot) {
     .on_hover_text(
         "Render the 3D view at this fraction of its size (faster on a software rasteriser)",
     );
+    ui.checkbox(&mut model.hud_numbers, "numbers in 3D view")
+        .on_hover_text(
+            "Time, forces and stiffness in the 3D view's corner, as the panels here show them \
+             (recordings always include them)",
+        );
     ui.horizontal(|ui| {
         ui.label("folder");
         ui.add(egui::TextEdit::singleline(&mut model.screenshot_dir).desired_width(150.0));

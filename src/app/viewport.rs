@@ -31,8 +31,8 @@ pub struct Viewport {
     filter: wgpu::FilterMode,
     /// Texture and sample-view formats (see [`viewport_formats`]).
     formats: (wgpu::TextureFormat, wgpu::TextureFormat),
-    /// What the target shows now.
-    shown: Option<(Snapshot, OrbitCamera)>,
+    /// What the target shows now: snapshot, camera, status block.
+    shown: Option<(Snapshot, OrbitCamera, bool)>,
 }
 
 impl Viewport {
@@ -109,9 +109,9 @@ impl Viewport {
         );
     }
 
-    /// Records the scene of `snapshot` into `encoder`, unless the target already
-    /// shows exactly this snapshot from this camera (paused and untouched).
-    /// Returns whether it drew.
+    /// Records the scene of `snapshot` into `encoder`, with the HUD's status
+    /// block or without, unless the target already shows exactly that
+    /// (paused and untouched). Returns whether it drew.
     pub fn encode(
         &mut self,
         device: &wgpu::Device,
@@ -119,16 +119,18 @@ impl Viewport {
         encoder: &mut wgpu::CommandEncoder,
         snapshot: &Snapshot,
         camera: &OrbitCamera,
+        status_box: bool,
     ) -> Result<bool> {
         if self
             .shown
             .as_ref()
-            .is_some_and(|(s, c)| c == camera && s == snapshot)
+            .is_some_and(|(s, c, b)| c == camera && s == snapshot && *b == status_box)
         {
             return Ok(false);
         }
         let (w, h) = self.target.size;
         self.shown = None;
+        self.renderer.set_status_box(status_box);
         self.renderer
             .encode(
                 device,
@@ -141,7 +143,7 @@ impl Viewport {
                 h,
             )
             .context("drawing the 3D view failed")?;
-        self.shown = Some((snapshot.clone(), *camera));
+        self.shown = Some((snapshot.clone(), *camera, status_box));
         Ok(true)
     }
 }

@@ -180,8 +180,15 @@ impl Builder<'_> {
     }
 }
 
-/// All overlay triangles for `snapshot` on a `width` x `height` image.
-pub fn build(s: &Snapshot, atlas: &GlyphAtlas, width: u32, height: u32) -> Vec<OverlayVertex> {
+/// All overlay triangles for `snapshot` on a `width` x `height` image; the
+/// status block (time, forces, stiffness, top left) only with `status_box`.
+pub fn build(
+    s: &Snapshot,
+    atlas: &GlyphAtlas,
+    width: u32,
+    height: u32,
+    status_box: bool,
+) -> Vec<OverlayVertex> {
     let mut b = Builder {
         atlas,
         out: Vec::with_capacity(4096),
@@ -195,25 +202,27 @@ pub fn build(s: &Snapshot, atlas: &GlyphAtlas, width: u32, height: u32) -> Vec<O
     let grey = srgb_hex(0xaab2bd, 1.0);
 
     // Status block, top left.
-    let lines = status_lines(s);
-    let widest = lines
-        .iter()
-        .map(|(t, _)| atlas.measure(t))
-        .fold(0.0, f32::max);
-    b.rect(
-        [margin, margin],
-        [
-            margin + widest + 2.0 * pad,
-            margin + lines.len() as f32 * line + 2.0 * pad,
-        ],
-        panel,
-    );
-    for (i, (text, hex)) in lines.iter().enumerate() {
-        b.text(
-            text,
-            [margin + pad, margin + pad + i as f32 * line],
-            srgb_hex(*hex, 1.0),
+    if status_box {
+        let lines = status_lines(s);
+        let widest = lines
+            .iter()
+            .map(|(t, _)| atlas.measure(t))
+            .fold(0.0, f32::max);
+        b.rect(
+            [margin, margin],
+            [
+                margin + widest + 2.0 * pad,
+                margin + lines.len() as f32 * line + 2.0 * pad,
+            ],
+            panel,
         );
+        for (i, (text, hex)) in lines.iter().enumerate() {
+            b.text(
+                text,
+                [margin + pad, margin + pad + i as f32 * line],
+                srgb_hex(*hex, 1.0),
+            );
+        }
     }
 
     // Colour bar, right edge.
@@ -343,7 +352,7 @@ mod tests {
         sim.run_until(1.0);
         let mut s = sim.snapshot();
         let atlas = GlyphAtlas::new(text_size_px(360)).expect("font");
-        let plain = build(&s, &atlas, 640, 360);
+        let plain = build(&s, &atlas, 640, 360, true);
         assert_eq!(plain.len() % 6, 0);
         for v in &plain {
             assert!(
@@ -360,7 +369,26 @@ mod tests {
                 .any(|v| v.mode == QuadMode::ColourMap as u32 as f32)
         );
         s.faults.push(compliance_sim::Fault::SupplyLow);
-        let with_fault = build(&s, &atlas, 640, 360);
+        let with_fault = build(&s, &atlas, 640, 360, true);
         assert!(with_fault.len() > plain.len() + 6 * 10, "fault text added");
+        // Without the status block: the colour bar and the faults stay, and
+        // nothing is drawn in the block's corner.
+        let no_status = build(&s, &atlas, 640, 360, false);
+        assert!(
+            no_status.len() + 6 * 40 < with_fault.len(),
+            "status text left out"
+        );
+        assert!(
+            no_status
+                .iter()
+                .any(|v| v.mode == QuadMode::ColourMap as u32 as f32)
+        );
+        let margin = (360.0_f32 * 0.03).clamp(6.0, 24.0).round();
+        assert!(
+            !no_status
+                .iter()
+                .any(|v| v.pos_px[0] < 200.0 && v.pos_px[1] < margin + 4.0 * atlas.line_height_px),
+            "something drawn where the status block was"
+        );
     }
 }

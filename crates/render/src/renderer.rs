@@ -204,6 +204,7 @@ pub struct Renderer {
     batches: Vec<Batch>,
     targets: Option<Targets>,
     passes: Passes,
+    status_box: bool,
 }
 
 impl Renderer {
@@ -262,6 +263,7 @@ impl Renderer {
             batches: Vec::new(),
             targets: None,
             passes: Passes::ALL,
+            status_box: true,
         };
         renderer.upload_atlas(device, queue);
         Ok(renderer)
@@ -414,6 +416,18 @@ impl Renderer {
         self.passes = passes;
     }
 
+    /// Whether the HUD shows its status block (time, forces, stiffness; on
+    /// by default). A window that shows those numbers beside the view can
+    /// leave it out, which on a software rasteriser saves most of the HUD's cost.
+    pub fn set_status_box(&mut self, on: bool) {
+        self.status_box = on;
+    }
+
+    /// See [`Self::set_status_box`].
+    pub fn status_box(&self) -> bool {
+        self.status_box
+    }
+
     /// Uploads everything this frame needs.
     fn prepare(
         &mut self,
@@ -470,7 +484,7 @@ impl Renderer {
             .set_grid(device, queue, &snapshot.field, snapshot.standard_height_m);
         self.field.prepare(device, camera, height);
 
-        let overlay = hud::build(snapshot, &self.atlas, width, height);
+        let overlay = hud::build(snapshot, &self.atlas, width, height, self.status_box);
         self.overlay.upload(device, queue, &overlay, width, height);
         Ok(())
     }
