@@ -70,6 +70,10 @@ pub struct Part {
     pub instance: Instance,
     /// Drawn after the opaque parts and the field, alpha-blended.
     pub translucent: bool,
+    /// Lies on the floor, below everything else, and keeps its place from
+    /// snapshot to snapshot (the base's contact shadow): a renderer that
+    /// caches the background for a camera may draw it there, once.
+    pub on_ground: bool,
 }
 
 fn v3(a: [f32; 3]) -> Vec3 {
@@ -132,6 +136,7 @@ impl Parts {
                 shape,
                 instance: Instance::new(m, colour, material),
                 translucent,
+                on_ground: false,
             });
         }
     }
@@ -214,6 +219,7 @@ pub fn build(snapshot: &Snapshot, camera: &OrbitCamera) -> Vec<Part> {
         shape: Shape::Cylinder,
         instance: Instance::new(disc, [0.0, 0.0, 0.0, 0.55], Material::MATTE).with_soft_edge(0.62),
         translucent: true,
+        on_ground: true,
     });
     for b in s.base_joints_world_m.map(v3) {
         let foot = Vec3::new(b.x, b.y, base_top);

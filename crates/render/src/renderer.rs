@@ -31,6 +31,9 @@ pub struct Batch {
     pub instances: Range<u32>,
     /// Drawn after the field, alpha-blended.
     pub translucent: bool,
+    /// Parts on the ground ([`device_model::Part::on_ground`]): drawn into
+    /// the cached background where there is one.
+    pub on_ground: bool,
 }
 
 /// How many pixels the radius of `part` spans where it comes closest to the
@@ -61,7 +64,8 @@ pub fn radius_px(part: &Part, camera: &OrbitCamera, height_px: u32) -> f32 {
 /// tessellated as its size on screen needs for silhouettes within
 /// `max_error_px`, see [`mesh::max_silhouette_error_px`]), opaque parts
 /// nearest first so that the depth test spares shading what they hide;
-/// translucent parts keep their order.
+/// translucent parts on the ground before the others (they lie below
+/// everything), otherwise in their order.
 pub fn draw_list(
     parts: &[Part],
     camera: &OrbitCamera,
@@ -69,7 +73,7 @@ pub fn draw_list(
     max_error_px: f32,
 ) -> (Vec<Instance>, Vec<Batch>) {
     let (eye, forward) = (camera.eye(), camera.forward());
-    let mut keyed: Vec<(bool, Shape, u32, f32, &Part)> = parts
+    let mut keyed: Vec<(bool, bool, Shape, u32, f32, &Part)> = parts
         .iter()
         .map(|p| {
             let segments = p
@@ -81,22 +85,24 @@ pub fn draw_list(
             } else {
                 (centre - eye).dot(forward)
             };
-            (p.translucent, p.shape, segments, depth, p)
+            (p.translucent, !p.on_ground, p.shape, segments, depth, p)
         })
         .collect();
     keyed.sort_by(|a, b| {
-        (a.0, a.1, a.2)
-            .cmp(&(b.0, b.1, b.2))
-            .then(a.3.total_cmp(&b.3))
+        (a.0, a.1, a.2, a.3)
+            .cmp(&(b.0, b.1, b.2, b.3))
+            .then(a.4.total_cmp(&b.4))
     });
     let mut batches: Vec<Batch> = Vec::new();
-    for (i, (translucent, shape, segments, _, _)) in keyed.iter().enumerate() {
+    for (i, (translucent, not_on_ground, shape, segments, _, _)) in keyed.iter().enumerate() {
         let i = i as u32;
+        let on_ground = !*not_on_ground;
         match batches.last_mut() {
             Some(b)
                 if b.shape == *shape
                     && b.segments == *segments
-                    && b.translucent == *translucent =>
+                    && b.translucent == *translucent
+                    && b.on_ground == on_ground =>
             {
                 b.instances.end = i + 1
             }
@@ -105,10 +111,11 @@ pub fn draw_list(
                 segments: *segments,
                 instances: i..i + 1,
                 translucent: *translucent,
+                on_ground,
             }),
         }
     }
-    (keyed.iter().map(|k| k.4.instance).collect(), batches)
+    (keyed.iter().map(|k| k.5.instance).collect(), batches)
 }
 
 /// The passes of a frame, in draw order; [`Renderer::set_passes`] can leave
@@ -205,6 +212,8 @@ pub struct Renderer {
     targets: Option<Targets>,
     passes: Passes,
     status_box: bool,
+    /// The camera and the parts on the ground the cached background was drawn for.
+    background_key: Option<(OrbitCamera, Vec<Instance>)>,
 }
 
 impl Renderer {
@@ -264,6 +273,7 @@ impl Renderer {
             targets: None,
             passes: Passes::ALL,
             status_box: true,
+            background_key: None,
         };
         renderer.upload_atlas(device, queue);
         Ok(renderer)
@@ -331,31 +341,33 @@ impl Renderer {
         check_size(width, height, device.limits().max_texture_dimension_2d)?;
         self.prepare(device, queue, snapshot, camera, width, height)?;
         let passes = self.passes;
-        let targets = match &mut self.targets {
+        let targets = match &self.targets {
             Some(t) => t,
             None => return Err(RenderError::Readback("render targets missing".into())),
         };
         // Single-sampled frames start from a copy of the background when the
-        // target allows it (drawn once per size), others draw it first.
+        // target allows it (drawn once per size and camera, with the parts on
+        // the ground), others draw it first.
         let copy_background =
             passes.background && targets.background_for(target_view.texture()).is_some();
-        if copy_background && !targets.background_drawn {
-            if let Some(background) = &targets.background {
-                let view = background.create_view(&wgpu::TextureViewDescriptor::default());
-                let colour = wgpu::RenderPassColorAttachment {
-                    view: &view,
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
-                        store: wgpu::StoreOp::Store,
-                    },
-                };
-                let mut pass =
-                    begin_scene_pass(encoder, "background", colour, &targets.depth, width, height);
-                self.background.draw(&mut pass);
+        let draw_background = copy_background && !targets.background_drawn;
+        if draw_background && let Some(background) = &targets.background {
+            let view = background.create_view(&wgpu::TextureViewDescriptor::default());
+            let colour = wgpu::RenderPassColorAttachment {
+                view: &view,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                    store: wgpu::StoreOp::Store,
+                },
+            };
+            let mut pass =
+                begin_scene_pass(encoder, "background", colour, &targets.depth, width, height);
+            self.background.draw(&mut pass);
+            if passes.translucent {
+                self.draw_meshes(&mut pass, true, &[true]);
             }
-            targets.background_drawn = true;
         }
         if copy_background && let Some(background) = targets.background_for(target_view.texture()) {
             encoder.copy_texture_to_texture(
@@ -364,7 +376,6 @@ impl Renderer {
                 background.size(),
             );
         }
-        let targets = &*targets;
         let colour_load = if copy_background {
             wgpu::LoadOp::Load
         } else {
@@ -388,7 +399,7 @@ impl Renderer {
             self.background.draw(&mut pass);
         }
         if passes.opaque {
-            self.draw_meshes(&mut pass, false);
+            self.draw_meshes(&mut pass, false, &[]);
         }
         self.field.draw(
             &mut pass,
@@ -397,10 +408,20 @@ impl Renderer {
             passes.field_visible,
         );
         if passes.translucent {
-            self.draw_meshes(&mut pass, true);
+            // Parts on the ground are in the copied background already.
+            let on_ground: &[bool] = if copy_background {
+                &[false]
+            } else {
+                &[false, true]
+            };
+            self.draw_meshes(&mut pass, true, on_ground);
         }
         if passes.overlay {
             self.overlay.draw(&mut pass);
+        }
+        drop(pass);
+        if draw_background && let Some(t) = &mut self.targets {
+            t.background_drawn = true;
         }
         Ok(())
     }
@@ -414,6 +435,9 @@ impl Renderer {
     /// each pass costs is the frame time it saves), not part of the look.
     pub fn set_passes(&mut self, passes: Passes) {
         self.passes = passes;
+        if let Some(t) = &mut self.targets {
+            t.background_drawn = false;
+        }
     }
 
     /// Whether the HUD shows its status block (time, forces, stiffness; on
@@ -461,6 +485,20 @@ impl Renderer {
         let max_error_px = mesh::max_silhouette_error_px(self.sample_count);
         let (instances, batches) = draw_list(&parts, camera, height, max_error_px);
         self.batches = batches;
+        // The cached background holds the parts on the ground as this camera
+        // sees them: drawn again when either changes.
+        let ground: Vec<Instance> = parts
+            .iter()
+            .filter(|p| p.on_ground)
+            .map(|p| p.instance)
+            .collect();
+        let key = (*camera, ground);
+        if self.background_key.as_ref() != Some(&key) {
+            self.background_key = Some(key);
+            if let Some(t) = &mut self.targets {
+                t.background_drawn = false;
+            }
+        }
         let bytes: &[u8] = bytemuck::cast_slice(&instances);
         if self
             .instance_buffer
@@ -489,7 +527,9 @@ impl Renderer {
         Ok(())
     }
 
-    fn draw_meshes(&self, pass: &mut wgpu::RenderPass<'_>, translucent: bool) {
+    /// Draws the batches that are `translucent` or not, and (translucent
+    /// ones) whose `on_ground` is among `on_ground`.
+    fn draw_meshes(&self, pass: &mut wgpu::RenderPass<'_>, translucent: bool, on_ground: &[bool]) {
         let Some(instances) = &self.instance_buffer else {
             return;
         };
@@ -505,7 +545,9 @@ impl Renderer {
             self.meshes.index_buffer.slice(..),
             wgpu::IndexFormat::Uint32,
         );
-        for batch in self.batches.iter().filter(|b| b.translucent == translucent) {
+        for batch in self.batches.iter().filter(|b| {
+            b.translucent == translucent && (!translucent || on_ground.contains(&b.on_ground))
+        }) {
             let r = self.meshes.range(batch.shape, batch.segments);
             pass.draw_indexed(
                 r.first_index..r.first_index + r.index_count,

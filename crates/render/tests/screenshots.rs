@@ -577,4 +577,22 @@ fn copied_background_matches_a_drawn_one() {
         small == small_fresh,
         "a resized frame differs from a fresh renderer's"
     );
+    // The cached background holds the base's shadow as the camera sees it:
+    // it follows a change of camera.
+    let turned = OrbitCamera {
+        yaw_rad: 0.4,
+        pitch_rad: 0.35,
+        ..camera()
+    };
+    let after_turn = gpu
+        .render_rgba(&mut renderer, &s, &turned, 320, 180)
+        .expect("render");
+    let mut fresh = gpu.renderer(1).expect("renderer");
+    let turned_fresh = gpu
+        .render_rgba(&mut fresh, &s, &turned, 320, 180)
+        .expect("render");
+    assert!(
+        after_turn == turned_fresh,
+        "a frame after a camera change differs from a fresh renderer's"
+    );
 }
