@@ -601,8 +601,19 @@ pub fn copy_rows(src: &[u8], padded_row: usize, width: usize, dst: &mut [u32]) {
         return;
     }
     for (src_row, dst_row) in src.chunks(padded_row).zip(dst.chunks_exact_mut(width)) {
-        for (d, s) in dst_row.iter_mut().zip(src_row.chunks_exact(4)) {
-            *d = u32::from_le_bytes([s[0], s[1], s[2], 0]);
+        let src_row = &src_row[..(width * 4).min(src_row.len())];
+        match bytemuck::try_cast_slice::<u8, u32>(src_row) {
+            // Mapped buffers are aligned: whole words, one mask (vectorised).
+            Ok(words) => {
+                for (d, s) in dst_row.iter_mut().zip(words) {
+                    *d = u32::from_le(*s) & 0x00FF_FFFF;
+                }
+            }
+            Err(_) => {
+                for (d, s) in dst_row.iter_mut().zip(src_row.chunks_exact(4)) {
+                    *d = u32::from_le_bytes([s[0], s[1], s[2], 0]);
+                }
+            }
         }
     }
 }
@@ -650,6 +661,20 @@ mod tests {
         let mut dst = [0xdead_beef_u32; 4];
         copy_rows(&src, 12, 2, &mut dst);
         assert_eq!(dst, [0x0003_0201, 0x0006_0504, 0x0009_0807, 0x000c_0b0a]);
+    }
+
+    #[test]
+    fn unaligned_rows_copy_the_same() {
+        let mut bytes = vec![0u8; 1 + 16];
+        for (i, b) in bytes.iter_mut().enumerate() {
+            *b = i as u8;
+        }
+        let (mut aligned, mut unaligned) = ([0u32; 4], [0u32; 4]);
+        let words: Vec<u8> = bytes[1..].to_vec();
+        copy_rows(&words, 8, 2, &mut aligned);
+        copy_rows(&bytes[1..], 8, 2, &mut unaligned);
+        assert_eq!(aligned, unaligned);
+        assert_eq!(aligned[0], 0x0003_0201);
     }
 
     #[test]
