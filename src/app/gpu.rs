@@ -39,7 +39,8 @@ impl Gpu {
     /// Sets up the GPU for `window`. Backends come from `WGPU_BACKEND` (default:
     /// the primary ones, which include Vulkan; GL cannot present from Xvfb here),
     /// the adapter from `WGPU_ADAPTER_NAME` when set, the way frames are
-    /// presented from `COMPLIANCE_PRESENT` ([`PresentPath::choose`]).
+    /// presented from `COMPLIANCE_PRESENT` ([`PresentPath::from_env`]; by
+    /// default [`PresentPath::default_for`] the adapter).
     pub fn new(
         window: Arc<Window>,
         display: winit::event_loop::OwnedDisplayHandle,
@@ -78,11 +79,15 @@ impl Gpu {
                 vsync,
             )?))
         };
-        let presenter = match PresentPath::choose(&adapter)? {
+        let requested = PresentPath::from_env()?;
+        let presenter = match requested.unwrap_or_else(|| PresentPath::default_for(&adapter)) {
             PresentPath::Surface => on_surface(surface)?,
             PresentPath::Softbuffer => {
                 match SoftbufferPresenter::new(&device, window.clone(), vsync) {
                     Ok(p) => Presenter::Softbuffer(p),
+                    Err(e) if requested.is_some() => {
+                        return Err(e.context("COMPLIANCE_PRESENT=softbuffer cannot be honoured"));
+                    }
                     Err(e) => {
                         log::warn!("{e:#}; presenting through the wgpu surface instead");
                         on_surface(surface)?

@@ -374,7 +374,7 @@ impl App {
                     }
                 }
                 let wall = started.elapsed().as_secs_f64();
-                let (w, h) = r.gpu.presenter.size();
+                let (w, h) = r.gpu.presenter.size_px();
                 let n = self.frame_index;
                 let fps = n as f64 / wall.max(1e-9);
                 println!(
@@ -490,7 +490,7 @@ fn draw(
     {
         log::error!("{e:#}");
     }
-    let size = r.gpu.presenter.size();
+    let size = r.gpu.presenter.size_px();
     let size_px = [size.0, size.1];
     let format = r.gpu.presenter.format();
     let mut commands = r
@@ -532,15 +532,15 @@ fn draw(
             Some(Readback::record(device, &mut encoder, &target.texture)?)
         }
     };
-    r.gpu.presenter.finish(device, &frame, &mut encoder);
+    r.gpu.presenter.finish(&frame, &mut encoder);
     commands.push(encoder.finish());
     let t1 = Instant::now();
     profile.encode_s += (t1 - t_acquired).as_secs_f64();
     let index = queue.submit(commands);
     let t2 = Instant::now();
     profile.submit_s += (t2 - t1).as_secs_f64();
-    // Presented once the next frame is submitted (after its simulation step
-    // and UI layout): the GPU draws this one meanwhile.
+    // Presented later (see `Presenter::submitted`): the GPU draws this one
+    // while the CPU lays out the next.
     r.gpu.presenter.submitted(device, frame, index);
     profile.present_s += t2.elapsed().as_secs_f64();
     let device = &r.gpu.device;
@@ -745,6 +745,8 @@ impl ApplicationHandler for App {
                 event_loop.set_control_flow(ControlFlow::Poll);
                 r.window.request_redraw();
             } else {
+                // Shown now rather than a beat later: the wait has the slack.
+                r.gpu.presenter.present_pending(&r.gpu.device);
                 event_loop.set_control_flow(ControlFlow::WaitUntil(due));
             }
         }

@@ -5,7 +5,7 @@ use std::collections::VecDeque;
 
 use compliance_sim::{Axis, Sample};
 use egui::{Color32, Ui};
-use egui_plot::{Corner, Legend, Plot, PlotPoints};
+use egui_plot::{Corner, ItemId, ItemIdSet, Legend, Plot, PlotMemory, PlotPoints};
 
 use super::plot_line::StripLine;
 
@@ -119,28 +119,32 @@ fn series(samples: &[&Sample], bucket_s: f64, f: impl Fn(&Sample) -> f64) -> Vec
 }
 
 /// The lines of one plot, each simplified for a plot at most `plot_px`
-/// (width, height) pixels large showing [`WINDOW_S`] and at least the lines'
-/// own value range (or `y_range`, when the plot's bounds are fixed): the
-/// tolerance in pixels then holds or is beaten wherever egui_plot puts its
-/// margins.
+/// (width, height) pixels large showing [`WINDOW_S`] and at least the value
+/// range of the lines shown (those not in `hidden`, as egui_plot's legend
+/// left them last frame), or `y_range` when the plot's bounds are fixed: the
+/// tolerance in pixels then holds wherever egui_plot puts its margins. (The
+/// frame on which a legend click hides a line still uses the old range.)
 fn simplified(
-    lines: Vec<Vec<[f64; 2]>>,
+    lines: Vec<(&str, Vec<[f64; 2]>)>,
     plot_px: [f32; 2],
     y_range: Option<[f64; 2]>,
+    hidden: &ItemIdSet,
 ) -> Vec<PlotPoints<'static>> {
     let [lo, hi] = y_range.unwrap_or_else(|| {
-        lines
+        let shown = lines
             .iter()
-            .flatten()
+            .filter(|(name, _)| !hidden.contains(&ItemId::new(name)));
+        shown
+            .flat_map(|(_, points)| points)
             .fold([f64::INFINITY, f64::NEG_INFINITY], |[lo, hi], p| {
                 [lo.min(p[1]), hi.max(p[1])]
             })
     });
-    let x_px_per_s = f64::from(plot_px[0]) / WINDOW_S;
     let y_px_per_unit = f64::from(plot_px[1]) / (hi - lo).max(1e-12);
+    let x_px_per_s = f64::from(plot_px[0]) / WINDOW_S;
     lines
         .into_iter()
-        .map(|points| {
+        .map(|(_, points)| {
             let Some(t0) = points.first().map(|p| p[0]) else {
                 return PlotPoints::from(points);
             };
@@ -149,7 +153,7 @@ fn simplified(
                 .map(|p| {
                     glam::Vec3::new(
                         ((p[0] - t0) * x_px_per_s) as f32,
-                        ((p[1] - lo) * y_px_per_unit) as f32,
+                        (((p[1] - lo) * y_px_per_unit) as f32).clamp(-1e6, 1e6),
                         0.0,
                     )
                 })
@@ -161,6 +165,11 @@ fn simplified(
                 .into()
         })
         .collect()
+}
+
+/// The lines egui_plot's legend hides in the plot `id` (as of last frame).
+fn hidden_lines(ctx: &egui::Context, id: egui::Id) -> ItemIdSet {
+    PlotMemory::load(ctx, id).map_or_else(ItemIdSet::default, |m| m.hidden_items)
 }
 
 /// Draws the three plots side by side in `ui`, for `axis` (the displayed one);
@@ -187,8 +196,11 @@ pub fn show(ui: &mut Ui, history: &VecDeque<Sample>, axis: Axis, k_range: [f32; 
     // Exactly the panel's height: less would shrink the (resizable) panel every frame.
     let height = ui.available_height().max(80.0);
     let plot_size_px = [plot_px, height * ui.pixels_per_point()];
-    let plot = |id: &str, y_label: String| {
-        Plot::new(id.to_string())
+    let ids = ["plot_force", "plot_disp", "plot_stiffness"].map(|name| ui.make_persistent_id(name));
+    let hidden = ids.map(|id| hidden_lines(ui.ctx(), id));
+    let plot = |id: egui::Id, y_label: String| {
+        Plot::new(id)
+            .id(id)
             .height(height)
             .show_background(false)
             .legend(
@@ -211,11 +223,15 @@ pub fn show(ui: &mut Ui, history: &VecDeque<Sample>, axis: Axis, k_range: [f32; 
     ui.columns(3, |cols| {
         let est = series(&samples, bucket_s, |s| s.force_est_n[fa]);
         let truth = series(&samples, bucket_s, |s| s.force_true_n[fa]);
-        let [est, truth]: [PlotPoints<'static>; 2] =
-            simplified(vec![est, truth], plot_size_px, None)
-                .try_into()
-                .unwrap_or_else(|_| unreachable!("two lines in, two out"));
-        plot("plot_force", format!("F_{fname} (N)")).show(&mut cols[0], |p| {
+        let [est, truth]: [PlotPoints<'static>; 2] = simplified(
+            vec![("estimated", est), ("true", truth)],
+            plot_size_px,
+            None,
+            &hidden[0],
+        )
+        .try_into()
+        .unwrap_or_else(|_| unreachable!("two lines in, two out"));
+        plot(ids[0], format!("F_{fname} (N)")).show(&mut cols[0], |p| {
             // The estimate's noise band first, the true force on top of it.
             p.add(
                 StripLine::new("estimated", est)
@@ -228,17 +244,18 @@ pub fn show(ui: &mut Ui, history: &VecDeque<Sample>, axis: Axis, k_range: [f32; 
                     .width(1.6),
             );
         });
+        let names = ["x", "y", "z"];
         let pose = (0..3)
-            .map(|k| series(&samples, bucket_s, |s| s.pose[k] * 1e3))
+            .map(|k| (names[k], series(&samples, bucket_s, |s| s.pose[k] * 1e3)))
             .collect();
-        let pose = simplified(pose, plot_size_px, None);
-        plot("plot_disp", "pose (mm)".into()).show(&mut cols[1], |p| {
+        let pose = simplified(pose, plot_size_px, None, &hidden[1]);
+        plot(ids[1], "pose (mm)".into()).show(&mut cols[1], |p| {
             let colours = [
                 Color32::from_rgb(240, 100, 90),
                 Color32::from_rgb(110, 210, 120),
                 Color32::from_rgb(110, 160, 255),
             ];
-            for ((name, colour), points) in ["x", "y", "z"].into_iter().zip(colours).zip(pose) {
+            for ((name, colour), points) in names.into_iter().zip(colours).zip(pose) {
                 p.add(StripLine::new(name, points).color(colour).width(1.4));
             }
         });
@@ -246,17 +263,24 @@ pub fn show(ui: &mut Ui, history: &VecDeque<Sample>, axis: Axis, k_range: [f32; 
         let k_lo = (f64::from(k_range[0]) * 0.5).min(0.0);
         let k = simplified(
             vec![
-                series(&samples, bucket_s, |s| s.k_model_n_per_mm),
-                series(&samples, bucket_s, |s| s.k_realized_true_n_per_mm),
-                series(&samples, bucket_s, |s| s.k_realized_est_n_per_mm),
+                ("model", series(&samples, bucket_s, |s| s.k_model_n_per_mm)),
+                (
+                    "realised (true F)",
+                    series(&samples, bucket_s, |s| s.k_realized_true_n_per_mm),
+                ),
+                (
+                    "realised (est. F)",
+                    series(&samples, bucket_s, |s| s.k_realized_est_n_per_mm),
+                ),
             ],
             plot_size_px,
             Some([k_lo, k_hi]),
+            &hidden[2],
         );
         let [model, realised_true, realised_est]: [PlotPoints<'static>; 3] = k
             .try_into()
             .unwrap_or_else(|_| unreachable!("three lines in, three out"));
-        plot("plot_stiffness", format!("K_{} ({kunit})", axis.name()))
+        plot(ids[2], format!("K_{} ({kunit})", axis.name()))
             .auto_bounds([true, false])
             .show(&mut cols[2], |p| {
                 p.set_plot_bounds_y(k_lo..=k_hi);
@@ -365,16 +389,19 @@ mod tests {
 
     #[test]
     fn simplified_lines_stay_within_a_quarter_pixel() {
-        // 20 s at 100 Hz: a flat line, a slow ramp and a noisy sine, bucketed
-        // for a 400 x 150 px plot.
+        // 20 s at 100 Hz: a flat line, a slow ramp with a step, a noisy sine and a
+        // gentle sine a thousand times smaller than the others (flat at the
+        // plot's scale, not when the legend hides the rest), bucketed for a
+        // 400 x 150 px plot.
         let h: VecDeque<Sample> = (0..2000)
             .map(|i| {
                 let t = i as f64 * 0.01;
                 let mut s = sample(t);
                 s.force_true_n[2] = -2.0;
-                s.force_est_n[0] = 0.01 * t;
+                s.force_est_n[0] = 0.01 * t + if i >= 1000 { 0.5 } else { 0.0 };
                 s.force_est_n[2] =
                     -2.0 + 0.05 * (3.0 * t).sin() + if i % 3 == 0 { 0.01 } else { -0.01 };
+                s.pose[0] = 1e-4 * (0.7 * t).sin();
                 s
             })
             .collect();
@@ -385,38 +412,40 @@ mod tests {
             series(&w, bucket_s, |s| s.force_true_n[2]),
             series(&w, bucket_s, |s| s.force_est_n[0]),
             series(&w, bucket_s, |s| s.force_est_n[2]),
+            series(&w, bucket_s, |s| s.pose[0]),
         ];
-        let lo = lines
-            .iter()
-            .flatten()
-            .map(|p| p[1])
-            .fold(f64::INFINITY, f64::min);
-        let hi = lines
-            .iter()
-            .flatten()
-            .map(|p| p[1])
-            .fold(f64::NEG_INFINITY, f64::max);
-        let out = simplified(lines.clone(), plot_px, None);
+        let names = ["flat", "ramp", "noise", "gentle"];
+        let named =
+            |lines: &[Vec<[f64; 2]>]| names.into_iter().zip(lines.iter().cloned()).collect();
+        let all_shown = simplified(named(&lines), plot_px, None, &ItemIdSet::default());
+        // The legend hides all but the gentle sine: it alone sets the range.
+        let mut hidden = ItemIdSet::default();
+        for name in &names[..3] {
+            hidden.insert(ItemId::new(name));
+        }
+        let gentle_alone = simplified(named(&lines), plot_px, None, &hidden);
+        let out: Vec<PlotPoints<'static>> = all_shown;
         let counts: Vec<usize> = out.iter().map(|p| p.points().len()).collect();
         assert_eq!(counts[0], 2, "a flat line is one segment: {counts:?}");
         assert!(
-            counts[1] <= 4,
-            "a straight ramp is a segment or so: {counts:?}"
+            counts[1] < lines[1].len() / 4,
+            "a ramp drops most points: {counts:?}"
         );
         assert!(
             counts[2] > lines[2].len() / 2,
             "noise keeps its points: {counts:?}"
         );
-        // Every dropped point lies within the tolerance (in plot pixels) of
-        // the kept segment spanning it; the end points are kept.
-        let to_px = |p: [f64; 2]| {
-            glam::Vec3::new(
-                (p[0] * f64::from(plot_px[0]) / WINDOW_S) as f32,
-                ((p[1] - lo) * f64::from(plot_px[1]) / (hi - lo)) as f32,
-                0.0,
-            )
-        };
-        for (line, kept) in lines.iter().zip(&out) {
+        // Every dropped point lies within the tolerance (in plot pixels, for
+        // the value range `lo..hi` filling the plot's height) of the kept
+        // segment spanning it; the end points are kept.
+        let within = |line: &[[f64; 2]], kept: &PlotPoints<'static>, lo: f64, hi: f64| {
+            let to_px = |p: [f64; 2]| {
+                glam::Vec3::new(
+                    (p[0] * f64::from(plot_px[0]) / WINDOW_S) as f32,
+                    ((p[1] - lo) * f64::from(plot_px[1]) / (hi - lo).max(1e-12)) as f32,
+                    0.0,
+                )
+            };
             let kept: Vec<[f64; 2]> = kept.points().iter().map(|p| [p.x, p.y]).collect();
             assert_eq!(kept.first(), line.first());
             assert_eq!(kept.last(), line.last());
@@ -432,7 +461,25 @@ mod tests {
                 );
                 assert!(d <= SIMPLIFY_TOLERANCE_PX + 1e-3, "{p:?} is {d} px off");
             }
+        };
+        let range = |lines: &[Vec<[f64; 2]>]| {
+            let values = lines.iter().flatten().map(|p| p[1]);
+            let lo = values.clone().fold(f64::INFINITY, f64::min);
+            (lo, values.fold(f64::NEG_INFINITY, f64::max))
+        };
+        let (lo, hi) = range(&lines);
+        for (line, kept) in lines.iter().zip(&out) {
+            within(line, kept, lo, hi);
         }
+        // Alone, the gentle sine fills the plot: it keeps its shape.
+        let (lo, hi) = range(&lines[3..]);
+        within(&lines[3], &gentle_alone[3], lo, hi);
+        assert!(
+            gentle_alone[3].points().len() > 4 * out[3].points().len(),
+            "{} vs {} points",
+            gentle_alone[3].points().len(),
+            out[3].points().len()
+        );
     }
 
     #[test]

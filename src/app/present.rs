@@ -32,17 +32,22 @@ pub enum PresentPath {
 
 impl PresentPath {
     /// The path named by `COMPLIANCE_PRESENT` (`surface` or `softbuffer`),
-    /// else softbuffer on a CPU adapter and the surface on a GPU.
-    pub fn choose(adapter: &wgpu::Adapter) -> Result<Self> {
+    /// `None` when it is not set.
+    pub fn from_env() -> Result<Option<Self>> {
         match std::env::var("COMPLIANCE_PRESENT").as_deref() {
-            Ok("surface") => Ok(Self::Surface),
-            Ok("softbuffer") => Ok(Self::Softbuffer),
-            Err(_) | Ok("") => Ok(if adapter.get_info().device_type == wgpu::DeviceType::Cpu {
-                Self::Softbuffer
-            } else {
-                Self::Surface
-            }),
+            Ok("surface") => Ok(Some(Self::Surface)),
+            Ok("softbuffer") => Ok(Some(Self::Softbuffer)),
+            Err(_) | Ok("") => Ok(None),
             Ok(other) => bail!("COMPLIANCE_PRESENT={other:?}: use `surface` or `softbuffer`"),
+        }
+    }
+
+    /// The default for `adapter`: softbuffer on a CPU adapter, the surface on a GPU.
+    pub fn default_for(adapter: &wgpu::Adapter) -> Self {
+        if adapter.get_info().device_type == wgpu::DeviceType::Cpu {
+            Self::Softbuffer
+        } else {
+            Self::Surface
         }
     }
 
@@ -89,7 +94,8 @@ impl Presenter {
         }
     }
 
-    /// The format frames are drawn in (not sRGB: egui blends gamma-encoded colours).
+    /// The format frames are drawn in: a plain (not sRGB) 8-bit format
+    /// wherever the surface offers one, as egui blends gamma-encoded colours.
     pub fn format(&self) -> wgpu::TextureFormat {
         match self {
             Self::Surface(s) => s.config.format,
@@ -98,10 +104,10 @@ impl Presenter {
     }
 
     /// The size of the frames in pixels (a side is 0 while minimised).
-    pub fn size(&self) -> (u32, u32) {
+    pub fn size_px(&self) -> (u32, u32) {
         match self {
             Self::Surface(s) => (s.config.width, s.config.height),
-            Self::Softbuffer(s) => s.size,
+            Self::Softbuffer(s) => s.size_px,
         }
     }
 
@@ -142,20 +148,17 @@ impl Presenter {
 
     /// Records what `frame` needs after its drawing (softbuffer: the copy
     /// into a mappable buffer); call before finishing `encoder`.
-    pub fn finish(
-        &mut self,
-        device: &wgpu::Device,
-        frame: &Frame,
-        encoder: &mut wgpu::CommandEncoder,
-    ) {
+    pub fn finish(&mut self, frame: &Frame, encoder: &mut wgpu::CommandEncoder) {
         if let Self::Softbuffer(s) = self {
-            s.record_copy(device, &frame.texture, encoder);
+            s.record_copy(&frame.texture, encoder);
         }
     }
 
-    /// `frame`'s commands were submitted as `index`: it is presented when the
-    /// next frame has been submitted (or by [`Self::present_pending`]), so
-    /// the CPU lays out the next frame while the GPU draws this one.
+    /// `frame`'s commands were submitted as `index`. It is presented later,
+    /// so that the CPU lays out the next frame while the GPU draws this one:
+    /// on the surface path by the next [`Self::acquire`], on the softbuffer
+    /// path once the next frame has been submitted; either way at the latest
+    /// by [`Self::present_pending`].
     pub fn submitted(&mut self, device: &wgpu::Device, frame: Frame, index: wgpu::SubmissionIndex) {
         match self {
             Self::Surface(s) => s.defer(frame),
@@ -164,15 +167,17 @@ impl Presenter {
     }
 
     /// What the window shows now, as `0x00RRGGBB` rows, read back from the
-    /// display server (softbuffer path; `None` on the surface path).
+    /// display server; `None` where it cannot be read back (the surface
+    /// path, a window with no area, platforms where softbuffer cannot fetch).
     pub fn window_pixels(&mut self) -> Option<Result<Vec<u32>>> {
         match self {
             Self::Surface(_) => None,
-            Self::Softbuffer(s) => Some(
-                s.surface
-                    .fetch()
-                    .map_err(|e| anyhow!("reading the window back failed: {e}")),
-            ),
+            Self::Softbuffer(s) if s.target.is_none() => None,
+            Self::Softbuffer(s) => match s.surface.fetch() {
+                Ok(pixels) => Some(Ok(pixels)),
+                Err(softbuffer::SoftBufferError::Unimplemented) => None,
+                Err(e) => Some(Err(anyhow!("reading the window back failed: {e}"))),
+            },
         }
     }
 
@@ -387,8 +392,9 @@ pub struct SoftbufferPresenter {
     copy_recorded: bool,
     in_flight: VecDeque<InFlight>,
     /// Bytes per row of the read-back buffers (256-byte aligned).
-    padded_row: u32,
-    size: (u32, u32),
+    padded_row_bytes: u32,
+    /// Frame size (px).
+    size_px: (u32, u32),
     frame_interval: Option<Duration>,
 }
 
@@ -419,8 +425,8 @@ impl SoftbufferPresenter {
             next_slot: 0,
             copy_recorded: false,
             in_flight: VecDeque::new(),
-            padded_row: 0,
-            size: (0, 0),
+            padded_row_bytes: 0,
+            size_px: (0, 0),
             frame_interval,
         };
         let size = window.inner_size();
@@ -429,14 +435,16 @@ impl SoftbufferPresenter {
     }
 
     fn resize(&mut self, device: &wgpu::Device, width: u32, height: u32) {
-        if (width, height) == self.size && self.target.is_some() {
+        if (width, height) == self.size_px && self.target.is_some() {
             return;
         }
         self.present_all(device);
         let max = device.limits().max_texture_dimension_2d;
-        self.size = (width.min(max), height.min(max));
-        let (Some(w), Some(h)) = (NonZeroU32::new(self.size.0), NonZeroU32::new(self.size.1))
-        else {
+        self.size_px = (width.min(max), height.min(max));
+        let (Some(w), Some(h)) = (
+            NonZeroU32::new(self.size_px.0),
+            NonZeroU32::new(self.size_px.1),
+        ) else {
             self.target = None;
             return;
         };
@@ -448,13 +456,13 @@ impl SoftbufferPresenter {
         self.target = Some(ColourTarget::new(
             device,
             "softbuffer frame",
-            self.size,
+            self.size_px,
             Self::FORMAT,
             Self::FORMAT,
         ));
         let align = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
-        self.padded_row = (self.size.0 * 4).div_ceil(align) * align;
-        let bytes = u64::from(self.padded_row) * u64::from(self.size.1);
+        self.padded_row_bytes = (self.size_px.0 * 4).div_ceil(align) * align;
+        let bytes = u64::from(self.padded_row_bytes) * u64::from(self.size_px.1);
         self.slots = (0..2)
             .map(|_| Slot {
                 buffer: device.create_buffer(&wgpu::BufferDescriptor {
@@ -479,20 +487,11 @@ impl SoftbufferPresenter {
         }
     }
 
-    fn record_copy(
-        &mut self,
-        device: &wgpu::Device,
-        texture: &wgpu::Texture,
-        encoder: &mut wgpu::CommandEncoder,
-    ) {
-        // Both slots in flight (a frame finished without `submitted`): wait.
-        while self.in_flight.len() >= self.slots.len() && !self.slots.is_empty() {
-            self.present_oldest(device);
-        }
+    fn record_copy(&mut self, texture: &wgpu::Texture, encoder: &mut wgpu::CommandEncoder) {
         let Some(slot) = self.slots.get(self.next_slot) else {
             return;
         };
-        if (texture.width(), texture.height()) != self.size {
+        if (texture.width(), texture.height()) != self.size_px {
             return;
         }
         encoder.copy_texture_to_buffer(
@@ -501,8 +500,8 @@ impl SoftbufferPresenter {
                 buffer: &slot.buffer,
                 layout: wgpu::TexelCopyBufferLayout {
                     offset: 0,
-                    bytes_per_row: Some(self.padded_row),
-                    rows_per_image: Some(self.size.1),
+                    bytes_per_row: Some(self.padded_row_bytes),
+                    rows_per_image: Some(self.size_px.1),
                 },
             },
             texture.size(),
@@ -546,14 +545,11 @@ impl SoftbufferPresenter {
         if let Err(e) = self.show(device, &frame) {
             log::error!("presenting a frame failed: {e:#}");
         }
+        // Unmapped for the next copy into it; a map still pending (the wait
+        // failed) is cancelled by this too. A failed map left nothing mapped.
         let slot = &self.slots[frame.slot];
-        if slot
-            .mapped
-            .lock()
-            .unwrap_or_else(|p| p.into_inner())
-            .take()
-            .is_some_and(|r| r.is_ok())
-        {
+        let result = slot.mapped.lock().unwrap_or_else(|p| p.into_inner()).take();
+        if !matches!(result, Some(Err(_))) {
             slot.buffer.unmap();
         }
     }
@@ -584,8 +580,8 @@ impl SoftbufferPresenter {
             .surface
             .buffer_mut()
             .map_err(|e| anyhow!("softbuffer buffer: {e}"))?;
-        let width = self.size.0 as usize;
-        copy_rows(&data, self.padded_row as usize, width, &mut pixels);
+        let width = self.size_px.0 as usize;
+        copy_rows(&data, self.padded_row_bytes as usize, width, &mut pixels);
         pixels
             .present()
             .map_err(|e| anyhow!("softbuffer present: {e}"))
@@ -593,14 +589,17 @@ impl SoftbufferPresenter {
     }
 }
 
-/// Copies rows of `width` BGRA pixels, `padded_row` bytes apart in `src`,
+/// Copies rows of `width` BGRA pixels, `padded_row_bytes` bytes apart in `src`,
 /// into `dst` as softbuffer's `0x00RRGGBB` (alpha cleared, as softbuffer
 /// requires), as many rows as both hold.
-pub fn copy_rows(src: &[u8], padded_row: usize, width: usize, dst: &mut [u32]) {
-    if width == 0 || padded_row < width * 4 {
+pub fn copy_rows(src: &[u8], padded_row_bytes: usize, width: usize, dst: &mut [u32]) {
+    if width == 0 || padded_row_bytes < width * 4 {
         return;
     }
-    for (src_row, dst_row) in src.chunks(padded_row).zip(dst.chunks_exact_mut(width)) {
+    for (src_row, dst_row) in src
+        .chunks(padded_row_bytes)
+        .zip(dst.chunks_exact_mut(width))
+    {
         let src_row = &src_row[..(width * 4).min(src_row.len())];
         match bytemuck::try_cast_slice::<u8, u32>(src_row) {
             // Mapped buffers are aligned: whole words, one mask (vectorised).
@@ -665,16 +664,23 @@ mod tests {
 
     #[test]
     fn unaligned_rows_copy_the_same() {
-        let mut bytes = vec![0u8; 1 + 16];
-        for (i, b) in bytes.iter_mut().enumerate() {
-            *b = i as u8;
-        }
-        let (mut aligned, mut unaligned) = ([0u32; 4], [0u32; 4]);
-        let words: Vec<u8> = bytes[1..].to_vec();
-        copy_rows(&words, 8, 2, &mut aligned);
-        copy_rows(&bytes[1..], 8, 2, &mut unaligned);
-        assert_eq!(aligned, unaligned);
-        assert_eq!(aligned[0], 0x0003_0201);
+        // The same 16 bytes at an aligned address (words) and one byte off.
+        let words: Vec<u32> = vec![0x0403_0201, 0x0807_0605, 0x0c0b_0a09, 0x100f_0e0d];
+        let aligned: &[u8] = bytemuck::cast_slice(&words);
+        let mut shifted = vec![0u8; 1 + aligned.len()];
+        shifted[1..].copy_from_slice(aligned);
+        let unaligned = &shifted[1..];
+        assert_eq!(aligned.as_ptr() as usize % 4, 0);
+        assert_ne!(
+            unaligned.as_ptr() as usize % 4,
+            0,
+            "the second copy must take the byte path"
+        );
+        let (mut a, mut b) = ([0u32; 4], [0u32; 4]);
+        copy_rows(aligned, 8, 2, &mut a);
+        copy_rows(unaligned, 8, 2, &mut b);
+        assert_eq!(a, b);
+        assert_eq!(a, [0x0003_0201, 0x0007_0605, 0x000b_0a09, 0x000f_0e0d]);
     }
 
     #[test]

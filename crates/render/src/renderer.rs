@@ -31,8 +31,9 @@ pub struct Batch {
     pub instances: Range<u32>,
     /// Drawn after the field, alpha-blended.
     pub translucent: bool,
-    /// Parts on the ground ([`device_model::Part::on_ground`]): drawn into
-    /// the cached background where there is one.
+    /// Parts on the ground ([`device_model::Part::on_ground`]): drawn right
+    /// after the background (into the cached one where there is one) while
+    /// the camera is above them.
     pub on_ground: bool,
 }
 
@@ -214,6 +215,9 @@ pub struct Renderer {
     status_box: bool,
     /// The camera and the parts on the ground the cached background was drawn for.
     background_key: Option<(OrbitCamera, Vec<Instance>)>,
+    /// The eye is above the parts on the ground: they are drawn first, into
+    /// the cached background where there is one.
+    ground_first: bool,
 }
 
 impl Renderer {
@@ -274,6 +278,7 @@ impl Renderer {
             passes: Passes::ALL,
             status_box: true,
             background_key: None,
+            ground_first: false,
         };
         renderer.upload_atlas(device, queue);
         Ok(renderer)
@@ -365,7 +370,7 @@ impl Renderer {
             let mut pass =
                 begin_scene_pass(encoder, "background", colour, &targets.depth, width, height);
             self.background.draw(&mut pass);
-            if passes.translucent {
+            if passes.translucent && self.ground_first {
                 self.draw_meshes(&mut pass, true, &[true]);
             }
         }
@@ -398,6 +403,12 @@ impl Renderer {
         if passes.background && !copy_background {
             self.background.draw(&mut pass);
         }
+        // Seen from above, the parts on the ground lie behind everything
+        // else: drawn first (into the copied background, or here), so every
+        // path blends them in the same order.
+        if passes.translucent && self.ground_first && !copy_background {
+            self.draw_meshes(&mut pass, true, &[true]);
+        }
         if passes.opaque {
             self.draw_meshes(&mut pass, false, &[]);
         }
@@ -408,8 +419,8 @@ impl Renderer {
             passes.field_visible,
         );
         if passes.translucent {
-            // Parts on the ground are in the copied background already.
-            let on_ground: &[bool] = if copy_background {
+            // Seen from below the ground, its parts are drawn with the others.
+            let on_ground: &[bool] = if self.ground_first {
                 &[false]
             } else {
                 &[false, true]
@@ -492,6 +503,8 @@ impl Renderer {
             .filter(|p| p.on_ground)
             .map(|p| p.instance)
             .collect();
+        let eye_z = camera.eye().z;
+        self.ground_first = ground.iter().all(|g| g.world_from_model[3][2] < eye_z);
         let key = (*camera, ground);
         if self.background_key.as_ref() != Some(&key) {
             self.background_key = Some(key);

@@ -595,4 +595,23 @@ fn copied_background_matches_a_drawn_one() {
         after_turn == turned_fresh,
         "a frame after a camera change differs from a fresh renderer's"
     );
+    // From below the floor the shadow is drawn with the other translucent
+    // parts, not into the background; both paths still agree.
+    let below = OrbitCamera {
+        pitch_rad: -0.4,
+        ..camera()
+    };
+    let copied_below = gpu
+        .render_rgba(&mut renderer, &s, &below, WIDTH, HEIGHT)
+        .expect("render");
+    renderer
+        .render(&gpu.device, &gpu.queue, &s, &below, &view, WIDTH, HEIGHT)
+        .expect("render");
+    let drawn_below = read_texture(gpu, &texture);
+    let differ = drawn_below
+        .pixels()
+        .zip(copied_below.pixels())
+        .filter(|(a, b)| a != b)
+        .count();
+    assert_eq!(differ, 0, "from below: {differ} pixels differ");
 }
