@@ -1,16 +1,20 @@
 //! [`StripLine`]: an egui_plot line drawn as one textured strip, two
 //! triangles a segment, where egui's anti-aliased ("feathered") stroke uses
-//! six (a solid core and a one-pixel fringe on each side).
+//! six (a solid core and a one-pixel fringe along each edge).
 //!
 //! The strip has the same outline as egui's stroke (the same miter and bevel
-//! joins, one pixel of fringe beyond the line's width) and carries the
-//! fringe in its texture: a horizontal profile, opaque in the middle and
-//! falling linearly to transparent over the outer pixel on either side,
+//! joins, reaching half a pixel beyond the line's width on each side) and
+//! carries the fringe in its texture: a horizontal profile, opaque in the
+//! middle and falling linearly to transparent over the one pixel centred on
+//! each edge of the line,
 //! sampled with linear filtering across the strip. Because the strip's long
 //! edges run parallel to each segment, the texture coordinate is exactly the
 //! distance from the centre line, so the pixels come out as egui's fringe
 //! interpolation makes them. On a software rasteriser, which pays per
 //! triangle, the plots' lines cost a third of the triangles.
+//!
+//! Unlike egui, lines thinner than a pixel are not made fainter (the plots'
+//! lines are 1.2 to 1.6 points wide), and a line of one point draws nothing.
 
 use egui::epaint::{Mesh, Vertex};
 use egui::{Color32, Pos2, Shape, TextureHandle, TextureId, TextureOptions, Ui, Vec2, pos2};
@@ -130,22 +134,22 @@ fn profile_texture(ctx: &egui::Context, width_px: f32) -> TextureHandle {
 }
 
 /// Opacity (0..255) of `texels` texels across a strip for a line `width_px`
-/// wide: the strip spans the line plus one pixel of fringe a side, and the
+/// wide: the strip spans the line plus half a pixel a side, and the
 /// opacity at distance `d` from its centre is `clamp(width/2 + 1/2 - |d|, 0, 1)`,
 /// egui's feathering.
 pub fn profile(width_px: f32, texels: usize) -> Vec<u8> {
-    let half = half_width_px(width_px);
+    let half_px = half_width_px(width_px);
     (0..texels)
         .map(|i| {
             let u = (i as f32 + 0.5) / texels as f32;
-            let d = (2.0 * u - 1.0) * half;
-            ((half - d.abs()).clamp(0.0, 1.0) * 255.0).round() as u8
+            let d_px = (2.0 * u - 1.0) * half_px;
+            ((half_px - d_px.abs()).clamp(0.0, 1.0) * 255.0).round() as u8
         })
         .collect()
 }
 
-/// Half the strip's width (px): half the line plus the one-pixel fringe
-/// (egui's outer radius: half the width plus half the feathering, one pixel).
+/// Half the strip's width (px): half the line plus half a pixel (egui's
+/// outer radius: half the width plus half the feathering, which is one pixel).
 fn half_width_px(width_px: f32) -> f32 {
     0.5 * width_px + 0.5
 }
@@ -268,7 +272,7 @@ mod tests {
             "two segments, two triangles each"
         );
         assert_eq!(mesh.vertices.len(), 6);
-        // Half the width plus the one-pixel fringe's half: 0.75 + 0.5.
+        // Half the width plus half a pixel: 0.75 + 0.5.
         for v in &mesh.vertices {
             assert!(((v.pos.y - 20.0).abs() - 1.25).abs() < 1e-5, "{:?}", v.pos);
             assert_eq!(v.color, Color32::RED);
