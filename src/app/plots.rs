@@ -220,87 +220,87 @@ pub fn show(ui: &mut Ui, history: &VecDeque<Sample>, axis: Axis, k_range: [f32; 
             .y_axis_min_width(28.0)
             .grid_spacing(GRID_SPACING_PX)
     };
+    let line = |name, colour, width_pt, f: &dyn Fn(&Sample) -> f64| LineSpec {
+        name,
+        colour,
+        width_pt,
+        points: series(&samples, bucket_s, f),
+    };
+    let k_hi = f64::from(k_range[1].max(k_range[0])).max(1e-3) * 1.5;
+    let k_lo = (f64::from(k_range[0]) * 0.5).min(0.0);
     ui.columns(3, |cols| {
-        let est = series(&samples, bucket_s, |s| s.force_est_n[fa]);
-        let truth = series(&samples, bucket_s, |s| s.force_true_n[fa]);
-        let [est, truth]: [PlotPoints<'static>; 2] = simplified(
-            vec![("estimated", est), ("true", truth)],
-            plot_size_px,
-            None,
-            &hidden[0],
-        )
-        .try_into()
-        .unwrap_or_else(|_| unreachable!("two lines in, two out"));
+        // The estimate's noise band first, the true force on top of it.
+        let force = vec![
+            line("estimated", est_colour(), 1.6, &|s| s.force_est_n[fa]),
+            line("true", true_colour(), 1.6, &|s| s.force_true_n[fa]),
+        ];
         plot(ids[0], format!("F_{fname} (N)")).show(&mut cols[0], |p| {
-            // The estimate's noise band first, the true force on top of it.
-            p.add(
-                StripLine::new("estimated", est)
-                    .color(est_colour())
-                    .width(1.6),
-            );
-            p.add(
-                StripLine::new("true", truth)
-                    .color(true_colour())
-                    .width(1.6),
-            );
+            add_lines(p, force, plot_size_px, None, &hidden[0]);
         });
-        let names = ["x", "y", "z"];
-        let pose = (0..3)
-            .map(|k| (names[k], series(&samples, bucket_s, |s| s.pose[k] * 1e3)))
-            .collect();
-        let pose = simplified(pose, plot_size_px, None, &hidden[1]);
+        let pose = vec![
+            line("x", Color32::from_rgb(240, 100, 90), 1.4, &|s| {
+                s.pose[0] * 1e3
+            }),
+            line("y", Color32::from_rgb(110, 210, 120), 1.4, &|s| {
+                s.pose[1] * 1e3
+            }),
+            line("z", Color32::from_rgb(110, 160, 255), 1.4, &|s| {
+                s.pose[2] * 1e3
+            }),
+        ];
         plot(ids[1], "pose (mm)".into()).show(&mut cols[1], |p| {
-            let colours = [
-                Color32::from_rgb(240, 100, 90),
-                Color32::from_rgb(110, 210, 120),
-                Color32::from_rgb(110, 160, 255),
-            ];
-            for ((name, colour), points) in names.into_iter().zip(colours).zip(pose) {
-                p.add(StripLine::new(name, points).color(colour).width(1.4));
-            }
+            add_lines(p, pose, plot_size_px, None, &hidden[1]);
         });
-        let k_hi = f64::from(k_range[1].max(k_range[0])).max(1e-3) * 1.5;
-        let k_lo = (f64::from(k_range[0]) * 0.5).min(0.0);
-        let k = simplified(
-            vec![
-                ("model", series(&samples, bucket_s, |s| s.k_model_n_per_mm)),
-                (
-                    "realised (true F)",
-                    series(&samples, bucket_s, |s| s.k_realized_true_n_per_mm),
-                ),
-                (
-                    "realised (est. F)",
-                    series(&samples, bucket_s, |s| s.k_realized_est_n_per_mm),
-                ),
-            ],
-            plot_size_px,
-            Some([k_lo, k_hi]),
-            &hidden[2],
-        );
-        let [model, realised_true, realised_est]: [PlotPoints<'static>; 3] = k
-            .try_into()
-            .unwrap_or_else(|_| unreachable!("three lines in, three out"));
+        let stiffness = vec![
+            line("model", Color32::from_gray(220), 1.6, &|s| {
+                s.k_model_n_per_mm
+            }),
+            line("realised (true F)", true_colour(), 1.2, &|s| {
+                s.k_realized_true_n_per_mm
+            }),
+            line("realised (est. F)", est_colour(), 1.2, &|s| {
+                s.k_realized_est_n_per_mm
+            }),
+        ];
         plot(ids[2], format!("K_{} ({kunit})", axis.name()))
             .auto_bounds([true, false])
             .show(&mut cols[2], |p| {
                 p.set_plot_bounds_y(k_lo..=k_hi);
-                p.add(
-                    StripLine::new("model", model)
-                        .color(Color32::from_gray(220))
-                        .width(1.6),
-                );
-                p.add(
-                    StripLine::new("realised (true F)", realised_true)
-                        .color(true_colour())
-                        .width(1.2),
-                );
-                p.add(
-                    StripLine::new("realised (est. F)", realised_est)
-                        .color(est_colour())
-                        .width(1.2),
-                );
+                add_lines(p, stiffness, plot_size_px, Some([k_lo, k_hi]), &hidden[2]);
             });
     });
+}
+
+/// One line of a plot: its legend name, colour, width (points) and points.
+struct LineSpec {
+    name: &'static str,
+    colour: Color32,
+    width_pt: f32,
+    points: Vec<[f64; 2]>,
+}
+
+/// Adds `lines` to the plot `p`, in order, each simplified (see
+/// [`simplified`]) and drawn as a [`StripLine`].
+fn add_lines(
+    p: &mut egui_plot::PlotUi<'_>,
+    lines: Vec<LineSpec>,
+    plot_px: [f32; 2],
+    y_range: Option<[f64; 2]>,
+    hidden: &ItemIdSet,
+) {
+    let styles: Vec<(&'static str, Color32, f32)> = lines
+        .iter()
+        .map(|l| (l.name, l.colour, l.width_pt))
+        .collect();
+    let points = simplified(
+        lines.into_iter().map(|l| (l.name, l.points)).collect(),
+        plot_px,
+        y_range,
+        hidden,
+    );
+    for ((name, colour, width_pt), points) in styles.into_iter().zip(points) {
+        p.add(StripLine::new(name, points).color(colour).width(width_pt));
+    }
 }
 
 #[cfg(test)]
