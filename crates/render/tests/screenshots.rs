@@ -537,9 +537,6 @@ fn copied_background_matches_a_drawn_one() {
     let Some(gpu) = gpu() else { return };
     let s = snapshot("fig7", 20.0);
     let mut renderer = gpu.renderer(1).expect("renderer");
-    let copied = gpu
-        .render_rgba(&mut renderer, &s, &camera(), WIDTH, HEIGHT)
-        .expect("render");
     let texture = gpu.device.create_texture(&wgpu::TextureDescriptor {
         label: Some("no COPY_DST"),
         size: wgpu::Extent3d {
@@ -555,15 +552,22 @@ fn copied_background_matches_a_drawn_one() {
         view_formats: &[],
     });
     let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
-    renderer
-        .render(&gpu.device, &gpu.queue, &s, &camera(), &view, WIDTH, HEIGHT)
-        .expect("render");
-    let drawn = read_texture(gpu, &texture);
-    let differ = drawn
-        .pixels()
-        .zip(copied.pixels())
-        .filter(|(a, b)| a != b)
-        .count();
+    // Pixels that differ between the two ways of drawing from `cam`.
+    let copied_vs_drawn = |renderer: &mut compliance_render::Renderer, cam: &OrbitCamera| {
+        let copied = gpu
+            .render_rgba(renderer, &s, cam, WIDTH, HEIGHT)
+            .expect("render");
+        renderer
+            .render(&gpu.device, &gpu.queue, &s, cam, &view, WIDTH, HEIGHT)
+            .expect("render");
+        let drawn = read_texture(gpu, &texture);
+        drawn
+            .pixels()
+            .zip(copied.pixels())
+            .filter(|(a, b)| a != b)
+            .count()
+    };
+    let differ = copied_vs_drawn(&mut renderer, &camera());
     assert_eq!(differ, 0, "{differ} pixels differ");
     // And the copy follows a change of size.
     let small = gpu
@@ -601,17 +605,6 @@ fn copied_background_matches_a_drawn_one() {
         pitch_rad: -0.4,
         ..camera()
     };
-    let copied_below = gpu
-        .render_rgba(&mut renderer, &s, &below, WIDTH, HEIGHT)
-        .expect("render");
-    renderer
-        .render(&gpu.device, &gpu.queue, &s, &below, &view, WIDTH, HEIGHT)
-        .expect("render");
-    let drawn_below = read_texture(gpu, &texture);
-    let differ = drawn_below
-        .pixels()
-        .zip(copied_below.pixels())
-        .filter(|(a, b)| a != b)
-        .count();
+    let differ = copied_vs_drawn(&mut renderer, &below);
     assert_eq!(differ, 0, "from below: {differ} pixels differ");
 }
