@@ -2,20 +2,13 @@
 
 mod app;
 mod cli;
-mod csv_out;
-mod experiment_cmd;
-mod identify_cmd;
+mod commands;
 mod output;
-mod plot;
-mod record;
-mod record_cmd;
-mod render_cmd;
-mod soak_cmd;
-mod stability_cmd;
 
 use std::process::ExitCode;
 
 use clap::Parser;
+use commands::{experiment, identify, record, render, soak, stability};
 
 fn main() -> ExitCode {
     env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn")).init();
@@ -25,20 +18,20 @@ fn main() -> ExitCode {
             scenario,
             out,
             identified,
-        }) => experiment_cmd::run(&scenario, &out, identified),
+        }) => experiment::run(&scenario, &out, identified),
         Some(cli::Command::Render {
             scenario,
             time,
             size,
             out,
-        }) => render_cmd::run(&scenario, time, size, &out),
-        Some(cli::Command::Identify { scenario }) => identify_cmd::run(&scenario),
+        }) => render::run(&scenario, time, size, &out),
+        Some(cli::Command::Identify { scenario }) => identify::run(&scenario),
         Some(cli::Command::Stability {
             scenario,
             out,
             coupling_n_per_mm,
-        }) => stability_cmd::run(&scenario, &out, coupling_n_per_mm),
-        Some(cli::Command::Soak { hours, seed }) => soak_cmd::run(hours, seed),
+        }) => stability::run(&scenario, &out, coupling_n_per_mm),
+        Some(cli::Command::Soak { hours, seed }) => soak::run(hours, seed),
         Some(cli::Command::Record {
             scenario,
             out,
@@ -46,7 +39,7 @@ fn main() -> ExitCode {
             size,
             duration,
             frames,
-        }) => record_cmd::run(&record_cmd::RecordArgs {
+        }) => record::run(&record::RecordArgs {
             scenario,
             out,
             fps,

@@ -716,7 +716,7 @@ mod tests {
         let (w, h) = (480u32, 320u32);
         // The "3D view": a texture with a distinct value in every texel.
         let (view_w, view_h) = (200u32, 150u32);
-        let image = super::super::gpu::ColourTarget::new(
+        let image = super::super::colour_target::ColourTarget::new(
             device,
             "test view",
             (view_w, view_h),
@@ -807,7 +807,7 @@ mod tests {
             painter.set_fast_paths(fast);
             painter.prepare(device, queue, &jobs, [w, h], 1.0);
             let target =
-                super::super::gpu::ColourTarget::new(device, "test target", (w, h), format, format);
+                super::super::colour_target::ColourTarget::new(device, "test target", (w, h), format, format);
             let mut encoder = device.create_command_encoder(&Default::default());
             painter.paint(
                 &mut encoder,

@@ -6,6 +6,7 @@
 //! of simulated time per frame), optionally saves the last frame as PNG, prints
 //! the measured frame rate and exits.
 
+mod colour_target;
 mod editors;
 mod gpu;
 mod interaction;
@@ -35,7 +36,8 @@ use winit::event::WindowEvent;
 use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
 use winit::window::{Window, WindowId};
 
-use gpu::{ColourTarget, Gpu, ImageStats, Readback};
+use colour_target::ColourTarget;
+use gpu::{Gpu, ImageStats, Readback};
 use model::{Model, Msg};
 use painter::UiPainter;
 use panels::ViewportSlot;

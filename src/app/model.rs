@@ -240,7 +240,7 @@ impl Model {
             }
             let samples = self.driver.history_vec();
             let mut f = crate::output::AtomicFile::create(path)?;
-            crate::csv_out::write_samples(f.writer(), &samples)?;
+            crate::output::csv::write_samples(f.writer(), &samples)?;
             f.commit()?;
             Ok(samples.len())
         })();

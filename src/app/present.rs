@@ -19,7 +19,7 @@ use std::time::Duration;
 use anyhow::{Context, Result, anyhow, bail};
 use winit::window::Window;
 
-use super::gpu::ColourTarget;
+use super::colour_target::ColourTarget;
 
 /// Which way frames reach the window.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -8,7 +8,7 @@ use std::thread::JoinHandle;
 
 use anyhow::{Result, anyhow, bail};
 
-use crate::record::{Finished, Recorder};
+use crate::output::record::{Finished, Recorder};
 
 /// Frame rate of in-app recordings: each frame advances the simulation 1/30 s.
 pub const APP_RECORD_FPS: u32 = 30;

@@ -5,7 +5,8 @@ use anyhow::{Context, Result};
 use compliance_render::{OrbitCamera, Renderer};
 use compliance_sim::Snapshot;
 
-use super::gpu::{ColourTarget, viewport_formats};
+use super::colour_target::ColourTarget;
+use super::gpu::viewport_formats;
 use super::painter::UiPainter;
 
 /// MSAA samples of the scene: 4 on a GPU, 1 on a software rasteriser such as

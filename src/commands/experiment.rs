@@ -32,10 +32,10 @@ pub fn run(scenario_arg: &str, out: &Path, identified: bool) -> Result<()> {
     let csv_path = out.join(format!("{}.csv", scenario.name));
     let png_path = out.join(format!("{}.png", scenario.name));
     let mut csv = AtomicFile::create(&csv_path)?;
-    crate::csv_out::write_samples(csv.writer(), &run.samples)
+    crate::output::csv::write_samples(csv.writer(), &run.samples)
         .with_context(|| format!("{}: write failed", csv_path.display()))?;
     csv.commit()?;
-    let png = crate::plot::experiment_png(&run, 1200, 1000)?;
+    let png = crate::output::plot::experiment_png(&run, 1200, 1000)?;
     write_atomic(&png_path, &png)?;
     let m = run.metrics;
     let axis = scenario.displayed_axis.name();

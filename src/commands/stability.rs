@@ -132,7 +132,7 @@ fn plot(
     s: &Scenario,
     checks: &[(f64, bool, f64)],
 ) -> Result<Vec<u8>> {
-    crate::plot::register_font();
+    crate::output::plot::register_font();
     let (w, h) = (1100u32, 800u32);
     let mut rgb = vec![0u8; (w * h * 3) as usize];
     {

@@ -2,10 +2,11 @@
 
 use std::path::Path;
 
-use anyhow::{Context, Result, bail};
-use compliance_render::{Gpu, OrbitCamera};
+use anyhow::{Result, bail};
+use compliance_render::OrbitCamera;
 use compliance_sim::{Scenario, Simulation};
 
+use super::headless::{open_gpu, png_bytes, sample_count};
 use crate::output::write_atomic;
 
 /// Longest simulated time `render` accepts (s): beyond it the run would take minutes.
@@ -22,22 +23,6 @@ pub fn check_time(time_s: f64) -> Result<()> {
     Ok(())
 }
 
-/// Encodes an RGBA image as PNG bytes.
-pub fn png_bytes(image: &image::RgbaImage) -> Result<Vec<u8>> {
-    let mut out = std::io::Cursor::new(Vec::new());
-    image
-        .write_to(&mut out, image::ImageFormat::Png)
-        .context("PNG encoding failed")?;
-    Ok(out.into_inner())
-}
-
-/// Opens the headless GPU with a clear message when there is none.
-pub fn open_gpu() -> Result<Gpu> {
-    let gpu = Gpu::headless().context("no GPU adapter for headless rendering")?;
-    log::info!("adapter: {}", gpu.describe());
-    Ok(gpu)
-}
-
 /// Renders `scenario` at `time_s` into `out`.
 pub fn run(scenario: &str, time_s: f64, size: (u32, u32), out: &Path) -> Result<()> {
     check_time(time_s)?;
@@ -51,7 +36,7 @@ pub fn run(scenario: &str, time_s: f64, size: (u32, u32), out: &Path) -> Result<
     }
     let scenario = Scenario::load(scenario)?;
     let gpu = open_gpu()?;
-    let mut renderer = gpu.renderer(crate::record_cmd::sample_count(&gpu))?;
+    let mut renderer = gpu.renderer(sample_count(&gpu))?;
     let mut sim = Simulation::new(scenario);
     sim.run_until(time_s);
     let image = gpu.render_rgba(

@@ -1,0 +1,14 @@
+//! One module per subcommand, each a short `run` over named steps (the
+//! layout of ripgrep's and cargo's command folders). `main` parses the
+//! command line and calls exactly one `run`.
+//!
+//! Commands may use [`crate::output`] and [`headless`]; they never use each
+//! other, and none of them uses the desktop app.
+
+pub mod experiment;
+pub mod headless;
+pub mod identify;
+pub mod record;
+pub mod render;
+pub mod soak;
+pub mod stability;
