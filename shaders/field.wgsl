@@ -1,5 +1,5 @@
-// The stiffness field as a colour-mapped, translucent surface in its plane,
-// with faint iso-lines every tenth of the range. Needs scene_common.wgsl
+// The stiffness field as a colour-mapped relief with a contour line at every
+// just-noticeable difference (15 % steps of K, the colour bar's ticks). Needs scene_common.wgsl
 // prepended. The visible sheet and its faint hidden parts are two pipelines
 // of this shader with different constants (`FieldParams` in field.rs).
 // The mesh is as coarse as the sheet's size on screen allows; the value (and
@@ -7,17 +7,18 @@
 
 @group(1) @binding(0) var lut: texture_2d<f32>;
 @group(1) @binding(1) var lut_sampler: sampler;
-// The normalised value of every grid sample (r), one texel each.
+// Per grid sample, one texel: the normalised value (r) and the JND level
+// ln(K / K_min) / ln 1.15 (g).
 @group(1) @binding(2) var values: texture_2d<f32>;
 
 // Opacity.
 override FIELD_OPACITY: f32 = 1.0;
-// Iso-line darkening 0..1.
+// Contour-line darkening 0..1.
 override FIELD_LINE_DARKENING: f32 = 0.0;
 // Emissive share 0..1.
 override FIELD_EMISSIVE: f32 = 0.0;
-// Number of iso-line intervals.
-override FIELD_LINE_INTERVALS: f32 = 10.0;
+// Contour lines per JND level (1: one line at every whole level).
+override FIELD_LINE_INTERVALS: f32 = 1.0;
 // Entries of the colour-map look-up texture.
 override LUT_SIZE: f32 = 256.0;
 
@@ -59,15 +60,15 @@ fn vs_main(v: VertexIn) -> VsOut {
 // The value at grid position `g`, interpolated over the triangle of the full
 // grid that contains it, exactly as a mesh through every sample would
 // (cells split along their (0, 0)-(1, 1) diagonal, see field_mesh.rs).
-fn value_at(g: vec2<f32>, last_cell: vec2<f32>) -> f32 {
+fn value_at(g: vec2<f32>, last_cell: vec2<f32>) -> vec2<f32> {
     let cell = clamp(floor(g), vec2<f32>(0.0), max(last_cell, vec2<f32>(0.0)));
     let f = clamp(g - cell, vec2<f32>(0.0), vec2<f32>(1.0));
     let c = vec2<i32>(cell);
     let lower = f.x >= f.y;
-    let t00 = textureLoad(values, c, 0).r;
-    let t11 = textureLoad(values, c + vec2<i32>(1, 1), 0).r;
+    let t00 = textureLoad(values, c, 0).rg;
+    let t11 = textureLoad(values, c + vec2<i32>(1, 1), 0).rg;
     // (1, 0) for the lower triangle, (0, 1) for the upper one.
-    let side = textureLoad(values, c + select(vec2<i32>(0, 1), vec2<i32>(1, 0), lower), 0).r;
+    let side = textureLoad(values, c + select(vec2<i32>(0, 1), vec2<i32>(1, 0), lower), 0).rg;
     let a = select(f.y, f.x, lower);
     let b = select(f.x, f.y, lower);
     return t00 + a * (side - t00) + b * (t11 - side);
@@ -75,13 +76,14 @@ fn value_at(g: vec2<f32>, last_cell: vec2<f32>) -> f32 {
 
 @fragment
 fn fs_main(in: VsOut) -> @location(0) vec4<f32> {
-    let t = clamp(value_at(in.grid, in.last_cell), 0.0, 1.0);
+    let value = value_at(in.grid, in.last_cell);
+    let t = clamp(value.x, 0.0, 1.0);
     // Texel centres: entry 0 at t = 0, the last entry at t = 1.
     let u = (t * (LUT_SIZE - 1.0) + 0.5) / LUT_SIZE;
     let base = textureSampleLevel(lut, lut_sampler, vec2<f32>(u, 0.5), 0.0).rgb;
     // No specular: highlights would shift the colours away from the colour bar.
     var c = mix(base * in.light + in.rim, base, clamp(FIELD_EMISSIVE, 0.0, 1.0));
-    let levels = t * FIELD_LINE_INTERVALS;
+    let levels = value.y * FIELD_LINE_INTERVALS;
     let f = fract(levels);
     let d = min(f, 1.0 - f) / max(fwidth(levels), 1e-5);
     let line = 1.0 - smoothstep(0.5, 1.5, d);

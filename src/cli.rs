@@ -2,7 +2,8 @@
 
 use std::path::PathBuf;
 
-use clap::{Parser, Subcommand};
+use clap::{Args, Parser, Subcommand};
+use compliance_render::{CameraChoice, View};
 
 /// Simulate and show a pneumatic Stewart-platform compliance display whose
 /// fingertip force is estimated by a disturbance observer.
@@ -43,6 +44,9 @@ pub enum Command {
         /// Output PNG path.
         #[arg(long)]
         out: PathBuf,
+        /// Camera and field map.
+        #[command(flatten)]
+        view: ViewOpts,
     },
     /// Fit the nominal model (m, b, friction, T_p, k_p) from sensor data and compare with the plant.
     Identify {
@@ -95,6 +99,9 @@ pub enum Command {
         /// Also write every frame as a PNG into this folder (frame_00000.png, ...; created if missing).
         #[arg(long)]
         frames: Option<PathBuf>,
+        /// Camera and field map.
+        #[command(flatten)]
+        view: ViewOpts,
     },
     /// Open the desktop app (the default); with --frames, run a scripted drag and exit.
     Gui {
@@ -114,6 +121,22 @@ pub enum Command {
         #[arg(long)]
         record: Option<PathBuf>,
     },
+}
+
+/// The camera and the field map inset of `render` and `record`.
+#[derive(Debug, Clone, Copy, Args)]
+pub struct ViewOpts {
+    /// Camera: iso (the device under the field's relief), top, side, or
+    /// contact (a close-up of the fingertip on the relief).
+    #[arg(long, value_parser = View::parse, default_value = "iso", conflicts_with = "camera")]
+    pub view: View,
+    /// Any other camera: AZIMUTH_DEG,ELEVATION_DEG,DISTANCE_MM around the iso
+    /// view's target (azimuth 0 = eye on +x), e.g. --camera=-35,30,200.
+    #[arg(long, value_parser = CameraChoice::parse_orbit, allow_hyphen_values = true)]
+    pub camera: Option<CameraChoice>,
+    /// Leave out the 2D field map inset (bottom right).
+    #[arg(long)]
+    pub no_map: bool,
 }
 
 /// Parses `WIDTHxHEIGHT`, each 1..=16384.

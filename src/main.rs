@@ -24,7 +24,14 @@ fn main() -> ExitCode {
             time,
             size,
             out,
-        }) => render::run(&scenario, time, size, &out),
+            view,
+        }) => render::run(
+            &scenario,
+            time,
+            size,
+            &out,
+            &commands::view::ViewArgs::from_cli(&view),
+        ),
         Some(cli::Command::Identify { scenario }) => identify::run(&scenario),
         Some(cli::Command::Stability {
             scenario,
@@ -39,6 +46,7 @@ fn main() -> ExitCode {
             size,
             duration,
             frames,
+            view,
         }) => record::run(&record::RecordArgs {
             scenario,
             out,
@@ -46,6 +54,7 @@ fn main() -> ExitCode {
             size,
             duration_s: duration,
             frames_dir: frames,
+            view: commands::view::ViewArgs::from_cli(&view),
         }),
         Some(cli::Command::Gui {
             frames,

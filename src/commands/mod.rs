@@ -2,7 +2,7 @@
 //! layout of ripgrep's and cargo's command folders). `main` parses the
 //! command line and calls exactly one `run`.
 //!
-//! Commands may use [`crate::output`] and [`headless`]; they never use each
+//! Commands may use [`crate::output`], [`headless`] and [`view`]; they never use each
 //! other, and none of them uses the desktop app.
 
 pub mod experiment;
@@ -12,3 +12,4 @@ pub mod record;
 pub mod render;
 pub mod soak;
 pub mod stability;
+pub mod view;

@@ -3,10 +3,10 @@
 use std::path::Path;
 
 use anyhow::{Result, bail};
-use compliance_render::OrbitCamera;
 use compliance_sim::{Scenario, Simulation};
 
 use super::headless::{open_gpu, png_bytes, sample_count};
+use super::view::ViewArgs;
 use crate::output::write_atomic;
 
 /// Longest simulated time `render` accepts (s): beyond it the run would take minutes.
@@ -24,7 +24,13 @@ pub fn check_time(time_s: f64) -> Result<()> {
 }
 
 /// Renders `scenario` at `time_s` into `out`.
-pub fn run(scenario: &str, time_s: f64, size: (u32, u32), out: &Path) -> Result<()> {
+pub fn run(
+    scenario: &str,
+    time_s: f64,
+    size: (u32, u32),
+    out: &Path,
+    view: &ViewArgs,
+) -> Result<()> {
     check_time(time_s)?;
     if out
         .extension()
@@ -37,12 +43,14 @@ pub fn run(scenario: &str, time_s: f64, size: (u32, u32), out: &Path) -> Result<
     let scenario = Scenario::load(scenario)?;
     let gpu = open_gpu()?;
     let mut renderer = gpu.renderer(sample_count(&gpu))?;
+    renderer.set_map_inset(view.map);
     let mut sim = Simulation::new(scenario);
     sim.run_until(time_s);
+    let snapshot = sim.snapshot();
     let image = gpu.render_rgba(
         &mut renderer,
-        &sim.snapshot(),
-        &OrbitCamera::default(),
+        &snapshot,
+        &view.camera(&snapshot),
         size.0,
         size.1,
     )?;

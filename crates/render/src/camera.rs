@@ -1,6 +1,9 @@
 //! [`OrbitCamera`]: a camera circling a target point, world z up, metres.
 
+use compliance_sim::Snapshot;
 use glam::{Mat4, Vec2, Vec3, Vec4};
+
+use crate::relief::Relief;
 
 /// Smallest and largest pitch (rad): just short of the poles, where the
 /// up vector would become parallel to the view direction.
@@ -143,6 +146,247 @@ impl OrbitCamera {
     }
 }
 
+/// A named camera placement, framed on a snapshot's field and device.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum View {
+    /// From the front right and above: the relief large, the device below it.
+    Iso,
+    /// Straight down from above the relief.
+    Top,
+    /// Level with the relief: a horizontal relief seen across its first
+    /// in-plane axis (its profile against the sky), a vertical one face on.
+    Side,
+    /// A close-up of the fingertip on the relief.
+    Contact,
+}
+
+impl View {
+    /// Every view, in the order of the app's keys 1-4.
+    pub const ALL: [View; 4] = [View::Iso, View::Top, View::Side, View::Contact];
+
+    /// Lower-case name, as `--view` takes it.
+    pub fn name(self) -> &'static str {
+        match self {
+            View::Iso => "iso",
+            View::Top => "top",
+            View::Side => "side",
+            View::Contact => "contact",
+        }
+    }
+
+    /// The view called `name` (case-insensitive), or a message listing the names.
+    pub fn parse(name: &str) -> Result<Self, String> {
+        View::ALL
+            .into_iter()
+            .find(|v| v.name().eq_ignore_ascii_case(name.trim()))
+            .ok_or_else(|| format!("unknown view '{name}': use iso, top, side or contact"))
+    }
+
+    /// The camera of this view for `snapshot`. Every view but `contact`
+    /// depends only on the field (its plane and extent), so it stays still
+    /// while the fingertip moves; `contact` follows the fingertip.
+    pub fn camera(self, snapshot: &Snapshot) -> OrbitCamera {
+        let f = Framing::of(snapshot);
+        let base = OrbitCamera::default();
+        match self {
+            View::Iso => OrbitCamera {
+                target: f.iso_target,
+                yaw_rad: f.finger_yaw_rad + ISO_YAW_OFFSET_RAD,
+                pitch_rad: ISO_PITCH_RAD,
+                distance_m: ISO_DISTANCE_M,
+                ..base
+            },
+            View::Top => OrbitCamera {
+                target: f.field_centre,
+                yaw_rad: f.top_yaw_rad,
+                pitch_rad: PITCH_LIMIT_RAD,
+                distance_m: TOP_DISTANCE_M,
+                ..base
+            },
+            View::Side => OrbitCamera {
+                target: f.field_centre,
+                yaw_rad: f.side_yaw_rad,
+                pitch_rad: SIDE_PITCH_RAD,
+                distance_m: SIDE_DISTANCE_M,
+                ..base
+            },
+            View::Contact => OrbitCamera {
+                target: f.contact,
+                yaw_rad: f.finger_yaw_rad + ISO_YAW_OFFSET_RAD,
+                pitch_rad: CONTACT_PITCH_RAD,
+                distance_m: CONTACT_DISTANCE_M,
+                ..base
+            },
+        }
+    }
+}
+
+/// Azimuth of the iso and contact views from the direction the relief
+/// faces (rad).
+const ISO_YAW_OFFSET_RAD: f32 = -0.62;
+/// Elevation of the iso view (rad).
+const ISO_PITCH_RAD: f32 = 0.65;
+/// Distance of the iso view (m): the relief about half the frame wide.
+const ISO_DISTANCE_M: f32 = 0.135;
+/// Distance of the top view (m).
+const TOP_DISTANCE_M: f32 = 0.115;
+/// Elevation of the side view (rad): just above level, so the relief's
+/// profile stands against the background.
+const SIDE_PITCH_RAD: f32 = 0.1;
+/// Distance of the side view (m).
+const SIDE_DISTANCE_M: f32 = 0.13;
+/// Elevation and distance of the contact close-up.
+const CONTACT_PITCH_RAD: f32 = 0.5;
+const CONTACT_DISTANCE_M: f32 = 0.075;
+
+/// Where the views look: the relief's centre, the contact on it, and the
+/// directions the relief faces.
+struct Framing {
+    field_centre: Vec3,
+    iso_target: Vec3,
+    contact: Vec3,
+    /// Azimuth (rad) of the relief's up vector, or of the front for a
+    /// horizontal relief.
+    finger_yaw_rad: f32,
+    /// Azimuth (rad) of the side view.
+    side_yaw_rad: f32,
+    /// Azimuth (rad) of the top view.
+    top_yaw_rad: f32,
+}
+
+impl Framing {
+    fn of(s: &Snapshot) -> Self {
+        let g = &s.field;
+        let relief = Relief::of(g);
+        let sh = s.standard_height_m;
+        let u = 0.5 * (g.u_range_m[0] + g.u_range_m[1]);
+        let v = 0.5 * (g.v_range_m[0] + g.v_range_m[1]);
+        let mid = relief.point(g, sh, u, v, g.min) + relief.up * 0.5 * relief.max_height_m();
+        let field_centre = if mid.is_finite() {
+            mid
+        } else {
+            OrbitCamera::default().target
+        };
+        let contact = relief.on_relief(g, sh, Vec3::from_array(s.fingertip_world_m));
+        let contact = if contact.is_finite() {
+            contact
+        } else {
+            field_centre
+        };
+        let horizontal = relief.up.z.abs() > 0.5;
+        // A horizontal relief is seen from the front (+x, the default's
+        // side); a vertical one from the side it rises towards.
+        let finger_yaw_rad = if horizontal {
+            0.0
+        } else {
+            relief.up.y.atan2(relief.up.x)
+        };
+        // Side: across the relief's first in-plane axis for a horizontal
+        // relief (the sweep is usually along y, seen from +x), along the
+        // horizontal in-plane axis for a vertical one.
+        let side_yaw_rad = if horizontal { 0.0 } else { finger_yaw_rad };
+        // Top: the field's longer side across the screen, as the map inset
+        // draws it (y to the right and x down, or x right and y up).
+        let long_v = (g.v_range_m[1] - g.v_range_m[0]).abs() > (g.u_range_m[1] - g.u_range_m[0]).abs();
+        let top_yaw_rad = if horizontal && long_v {
+            0.0
+        } else {
+            -std::f32::consts::FRAC_PI_2
+        };
+        // The iso view looks a little below the relief, so the device under
+        // it is in the frame too.
+        let iso_target = field_centre - Vec3::Z * 0.006;
+        Self {
+            field_centre,
+            iso_target,
+            contact,
+            finger_yaw_rad,
+            side_yaw_rad,
+            top_yaw_rad,
+        }
+    }
+}
+
+/// A camera given on the command line: a named [`View`] or an orbit around
+/// the iso view's target.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum CameraChoice {
+    /// One of the named views.
+    View(View),
+    /// Azimuth and elevation (deg) and distance (mm) around the iso target.
+    Orbit {
+        /// Azimuth around world z (deg), 0 = eye on +x.
+        azimuth_deg: f32,
+        /// Elevation above the horizontal (deg).
+        elevation_deg: f32,
+        /// Eye-to-target distance (mm).
+        distance_mm: f32,
+    },
+}
+
+impl Default for CameraChoice {
+    fn default() -> Self {
+        CameraChoice::View(View::Iso)
+    }
+}
+
+impl CameraChoice {
+    /// Parses `AZIMUTH_DEG,ELEVATION_DEG,DISTANCE_MM`, e.g. `-35,30,200`.
+    pub fn parse_orbit(text: &str) -> Result<Self, String> {
+        let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+        let [az, el, d] = parts.as_slice() else {
+            return Err(format!(
+                "camera '{text}' is not AZIMUTH_DEG,ELEVATION_DEG,DISTANCE_MM, e.g. -35,30,200"
+            ));
+        };
+        let num = |s: &str, what: &str| -> Result<f32, String> {
+            let v: f32 = s
+                .parse()
+                .map_err(|_| format!("camera '{text}': {what} '{s}' is not a number"))?;
+            if v.is_finite() {
+                Ok(v)
+            } else {
+                Err(format!("camera '{text}': {what} must be finite"))
+            }
+        };
+        let (azimuth_deg, elevation_deg, distance_mm) =
+            (num(az, "azimuth")?, num(el, "elevation")?, num(d, "distance")?);
+        if !(-89.0..=89.0).contains(&elevation_deg) {
+            return Err(format!(
+                "camera '{text}': elevation must be within -89..89 deg, got {elevation_deg}"
+            ));
+        }
+        let (lo, hi) = (DISTANCE_RANGE_M.0 * 1e3, DISTANCE_RANGE_M.1 * 1e3);
+        if !(lo..=hi).contains(&distance_mm) {
+            return Err(format!(
+                "camera '{text}': distance must be within {lo}..{hi} mm, got {distance_mm}"
+            ));
+        }
+        Ok(CameraChoice::Orbit {
+            azimuth_deg,
+            elevation_deg,
+            distance_mm,
+        })
+    }
+
+    /// The camera for `snapshot`.
+    pub fn camera(&self, snapshot: &Snapshot) -> OrbitCamera {
+        match *self {
+            CameraChoice::View(v) => v.camera(snapshot),
+            CameraChoice::Orbit {
+                azimuth_deg,
+                elevation_deg,
+                distance_mm,
+            } => OrbitCamera {
+                yaw_rad: azimuth_deg.to_radians(),
+                pitch_rad: elevation_deg.to_radians(),
+                distance_m: distance_mm * 1e-3,
+                ..View::Iso.camera(snapshot)
+            },
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -217,5 +461,63 @@ mod tests {
             (moved.x - 40.0).abs() < 2.0 && (moved.y + 25.0).abs() < 2.0,
             "{moved}"
         );
+    }
+
+    fn snapshot(name: &str, t: f64) -> Snapshot {
+        let mut sim = compliance_sim::Simulation::new(
+            compliance_sim::Scenario::load(name).expect("built-in"),
+        );
+        sim.run_until(t);
+        sim.snapshot()
+    }
+
+    #[test]
+    fn views_parse_and_frame_the_relief() {
+        assert_eq!(View::parse("TOP"), Ok(View::Top));
+        assert!(View::parse("front").unwrap_err().contains("iso, top, side or contact"));
+        for name in ["fig7", "fig8"] {
+            let s = snapshot(name, 20.0);
+            let contact = Relief::of(&s.field).on_relief(
+                &s.field,
+                s.standard_height_m,
+                Vec3::from_array(s.fingertip_world_m),
+            );
+            for view in View::ALL {
+                let cam = view.camera(&s);
+                // The fingertip's contact is in the frame of every view,
+                // away from the edges.
+                let p = cam.project(contact, 1280, 720).expect("in front");
+                assert!(
+                    (100.0..1180.0).contains(&p.x) && (60.0..660.0).contains(&p.y),
+                    "{name} {view:?}: contact at {p}"
+                );
+            }
+            // The contact view is a close-up: the fingertip's radius spans
+            // many more pixels than in the iso view.
+            let near = View::Contact.camera(&s);
+            let far = View::Iso.camera(&s);
+            assert!((near.eye() - contact).length() < 0.6 * (far.eye() - contact).length());
+            // Top looks down, side looks across.
+            assert!(View::Top.camera(&s).forward().z < -0.99);
+            assert!(View::Side.camera(&s).forward().z.abs() < 0.15);
+            // A vertical relief is seen face on from the side it rises towards.
+            let up = Relief::of(&s.field).up;
+            if up.z.abs() < 0.5 {
+                assert!(View::Side.camera(&s).forward().dot(-up) > 0.95);
+            }
+        }
+    }
+
+    #[test]
+    fn orbit_cameras_parse_with_limits() {
+        let c = CameraChoice::parse_orbit("-35, 30, 200").expect("valid");
+        let s = snapshot("fig7", 1.0);
+        let cam = c.camera(&s);
+        assert!((cam.yaw_rad - (-35f32).to_radians()).abs() < 1e-6);
+        assert!((cam.distance_m - 0.2).abs() < 1e-6);
+        assert_eq!(cam.target, View::Iso.camera(&s).target);
+        for bad in ["1,2", "a,2,3", "0,95,200", "0,0,1e9", "0,nan,100", "0,0,0"] {
+            assert!(CameraChoice::parse_orbit(bad).is_err(), "{bad}");
+        }
     }
 }

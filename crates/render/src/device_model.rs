@@ -10,6 +10,7 @@ use glam::{Mat4, Quat, Vec3};
 
 use crate::OrbitCamera;
 use crate::mesh::Shape;
+use crate::relief::Relief;
 use crate::pipelines::mesh::{Instance, Material};
 use crate::pipelines::srgb_hex;
 use crate::trail;
@@ -26,6 +27,13 @@ pub const ROD_RADIUS_M: f32 = 0.0017;
 pub const PLATFORM_THICKNESS_M: f32 = 0.005;
 /// Fingertip radius (m).
 pub const FINGER_RADIUS_M: f32 = 0.0065;
+/// Fingertip opacity: light enough that the contact marker and the relief
+/// under it show through.
+pub const FINGER_OPACITY: f32 = 0.25;
+/// Radius (m) of the contact marker's dark ring on the relief.
+pub const CONTACT_RING_RADIUS_M: f32 = 0.0011;
+/// How far above the relief the trail's tube runs (m).
+const TRAIL_LIFT_M: f32 = 0.0004;
 
 /// Sizes and colours of the parts (sRGB hex).
 const BASE_THICKNESS_M: f32 = 0.006;
@@ -309,7 +317,11 @@ pub fn build(snapshot: &Snapshot, camera: &OrbitCamera) -> Vec<Part> {
         false,
     );
 
-    let contact = v3(s.fingertip_world_m);
+    // The fingertip, its trail, target and force arrows are drawn on the
+    // field's relief, where the contact point sits on the landscape.
+    let relief = Relief::of(&s.field);
+    let on_relief = |q: Vec3| relief.on_relief(&s.field, s.standard_height_m, q);
+    let contact = on_relief(v3(s.fingertip_world_m));
 
     // Trail of contact points, faded from old to new.
     let trail: Vec<Vec3> = s
@@ -317,6 +329,7 @@ pub fn build(snapshot: &Snapshot, camera: &OrbitCamera) -> Vec<Part> {
         .iter()
         .map(|q| v3(*q))
         .filter(|q| finite(*q))
+        .map(on_relief)
         .collect();
     if trail.len() >= 2 {
         let stride = trail.len().div_ceil(TRAIL_MAX_SEGMENTS).max(1);
@@ -344,7 +357,7 @@ pub fn build(snapshot: &Snapshot, camera: &OrbitCamera) -> Vec<Part> {
                     old[c] + (new[c] - old[c]) * a
                 }
             });
-            let lift = Vec3::Z * 0.0004;
+            let lift = relief.up * TRAIL_LIFT_M;
             p.line(
                 points[w[0]] + lift,
                 points[w[1]] + lift,
@@ -355,7 +368,12 @@ pub fn build(snapshot: &Snapshot, camera: &OrbitCamera) -> Vec<Part> {
     }
 
     // Operator target and the coupling spring to the contact point.
-    if let Some(t) = s.target_world_m.map(v3).filter(|t| finite(*t)) {
+    if let Some(t) = s
+        .target_world_m
+        .map(v3)
+        .filter(|t| finite(*t))
+        .map(on_relief)
+    {
         let colour = srgb_hex(TARGET_COLOUR, 1.0);
         p.sphere(t, 0.0018, colour, Material::MARKER);
         if (t - contact).length() > 0.0005 {
@@ -377,15 +395,53 @@ pub fn build(snapshot: &Snapshot, camera: &OrbitCamera) -> Vec<Part> {
         }
         let dir = f.normalize();
         let side = dir.cross(view).normalize_or(camera.right_up().0);
-        let tip = contact + side * side_sign * 0.0014;
+        // Far enough apart that the contact marker shows between them.
+        let tip = contact + side * side_sign * (CONTACT_RING_RADIUS_M + 0.0012);
         p.arrow(tip, dir, len, 0.00075, srgb_hex(hex, 1.0));
     }
 
-    // Fingertip: a translucent capsule resting on the contact point, tilted
-    // as a finger coming from the operator's side (-x).
+    // The contact point itself: a white dot in a dark ring on the relief,
+    // opaque, so the translucent fingertip over it never hides it.
     if finite(contact) {
-        let axis = (Vec3::new(-0.34, 0.0, 0.94) + 0.2 * platform_up).normalize();
-        let bottom_centre = contact + Vec3::Z * FINGER_RADIUS_M;
+        let ring = Mat4::from_scale_rotation_translation(
+            Vec3::new(CONTACT_RING_RADIUS_M, CONTACT_RING_RADIUS_M, 0.0002),
+            Quat::from_rotation_arc(Vec3::Z, relief.up),
+            contact,
+        );
+        p.add(
+            Shape::Cylinder,
+            Some(ring),
+            srgb_hex(0x111317, 1.0),
+            Material::MARKER,
+            false,
+        );
+        let dot = Mat4::from_scale_rotation_translation(
+            Vec3::new(0.6 * CONTACT_RING_RADIUS_M, 0.6 * CONTACT_RING_RADIUS_M, 0.0003),
+            Quat::from_rotation_arc(Vec3::Z, relief.up),
+            contact,
+        );
+        p.add(
+            Shape::Cylinder,
+            Some(dot),
+            srgb_hex(0xffffff, 1.0),
+            Material::MARKER,
+            false,
+        );
+    }
+
+    // Fingertip: a translucent capsule resting on the contact point, coming
+    // from the side the relief faces, tilted as a finger from the operator's
+    // side.
+    if finite(contact) {
+        // Mostly upright (the finger presses from above), leaning towards
+        // the side a vertical relief faces, or towards -x over a horizontal one.
+        let lean = if relief.up.z.abs() > 0.5 {
+            Vec3::NEG_X
+        } else {
+            relief.up
+        };
+        let axis = (0.94 * Vec3::Z + 0.34 * lean + 0.2 * platform_up).normalize();
+        let bottom_centre = contact + relief.up * FINGER_RADIUS_M;
         let m = Mat4::from_scale_rotation_translation(
             Vec3::splat(FINGER_RADIUS_M),
             Quat::from_rotation_arc(Vec3::Z, axis),
@@ -394,7 +450,7 @@ pub fn build(snapshot: &Snapshot, camera: &OrbitCamera) -> Vec<Part> {
         p.add(
             Shape::Capsule,
             Some(m),
-            srgb_hex(FINGER_COLOUR, 0.4),
+            srgb_hex(FINGER_COLOUR, FINGER_OPACITY),
             Material::SKIN,
             true,
         );
@@ -476,9 +532,17 @@ mod tests {
         let parts = build(&s, &OrbitCamera::default());
         let cones: Vec<_> = parts.iter().filter(|p| p.shape == Shape::Cone).collect();
         assert_eq!(cones.len(), 2);
+        // The contact as drawn: on the relief.
+        let contact = Relief::of(&s.field).on_relief(
+            &s.field,
+            s.standard_height_m,
+            v3(s.fingertip_world_m),
+        );
         for cone in cones {
             let (_, tip) = end_of(cone);
-            assert!((tip - v3(s.fingertip_world_m)).length() < 0.002);
+            let d = (tip - contact).length();
+            // Beside the contact marker, not over it.
+            assert!(d > CONTACT_RING_RADIUS_M && d < 0.003, "{d}");
         }
         let translucent: Vec<Shape> = parts
             .iter()
@@ -495,7 +559,12 @@ mod tests {
     #[test]
     fn trail_is_simplified_but_ends_at_the_newest_point_and_fades_smoothly() {
         let s = snapshot(30.0);
-        let trail: Vec<Vec3> = s.trail_world_m.iter().map(|q| v3(*q)).collect();
+        let relief = Relief::of(&s.field);
+        let trail: Vec<Vec3> = s
+            .trail_world_m
+            .iter()
+            .map(|q| relief.on_relief(&s.field, s.standard_height_m, v3(*q)))
+            .collect();
         assert!(trail.len() > 4 * TRAIL_FADE_STEPS, "a long trail");
         let parts = build(&s, &OrbitCamera::default());
         let tubes: Vec<&Part> = parts
@@ -514,7 +583,7 @@ mod tests {
             tubes.len(),
             trail.len()
         );
-        let lift = Vec3::Z * 0.0004;
+        let lift = relief.up * TRAIL_LIFT_M;
         let (first, _) = end_of(tubes[0]);
         let (_, last) = end_of(tubes[tubes.len() - 1]);
         assert!((first - lift - trail[0]).length() < 1e-6);

@@ -2,19 +2,15 @@
 //! [`FieldGrid`] is drawn, and the triangle mesh through them.
 //!
 //! The grid lies in hand coordinates; the world is the hand frame lifted by
-//! the standard height (`Snapshot::hand_to_world`). An `xy` grid is drawn at
-//! the platform's surface height in the standard posture and lifted by value
-//! (up to [`FIELD_LIFT_M`]) so stiff regions read as a raised ridge of the
-//! virtual object. `yz` and `xz` grids are flat vertical sheets at the hand's
-//! out-of-plane coordinate `offset_m`.
+//! the standard height (`Snapshot::hand_to_world`). Every sample is drawn on
+//! the field's relief ([`crate::relief`]): its height the displacement the
+//! press force causes there, exaggerated.
 
-use compliance_sim::{FieldGrid, Plane};
+use compliance_sim::FieldGrid;
 use glam::Vec3;
 
 use crate::colormap::normalise;
-
-/// Height (m) an `xy` sheet rises at the field's maximum.
-pub const FIELD_LIFT_M: f32 = 0.003;
+use crate::relief::Relief;
 
 /// One field vertex: world position, unit normal, normalised value and
 /// where on the grid it lies.
@@ -57,7 +53,8 @@ pub fn sample_t(grid: &FieldGrid, iu: usize, iv: usize) -> f32 {
 }
 
 /// World position (m) where sample (`iu`, `iv`) of `grid` is drawn, for a
-/// device whose standard height is `standard_height_m`.
+/// device whose standard height is `standard_height_m`: on the field's
+/// relief ([`crate::relief`]).
 pub fn sample_world(grid: &FieldGrid, standard_height_m: f32, iu: usize, iv: usize) -> Vec3 {
     let frac = |i: usize, n: usize| {
         if n > 1 {
@@ -68,12 +65,23 @@ pub fn sample_world(grid: &FieldGrid, standard_height_m: f32, iu: usize, iv: usi
     };
     let u = grid.u_range_m[0] + (grid.u_range_m[1] - grid.u_range_m[0]) * frac(iu, grid.nu);
     let v = grid.v_range_m[0] + (grid.v_range_m[1] - grid.v_range_m[0]) * frac(iv, grid.nv);
-    let hand = match grid.plane {
-        Plane::Xy | Plane::Xyz => Vec3::new(u, v, FIELD_LIFT_M * sample_t(grid, iu, iv)),
-        Plane::Yz => Vec3::new(grid.offset_m, u, v),
-        Plane::Xz => Vec3::new(u, grid.offset_m, v),
+    let k = if iu < grid.nu && iv < grid.nv {
+        grid.values.get(iv * grid.nu + iu).copied().unwrap_or(grid.min)
+    } else {
+        grid.min
     };
-    hand + Vec3::new(0.0, 0.0, standard_height_m)
+    Relief::of(grid).point(grid, standard_height_m, u, v, k)
+}
+
+/// JND level of a stiffness `k` on a field spanning `min..max`: the number
+/// of 15 % steps above `min` (`ln(k / min) / ln 1.15`), so the contour lines
+/// at whole levels are the ones the colour bar ticks. 0 where undefined.
+pub fn jnd_level(k: f32, min: f32) -> f32 {
+    let weber = compliance_sim::perception::STIFFNESS_WEBER_FRACTION as f32;
+    if !(k.is_finite() && min > 0.0 && k > 0.0) {
+        return 0.0;
+    }
+    (k / min).ln() / (1.0 + weber).ln()
 }
 
 /// Grid indices (`iu`, `iv`) of the largest value (first one on ties).
@@ -242,21 +250,28 @@ pub fn kept_samples(
     (all(nu), all(nv))
 }
 
-/// The normalised value of every sample, row-major like the grid (the
-/// texture the field shader reads); empty for an unusable grid.
-pub fn values(grid: &FieldGrid) -> Vec<f32> {
+/// The normalised value and the [`jnd_level`] of every sample, row-major
+/// like the grid (the two-channel texture the field shader reads); empty for
+/// an unusable grid.
+pub fn values(grid: &FieldGrid) -> Vec<[f32; 2]> {
     if !grid_is_usable(grid) {
         return Vec::new();
     }
     (0..grid.nv)
-        .flat_map(|iv| (0..grid.nu).map(move |iu| sample_t(grid, iu, iv)))
+        .flat_map(|iv| {
+            (0..grid.nu).map(move |iu| {
+                let k = grid.values[iv * grid.nu + iu];
+                [sample_t(grid, iu, iv), jnd_level(k, grid.min)]
+            })
+        })
         .collect()
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use compliance_sim::Axis;
+    use crate::relief::RELIEF_CLEARANCE_M;
+    use compliance_sim::{Axis, Plane};
 
     fn grid(plane: Plane) -> FieldGrid {
         let n = 5;
@@ -269,6 +284,8 @@ mod tests {
             u_range_m: [-0.01, 0.01],
             v_range_m: [-0.02, 0.0],
             offset_m: 0.004,
+            relief_base_m: 0.004,
+            press_n: [0.0, 0.0, 0.0],
             nu: n,
             nv: n,
             values,
@@ -278,18 +295,20 @@ mod tests {
         }
     }
 
+    /// Drawn height of the peak (2 N/mm) above the floor (1 N/mm) under
+    /// the default 1 N: 1 - 0.5 = 0.5 mm, exaggerated x10 (12 wanted).
+    const PEAK_LIFT_M: f32 = 0.005;
+
     #[test]
-    fn xy_sheet_sits_at_standard_height_and_lifts_at_the_peak() {
+    fn xy_relief_stands_on_the_centre_plane_and_rises_at_the_peak() {
         let g = grid(Plane::Xy);
         assert_eq!(peak_sample(&g), Some((3, 2)));
+        let floor = 0.06 + 0.004 + RELIEF_CLEARANCE_M;
         let low = sample_world(&g, 0.06, 0, 0);
-        assert!(
-            (low - Vec3::new(-0.01, -0.02, 0.06)).length() < 1e-7,
-            "{low}"
-        );
+        assert!((low - Vec3::new(-0.01, -0.02, floor)).length() < 1e-7, "{low}");
         let peak = sample_world(&g, 0.06, 3, 2);
         assert!(
-            (peak - Vec3::new(0.005, -0.01, 0.06 + FIELD_LIFT_M)).length() < 1e-7,
+            (peak - Vec3::new(0.005, -0.01, floor + PEAK_LIFT_M)).length() < 1e-6,
             "{peak}"
         );
         let mesh = build(&g, 0.06);
@@ -300,17 +319,33 @@ mod tests {
     }
 
     #[test]
-    fn yz_sheet_is_vertical_at_the_offset() {
-        let g = grid(Plane::Yz);
+    fn yz_relief_is_vertical_and_rises_against_the_push() {
+        let mut g = grid(Plane::Yz);
+        g.axis = Axis::X;
+        g.press_n = [1.0, 0.0, 0.0];
         let p = sample_world(&g, 0.06, 4, 0);
-        assert!((p - Vec3::new(0.004, 0.01, 0.04)).length() < 1e-7, "{p}");
+        let floor_x = 0.004 - RELIEF_CLEARANCE_M;
+        assert!((p - Vec3::new(floor_x, 0.01, 0.04)).length() < 1e-7, "{p}");
+        let peak = sample_world(&g, 0.06, 3, 2);
+        assert!((peak.x - (floor_x - PEAK_LIFT_M)).abs() < 1e-6, "{peak}");
         let mesh = build(&g, 0.06);
-        assert!(
-            mesh.vertices
-                .iter()
-                .all(|v| (v.position[0] - 0.004).abs() < 1e-7)
-        );
-        assert!(mesh.vertices.iter().all(|v| v.normal[0].abs() > 0.99));
+        assert!(mesh.vertices.iter().all(|v| v.position[0] <= floor_x + 1e-7));
+        assert!(mesh.vertices[0].normal[0].abs() > 0.99);
+    }
+
+    #[test]
+    fn jnd_levels_count_15_percent_steps() {
+        assert_eq!(jnd_level(0.5, 0.5), 0.0);
+        assert!((jnd_level(0.5 * 1.15, 0.5) - 1.0).abs() < 1e-5);
+        assert!((jnd_level(0.5 * 1.15f32.powi(7), 0.5) - 7.0).abs() < 1e-4);
+        assert_eq!(jnd_level(f32::NAN, 0.5), 0.0);
+        assert_eq!(jnd_level(1.0, 0.0), 0.0);
+        let g = grid(Plane::Xy);
+        let v = values(&g);
+        assert_eq!(v.len(), 25);
+        assert_eq!(v[2 * 5 + 3][0], 1.0);
+        assert!((v[2 * 5 + 3][1] - 2f32.ln() / 1.15f32.ln()).abs() < 1e-5);
+        assert_eq!(v[0], [0.0, 0.0]);
     }
 
     #[test]
@@ -331,27 +366,21 @@ mod tests {
         // The peak (3, 2) is not a kept sample: the coarse sheet misses some
         // of its lift, and the error says so.
         let err = interpolation_error_m(&g, 0.06, &[0, 3, 4], &[0, 3, 4]);
-        assert!(
-            err > 0.1 * FIELD_LIFT_M && err <= FIELD_LIFT_M + 1e-7,
-            "{err}"
-        );
-        // The chosen samples keep the peak's row and column, and the error
-        // within the tolerance, at any tolerance.
+        assert!(err > 0.1 * PEAK_LIFT_M && err <= PEAK_LIFT_M + 1e-6, "{err}");
         for tolerance in [0.0, 1e-5, 1e-4, 1e-3, 1e-2] {
             let (us, vs) = kept_samples(&g, 0.06, tolerance);
             assert!(interpolation_error_m(&g, 0.06, &us, &vs) <= tolerance);
             assert_eq!((us[0], vs[0]), (0, 0));
             assert_eq!((*us.last().unwrap(), *vs.last().unwrap()), (4, 4));
-            if tolerance < 0.5 * FIELD_LIFT_M {
+            if tolerance < 0.5 * PEAK_LIFT_M {
                 assert!(us.contains(&3) && vs.contains(&2), "{us:?} {vs:?}");
             }
         }
-        // A flat (vertical) sheet needs its corners only.
-        let flat = grid(Plane::Yz);
+        // A uniform field makes a flat relief: its corners suffice.
+        let mut flat = grid(Plane::Yz);
+        flat.values = vec![1.0; 25];
         assert_eq!(kept_samples(&flat, 0.06, 1e-6), (vec![0, 4], vec![0, 4]));
         assert_eq!(build_on(&flat, 0.06, &[0, 4], &[0, 4]).indices.len(), 6);
-        assert_eq!(values(&g).len(), 25);
-        assert_eq!(values(&g)[2 * 5 + 3], 1.0);
     }
 
     #[test]

@@ -6,8 +6,9 @@
 use compliance_sim::{Axis, Snapshot};
 
 use crate::device_model::{FORCE_EST_COLOUR, FORCE_TRUE_COLOUR};
-use crate::pipelines::overlay::{OverlayVertex, QuadMode};
+use crate::pipelines::overlay::OverlayVertex;
 use crate::pipelines::srgb_hex;
+use crate::overlay_builder::Builder;
 use crate::text::GlyphAtlas;
 
 /// Text pixel size for an image `height_px` tall.
@@ -97,97 +98,31 @@ pub fn status_lines(s: &Snapshot) -> Vec<(String, u32)> {
     ]
 }
 
-struct Builder<'a> {
-    atlas: &'a GlyphAtlas,
-    out: Vec<OverlayVertex>,
+/// What the HUD shows besides the colour bar and the faults.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct HudParts {
+    /// The status block (time, forces, stiffness; top left).
+    pub status_box: bool,
+    /// The 2D field map inset (bottom right, [`crate::map_inset`]).
+    pub map_inset: bool,
 }
 
-impl Builder<'_> {
-    fn quad(
-        &mut self,
-        min: [f32; 2],
-        max: [f32; 2],
-        uv_min: [f32; 2],
-        uv_max: [f32; 2],
-        colour: [f32; 4],
-        mode: QuadMode,
-    ) {
-        let v = |x: f32, y: f32, u: f32, w: f32| OverlayVertex {
-            pos_px: [x, y],
-            uv: [u, w],
-            colour,
-            mode: mode as u32 as f32,
-        };
-        let (a, b) = (
-            v(min[0], min[1], uv_min[0], uv_min[1]),
-            v(max[0], min[1], uv_max[0], uv_min[1]),
-        );
-        let (c, d) = (
-            v(max[0], max[1], uv_max[0], uv_max[1]),
-            v(min[0], max[1], uv_min[0], uv_max[1]),
-        );
-        self.out.extend([a, b, c, a, c, d]);
-    }
-
-    /// The colour map upright: the maximum (u = 1) at the top edge.
-    fn colour_bar(&mut self, min: [f32; 2], max: [f32; 2]) {
-        let v = |x: f32, y: f32, u: f32| OverlayVertex {
-            pos_px: [x, y],
-            uv: [u, 0.5],
-            colour: [1.0; 4],
-            mode: QuadMode::ColourMap as u32 as f32,
-        };
-        let (a, b) = (v(min[0], min[1], 1.0), v(max[0], min[1], 1.0));
-        let (c, d) = (v(max[0], max[1], 0.0), v(min[0], max[1], 0.0));
-        self.out.extend([a, b, c, a, c, d]);
-    }
-
-    fn rect(&mut self, min: [f32; 2], max: [f32; 2], colour: [f32; 4]) {
-        self.quad(min, max, [0.0; 2], [0.0; 2], colour, QuadMode::Solid);
-    }
-
-    /// Text with a one-pixel dark shadow; returns its width.
-    fn text(&mut self, text: &str, top_left: [f32; 2], colour: [f32; 4]) -> f32 {
-        let (quads, width) = self.atlas.layout(text, top_left);
-        let shadow = [0.0, 0.0, 0.0, 0.65 * colour[3]];
-        for q in &quads {
-            let o = |p: [f32; 2]| [p[0] + 1.0, p[1] + 1.0];
-            self.quad(
-                o(q.min_px),
-                o(q.max_px),
-                q.uv_min,
-                q.uv_max,
-                shadow,
-                QuadMode::Text,
-            );
+impl Default for HudParts {
+    fn default() -> Self {
+        Self {
+            status_box: true,
+            map_inset: true,
         }
-        for q in &quads {
-            self.quad(
-                q.min_px,
-                q.max_px,
-                q.uv_min,
-                q.uv_max,
-                colour,
-                QuadMode::Text,
-            );
-        }
-        width
-    }
-
-    fn text_right(&mut self, text: &str, right: f32, top: f32, colour: [f32; 4]) {
-        let w = self.atlas.measure(text);
-        self.text(text, [(right - w).round(), top], colour);
     }
 }
 
-/// All overlay triangles for `snapshot` on a `width` x `height` image; the
-/// status block (time, forces, stiffness, top left) only with `status_box`.
+/// All overlay triangles for `snapshot` on a `width` x `height` image.
 pub fn build(
     s: &Snapshot,
     atlas: &GlyphAtlas,
     width: u32,
     height: u32,
-    status_box: bool,
+    parts: HudParts,
 ) -> Vec<OverlayVertex> {
     let mut b = Builder {
         atlas,
@@ -202,7 +137,7 @@ pub fn build(
     let grey = srgb_hex(0xaab2bd, 1.0);
 
     // Status block, top left.
-    if status_box {
+    if parts.status_box {
         let lines = status_lines(s);
         let widest = lines
             .iter()
@@ -239,7 +174,9 @@ pub fn build(
     let bar_left = bar_right - bar_w;
     let tick = (line * 0.3).round();
     let bar_top = margin + pad + 1.6 * line;
-    let bar_bottom = (bar_top + h * 0.42).min(h - margin - 2.0 * line);
+    // The bar's panel (with its two caption lines) ends above 62 % of the
+    // height; the map inset lies below on the left.
+    let bar_bottom = (bar_top + h * 0.33).min(h - margin - 3.0 * line);
     // Just-noticeable differences (15 % Weber fraction): one tick per
     // distinguishable level on the bar's right edge.
     let weber = compliance_sim::perception::STIFFNESS_WEBER_FRACTION as f32;
@@ -256,13 +193,15 @@ pub fn build(
     } else {
         format!("plane {}", g.plane.name())
     };
+    let relief_caption = crate::relief::Relief::of(g).caption();
     let panel_left = (bar_left - tick - 4.0 - label_w - pad)
         .min(bar_right - atlas.measure(&title))
         .min(bar_right - atlas.measure(&caption))
+        .min(bar_right - atlas.measure(&relief_caption))
         - pad;
     b.rect(
         [panel_left, margin],
-        [w - margin, bar_bottom + 0.5 * line + line + pad],
+        [w - margin, bar_bottom + 0.5 * line + 2.0 * line + pad],
         panel,
     );
     b.text_right(&title, bar_right, margin + pad, white);
@@ -309,21 +248,31 @@ pub fn build(
         }
     }
     b.text_right(&caption, bar_right, bar_bottom + 0.5 * line, grey);
+    b.text_right(&relief_caption, bar_right, bar_bottom + 1.5 * line, grey);
 
-    // Faults, bottom left, in red.
+    if parts.map_inset {
+        crate::map_inset::build(&mut b, s, width, height);
+    }
+
+    // Faults, bottom left (right of the map inset when it is shown), in red.
     if !s.faults.is_empty() {
         let texts: Vec<String> = s.faults.iter().map(|f| format!("! {f}")).collect();
         let widest = texts.iter().map(|t| atlas.measure(t)).fold(0.0, f32::max);
         let top = h - margin - texts.len() as f32 * line - 2.0 * pad;
+        let left = if parts.map_inset && crate::field_mesh::grid_is_usable(g) {
+            crate::map_inset::MapFrame::of(g, width, height).max[0] + 2.0 * pad + margin
+        } else {
+            margin
+        };
         b.rect(
-            [margin, top],
-            [margin + widest + 2.0 * pad, h - margin],
+            [left, top],
+            [left + widest + 2.0 * pad, h - margin],
             [0.25, 0.0, 0.0, 0.6],
         );
         for (i, text) in texts.iter().enumerate() {
             b.text(
                 text,
-                [margin + pad, top + pad + i as f32 * line],
+                [left + pad, top + pad + i as f32 * line],
                 srgb_hex(0xff4a4a, 1.0),
             );
         }
@@ -352,7 +301,7 @@ mod tests {
         sim.run_until(1.0);
         let mut s = sim.snapshot();
         let atlas = GlyphAtlas::new(text_size_px(360)).expect("font");
-        let plain = build(&s, &atlas, 640, 360, true);
+        let plain = build(&s, &atlas, 640, 360, HudParts::default());
         assert_eq!(plain.len() % 6, 0);
         for v in &plain {
             assert!(
@@ -366,14 +315,14 @@ mod tests {
         assert!(
             plain
                 .iter()
-                .any(|v| v.mode == QuadMode::ColourMap as u32 as f32)
+                .any(|v| v.mode == crate::pipelines::overlay::QuadMode::ColourMap as u32 as f32)
         );
         s.faults.push(compliance_sim::Fault::SupplyLow);
-        let with_fault = build(&s, &atlas, 640, 360, true);
+        let with_fault = build(&s, &atlas, 640, 360, HudParts::default());
         assert!(with_fault.len() > plain.len() + 6 * 10, "fault text added");
         // Without the status block: the colour bar and the faults stay, and
         // nothing is drawn in the block's corner.
-        let no_status = build(&s, &atlas, 640, 360, false);
+        let no_status = build(&s, &atlas, 640, 360, HudParts { status_box: false, map_inset: true });
         assert!(
             no_status.len() + 6 * 40 < with_fault.len(),
             "status text left out"
@@ -381,7 +330,7 @@ mod tests {
         assert!(
             no_status
                 .iter()
-                .any(|v| v.mode == QuadMode::ColourMap as u32 as f32)
+                .any(|v| v.mode == crate::pipelines::overlay::QuadMode::ColourMap as u32 as f32)
         );
         let margin = (360.0_f32 * 0.03).clamp(6.0, 24.0).round();
         assert!(

@@ -212,7 +212,7 @@ pub struct Renderer {
     batches: Vec<Batch>,
     targets: Option<Targets>,
     passes: Passes,
-    status_box: bool,
+    hud: hud::HudParts,
     /// The camera and the parts on the ground the cached background was drawn for.
     background_key: Option<(OrbitCamera, Vec<Instance>)>,
     /// The eye is above the parts on the ground: they are drawn first, into
@@ -276,7 +276,7 @@ impl Renderer {
             batches: Vec::new(),
             targets: None,
             passes: Passes::ALL,
-            status_box: true,
+            hud: hud::HudParts::default(),
             background_key: None,
             ground_first: false,
         };
@@ -455,12 +455,23 @@ impl Renderer {
     /// by default). A window that shows those numbers beside the view can
     /// leave it out, which on a software rasteriser saves most of the HUD's cost.
     pub fn set_status_box(&mut self, on: bool) {
-        self.status_box = on;
+        self.hud.status_box = on;
     }
 
     /// See [`Self::set_status_box`].
     pub fn status_box(&self) -> bool {
-        self.status_box
+        self.hud.status_box
+    }
+
+    /// Whether the HUD shows the 2D field map inset (on by default; the
+    /// app shows the map in a panel of its own instead).
+    pub fn set_map_inset(&mut self, on: bool) {
+        self.hud.map_inset = on;
+    }
+
+    /// See [`Self::set_map_inset`].
+    pub fn map_inset(&self) -> bool {
+        self.hud.map_inset
     }
 
     /// Uploads everything this frame needs.
@@ -535,7 +546,7 @@ impl Renderer {
             .set_grid(device, queue, &snapshot.field, snapshot.standard_height_m);
         self.field.prepare(device, camera, height);
 
-        let overlay = hud::build(snapshot, &self.atlas, width, height, self.status_box);
+        let overlay = hud::build(snapshot, &self.atlas, width, height, self.hud);
         self.overlay.upload(device, queue, &overlay, width, height);
         Ok(())
     }

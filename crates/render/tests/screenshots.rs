@@ -12,7 +12,9 @@
 //!   `UPDATE_SCREENSHOTS=1` rewrites the references (also needed after an
 //!   intended change of the simulation, whose output the scenes show).
 //! * Checks that need no reference: the image is not uniform, the field's
-//!   peak colour shows where the peak projects, the platform moves on screen
+//!   peak colour shows where the peak projects, a contour line lies at every
+//!   JND level of the relief, the map inset shows the field and the
+//!   fingertip (and is gone with `--no-map`), the platform moves on screen
 //!   when its height changes, rendering is deterministic, faults show in red.
 //!
 //! Without any GPU adapter the tests print a warning and pass, unless
@@ -22,7 +24,9 @@ use std::path::PathBuf;
 use std::sync::OnceLock;
 
 use compliance_render::colormap::{self, viridis_u8};
-use compliance_render::{Gpu, OrbitCamera, RenderError, field_mesh};
+use compliance_render::map_inset::MapFrame;
+use compliance_render::relief::{Relief, stiffness_at};
+use compliance_render::{Gpu, OrbitCamera, RenderError, View, field_mesh};
 use compliance_sim::{Scenario, Simulation, Snapshot};
 use glam::{Mat4, Vec2, Vec3};
 use image::{Rgba, RgbaImage};
@@ -155,16 +159,23 @@ fn check_reference(name: &str, actual: &RgbaImage) {
     }
 }
 
+/// The references show the product's default view (`--view iso`), relief
+/// and map inset included.
+fn reference(gpu: &Gpu, scenario: &str, t_s: f64) -> RgbaImage {
+    let s = snapshot(scenario, t_s);
+    render(gpu, &s, &View::Iso.camera(&s))
+}
+
 #[test]
 fn reference_fig7_at_20_s() {
     let Some(gpu) = gpu() else { return };
-    check_reference("fig7_t20", &render(gpu, &snapshot("fig7", 20.0), &camera()));
+    check_reference("fig7_t20", &reference(gpu, "fig7", 20.0));
 }
 
 #[test]
 fn reference_fig8_at_30_s() {
     let Some(gpu) = gpu() else { return };
-    check_reference("fig8_t30", &render(gpu, &snapshot("fig8", 30.0), &camera()));
+    check_reference("fig8_t30", &reference(gpu, "fig8", 30.0));
 }
 
 fn luminance(p: &Rgba<u8>) -> f64 {
@@ -426,10 +437,13 @@ fn non_srgb_and_bgra_targets_look_the_same() {
             .render_rgba(&mut renderer, &s, &camera(), WIDTH, HEIGHT)
             .expect("render");
         // Blending and MSAA resolve happen on encoded values in non-sRGB
-        // targets, which shifts translucent and edge pixels a little.
+        // targets, which shifts translucent and edge pixels a little. Here
+        // most of them are the x-ray of the vertical relief where the
+        // platform hides it (55 % opaque): measured 11 817 (5.1 %) on
+        // lavapipe, so the bound is 7 %.
         let (count, _) = compare(&img, &reference);
         assert!(
-            count < (WIDTH * HEIGHT / 20) as usize,
+            count < (WIDTH * HEIGHT * 7 / 100) as usize,
             "{format:?}: {count} pixels differ"
         );
         let mean =
@@ -607,4 +621,133 @@ fn copied_background_matches_a_drawn_one() {
     };
     let differ = copied_vs_drawn(&mut renderer, &below);
     assert_eq!(differ, 0, "from below: {differ} pixels differ");
+}
+
+fn luma(p: &Rgba<u8>) -> f32 {
+    0.2126 * p[0] as f32 + 0.7152 * p[1] as f32 + 0.0722 * p[2] as f32
+}
+
+/// Runs of samples darker than 0.8 of the brightest sample within
+/// `window` samples: the dark contour lines crossed along a path. Returns
+/// the middle index of each run.
+fn dark_runs(values: &[f32], window: usize) -> Vec<usize> {
+    let mut runs = Vec::new();
+    let mut start = None;
+    for i in 0..values.len() {
+        let lo = i.saturating_sub(window);
+        let hi = (i + window).min(values.len() - 1);
+        let base = values[lo..=hi].iter().copied().fold(0.0, f32::max);
+        let dark = values[i] < 0.8 * base;
+        match (dark, start) {
+            (true, None) => start = Some(i),
+            (false, Some(s0)) => {
+                runs.push((s0 + i - 1) / 2);
+                start = None;
+            }
+            _ => {}
+        }
+    }
+    runs
+}
+
+#[test]
+fn relief_shows_a_contour_line_at_every_jnd_level() {
+    let Some(gpu) = gpu() else { return };
+    // fig7 at 10 s: the fingertip is 12 mm along +y, its trail on x = 0.
+    // Walking out from the peak along +x on the relief crosses Eq. 6's
+    // K = 0.5 * 1.15^k for k = 1..7 (7 JND steps above 0.5 N/mm), at
+    // r_k^2 = -10 ln(0.5 (1.15^k - 1)) mm^2: from 1.36 mm (k = 7) to
+    // 5.09 mm (k = 1).
+    let s = snapshot("fig7", 10.0);
+    let g = &s.field;
+    let relief = Relief::of(g);
+    let cam = OrbitCamera {
+        distance_m: 0.045,
+        ..View::Top.camera(&s)
+    };
+    let mut renderer = gpu.renderer(4).expect("renderer");
+    renderer.set_map_inset(false);
+    let img = gpu
+        .render_rgba(&mut renderer, &s, &cam, WIDTH, HEIGHT)
+        .expect("render");
+    let steps = 700;
+    let radii_mm: Vec<f32> = (0..steps).map(|i| 0.8 + 5.2 * i as f32 / steps as f32).collect();
+    let lumas: Vec<f32> = radii_mm
+        .iter()
+        .map(|r| {
+            let u = r * 1e-3;
+            let k = stiffness_at(g, u, 0.0).expect("inside");
+            let px = cam
+                .project(relief.point(g, s.standard_height_m, u, 0.0, k), WIDTH, HEIGHT)
+                .expect("visible");
+            luma(img.get_pixel(px.x as u32, px.y as u32))
+        })
+        .collect();
+    let runs = dark_runs(&lumas, 40);
+    // A line's darkening can break into two runs where the path crosses
+    // it between pixel rows: runs closer than 0.25 mm (under 4 px here,
+    // half the closest spacing of two levels) are one line.
+    let mut found: Vec<f32> = Vec::new();
+    for r in runs.iter().map(|i| radii_mm[*i]) {
+        match found.last_mut() {
+            Some(last) if r - *last < 0.25 => *last = 0.5 * (*last + r),
+            _ => found.push(r),
+        }
+    }
+    let expected: Vec<f32> = (1..=7)
+        .rev()
+        .map(|k| (-10.0 * (0.5 * (1.15f32.powi(k) - 1.0)).ln()).sqrt())
+        .collect();
+    assert_eq!(found.len(), 7, "contour lines at {found:?} mm, expected {expected:?}");
+    for (f, e) in found.iter().zip(&expected) {
+        assert!((f - e).abs() < 0.2, "a contour at {f:.2} mm, expected {e:.2} mm");
+    }
+}
+
+#[test]
+fn map_inset_shows_the_field_and_the_fingertip() {
+    let Some(gpu) = gpu() else { return };
+    let s = snapshot("fig7", 10.0);
+    let g = &s.field;
+    let cam = View::Iso.camera(&s);
+    let mut renderer = gpu.renderer(4).expect("renderer");
+    let with = gpu
+        .render_rgba(&mut renderer, &s, &cam, WIDTH, HEIGHT)
+        .expect("render");
+    renderer.set_map_inset(false);
+    let without = gpu
+        .render_rgba(&mut renderer, &s, &cam, WIDTH, HEIGHT)
+        .expect("render");
+    let frame = MapFrame::of(g, WIDTH, HEIGHT);
+    let frac = |x: f32, r: [f32; 2]| (x - r[0]) / (r[1] - r[0]);
+    let at = |hand: [f32; 2]| {
+        let p = frame.to_px(frac(hand[0], g.u_range_m), frac(hand[1], g.v_range_m));
+        Vec2::new(p[0], p[1])
+    };
+    // The peak of Eq. 6 (the origin) in the map's top colour, a corner in
+    // the bottom one.
+    let peak = at([0.0, 0.0]);
+    let best = best_pixel(&with, peak, 2, colormap::top_colour_u8());
+    assert!(decode_colour(&best) >= 0.9, "map peak {best:?} at {peak}");
+    let corner = at([g.u_range_m[0], g.v_range_m[0]]).clamp(
+        Vec2::new(frame.min[0] + 3.0, frame.min[1] + 3.0),
+        Vec2::new(frame.max[0] - 3.0, frame.max[1] - 3.0),
+    );
+    let c = with.get_pixel(corner.x as u32, corner.y as u32);
+    assert!(decode_colour(c) <= 0.05, "map corner {c:?} at {corner}");
+    // The fingertip (12 mm along y) is a white square on it.
+    let f = s.world_to_hand(s.fingertip_world_m);
+    let tip = at([f[0], f[1]]);
+    let w = with.get_pixel(tip.x as u32, tip.y as u32);
+    assert!(w[0] > 230 && w[1] > 230 && w[2] > 230, "fingertip {w:?} at {tip}");
+    // --no-map: the map's area shows no colour map.
+    let shows_map = |img: &RgbaImage| {
+        (frame.min[1] as u32..frame.max[1] as u32)
+            .flat_map(|y| (frame.min[0] as u32..frame.max[0] as u32).map(move |x| (x, y)))
+            .filter(|(x, y)| colour_distance(img.get_pixel(*x, *y), viridis_u8(0.0)) < 30.0)
+            .count()
+    };
+    let area = ((frame.max[0] - frame.min[0]) * (frame.max[1] - frame.min[1])) as usize;
+    assert!(shows_map(&with) > area / 2, "{} of {area}", shows_map(&with));
+    assert!(shows_map(&without) < area / 50, "{} of {area}", shows_map(&without));
 }

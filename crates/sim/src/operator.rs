@@ -52,6 +52,33 @@ pub enum Motion {
     },
 }
 
+impl Motion {
+    /// How far (m) the target moves from the centre along each hand axis;
+    /// `None` where the motion leaves the target to someone else (`Hold`:
+    /// the app's user drags it anywhere).
+    pub fn reach_m(&self) -> Option<Vector3<f64>> {
+        let mut r = Vector3::zeros();
+        match self {
+            Motion::Hold => return None,
+            Motion::Reciprocate {
+                axis, amplitude_m, ..
+            } => r[axis.index().min(2)] = amplitude_m.abs(),
+            Motion::Raster {
+                fast_axis,
+                slow_axis,
+                half_extent_fast_m,
+                half_extent_slow_m,
+                ..
+            } => {
+                r[slow_axis.index().min(2)] = half_extent_slow_m.abs();
+                r[fast_axis.index().min(2)] = half_extent_fast_m.abs();
+            }
+            Motion::Random { half_extent_m, .. } => r = half_extent_m.abs(),
+        }
+        Some(r)
+    }
+}
+
 /// Operator parameters.
 #[derive(Debug, Clone, PartialEq)]
 pub struct OperatorParams {

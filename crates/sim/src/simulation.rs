@@ -36,8 +36,14 @@ const TRAIL_CAPACITY: usize = 2400;
 const TRAIL_EVERY_TICKS: u64 = 5;
 /// Samples per side of the field grid.
 const GRID_SAMPLES: usize = 64;
-/// Half-extent of the field grid around the operator's centre (m).
+/// Half-extent of the field grid around the operator's centre (m) along
+/// an axis the operator's motion does not say how far it reaches (the app's
+/// free drag).
 const GRID_HALF_EXTENT_M: f64 = 0.016;
+/// Smallest half-extent (m): a bump of Eq. 6's width (10 mm^2) fits twice.
+const GRID_MIN_HALF_EXTENT_M: f64 = 0.007;
+/// Margin (m) around the region the fingertip's target reaches.
+const GRID_MARGIN_M: f64 = 0.002;
 
 /// One sampled row of a run: what the CSV and the plots show.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
@@ -92,6 +98,8 @@ pub struct Simulation {
     rod_sensors: [SensorChannel; 6],
     rng: SensorRng,
     trail: VecDeque<[f32; 3]>,
+    /// Realised-vs-model stiffness error at each trail point (fraction, NaN where undefined).
+    trail_error: VecDeque<f32>,
     grid_cache: Option<(u64, i64, FieldGrid)>,
 }
 
@@ -144,6 +152,7 @@ impl Simulation {
             rod_sensors: channel(p_adc, s.pressure_noise_pa),
             rng: SensorRng::new(scenario.seed),
             trail: VecDeque::new(),
+            trail_error: VecDeque::new(),
             grid_cache: None,
             scenario,
         };
@@ -268,9 +277,11 @@ impl Simulation {
         if self.ticks % TRAIL_EVERY_TICKS == 0 {
             if self.trail.len() == TRAIL_CAPACITY {
                 self.trail.pop_front();
+                self.trail_error.pop_front();
             }
             let c = self.geometry.platform_centre_world(&self.pose_true);
             self.trail.push_back([c.x as f32, c.y as f32, c.z as f32]);
+            self.trail_error.push_back(self.stiffness_error() as f32);
         }
     }
 
@@ -418,6 +429,19 @@ impl Simulation {
         out
     }
 
+    /// Realised (true force) minus model stiffness along the displayed axis,
+    /// as a fraction of the model; NaN where the realised one is undefined.
+    fn stiffness_error(&self) -> f64 {
+        let axis = self.scenario.displayed_axis;
+        let model = self.model_stiffness(axis);
+        let realised = self.realized_stiffness(axis, self.wrench_true[axis.index()]);
+        if realised.is_finite() && model.abs() > 1e-12 {
+            (realised - model) / model
+        } else {
+            f64::NAN
+        }
+    }
+
     /// Samples the field on its display plane (cached until the field changes).
     pub fn field_grid(&mut self) -> FieldGrid {
         let plane = self.scenario.field_plane;
@@ -432,14 +456,14 @@ impl Simulation {
             }
         }
         let c = self.operator.params.centre_m;
-        let (u0, u1) = (
-            c[ua.index()] - GRID_HALF_EXTENT_M,
-            c[ua.index()] + GRID_HALF_EXTENT_M,
-        );
-        let (v0, v1) = (
-            c[va.index()] - GRID_HALF_EXTENT_M,
-            c[va.index()] + GRID_HALF_EXTENT_M,
-        );
+        // The grid covers what the fingertip's target can reach, plus a margin.
+        let half = |axis: crate::field::Axis| match self.operator.params.motion.reach_m() {
+            Some(r) => (r[axis.index()] + GRID_MARGIN_M).max(GRID_MIN_HALF_EXTENT_M),
+            None => GRID_HALF_EXTENT_M,
+        };
+        let (hu, hv) = (half(ua), half(va));
+        let (u0, u1) = (c[ua.index()] - hu, c[ua.index()] + hu);
+        let (v0, v1) = (c[va.index()] - hv, c[va.index()] + hv);
         let scale = if axis.is_translation() { 1e-3 } else { 1.0 };
         let n = GRID_SAMPLES;
         let mut values = Vec::with_capacity(n * n);
@@ -459,6 +483,8 @@ impl Simulation {
             u_range_m: [u0 as f32, u1 as f32],
             v_range_m: [v0 as f32, v1 as f32],
             offset_m: offset as f32,
+            relief_base_m: c[out_axis] as f32,
+            press_n: self.operator.params.press_force_n.map(|v| v as f32).into(),
             nu: n,
             nv: n,
             values,
@@ -526,6 +552,7 @@ impl Simulation {
             stiffness_realized_est: sample.k_realized_est_n_per_mm as f32,
             field,
             trail_world_m: self.trail.iter().copied().collect(),
+            trail_stiffness_error: self.trail_error.iter().copied().collect(),
             faults: self.faults(),
         }
     }

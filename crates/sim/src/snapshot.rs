@@ -80,6 +80,12 @@ pub struct FieldGrid {
     pub v_range_m: [f32; 2],
     /// The hand coordinate of the out-of-plane axis where the grid was sampled (m).
     pub offset_m: f32,
+    /// The operator centre's hand coordinate on the out-of-plane axis (m):
+    /// the plane a relief of the field stands on.
+    pub relief_base_m: f32,
+    /// The scenario's constant press force in hand axes (N): a relief shows
+    /// the displacement it causes.
+    pub press_n: [f32; 3],
     /// Samples along u.
     pub nu: usize,
     /// Samples along v.
@@ -143,6 +149,9 @@ pub struct Snapshot {
     pub field: FieldGrid,
     /// Recent contact points in the world frame (m), oldest first.
     pub trail_world_m: Vec<[f32; 3]>,
+    /// Realised (true force) minus model stiffness at each trail point, as a
+    /// fraction of the model (NaN where the displacement is too small to tell).
+    pub trail_stiffness_error: Vec<f32>,
     /// Faults active now.
     pub faults: Vec<Fault>,
 }
@@ -152,5 +161,10 @@ impl Snapshot {
     /// field's plane is drawn in hand coordinates around the standard posture.
     pub fn hand_to_world(&self, p: [f32; 3]) -> [f32; 3] {
         [p[0], p[1], p[2] + self.standard_height_m]
+    }
+
+    /// The inverse of [`Self::hand_to_world`].
+    pub fn world_to_hand(&self, p: [f32; 3]) -> [f32; 3] {
+        [p[0], p[1], p[2] - self.standard_height_m]
     }
 }

@@ -18,16 +18,16 @@ pub struct FieldParams {
 }
 
 impl FieldParams {
-    /// The visible sheet: 92 % opaque, so what lies behind shows through;
-    /// mostly emissive so the colours stay true to the colour bar; a line
-    /// every tenth of the range.
+    /// The visible relief: opaque, so its colours are the colour bar's;
+    /// half emissive, half lit, so its shape reads; a dark contour line at
+    /// every JND level.
     pub const VISIBLE: FieldParams = FieldParams {
-        params: [0.92, 0.22, 0.7, 10.0],
+        params: [1.0, 0.55, 0.5, 1.0],
     };
-    /// The parts hidden behind opaque geometry, drawn faintly over it (x-ray),
-    /// so a sheet cutting through the platform stays readable.
+    /// The parts hidden behind opaque geometry, drawn over it (x-ray), so a
+    /// relief cutting through the platform (a vertical plane) stays readable.
     pub const HIDDEN: FieldParams = FieldParams {
-        params: [0.3, 0.0, 0.8, 10.0],
+        params: [0.55, 0.35, 0.8, 1.0],
     };
 
     /// The values of field.wgsl's own overridable constants.
@@ -218,7 +218,7 @@ impl FieldPipeline {
             mip_level_count: 1,
             sample_count: 1,
             dimension: wgpu::TextureDimension::D2,
-            format: wgpu::TextureFormat::R32Float,
+            format: wgpu::TextureFormat::Rg32Float,
             usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
             view_formats: &[],
         });
@@ -227,7 +227,7 @@ impl FieldPipeline {
             bytemuck::cast_slice(&field_mesh::values(grid)),
             wgpu::TexelCopyBufferLayout {
                 offset: 0,
-                bytes_per_row: Some(4 * size.width),
+                bytes_per_row: Some(8 * size.width),
                 rows_per_image: Some(size.height),
             },
             size,
@@ -263,8 +263,10 @@ impl FieldPipeline {
             (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)),
             |(lo, hi), p| (lo.min(*p), hi.max(*p)),
         );
-        // An xy sheet rises by up to FIELD_LIFT_M with the value.
-        let hi = hi.max(lo + Vec3::Z * field_mesh::FIELD_LIFT_M);
+        // The relief rises by up to its tallest height from these corners.
+        let relief = crate::relief::Relief::of(grid);
+        let lift = relief.up * relief.max_height_m();
+        let (lo, hi) = (lo.min(lo + lift), hi.max(hi + lift));
         let bounds = std::array::from_fn(|k| {
             Vec3::new(
                 if k & 1 == 0 { lo.x } else { hi.x },

@@ -556,7 +556,7 @@ mod tests {
             (1920, 1080),
         ] {
             let atlas = crate::text::GlyphAtlas::new(crate::hud::text_size_px(h)).expect("font");
-            let v = crate::hud::build(&s, &atlas, w, h, true);
+            let v = crate::hud::build(&s, &atlas, w, h, crate::hud::HudParts::default());
             let (ordered, ranges) = batched(&v);
             check_same_picture(&v, &ordered, &ranges);
             assert!(runs(&v).len() >= 14, "{}", runs(&v).len());
