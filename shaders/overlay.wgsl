@@ -1,6 +1,7 @@
 // 2D overlay in pixels: solid panels, text from the glyph atlas, and the
-// colour bar from the colour-map look-up texture. One fragment entry point
-// per kind of quad (fs_solid, fs_text, fs_colour_map): the overlay is drawn
+// colour bar from the colour-map look-up texture, the map inset's image. One
+// fragment entry point per kind of quad (fs_solid, fs_text, fs_colour_map,
+// fs_image): the overlay is drawn
 // in runs of one kind, so no pixel pays for the texture reads of another.
 
 struct Overlay {
@@ -13,6 +14,9 @@ struct Overlay {
 @group(0) @binding(2) var atlas_sampler: sampler;
 @group(0) @binding(3) var lut: texture_2d<f32>;
 @group(0) @binding(4) var lut_sampler: sampler;
+// The map inset's image (heat map and contours, sRGB texels).
+@group(0) @binding(5) var map_image: texture_2d<f32>;
+@group(0) @binding(6) var map_sampler: sampler;
 
 // True when the target is not sRGB and the shader must encode.
 override ENCODE_SRGB: bool = false;
@@ -25,7 +29,7 @@ struct VertexIn {
     // Linear rgb and opacity.
     @location(2) colour: vec4<f32>,
     // 0: solid colour; 1: text (atlas coverage times colour);
-    // 2: colour map at uv.x, times colour.
+    // 2: colour map at uv.x, times colour; 3: the map image at uv.
     @location(3) mode: f32,
 };
 
@@ -72,4 +76,10 @@ fn fs_colour_map(in: VsOut) -> @location(0) vec4<f32> {
     let u = (clamp(in.uv.x, 0.0, 1.0) * (LUT_SIZE - 1.0) + 0.5) / LUT_SIZE;
     let mapped = textureSampleLevel(lut, lut_sampler, vec2<f32>(u, 0.5), 0.0).rgb;
     return vec4<f32>(encode(mapped * in.colour.rgb), in.colour.a);
+}
+
+@fragment
+fn fs_image(in: VsOut) -> @location(0) vec4<f32> {
+    let texel = textureSampleLevel(map_image, map_sampler, in.uv, 0.0);
+    return vec4<f32>(encode(texel.rgb * in.colour.rgb), texel.a * in.colour.a);
 }

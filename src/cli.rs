@@ -134,7 +134,7 @@ pub struct ViewOpts {
     /// view's target (azimuth 0 = eye on +x), e.g. --camera=-35,30,200.
     #[arg(long, value_parser = CameraChoice::parse_orbit, allow_hyphen_values = true)]
     pub camera: Option<CameraChoice>,
-    /// Leave out the 2D field map inset (bottom right).
+    /// Leave out the 2D field map inset (bottom left).
     #[arg(long)]
     pub no_map: bool,
 }

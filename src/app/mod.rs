@@ -8,6 +8,7 @@
 
 mod colour_target;
 mod editors;
+mod field_map;
 mod gpu;
 mod interaction;
 mod lean_painter;
@@ -294,7 +295,7 @@ impl App {
             rect: None,
         };
         let full = r.egui_ctx.run_ui(raw, |ui| {
-            shortcuts(ui, m);
+            shortcuts(ui, m, &snapshot);
             panels::build(ui, m, &snapshot, &mut slot);
         });
         self.last_viewport_rect = slot.rect;
@@ -431,8 +432,9 @@ impl App {
     }
 }
 
-/// Keyboard shortcuts that work while no text field has focus.
-fn shortcuts(ui: &egui::Ui, m: &mut Model) {
+/// Keyboard shortcuts that work while no text field has focus: F12/P
+/// screenshot, Space pause, 1-4 the camera views (iso, top, side, contact).
+fn shortcuts(ui: &egui::Ui, m: &mut Model, snapshot: &Snapshot) {
     let typing = ui.ctx().egui_wants_keyboard_input();
     let (f12, p, space) = ui.input(|i| {
         (
@@ -441,6 +443,17 @@ fn shortcuts(ui: &egui::Ui, m: &mut Model) {
             i.key_pressed(egui::Key::Space),
         )
     });
+    if !typing {
+        let keys = [egui::Key::Num1, egui::Key::Num2, egui::Key::Num3, egui::Key::Num4];
+        if let Some(view) = ui.input(|i| {
+            keys.iter()
+                .zip(compliance_render::View::ALL)
+                .find(|(k, _)| i.key_pressed(**k))
+                .map(|(_, v)| v)
+        }) {
+            m.camera = view.camera(snapshot);
+        }
+    }
     if f12 || (p && !typing) {
         m.screenshot_requested = true;
     }
@@ -485,10 +498,14 @@ fn draw(
     });
     // The numbers block is drawn in the 3D view when asked for, and always
     // into recordings (which have no panels beside them).
-    let status_box = m.hud_numbers || m.recording.is_some();
+    // The map inset likewise: the app shows the map in its readouts panel.
+    let hud = compliance_render::hud::HudParts {
+        status_box: m.hud_numbers || m.recording.is_some(),
+        map_inset: m.recording.is_some(),
+    };
     if let Err(e) = r
         .viewport
-        .encode(device, queue, &mut encoder, snapshot, camera, status_box)
+        .encode(device, queue, &mut encoder, snapshot, camera, hud)
     {
         log::error!("{e:#}");
     }

@@ -99,7 +99,7 @@ pub struct Model {
     pub scenario_path: String,
     /// The operator's hand.
     pub interaction: Interaction,
-    /// The 3D camera.
+    /// The 3D camera (the iso view at start; keys 1-4 pick a view).
     pub camera: OrbitCamera,
     /// Field editor.
     pub field_form: FieldForm,
@@ -136,14 +136,16 @@ pub struct Model {
 impl Model {
     /// A model running `scenario` (loaded from `source`).
     pub fn new(scenario: Scenario, source: &str) -> Self {
+        let mut driver = SimDriver::new(scenario.clone());
+        let camera = compliance_render::View::Iso.camera(&driver.sim.snapshot());
         Self {
             field_form: FieldForm::from_field(&scenario.field),
             params_form: ParamsForm::from_scenario(&scenario),
-            driver: SimDriver::new(scenario),
+            driver,
             scenario_source: source.to_string(),
             scenario_path: String::new(),
             interaction: Interaction::default(),
-            camera: OrbitCamera::default(),
+            camera,
             csv_path: "history.csv".into(),
             screenshot_dir: ".".into(),
             messages: Messages::default(),

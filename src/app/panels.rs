@@ -182,6 +182,9 @@ fn fmt(v: f64, decimals: usize) -> String {
 }
 
 fn readouts_panel(ui: &mut Ui, model: &mut Model, s: &Snapshot) {
+    ui.heading(format!("Field map, plane {}", s.field.plane.name()));
+    super::field_map::show(ui, s, ui.available_width());
+    ui.add_space(4.0);
     ui.heading("Fingertip force (N)");
     egui::Grid::new("forces")
         .num_columns(4)
@@ -287,9 +290,17 @@ fn readouts_panel(ui: &mut Ui, model: &mut Model, s: &Snapshot) {
     ui.add_space(4.0);
     ui.heading("View & output");
     ui.horizontal(|ui| {
-        if ui.button("Reset view").clicked() {
-            model.camera = compliance_render::OrbitCamera::default();
+        for (i, view) in compliance_render::View::ALL.into_iter().enumerate() {
+            if ui
+                .button(view.name())
+                .on_hover_text(format!("key {}", i + 1))
+                .clicked()
+            {
+                model.camera = view.camera(s);
+            }
         }
+    });
+    ui.horizontal(|ui| {
         if ui.button("Screenshot").on_hover_text("F12 or P").clicked() {
             model.screenshot_requested = true;
         }

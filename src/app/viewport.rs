@@ -2,6 +2,7 @@
 //! texture (the same path as a headless PNG), which egui shows as an image.
 
 use anyhow::{Context, Result};
+use compliance_render::hud::HudParts;
 use compliance_render::{OrbitCamera, Renderer};
 use compliance_sim::Snapshot;
 
@@ -33,7 +34,7 @@ pub struct Viewport {
     /// Texture and sample-view formats (see [`viewport_formats`]).
     formats: (wgpu::TextureFormat, wgpu::TextureFormat),
     /// What the target shows now: snapshot, camera, status block.
-    shown: Option<(Snapshot, OrbitCamera, bool)>,
+    shown: Option<(Snapshot, OrbitCamera, HudParts)>,
 }
 
 impl Viewport {
@@ -110,8 +111,8 @@ impl Viewport {
         );
     }
 
-    /// Records the scene of `snapshot` into `encoder`, with the HUD's status
-    /// block or without, unless the target already shows exactly that
+    /// Records the scene of `snapshot` into `encoder`, with the HUD's parts
+    /// `hud` (status block, map inset), unless the target already shows exactly that
     /// (paused and untouched). Returns whether it drew.
     pub fn encode(
         &mut self,
@@ -120,18 +121,19 @@ impl Viewport {
         encoder: &mut wgpu::CommandEncoder,
         snapshot: &Snapshot,
         camera: &OrbitCamera,
-        status_box: bool,
+        hud: HudParts,
     ) -> Result<bool> {
         if self
             .shown
             .as_ref()
-            .is_some_and(|(s, c, b)| c == camera && s == snapshot && *b == status_box)
+            .is_some_and(|(s, c, b)| c == camera && s == snapshot && *b == hud)
         {
             return Ok(false);
         }
         let (w, h) = self.target.size;
         self.shown = None;
-        self.renderer.set_status_box(status_box);
+        self.renderer.set_status_box(hud.status_box);
+        self.renderer.set_map_inset(hud.map_inset);
         self.renderer
             .encode(
                 device,
@@ -144,7 +146,7 @@ impl Viewport {
                 h,
             )
             .context("drawing the 3D view failed")?;
-        self.shown = Some((snapshot.clone(), *camera, status_box));
+        self.shown = Some((snapshot.clone(), *camera, hud));
         Ok(true)
     }
 }

@@ -68,7 +68,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut sim = Simulation::new(Scenario::load("fig7")?);
     sim.run_until(20.0);
     let snapshot = sim.snapshot();
-    let camera = OrbitCamera::default();
+    // The default view of `render` and the app.
+    let camera = compliance_render::View::Iso.camera(&snapshot);
     let samples_per_pixel: u32 = std::env::var("BENCH_MSAA")
         .ok()
         .and_then(|v| v.trim().parse().ok())

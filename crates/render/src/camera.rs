@@ -227,7 +227,7 @@ const ISO_YAW_OFFSET_RAD: f32 = -0.62;
 /// Elevation of the iso view (rad).
 const ISO_PITCH_RAD: f32 = 0.65;
 /// Distance of the iso view (m): the relief about half the frame wide.
-const ISO_DISTANCE_M: f32 = 0.135;
+const ISO_DISTANCE_M: f32 = 0.19;
 /// Distance of the top view (m).
 const TOP_DISTANCE_M: f32 = 0.115;
 /// Elevation of the side view (rad): just above level, so the relief's
@@ -295,7 +295,7 @@ impl Framing {
         };
         // The iso view looks a little below the relief, so the device under
         // it is in the frame too.
-        let iso_target = field_centre - Vec3::Z * 0.006;
+        let iso_target = field_centre - Vec3::Z * 0.016;
         Self {
             field_centre,
             iso_target,

@@ -32,6 +32,8 @@ pub const FINGER_RADIUS_M: f32 = 0.0065;
 pub const FINGER_OPACITY: f32 = 0.25;
 /// Radius (m) of the contact marker's dark ring on the relief.
 pub const CONTACT_RING_RADIUS_M: f32 = 0.0011;
+/// How far above the relief the operator's target hovers (m).
+const TARGET_HOVER_M: f32 = 0.004;
 /// How far above the relief the trail's tube runs (m).
 const TRAIL_LIFT_M: f32 = 0.0004;
 
@@ -373,6 +375,9 @@ pub fn build(snapshot: &Snapshot, camera: &OrbitCamera) -> Vec<Part> {
         .map(v3)
         .filter(|t| finite(*t))
         .map(on_relief)
+        // Hovering above the relief, so it never covers the contact marker
+        // when the spring is slack.
+        .map(|t| t + relief.up * TARGET_HOVER_M)
     {
         let colour = srgb_hex(TARGET_COLOUR, 1.0);
         p.sphere(t, 0.0018, colour, Material::MARKER);

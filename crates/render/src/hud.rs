@@ -103,7 +103,7 @@ pub fn status_lines(s: &Snapshot) -> Vec<(String, u32)> {
 pub struct HudParts {
     /// The status block (time, forces, stiffness; top left).
     pub status_box: bool,
-    /// The 2D field map inset (bottom right, [`crate::map_inset`]).
+    /// The 2D field map inset (bottom left, [`crate::map_inset`]).
     pub map_inset: bool,
 }
 

@@ -1,7 +1,7 @@
 //! The 2D field map inset: a top view of the field in its plane (heat map
 //! with a contour line at every JND level), the fingertip, its target and
 //! its trail coloured by the realised-vs-model stiffness error. Drawn at the
-//! bottom right of the frame, under the colour bar.
+//! bottom left of the frame (the colour bar keeps the top right).
 //!
 //! Pure CPU: overlay triangles in pixels.
 
@@ -14,8 +14,6 @@ use crate::overlay_builder::Builder;
 use crate::pipelines::srgb_hex;
 use crate::relief::plane_axes;
 
-/// Heat-map cells per side at most (the grid is sampled down to this).
-const MAX_CELLS: usize = 32;
 /// Trail error (fraction of the model) drawn white below, red from [`ERROR_RED`].
 const ERROR_WHITE: f32 = 0.05;
 /// Trail error drawn red: the just-noticeable difference of stiffness.
@@ -43,23 +41,58 @@ impl MapFrame {
         let (w, h) = (width as f32, height as f32);
         let margin = (h * 0.03).clamp(6.0, 24.0).round();
         let line = crate::hud::text_size_px(height) * 1.25;
-        let (box_w, box_h) = ((0.27 * w).min(0.5 * h), 0.36 * h);
+        let (box_w, box_h) = ((0.3 * w).min(0.55 * h), 0.4 * h);
+        let left = margin + 1.1 * line;
+        let bottom = h - margin - 1.3 * line;
+        let f = Self::fit(grid, [left, bottom - box_h], [box_w, box_h]);
+        // Bottom-aligned in its box, pixel-aligned.
+        let (mw, mh) = (f.max[0] - f.min[0], f.max[1] - f.min[1]);
+        Self {
+            min: [left.round(), (bottom - mh).round()],
+            max: [(left + mw).round(), bottom.round()],
+            swapped: f.swapped,
+        }
+    }
+
+    /// The map of `grid` as large as fits a box of `size` (px) whose top-left
+    /// corner is `top_left`, at the field's true aspect ratio, its longer
+    /// side horizontal.
+    pub fn fit(grid: &FieldGrid, top_left: [f32; 2], size: [f32; 2]) -> Self {
         let span = |r: [f32; 2]| (r[1] - r[0]).abs().max(1e-6);
         let (su, sv) = (span(grid.u_range_m), span(grid.v_range_m));
         let swapped = sv > su;
         let aspect = if swapped { sv / su } else { su / sv };
+        let [box_w, box_h] = size.map(|v| v.max(1.0));
         let (mw, mh) = if aspect > box_w / box_h {
             (box_w, box_w / aspect)
         } else {
             (box_h * aspect, box_h)
         };
-        let left = margin + 1.1 * line;
-        let bottom = h - margin - 1.3 * line;
         Self {
-            min: [left.round(), (bottom - mh).round()],
-            max: [(left + mw).round(), bottom.round()],
+            min: top_left,
+            max: [top_left[0] + mw, top_left[1] + mh],
             swapped,
         }
+    }
+
+    /// Grid position (`fu`, `fv`), each 0..1 along its range, of pixel `p`
+    /// (the inverse of [`Self::to_px`]).
+    pub fn grid_at(&self, p: [f32; 2]) -> (f32, f32) {
+        let across = (p[0] - self.min[0]) / (self.max[0] - self.min[0]).max(1e-6);
+        let up = (self.max[1] - p[1]) / (self.max[1] - self.min[1]).max(1e-6);
+        if self.swapped {
+            (1.0 - up, across)
+        } else {
+            (across, up)
+        }
+    }
+
+    /// Size of the map in whole pixels (at least 1 x 1).
+    pub fn size_px(&self) -> (u32, u32) {
+        (
+            (self.max[0] - self.min[0]).round().max(1.0) as u32,
+            (self.max[1] - self.min[1]).round().max(1.0) as u32,
+        )
     }
 
     /// Pixel of the grid position (`fu`, `fv`), each 0..1 along its range.
@@ -137,6 +170,83 @@ pub fn contour_segments(grid: &FieldGrid) -> Vec<([f32; 2], [f32; 2])> {
     out
 }
 
+/// The map image of `grid` in `frame`: sRGB RGBA bytes, row-major, of
+/// [`MapFrame::size_px`]: the colour map of the bilinearly interpolated
+/// stiffness, darkened along a line one to two pixels wide at every whole
+/// JND level (the relief's contour lines). Computed on the CPU once per
+/// field and size, so drawing it costs one textured quad.
+pub fn raster(grid: &FieldGrid, frame: &MapFrame) -> Vec<u8> {
+    let (w, h) = frame.size_px();
+    let mut out = vec![0u8; (w * h * 4) as usize];
+    if !grid_is_usable(grid) {
+        return out;
+    }
+    let (gu, gv) = ((grid.nu - 1) as f32, (grid.nv - 1) as f32);
+    let value = |px: f32, py: f32| -> f32 {
+        let (fu, fv) = frame.grid_at([frame.min[0] + px, frame.min[1] + py]);
+        let (x, y) = (
+            (fu.clamp(0.0, 1.0) * gu).min(gu),
+            (fv.clamp(0.0, 1.0) * gv).min(gv),
+        );
+        let (iu, iv) = (
+            (x.floor() as usize).min(grid.nu - 2),
+            (y.floor() as usize).min(grid.nv - 2),
+        );
+        let (a, b) = (x - iu as f32, y - iv as f32);
+        let k = |du: usize, dv: usize| grid.values[(iv + dv) * grid.nu + iu + du];
+        (1.0 - a) * (1.0 - b) * k(0, 0)
+            + a * (1.0 - b) * k(1, 0)
+            + (1.0 - a) * b * k(0, 1)
+            + a * b * k(1, 1)
+    };
+    let level = |k: f32| jnd_level(k, grid.min);
+    for y in 0..h {
+        for x in 0..w {
+            let (cx, cy) = (x as f32 + 0.5, y as f32 + 0.5);
+            let k = value(cx, cy);
+            let l = level(k);
+            // Distance (px) to the nearest whole level, from the level's
+            // gradient across one pixel.
+            let grad = ((level(value(cx + 0.5, cy)) - level(value(cx - 0.5, cy))).powi(2)
+                + (level(value(cx, cy + 0.5)) - level(value(cx, cy - 0.5))).powi(2))
+            .sqrt();
+            let f = l.fract();
+            let on_line = l >= 0.5
+                && grad > 1e-6
+                && (f.min(1.0 - f) / grad) < 0.7
+                && l <= level(grid.max) + 0.5;
+            let c = crate::colormap::viridis_u8(normalise(k, grid.min, grid.max));
+            let c = if on_line {
+                c.map(|v| (v as f32 * 0.25) as u8)
+            } else {
+                c
+            };
+            let i = ((y * w + x) * 4) as usize;
+            out[i..i + 4].copy_from_slice(&[c[0], c[1], c[2], 255]);
+        }
+    }
+    out
+}
+
+/// A key that changes whenever [`raster`] of `grid` in `frame` would.
+pub fn raster_key(grid: &FieldGrid, frame: &MapFrame) -> u64 {
+    use std::hash::{Hash, Hasher};
+    let mut h = std::collections::hash_map::DefaultHasher::new();
+    for v in grid
+        .values
+        .iter()
+        .chain(&grid.u_range_m)
+        .chain(&grid.v_range_m)
+        .chain(&[grid.min, grid.max])
+        .chain(&frame.min)
+        .chain(&frame.max)
+    {
+        v.to_bits().hash(&mut h);
+    }
+    (grid.nu, grid.nv, frame.swapped).hash(&mut h);
+    h.finish()
+}
+
 /// Adds the inset for `s` to `b` on a `width` x `height` frame.
 pub fn build(b: &mut Builder<'_>, s: &Snapshot, width: u32, height: u32) {
     let g = &s.field;
@@ -178,36 +288,16 @@ pub fn build(b: &mut Builder<'_>, s: &Snapshot, width: u32, height: u32) {
     // Grid coordinates (fractional samples) to pixels.
     let (gu, gv) = ((g.nu - 1) as f32, (g.nv - 1) as f32);
     let to_px = |p: [f32; 2]| frame.to_px(p[0] / gu, p[1] / gv);
-    // Heat map.
-    let step = (g.nu.max(g.nv) - 1).div_ceil(MAX_CELLS).max(1);
-    let ticks = |n: usize| {
-        let mut v: Vec<usize> = (0..n).step_by(step).collect();
-        if *v.last().unwrap_or(&0) != n - 1 {
-            v.push(n - 1);
-        }
-        v
-    };
-    let (us, vs) = (ticks(g.nu), ticks(g.nv));
-    let t = |iu: usize, iv: usize| normalise(g.values[iv * g.nu + iu], g.min, g.max);
-    for w in vs.windows(2) {
-        for c in us.windows(2) {
-            let (u0, u1, v0, v1) = (c[0], c[1], w[0], w[1]);
-            let p = |iu: usize, iv: usize| to_px([iu as f32, iv as f32]);
-            b.colour_map_triangle(
-                [p(u0, v0), p(u1, v0), p(u1, v1)],
-                [t(u0, v0), t(u1, v0), t(u1, v1)],
-            );
-            b.colour_map_triangle(
-                [p(u0, v0), p(u1, v1), p(u0, v1)],
-                [t(u0, v0), t(u1, v1), t(u0, v1)],
-            );
-        }
-    }
-    // JND contours.
-    let contour = srgb_hex(0x101216, 0.85);
-    for (a, c) in contour_segments(g) {
-        b.line(to_px(a), to_px(c), 1.4, contour);
-    }
+    // Heat map and contours: one quad of the cached map image
+    // ([`raster`], uploaded by the renderer when the field or size changes).
+    b.quad(
+        min,
+        max,
+        [0.0, 0.0],
+        [1.0, 1.0],
+        [1.0; 4],
+        crate::pipelines::overlay::QuadMode::Image,
+    );
     // Hand coordinates (m) to pixels.
     let span = |r: [f32; 2]| if (r[1] - r[0]).abs() > 0.0 { r[1] - r[0] } else { 1.0 };
     let hand_px = |p: [f32; 3]| -> Option<[f32; 2]> {
@@ -341,13 +431,32 @@ mod tests {
             assert!(v.pos_px[0] >= 0.0 && v.pos_px[0] <= 0.75 * 1280.0, "{v:?}");
             assert!(v.pos_px[1] >= min[1] - 80.0 && v.pos_px[1] <= 720.0, "{v:?}");
         }
-        // The heat map covers the square with the colour map.
-        let heat = b
+        // The heat map is one quad of the map image, over the map.
+        let image: Vec<_> = b
             .out
             .iter()
-            .filter(|v| v.mode == crate::pipelines::overlay::QuadMode::ColourMap as u32 as f32)
-            .count();
-        assert!(heat >= 31 * 31 * 6, "{heat}");
+            .filter(|v| v.mode == crate::pipelines::overlay::QuadMode::Image as u32 as f32)
+            .collect();
+        assert_eq!(image.len(), 6);
+        assert!(image.iter().all(|v| v.pos_px[0] == min[0] || v.pos_px[0] == max[0]));
+        // The image: the peak of Eq. 7 (y = 0, z = -10 mm: the grid's
+        // centre) in the top colour, the corners in the bottom one, and
+        // dark contour pixels between.
+        let (w, h) = frame.size_px();
+        let img = raster(&s.field, &frame);
+        assert_eq!(img.len(), (w * h * 4) as usize);
+        let px = |x: u32, y: u32| {
+            let i = ((y * w + x) * 4) as usize;
+            [img[i], img[i + 1], img[i + 2]]
+        };
+        let top = crate::colormap::top_colour_u8();
+        let centre = px(w / 2, h / 2);
+        let near = |a: [u8; 3], b: [u8; 3]| (0..3).all(|k| a[k].abs_diff(b[k]) <= 12);
+        assert!(near(centre, top), "{centre:?} vs {top:?}");
+        assert!(near(px(0, 0), crate::colormap::viridis_u8(0.0)));
+        let dark = (0..w).filter(|x| px(*x, h / 2).iter().all(|c| *c < 70)).count();
+        // 9 levels above 0.5 N/mm on either side of the peak, 1-2 px each.
+        assert!((18..=60).contains(&dark), "{dark} dark pixels along the centre row");
         assert_eq!(error_colour(0.01), srgb_hex(0xffffff, 1.0));
         assert_eq!(error_colour(-0.2), srgb_hex(0xff3030, 1.0));
         assert_ne!(error_colour(0.1), error_colour(0.2));

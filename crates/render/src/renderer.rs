@@ -546,6 +546,19 @@ impl Renderer {
             .set_grid(device, queue, &snapshot.field, snapshot.standard_height_m);
         self.field.prepare(device, camera, height);
 
+        // The map inset's heat map and contours: an image made on the CPU
+        // when the field or the frame size changes.
+        let grid = &snapshot.field;
+        if self.hud.map_inset && crate::field_mesh::grid_is_usable(grid) {
+            let frame = crate::map_inset::MapFrame::of(grid, width, height);
+            self.overlay.set_map_image(
+                device,
+                queue,
+                crate::map_inset::raster_key(grid, &frame),
+                || crate::map_inset::raster(grid, &frame),
+                frame.size_px(),
+            );
+        }
         let overlay = hud::build(snapshot, &self.atlas, width, height, self.hud);
         self.overlay.upload(device, queue, &overlay, width, height);
         Ok(())

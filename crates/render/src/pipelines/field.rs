@@ -95,6 +95,9 @@ pub struct FieldPipeline {
     lut_view: wgpu::TextureView,
     lut_sampler: wgpu::Sampler,
     uploaded: Option<Uploaded>,
+    /// Whether the x-ray pass is drawn: for vertical reliefs (which cut
+    /// through the platform) and whenever the camera is below the relief.
+    needs_x_ray: bool,
 }
 
 impl FieldPipeline {
@@ -182,6 +185,7 @@ impl FieldPipeline {
             lut_view: lut_view.clone(),
             lut_sampler: lut_sampler.clone(),
             uploaded: None,
+            needs_x_ray: true,
         }
     }
 
@@ -310,6 +314,9 @@ impl FieldPipeline {
         let Some(u) = self.uploaded.as_mut() else {
             return;
         };
+        let relief = crate::relief::Relief::of(&u.grid);
+        let lowest = u.bounds.iter().map(|p| p.z).fold(f32::MAX, f32::min);
+        self.needs_x_ray = relief.up.z < 0.5 || camera.eye().z < lowest;
         let step = tolerance_step(tolerance_m);
         if u.mesh.as_ref().is_some_and(|m| m.0 == step) {
             return;
@@ -366,6 +373,9 @@ impl FieldPipeline {
         pass.set_bind_group(1, bind_group, &[]);
         pass.set_vertex_buffer(0, vertices.slice(..));
         pass.set_index_buffer(indices.slice(..), wgpu::IndexFormat::Uint32);
+        // A horizontal relief floats above the device: from above nothing
+        // opaque hides it, and its x-ray pass would only cost time.
+        let hidden = hidden && self.needs_x_ray;
         for (pipeline, on) in [(&self.hidden, hidden), (&self.visible, visible)] {
             if on {
                 pass.set_pipeline(pipeline);

@@ -27,7 +27,7 @@ pub struct OverlayVertex {
     pub uv: [f32; 2],
     /// Linear rgb and opacity.
     pub colour: [f32; 4],
-    /// 0 solid, 1 text, 2 colour map.
+    /// 0 solid, 1 text, 2 colour map, 3 map image.
     pub mode: f32,
 }
 
@@ -40,6 +40,8 @@ pub enum QuadMode {
     Text = 1,
     /// The colour map at `uv.x`.
     ColourMap = 2,
+    /// The map inset's image at `uv` (see [`OverlayPipeline::set_map_image`]).
+    Image = 3,
 }
 
 const VERTEX_ATTRIBUTES: [wgpu::VertexAttribute; 4] =
@@ -48,7 +50,9 @@ const VERTEX_ATTRIBUTES: [wgpu::VertexAttribute; 4] =
 impl QuadMode {
     /// The mode stored in [`OverlayVertex::mode`] (anything unknown is solid).
     pub fn of(vertex: &OverlayVertex) -> Self {
-        if vertex.mode > 1.5 {
+        if vertex.mode > 2.5 {
+            QuadMode::Image
+        } else if vertex.mode > 1.5 {
             QuadMode::ColourMap
         } else if vertex.mode > 0.5 {
             QuadMode::Text
@@ -63,6 +67,7 @@ impl QuadMode {
             QuadMode::Solid => "fs_solid",
             QuadMode::Text => "fs_text",
             QuadMode::ColourMap => "fs_colour_map",
+            QuadMode::Image => "fs_image",
         }
     }
 }
@@ -210,14 +215,18 @@ pub fn batched(vertices: &[OverlayVertex]) -> (Vec<OverlayVertex>, Vec<(QuadMode
     (ordered, ranges)
 }
 
-/// Pipelines (one per [`QuadMode`]), bind group (atlas + colour map), and a
-/// growable vertex buffer.
+/// Pipelines (one per [`QuadMode`]), bind group (atlas, colour map, map
+/// image), and a growable vertex buffer.
 #[derive(Debug)]
 pub struct OverlayPipeline {
-    pipelines: [(QuadMode, wgpu::RenderPipeline); 3],
+    pipelines: [(QuadMode, wgpu::RenderPipeline); 4],
     layout: wgpu::BindGroupLayout,
     uniforms: wgpu::Buffer,
     bind_group: Option<wgpu::BindGroup>,
+    /// Atlas and colour map views and samplers, kept to rebind with a new map image.
+    textures: Option<[(wgpu::TextureView, wgpu::Sampler); 2]>,
+    /// The map inset's image, its sampler, and the key of what it shows.
+    map_image: (wgpu::TextureView, wgpu::Sampler, Option<u64>),
     vertex_buffer: Option<wgpu::Buffer>,
     runs: Vec<(QuadMode, Range<u32>)>,
 }
@@ -234,6 +243,8 @@ impl OverlayPipeline {
                 sampler_entry(2),
                 texture_entry(3),
                 sampler_entry(4),
+                texture_entry(5),
+                sampler_entry(6),
             ],
         });
         let uniforms = uniform_buffer(
@@ -289,10 +300,22 @@ impl OverlayPipeline {
                 pipeline(QuadMode::Solid),
                 pipeline(QuadMode::Text),
                 pipeline(QuadMode::ColourMap),
+                pipeline(QuadMode::Image),
             ],
             layout,
             uniforms,
             bind_group: None,
+            textures: None,
+            map_image: (
+                blank_texture(device).create_view(&wgpu::TextureViewDescriptor::default()),
+                device.create_sampler(&wgpu::SamplerDescriptor {
+                    label: Some("map image sampler"),
+                    mag_filter: wgpu::FilterMode::Nearest,
+                    min_filter: wgpu::FilterMode::Nearest,
+                    ..Default::default()
+                }),
+                None,
+            ),
             vertex_buffer: None,
             runs: Vec::new(),
         }
@@ -307,6 +330,68 @@ impl OverlayPipeline {
         lut: &wgpu::TextureView,
         lut_sampler: &wgpu::Sampler,
     ) {
+        self.textures = Some([
+            (atlas.clone(), atlas_sampler.clone()),
+            (lut.clone(), lut_sampler.clone()),
+        ]);
+        self.rebind(device);
+    }
+
+    /// Shows `rgba` (sRGB, `width` x `height`, row-major) as the map
+    /// inset's image from now on; nothing to do when `key` is the one shown.
+    pub fn set_map_image(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        key: u64,
+        rgba: impl FnOnce() -> Vec<u8>,
+        (width, height): (u32, u32),
+    ) {
+        if self.map_image.2 == Some(key) {
+            return;
+        }
+        let (width, height) = (width.max(1), height.max(1));
+        let bytes = rgba();
+        if bytes.len() != (4 * width * height) as usize {
+            return;
+        }
+        let texture = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("map image"),
+            size: wgpu::Extent3d {
+                width,
+                height,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: wgpu::TextureFormat::Rgba8UnormSrgb,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+            view_formats: &[],
+        });
+        queue.write_texture(
+            texture.as_image_copy(),
+            &bytes,
+            wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(4 * width),
+                rows_per_image: Some(height),
+            },
+            wgpu::Extent3d {
+                width,
+                height,
+                depth_or_array_layers: 1,
+            },
+        );
+        self.map_image.0 = texture.create_view(&wgpu::TextureViewDescriptor::default());
+        self.map_image.2 = Some(key);
+        self.rebind(device);
+    }
+
+    fn rebind(&mut self, device: &wgpu::Device) {
+        let Some([(atlas, atlas_sampler), (lut, lut_sampler)]) = &self.textures else {
+            return;
+        };
         self.bind_group = Some(device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("overlay bind group"),
             layout: &self.layout,
@@ -330,6 +415,14 @@ impl OverlayPipeline {
                 wgpu::BindGroupEntry {
                     binding: 4,
                     resource: wgpu::BindingResource::Sampler(lut_sampler),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 5,
+                    resource: wgpu::BindingResource::TextureView(&self.map_image.0),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 6,
+                    resource: wgpu::BindingResource::Sampler(&self.map_image.1),
                 },
             ],
         }));
@@ -390,6 +483,24 @@ impl OverlayPipeline {
             }
         }
     }
+}
+
+/// A blank 1 x 1 texture for the map image before the first one is set.
+fn blank_texture(device: &wgpu::Device) -> wgpu::Texture {
+    device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("map image (none yet)"),
+        size: wgpu::Extent3d {
+            width: 1,
+            height: 1,
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: wgpu::TextureFormat::Rgba8UnormSrgb,
+        usage: wgpu::TextureUsages::TEXTURE_BINDING,
+        view_formats: &[],
+    })
 }
 
 #[cfg(test)]
