@@ -190,3 +190,56 @@ fn render_too_large_for_the_adapter_is_a_clean_error() {
     assert!(stderr.contains("16384x16384"), "{stderr}");
     assert!(!Path::new("/tmp/compliance-display-huge.png").exists());
 }
+
+#[test]
+fn views_and_cameras_are_checked_and_every_view_renders() {
+    fails_with(
+        &["render", "--view", "front", "--out", "/tmp/x.png"],
+        &["front", "iso, top, side or contact"],
+    );
+    fails_with(
+        &["render", "--camera", "10,20", "--out", "/tmp/x.png"],
+        &["AZIMUTH_DEG,ELEVATION_DEG,DISTANCE_MM"],
+    );
+    fails_with(
+        &["render", "--camera=0,95,200", "--out", "/tmp/x.png"],
+        &["elevation"],
+    );
+    fails_with(
+        &["render", "--view", "top", "--camera=0,30,200", "--out", "/tmp/x.png"],
+        &["--camera"],
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let mut images = Vec::new();
+    for extra in [
+        &["--view", "iso"][..],
+        &["--view", "top"],
+        &["--view", "side"],
+        &["--view", "contact"],
+        &["--camera=-90,20,250"],
+        &["--no-map"],
+    ] {
+        let out_path = dir.path().join(format!("v{}.png", images.len()));
+        let mut args = vec![
+            "render", "--scenario", "fig7", "--time", "2", "--size", "160x90", "--out",
+        ];
+        let p = out_path.to_str().unwrap().to_string();
+        args.push(&p);
+        args.extend_from_slice(extra);
+        let out = run(&args);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        if stderr.contains("no GPU adapter") {
+            assert!(std::env::var("REQUIRE_GPU_TESTS").is_err(), "GPU required: {stderr}");
+            eprintln!("WARNING: view render test SKIPPED: no GPU adapter");
+            return;
+        }
+        assert!(out.status.success(), "{extra:?}: {stderr}");
+        images.push(std::fs::read(&out_path).unwrap());
+    }
+    // Every camera (and the map left out) gives another picture.
+    for i in 0..images.len() {
+        for j in 0..i {
+            assert_ne!(images[i], images[j], "views {i} and {j} look the same");
+        }
+    }
+}
