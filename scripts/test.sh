@@ -17,6 +17,11 @@ if [ ${#need[@]} -gt 0 ]; then
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq "${need[@]}"
 fi
 
+# Style and layering first: they fail fast.
+cargo fmt --all --check
+cargo clippy --workspace --all-targets --locked -- -D warnings
+python3 scripts/import-graph.py --check >/dev/null
+
 # Screenshot tests must run, not skip, here: lavapipe is installed above.
 export REQUIRE_GPU_TESTS=1
 cargo test --release --workspace --locked

@@ -206,7 +206,14 @@ fn views_and_cameras_are_checked_and_every_view_renders() {
         &["elevation"],
     );
     fails_with(
-        &["render", "--view", "top", "--camera=0,30,200", "--out", "/tmp/x.png"],
+        &[
+            "render",
+            "--view",
+            "top",
+            "--camera=0,30,200",
+            "--out",
+            "/tmp/x.png",
+        ],
         &["--camera"],
     );
     let dir = tempfile::tempdir().unwrap();
@@ -221,7 +228,14 @@ fn views_and_cameras_are_checked_and_every_view_renders() {
     ] {
         let out_path = dir.path().join(format!("v{}.png", images.len()));
         let mut args = vec![
-            "render", "--scenario", "fig7", "--time", "2", "--size", "160x90", "--out",
+            "render",
+            "--scenario",
+            "fig7",
+            "--time",
+            "2",
+            "--size",
+            "160x90",
+            "--out",
         ];
         let p = out_path.to_str().unwrap().to_string();
         args.push(&p);
@@ -229,7 +243,10 @@ fn views_and_cameras_are_checked_and_every_view_renders() {
         let out = run(&args);
         let stderr = String::from_utf8_lossy(&out.stderr);
         if stderr.contains("no GPU adapter") {
-            assert!(std::env::var("REQUIRE_GPU_TESTS").is_err(), "GPU required: {stderr}");
+            assert!(
+                std::env::var("REQUIRE_GPU_TESTS").is_err(),
+                "GPU required: {stderr}"
+            );
             eprintln!("WARNING: view render test SKIPPED: no GPU adapter");
             return;
         }

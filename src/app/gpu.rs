@@ -144,7 +144,6 @@ fn pick_adapter(instance: &wgpu::Instance, surface: &wgpu::Surface<'_>) -> Resul
     })
 }
 
-
 /// A pending copy of a texture into a mappable buffer (rows 256-byte aligned).
 pub struct Readback {
     buffer: wgpu::Buffer,

@@ -806,8 +806,13 @@ mod tests {
         let mut paint = |fast: bool| {
             painter.set_fast_paths(fast);
             painter.prepare(device, queue, &jobs, [w, h], 1.0);
-            let target =
-                super::super::colour_target::ColourTarget::new(device, "test target", (w, h), format, format);
+            let target = super::super::colour_target::ColourTarget::new(
+                device,
+                "test target",
+                (w, h),
+                format,
+                format,
+            );
             let mut encoder = device.create_command_encoder(&Default::default());
             painter.paint(
                 &mut encoder,

@@ -444,7 +444,12 @@ fn shortcuts(ui: &egui::Ui, m: &mut Model, snapshot: &Snapshot) {
         )
     });
     if !typing {
-        let keys = [egui::Key::Num1, egui::Key::Num2, egui::Key::Num3, egui::Key::Num4];
+        let keys = [
+            egui::Key::Num1,
+            egui::Key::Num2,
+            egui::Key::Num3,
+            egui::Key::Num4,
+        ];
         if let Some(view) = ui.input(|i| {
             keys.iter()
                 .zip(compliance_render::View::ALL)

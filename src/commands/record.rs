@@ -17,10 +17,10 @@ use anyhow::{Context, Result, bail};
 use compliance_sim::{Scenario, Simulation};
 use indicatif::{ProgressBar, ProgressStyle};
 
-use crate::output::{ensure_dir, write_atomic};
-use crate::output::record::{Format, MAX_FPS, Recorder};
 use super::headless::{open_gpu, sample_count};
 use super::view::{ViewArgs, ViewChoice};
+use crate::output::record::{Format, MAX_FPS, Recorder};
+use crate::output::{ensure_dir, write_atomic};
 
 /// Longest recording accepted (s).
 pub const MAX_DURATION_S: f64 = 600.0;
@@ -167,7 +167,10 @@ pub fn run(args: &RecordArgs) -> Result<()> {
     let stats = encoded?;
     let encoded_frames = recorder.frames();
     if encoded_frames != plan.frames {
-        bail!("only {encoded_frames} of {} frames were encoded", plan.frames);
+        bail!(
+            "only {encoded_frames} of {} frames were encoded",
+            plan.frames
+        );
     }
     let t_finish = Instant::now();
     let done = recorder.finish()?;
@@ -190,7 +193,9 @@ fn catch_interrupts() -> Arc<AtomicBool> {
     let interrupted = Arc::new(AtomicBool::new(false));
     let flag = interrupted.clone();
     if let Err(e) = ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst)) {
-        log::warn!("cannot catch Ctrl-C ({e}); an interrupted recording may leave a .partial- file");
+        log::warn!(
+            "cannot catch Ctrl-C ({e}); an interrupted recording may leave a .partial- file"
+        );
     }
     interrupted
 }
@@ -286,7 +291,11 @@ fn train_palette(
     let mut samples_rgba = Vec::new();
     let count = PALETTE_SAMPLES.min(n);
     for j in 0..count {
-        let k = if count > 1 { j * (n - 1) / (count - 1) } else { 0 };
+        let k = if count > 1 {
+            j * (n - 1) / (count - 1)
+        } else {
+            0
+        };
         probe.run_until(plan.frame_time(k));
         samples_rgba.push(FrameSource::render(
             frames.gpu,
@@ -371,21 +380,17 @@ fn render_frames(
         frames.sim.run_until(plan.frame_time(k));
         let t_render = Instant::now();
         out.sim += t_render - t;
-        let image = match FrameSource::render(
-            frames.gpu,
-            &mut frames.renderer,
-            plan,
-            &mut frames.sim,
-        ) {
-            Ok(i) => i,
-            Err(e) => {
-                out.error = Some(anyhow::Error::new(e).context(format!(
-                    "rendering frame {k} (t = {:.3} s)",
-                    plan.frame_time(k)
-                )));
-                break;
-            }
-        };
+        let image =
+            match FrameSource::render(frames.gpu, &mut frames.renderer, plan, &mut frames.sim) {
+                Ok(i) => i,
+                Err(e) => {
+                    out.error = Some(anyhow::Error::new(e).context(format!(
+                        "rendering frame {k} (t = {:.3} s)",
+                        plan.frame_time(k)
+                    )));
+                    break;
+                }
+            };
         out.render += t_render.elapsed();
         if tx.send((k, image)).is_err() {
             break; // the encoder stopped: its error is reported by the caller

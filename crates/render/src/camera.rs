@@ -287,7 +287,8 @@ impl Framing {
         let side_yaw_rad = if horizontal { 0.0 } else { finger_yaw_rad };
         // Top: the field's longer side across the screen, as the map inset
         // draws it (y to the right and x down, or x right and y up).
-        let long_v = (g.v_range_m[1] - g.v_range_m[0]).abs() > (g.u_range_m[1] - g.u_range_m[0]).abs();
+        let long_v =
+            (g.v_range_m[1] - g.v_range_m[0]).abs() > (g.u_range_m[1] - g.u_range_m[0]).abs();
         let top_yaw_rad = if horizontal && long_v {
             0.0
         } else {
@@ -349,8 +350,11 @@ impl CameraChoice {
                 Err(format!("camera '{text}': {what} must be finite"))
             }
         };
-        let (azimuth_deg, elevation_deg, distance_mm) =
-            (num(az, "azimuth")?, num(el, "elevation")?, num(d, "distance")?);
+        let (azimuth_deg, elevation_deg, distance_mm) = (
+            num(az, "azimuth")?,
+            num(el, "elevation")?,
+            num(d, "distance")?,
+        );
         if !(-89.0..=89.0).contains(&elevation_deg) {
             return Err(format!(
                 "camera '{text}': elevation must be within -89..89 deg, got {elevation_deg}"
@@ -474,7 +478,11 @@ mod tests {
     #[test]
     fn views_parse_and_frame_the_relief() {
         assert_eq!(View::parse("TOP"), Ok(View::Top));
-        assert!(View::parse("front").unwrap_err().contains("iso, top, side or contact"));
+        assert!(
+            View::parse("front")
+                .unwrap_err()
+                .contains("iso, top, side or contact")
+        );
         for name in ["fig7", "fig8"] {
             let s = snapshot(name, 20.0);
             let contact = Relief::of(&s.field).on_relief(

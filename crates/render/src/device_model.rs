@@ -10,9 +10,9 @@ use glam::{Mat4, Quat, Vec3};
 
 use crate::OrbitCamera;
 use crate::mesh::Shape;
-use crate::relief::Relief;
 use crate::pipelines::mesh::{Instance, Material};
 use crate::pipelines::srgb_hex;
+use crate::relief::Relief;
 use crate::trail;
 
 /// Force arrow length per newton (m/N).
@@ -421,7 +421,11 @@ pub fn build(snapshot: &Snapshot, camera: &OrbitCamera) -> Vec<Part> {
             false,
         );
         let dot = Mat4::from_scale_rotation_translation(
-            Vec3::new(0.6 * CONTACT_RING_RADIUS_M, 0.6 * CONTACT_RING_RADIUS_M, 0.0003),
+            Vec3::new(
+                0.6 * CONTACT_RING_RADIUS_M,
+                0.6 * CONTACT_RING_RADIUS_M,
+                0.0003,
+            ),
             Quat::from_rotation_arc(Vec3::Z, relief.up),
             contact,
         );
@@ -538,11 +542,8 @@ mod tests {
         let cones: Vec<_> = parts.iter().filter(|p| p.shape == Shape::Cone).collect();
         assert_eq!(cones.len(), 2);
         // The contact as drawn: on the relief.
-        let contact = Relief::of(&s.field).on_relief(
-            &s.field,
-            s.standard_height_m,
-            v3(s.fingertip_world_m),
-        );
+        let contact =
+            Relief::of(&s.field).on_relief(&s.field, s.standard_height_m, v3(s.fingertip_world_m));
         for cone in cones {
             let (_, tip) = end_of(cone);
             let d = (tip - contact).length();

@@ -66,7 +66,10 @@ pub fn sample_world(grid: &FieldGrid, standard_height_m: f32, iu: usize, iv: usi
     let u = grid.u_range_m[0] + (grid.u_range_m[1] - grid.u_range_m[0]) * frac(iu, grid.nu);
     let v = grid.v_range_m[0] + (grid.v_range_m[1] - grid.v_range_m[0]) * frac(iv, grid.nv);
     let k = if iu < grid.nu && iv < grid.nv {
-        grid.values.get(iv * grid.nu + iu).copied().unwrap_or(grid.min)
+        grid.values
+            .get(iv * grid.nu + iu)
+            .copied()
+            .unwrap_or(grid.min)
     } else {
         grid.min
     };
@@ -305,7 +308,10 @@ mod tests {
         assert_eq!(peak_sample(&g), Some((3, 2)));
         let floor = 0.06 + 0.004 + RELIEF_CLEARANCE_M;
         let low = sample_world(&g, 0.06, 0, 0);
-        assert!((low - Vec3::new(-0.01, -0.02, floor)).length() < 1e-7, "{low}");
+        assert!(
+            (low - Vec3::new(-0.01, -0.02, floor)).length() < 1e-7,
+            "{low}"
+        );
         let peak = sample_world(&g, 0.06, 3, 2);
         assert!(
             (peak - Vec3::new(0.005, -0.01, floor + PEAK_LIFT_M)).length() < 1e-6,
@@ -329,7 +335,11 @@ mod tests {
         let peak = sample_world(&g, 0.06, 3, 2);
         assert!((peak.x - (floor_x - PEAK_LIFT_M)).abs() < 1e-6, "{peak}");
         let mesh = build(&g, 0.06);
-        assert!(mesh.vertices.iter().all(|v| v.position[0] <= floor_x + 1e-7));
+        assert!(
+            mesh.vertices
+                .iter()
+                .all(|v| v.position[0] <= floor_x + 1e-7)
+        );
         assert!(mesh.vertices[0].normal[0].abs() > 0.99);
     }
 
@@ -366,7 +376,10 @@ mod tests {
         // The peak (3, 2) is not a kept sample: the coarse sheet misses some
         // of its lift, and the error says so.
         let err = interpolation_error_m(&g, 0.06, &[0, 3, 4], &[0, 3, 4]);
-        assert!(err > 0.1 * PEAK_LIFT_M && err <= PEAK_LIFT_M + 1e-6, "{err}");
+        assert!(
+            err > 0.1 * PEAK_LIFT_M && err <= PEAK_LIFT_M + 1e-6,
+            "{err}"
+        );
         for tolerance in [0.0, 1e-5, 1e-4, 1e-3, 1e-2] {
             let (us, vs) = kept_samples(&g, 0.06, tolerance);
             assert!(interpolation_error_m(&g, 0.06, &us, &vs) <= tolerance);

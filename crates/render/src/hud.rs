@@ -6,9 +6,9 @@
 use compliance_sim::{Axis, Snapshot};
 
 use crate::device_model::{FORCE_EST_COLOUR, FORCE_TRUE_COLOUR};
+use crate::overlay_builder::Builder;
 use crate::pipelines::overlay::OverlayVertex;
 use crate::pipelines::srgb_hex;
-use crate::overlay_builder::Builder;
 use crate::text::GlyphAtlas;
 
 /// Text pixel size for an image `height_px` tall.
@@ -322,7 +322,16 @@ mod tests {
         assert!(with_fault.len() > plain.len() + 6 * 10, "fault text added");
         // Without the status block: the colour bar and the faults stay, and
         // nothing is drawn in the block's corner.
-        let no_status = build(&s, &atlas, 640, 360, HudParts { status_box: false, map_inset: true });
+        let no_status = build(
+            &s,
+            &atlas,
+            640,
+            360,
+            HudParts {
+                status_box: false,
+                map_inset: true,
+            },
+        );
         assert!(
             no_status.len() + 6 * 40 < with_fault.len(),
             "status text left out"

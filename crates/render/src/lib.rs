@@ -29,6 +29,9 @@
 //! Transforms are named `to_from_from`: `world_from_platform`,
 //! `clip_from_world`, `world_from_model`.
 #![warn(missing_docs)]
+// `!(x > 0.0)` is how this crate guards against NaN as well as non-positive
+// values: the negation is the point, `partial_cmp` would hide it.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod camera;
 pub mod colormap;

@@ -141,9 +141,9 @@ pub fn contour_segments(grid: &FieldGrid) -> Vec<([f32; 2], [f32; 2])> {
                 ([iu as f32 + 1.0, iv as f32 + 1.0], level(iu + 1, iv + 1)),
                 ([iu as f32, iv as f32 + 1.0], level(iu, iv + 1)),
             ];
-            let (lo, hi) = c
-                .iter()
-                .fold((f32::MAX, f32::MIN), |(lo, hi), (_, l)| (lo.min(*l), hi.max(*l)));
+            let (lo, hi) = c.iter().fold((f32::MAX, f32::MIN), |(lo, hi), (_, l)| {
+                (lo.min(*l), hi.max(*l))
+            });
             for k in (lo.ceil() as i32).max(1)..=(hi.floor() as i32).min(top) {
                 let k = k as f32;
                 // Crossings of level k on the four edges.
@@ -299,7 +299,13 @@ pub fn build(b: &mut Builder<'_>, s: &Snapshot, width: u32, height: u32) {
         crate::pipelines::overlay::QuadMode::Image,
     );
     // Hand coordinates (m) to pixels.
-    let span = |r: [f32; 2]| if (r[1] - r[0]).abs() > 0.0 { r[1] - r[0] } else { 1.0 };
+    let span = |r: [f32; 2]| {
+        if (r[1] - r[0]).abs() > 0.0 {
+            r[1] - r[0]
+        } else {
+            1.0
+        }
+    };
     let hand_px = |p: [f32; 3]| -> Option<[f32; 2]> {
         let fu = (p[ua] - g.u_range_m[0]) / span(g.u_range_m);
         let fv = (p[va] - g.v_range_m[0]) / span(g.v_range_m);
@@ -333,7 +339,11 @@ pub fn build(b: &mut Builder<'_>, s: &Snapshot, width: u32, height: u32) {
     }
     if let Some(f) = hand_px(hand(s.fingertip_world_m)) {
         let r = 2.4 * dot;
-        b.rect([f[0] - r - 1.5, f[1] - r - 1.5], [f[0] + r + 1.5, f[1] + r + 1.5], srgb_hex(0x000000, 1.0));
+        b.rect(
+            [f[0] - r - 1.5, f[1] - r - 1.5],
+            [f[0] + r + 1.5, f[1] + r + 1.5],
+            srgb_hex(0x000000, 1.0),
+        );
         b.rect([f[0] - r, f[1] - r], [f[0] + r, f[1] + r], white);
     }
     // Frame, axis names and extent.
@@ -343,11 +353,7 @@ pub fn build(b: &mut Builder<'_>, s: &Snapshot, width: u32, height: u32) {
     b.line([max[0], max[1]], [min[0], max[1]], 1.0, edge);
     b.line([min[0], max[1]], [min[0], min[1]], 1.0, edge);
     // The second axis' name at the end it grows towards.
-    let up_label_y = if frame.swapped {
-        max[1] - line
-    } else {
-        min[1]
-    };
+    let up_label_y = if frame.swapped { max[1] - line } else { min[1] };
     b.text(axis_name(up), [min[0] - 0.8 * line, up_label_y], grey);
     b.text_right(axis_name(across), max[0], max[1] + 0.1 * line, grey);
     // Legend of the trail's colours, under the map on the left.
@@ -401,10 +407,17 @@ mod tests {
                 .map(|(i, q)| (i, (q - r).abs()))
                 .fold((0, f32::MAX), |b, c| if c.1 < b.1 { c } else { b });
             // Linear interpolation on a 0.5-mm grid: within 0.1 mm.
-            assert!(d < 0.1, "contour point at r = {r} mm, nearest level {} mm", radii[i]);
+            assert!(
+                d < 0.1,
+                "contour point at r = {r} mm, nearest level {} mm",
+                radii[i]
+            );
             seen[i] = true;
         }
-        assert_eq!(seen, [true; 7], "all 7 JND steps above 0.5 N/mm have a contour");
+        assert_eq!(
+            seen, [true; 7],
+            "all 7 JND steps above 0.5 N/mm have a contour"
+        );
     }
 
     #[test]
@@ -421,7 +434,10 @@ mod tests {
         let frame = MapFrame::of(&s.field, 1280, 720);
         let (min, max) = (frame.min, frame.max);
         // Bottom left, clear of the colour bar's box (right quarter, top 62 %).
-        assert!(max[0] < 0.4 * 1280.0 && min[1] > 0.5 * 720.0, "{min:?} {max:?}");
+        assert!(
+            max[0] < 0.4 * 1280.0 && min[1] > 0.5 * 720.0,
+            "{min:?} {max:?}"
+        );
         assert!(min[0] > 0.0 && max[1] < 720.0);
         // fig8's map spans y +/-15.2 mm across and z +/-7 mm up, to scale.
         assert!(!frame.swapped);
@@ -429,7 +445,10 @@ mod tests {
         assert!((aspect - 15.2 / 7.0).abs() < 0.05, "{aspect}");
         for v in &b.out {
             assert!(v.pos_px[0] >= 0.0 && v.pos_px[0] <= 0.75 * 1280.0, "{v:?}");
-            assert!(v.pos_px[1] >= min[1] - 80.0 && v.pos_px[1] <= 720.0, "{v:?}");
+            assert!(
+                v.pos_px[1] >= min[1] - 80.0 && v.pos_px[1] <= 720.0,
+                "{v:?}"
+            );
         }
         // The heat map is one quad of the map image, over the map.
         let image: Vec<_> = b
@@ -438,7 +457,11 @@ mod tests {
             .filter(|v| v.mode == crate::pipelines::overlay::QuadMode::Image as u32 as f32)
             .collect();
         assert_eq!(image.len(), 6);
-        assert!(image.iter().all(|v| v.pos_px[0] == min[0] || v.pos_px[0] == max[0]));
+        assert!(
+            image
+                .iter()
+                .all(|v| v.pos_px[0] == min[0] || v.pos_px[0] == max[0])
+        );
         // The image: the peak of Eq. 7 (y = 0, z = -10 mm: the grid's
         // centre) in the top colour, the corners in the bottom one, and
         // dark contour pixels between.
@@ -454,9 +477,14 @@ mod tests {
         let near = |a: [u8; 3], b: [u8; 3]| (0..3).all(|k| a[k].abs_diff(b[k]) <= 12);
         assert!(near(centre, top), "{centre:?} vs {top:?}");
         assert!(near(px(0, 0), crate::colormap::viridis_u8(0.0)));
-        let dark = (0..w).filter(|x| px(*x, h / 2).iter().all(|c| *c < 70)).count();
+        let dark = (0..w)
+            .filter(|x| px(*x, h / 2).iter().all(|c| *c < 70))
+            .count();
         // 9 levels above 0.5 N/mm on either side of the peak, 1-2 px each.
-        assert!((18..=60).contains(&dark), "{dark} dark pixels along the centre row");
+        assert!(
+            (18..=60).contains(&dark),
+            "{dark} dark pixels along the centre row"
+        );
         assert_eq!(error_colour(0.01), srgb_hex(0xffffff, 1.0));
         assert_eq!(error_colour(-0.2), srgb_hex(0xff3030, 1.0));
         assert_ne!(error_colour(0.1), error_colour(0.2));

@@ -114,7 +114,11 @@ impl Relief {
             STEPS
                 .iter()
                 .copied()
-                .min_by(|a, b| (a.ln() - want.ln()).abs().total_cmp(&(b.ln() - want.ln()).abs()))
+                .min_by(|a, b| {
+                    (a.ln() - want.ln())
+                        .abs()
+                        .total_cmp(&(b.ln() - want.ln()).abs())
+                })
                 .unwrap_or(1.0)
         } else {
             1.0
@@ -199,7 +203,11 @@ mod tests {
         assert!((r.force_n - 2.0).abs() < 1e-6);
         // 2 N on 0.5..1.5 N/mm: 1.333..4 mm of sinking, 2.667 mm of relief;
         // x2 is the step nearest to 6 mm.
-        assert!((r.sink_range_mm[0] - 4.0 / 3.0).abs() < 1e-5, "{:?}", r.sink_range_mm);
+        assert!(
+            (r.sink_range_mm[0] - 4.0 / 3.0).abs() < 1e-5,
+            "{:?}",
+            r.sink_range_mm
+        );
         assert!((r.sink_range_mm[1] - 4.0).abs() < 1e-5);
         assert_eq!(r.exaggeration, 2.0);
         assert_eq!(r.height_m(0.5), 0.0);

@@ -671,14 +671,20 @@ fn relief_shows_a_contour_line_at_every_jnd_level() {
         .render_rgba(&mut renderer, &s, &cam, WIDTH, HEIGHT)
         .expect("render");
     let steps = 700;
-    let radii_mm: Vec<f32> = (0..steps).map(|i| 0.8 + 5.2 * i as f32 / steps as f32).collect();
+    let radii_mm: Vec<f32> = (0..steps)
+        .map(|i| 0.8 + 5.2 * i as f32 / steps as f32)
+        .collect();
     let lumas: Vec<f32> = radii_mm
         .iter()
         .map(|r| {
             let u = r * 1e-3;
             let k = stiffness_at(g, u, 0.0).expect("inside");
             let px = cam
-                .project(relief.point(g, s.standard_height_m, u, 0.0, k), WIDTH, HEIGHT)
+                .project(
+                    relief.point(g, s.standard_height_m, u, 0.0, k),
+                    WIDTH,
+                    HEIGHT,
+                )
                 .expect("visible");
             luma(img.get_pixel(px.x as u32, px.y as u32))
         })
@@ -698,9 +704,16 @@ fn relief_shows_a_contour_line_at_every_jnd_level() {
         .rev()
         .map(|k| (-10.0 * (0.5 * (1.15f32.powi(k) - 1.0)).ln()).sqrt())
         .collect();
-    assert_eq!(found.len(), 7, "contour lines at {found:?} mm, expected {expected:?}");
+    assert_eq!(
+        found.len(),
+        7,
+        "contour lines at {found:?} mm, expected {expected:?}"
+    );
     for (f, e) in found.iter().zip(&expected) {
-        assert!((f - e).abs() < 0.2, "a contour at {f:.2} mm, expected {e:.2} mm");
+        assert!(
+            (f - e).abs() < 0.2,
+            "a contour at {f:.2} mm, expected {e:.2} mm"
+        );
     }
 }
 
@@ -739,7 +752,10 @@ fn map_inset_shows_the_field_and_the_fingertip() {
     let f = s.world_to_hand(s.fingertip_world_m);
     let tip = at([f[0], f[1]]);
     let w = with.get_pixel(tip.x as u32, tip.y as u32);
-    assert!(w[0] > 230 && w[1] > 230 && w[2] > 230, "fingertip {w:?} at {tip}");
+    assert!(
+        w[0] > 230 && w[1] > 230 && w[2] > 230,
+        "fingertip {w:?} at {tip}"
+    );
     // --no-map: the map's area shows no colour map.
     let shows_map = |img: &RgbaImage| {
         (frame.min[1] as u32..frame.max[1] as u32)
@@ -748,6 +764,14 @@ fn map_inset_shows_the_field_and_the_fingertip() {
             .count()
     };
     let area = ((frame.max[0] - frame.min[0]) * (frame.max[1] - frame.min[1])) as usize;
-    assert!(shows_map(&with) > area / 2, "{} of {area}", shows_map(&with));
-    assert!(shows_map(&without) < area / 50, "{} of {area}", shows_map(&without));
+    assert!(
+        shows_map(&with) > area / 2,
+        "{} of {area}",
+        shows_map(&with)
+    );
+    assert!(
+        shows_map(&without) < area / 50,
+        "{} of {area}",
+        shows_map(&without)
+    );
 }

@@ -21,6 +21,9 @@ use crate::pneumatics::CylinderParams;
 use crate::scenario::Scenario;
 use crate::simulation::Simulation;
 
+/// One leg's fit: m, b, friction, T_p, k_p, k_v, residual RMS, rows used.
+type LegFit = (f64, f64, f64, f64, f64, f64, f64, usize);
+
 /// Smoothing velocity of the friction regressor (m/s).
 const FRICTION_VELOCITY_SCALE_M_PER_S: f64 = 0.5e-3;
 /// Length of the excitation (s).
@@ -191,9 +194,7 @@ pub fn identify(scenario: &Scenario) -> Identified {
         fits.push((q[0], q[1], q[2], t_p, k_p, k_v, rms, rows.len()));
     }
     let count = fits.len().max(1) as f64;
-    let mean = |f: fn(&(f64, f64, f64, f64, f64, f64, f64, usize)) -> f64| {
-        fits.iter().map(f).sum::<f64>() / count
-    };
+    let mean = |f: fn(&LegFit) -> f64| fits.iter().map(f).sum::<f64>() / count;
     Identified {
         mass_kg: mean(|f| f.0),
         viscous_n_s_per_m: mean(|f| f.1),

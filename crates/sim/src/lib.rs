@@ -7,6 +7,9 @@
 //! together; [`snapshot`] is the plain data a renderer reads each frame;
 //! [`scenario`] loads and checks TOML scenarios; [`experiment`] runs and measures.
 #![warn(missing_docs)]
+// `!(x > 0.0)` is how this crate guards against NaN as well as non-positive
+// values: the negation is the point, `partial_cmp` would hide it.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod control;
 pub mod experiment;

@@ -160,17 +160,16 @@ impl Operator {
                 ..
             },
         ) = (self.random_state.as_mut(), &self.params.motion)
+            && t_s >= *next_t
         {
-            if t_s >= *next_t {
-                *next_t = if next_t.is_finite() {
-                    *next_t + interval_s
-                } else {
-                    t_s + interval_s
-                };
-                let r = Vector3::new(rng.uniform(), rng.uniform(), rng.uniform()) * 2.0
-                    - Vector3::repeat(1.0);
-                *target = self.params.centre_m + r.component_mul(half_extent_m);
-            }
+            *next_t = if next_t.is_finite() {
+                *next_t + interval_s
+            } else {
+                t_s + interval_s
+            };
+            let r = Vector3::new(rng.uniform(), rng.uniform(), rng.uniform()) * 2.0
+                - Vector3::repeat(1.0);
+            *target = self.params.centre_m + r.component_mul(half_extent_m);
         }
     }
 
@@ -209,7 +208,11 @@ impl Operator {
                 } else {
                     2 * lines as i64 - 2 - line
                 };
-                let dir = if (pass as u64) % 2 == 0 { 1.0 } else { -1.0 };
+                let dir = if (pass as u64).is_multiple_of(2) {
+                    1.0
+                } else {
+                    -1.0
+                };
                 let fast = half_extent_fast_m * dir * (2.0 * frac - 1.0);
                 let slow = if lines == 1 {
                     0.0

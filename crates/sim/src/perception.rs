@@ -9,7 +9,7 @@ pub const STIFFNESS_WEBER_FRACTION: f64 = 0.15;
 /// positive): the JND steps that fit, plus one. 1 for an even field, 0 for
 /// invalid input.
 pub fn distinguishable_levels(lo: f64, hi: f64, weber: f64) -> u32 {
-    if !(lo > 0.0 && hi >= lo && weber > 0.0) || !hi.is_finite() {
+    if !(lo > 0.0 && hi >= lo && weber > 0.0 && hi.is_finite()) {
         return 0;
     }
     ((hi / lo).ln() / (1.0 + weber).ln()).floor() as u32 + 1

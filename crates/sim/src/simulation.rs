@@ -274,7 +274,7 @@ impl Simulation {
         self.time_s = self.ticks as f64 * self.sample_period_s();
         self.operator.advance(self.time_s);
         self.update_true_pose();
-        if self.ticks % TRAIL_EVERY_TICKS == 0 {
+        if self.ticks.is_multiple_of(TRAIL_EVERY_TICKS) {
             if self.trail.len() == TRAIL_CAPACITY {
                 self.trail.pop_front();
                 self.trail_error.pop_front();
@@ -450,10 +450,11 @@ impl Simulation {
         let out_axis = 3 - ua.index() - va.index();
         let offset = self.pose_true[out_axis];
         let offset_key = (offset * 2000.0).round() as i64; // 0.5 mm buckets
-        if let Some((rev, key, grid)) = &self.grid_cache {
-            if *rev == self.field_revision && *key == offset_key {
-                return grid.clone();
-            }
+        if let Some((rev, key, grid)) = &self.grid_cache
+            && *rev == self.field_revision
+            && *key == offset_key
+        {
+            return grid.clone();
         }
         let c = self.operator.params.centre_m;
         // The grid covers what the fingertip's target can reach, plus a margin.

@@ -676,7 +676,11 @@ mod tests {
             // Panels, frames, ticks and the inset's dots in one solid run,
             // all text in one, the colour bar, its marker; the map image
             // after its panel and before the dots and marks on it.
-            assert_eq!(modes.iter().filter(|m| **m == Image).count(), 1, "{w}x{h}: {modes:?}");
+            assert_eq!(
+                modes.iter().filter(|m| **m == Image).count(),
+                1,
+                "{w}x{h}: {modes:?}"
+            );
             if w >= 640 {
                 assert!(modes.len() <= 6, "{w}x{h}: {modes:?}");
             } else {
