@@ -434,15 +434,24 @@ fn unwritable_folder_fails_cleanly() {
     }
 }
 
-/// Ctrl-C mid-recording: non-zero exit, a message, no output, no temporary file.
+/// Ctrl-C, SIGTERM or SIGHUP mid-recording (with `--frames`): non-zero
+/// exit, a message, no output, no temporary file, no frames.
 #[cfg(unix)]
 #[test]
-fn ctrl_c_leaves_no_file() {
+fn interrupts_leave_no_file() {
     if !have_gpu() {
         return;
     }
+    for signal in ["INT", "TERM", "HUP"] {
+        interrupted_by(signal);
+    }
+}
+
+#[cfg(unix)]
+fn interrupted_by(signal: &str) {
     let dir = tempfile::tempdir().unwrap();
     let out: PathBuf = dir.path().join("long.gif");
+    let frames = dir.path().join("frames");
     let child = Command::new(BIN)
         .args([
             "record",
@@ -454,8 +463,10 @@ fn ctrl_c_leaves_no_file() {
             "30",
             "--duration",
             "20",
-            "--out",
+            "--frames",
         ])
+        .arg(&frames)
+        .arg("--out")
         .arg(&out)
         .stdout(std::process::Stdio::piped())
         .stderr(std::process::Stdio::piped())
@@ -463,16 +474,14 @@ fn ctrl_c_leaves_no_file() {
         .unwrap();
     // Wait for the temporary file (the recording has started), then a bit.
     let started = std::time::Instant::now();
-    while listing(dir.path()).is_empty() && started.elapsed().as_secs() < 30 {
+    let partial = || listing(dir.path()).iter().any(|f| f != "frames");
+    while !partial() && started.elapsed().as_secs() < 30 {
         std::thread::sleep(std::time::Duration::from_millis(20));
     }
-    assert!(
-        !listing(dir.path()).is_empty(),
-        "the recording never started"
-    );
+    assert!(partial(), "the recording never started");
     std::thread::sleep(std::time::Duration::from_millis(1500));
     let kill = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
+        .args([&format!("-{signal}"), &child.id().to_string()])
         .status()
         .unwrap();
     assert!(kill.success());
@@ -485,7 +494,7 @@ fn ctrl_c_leaves_no_file() {
     );
     assert!(
         listing(dir.path()).is_empty(),
-        "left behind: {:?}",
+        "SIG{signal} left behind: {:?}",
         listing(dir.path())
     );
 }

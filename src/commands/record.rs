@@ -132,9 +132,38 @@ pub fn run(args: &RecordArgs) -> Result<()> {
     // First, so that no Ctrl-C can leave the temporary file behind.
     let interrupted = catch_interrupts();
     let plan = Plan::new(args)?;
+    let created_frames_dir = args.frames_dir.as_ref().is_some_and(|d| !d.exists());
     if let Some(dir) = &args.frames_dir {
         check_frames_dir(dir)?;
     }
+    let result = record(args, &plan, &interrupted, started);
+    if result.is_err()
+        && let Some(dir) = &args.frames_dir
+    {
+        remove_frames(dir, plan.frames, created_frames_dir);
+    }
+    result
+}
+
+/// Removes the frame PNGs a failed or interrupted run wrote into `dir` (and
+/// `dir` itself when this run created it and it is left empty), so that
+/// "nothing written" is true of `--frames` too.
+fn remove_frames(dir: &Path, frames: u64, created: bool) {
+    for k in 0..frames {
+        let _ = std::fs::remove_file(dir.join(format!("frame_{k:05}.png")));
+    }
+    if created {
+        let _ = std::fs::remove_dir(dir);
+    }
+}
+
+/// The recording itself, once the arguments are checked.
+fn record(
+    args: &RecordArgs,
+    plan: &Plan,
+    interrupted: &Arc<AtomicBool>,
+    started: Instant,
+) -> Result<()> {
     // Opens the temporary output (and ffmpeg) before the GPU, so a bad folder
     // or a missing ffmpeg is reported at once.
     let mut recorder = Recorder::create(&args.out, plan.width, plan.height, args.fps)?;
@@ -144,15 +173,15 @@ pub fn run(args: &RecordArgs) -> Result<()> {
         renderer: gpu.renderer(samples)?,
         gpu: &gpu,
         sim: Simulation::new(plan.scenario.clone()),
-        plan: &plan,
+        plan,
     };
     frames.renderer.set_map_inset(args.view.map);
     if interrupted.load(Ordering::SeqCst) {
         return Err(plan.stopped(0));
     }
-    let palette_s = train_palette(&mut frames, &mut recorder, &interrupted)?;
+    let palette_s = train_palette(&mut frames, &mut recorder, interrupted)?;
     let (tx, encoder) = spawn_encoder(recorder, args.frames_dir.clone())?;
-    let rendered = render_frames(&mut frames, tx, &interrupted);
+    let rendered = render_frames(&mut frames, tx, interrupted);
     let (recorder, encoded) = encoder
         .join()
         .map_err(|_| anyhow::anyhow!("the encoder thread panicked"))?;
@@ -183,7 +212,7 @@ pub fn run(args: &RecordArgs) -> Result<()> {
         palette_s,
         finish_s: t_finish.elapsed().as_secs_f64(),
     };
-    report(args, &plan, &done, &timing, &gpu, samples);
+    report(args, plan, &done, &timing, &gpu, samples);
     Ok(())
 }
 
@@ -210,6 +239,7 @@ struct Plan {
     height: u32,
     frames: u64,
     view: ViewChoice,
+    has_frames_dir: bool,
 }
 
 impl Plan {
@@ -234,6 +264,7 @@ impl Plan {
             height: args.size.1,
             frames: frame_count(duration_s, args.fps),
             view: args.view.choice,
+            has_frames_dir: args.frames_dir.is_some(),
         })
     }
 
@@ -245,9 +276,14 @@ impl Plan {
     /// The error of a recording interrupted after `done` frames.
     fn stopped(&self, done: u64) -> anyhow::Error {
         anyhow::anyhow!(
-            "interrupted after {done} of {} frames; nothing written to {}",
+            "interrupted after {done} of {} frames; nothing written to {}{}",
             self.frames,
-            self.out.display()
+            self.out.display(),
+            if self.has_frames_dir {
+                " nor to the --frames folder"
+            } else {
+                ""
+            }
         )
     }
 }
