@@ -16,6 +16,43 @@ use crate::kinematics::{Geometry, GeometryParams, Hand};
 use crate::operator::{Motion, OperatorParams};
 use crate::pneumatics::CylinderParams;
 
+/// Longest scenario `name` accepted (characters).
+pub const MAX_NAME_LEN: usize = 64;
+
+/// A scenario's `name` names its output files (`NAME.csv`, `NAME.png`), so
+/// it must be a plain file stem: letters, digits, `-`, `_` and `.`, not
+/// starting with a dot, at most [`MAX_NAME_LEN`] characters. Outputs then
+/// always land inside the folder the user named.
+fn check_name(v: &Validator, name: &str) -> Result<(), ScenarioError> {
+    let shown: String = name.chars().take(40).collect();
+    let shown = format!(
+        "{shown:?}{}",
+        if name.chars().count() > 40 { "..." } else { "" }
+    );
+    if name.is_empty() {
+        return Err(v.err("name", "must not be empty"));
+    }
+    if name.chars().count() > MAX_NAME_LEN {
+        return Err(v.err(
+            "name",
+            &format!("{shown} is longer than {MAX_NAME_LEN} characters"),
+        ));
+    }
+    let plain = name
+        .chars()
+        .all(|c| c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.'));
+    if !plain || name.starts_with('.') {
+        return Err(v.err(
+            "name",
+            &format!(
+                "{shown} is not a plain file stem (it names the output files): use letters, \
+                 digits, '-', '_' and '.', not starting with '.'"
+            ),
+        ));
+    }
+    Ok(())
+}
+
 /// The built-in scenarios, by name, with their TOML text.
 pub const BUILT_INS: &[(&str, &str)] = &[
     ("fig7", include_str!("../../../assets/scenarios/fig7.toml")),
@@ -410,9 +447,7 @@ impl Scenario {
     /// Validates a parsed file and converts it to SI.
     pub fn from_file(f: ScenarioFile, file: &str) -> Result<Self, ScenarioError> {
         let v = Validator { file };
-        if f.name.trim().is_empty() {
-            return Err(v.err("name", "must not be empty"));
-        }
+        check_name(&v, &f.name)?;
         v.pos("duration_s", f.duration_s)?;
         if f.duration_s > 1e6 {
             return Err(v.err("duration_s", "longer than 1e6 s"));
@@ -420,6 +455,15 @@ impl Scenario {
 
         let e = &f.experiment;
         v.nonneg("experiment.settle_s", e.settle_s)?;
+        if e.settle_s >= f.duration_s {
+            return Err(v.err(
+                "experiment.settle_s",
+                &format!(
+                    "{} s leaves nothing to measure: it must be shorter than duration_s ({} s)",
+                    e.settle_s, f.duration_s
+                ),
+            ));
+        }
         v.pos("experiment.min_displacement_mm", e.min_displacement_mm)?;
 
         let g = &f.geometry;

@@ -172,3 +172,47 @@ proptest! {
         let _ = Scenario::from_toml_str(&text, "g.toml");
     }
 }
+
+#[test]
+fn names_must_be_plain_file_stems() {
+    for bad in [
+        "../x",
+        "/tmp/abs",
+        "a/b",
+        "a\\\\b",
+        "nul\\u0000byte",
+        ".hidden",
+        "..",
+        "sp ace",
+        "",
+        "é",
+    ] {
+        let text = edited("name = \"fig7\"", &format!("name = \"{bad}\""));
+        let e = err_of(&text);
+        assert_eq!(e.key, "name", "{bad:?}: {e}");
+        let msg = e.to_string();
+        assert!(!msg.contains('\0'), "raw NUL in the message: {msg:?}");
+    }
+    let long = "n".repeat(10_000);
+    let e = err_of(&edited("name = \"fig7\"", &format!("name = \"{long}\"")));
+    assert_eq!(e.key, "name");
+    assert!(
+        e.to_string().len() < 400,
+        "the message echoes the whole name"
+    );
+    for good in ["fig7", "my-run_2.b", "A1"] {
+        let text = edited("name = \"fig7\"", &format!("name = \"{good}\""));
+        Scenario::from_toml_str(&text, "test.toml").unwrap_or_else(|e| panic!("{good}: {e}"));
+    }
+}
+
+#[test]
+fn settling_must_leave_something_to_measure() {
+    for settle in ["100.0", "150.0"] {
+        let e = err_of(&edited("settle_s = 5.0", &format!("settle_s = {settle}")));
+        assert_eq!(e.key, "experiment.settle_s");
+        assert!(e.to_string().contains("duration_s"), "{e}");
+    }
+    let ok = edited("settle_s = 5.0", "settle_s = 99.0");
+    Scenario::from_toml_str(&ok, "test.toml").expect("99 s of settling in a 100 s run");
+}
