@@ -122,6 +122,7 @@ fn bad_sizes_and_times_are_refused() {
     fails_with(&["render", "--time=-3", "--out", "/tmp/x.png"], &["--time"]);
     fails_with(&["render", "--time", "1", "--out", "/tmp/x.jpg"], &[".png"]);
     fails_with(&["soak", "--hours", "0"], &["--hours"]);
+    fails_with(&["soak", "--hours", "1e-9"], &["--hours", "10 s"]);
     fails_with(
         &["stability", "--coupling-n-per-mm=-1", "--out", "/tmp"],
         &["coupling"],

@@ -4,6 +4,9 @@ use anyhow::{Result, bail};
 use compliance_sim::soak::soak;
 use indicatif::{ProgressBar, ProgressStyle};
 
+/// Shortest soak (simulated s).
+const MIN_SOAK_S: f64 = 10.0;
+
 /// Resident set size of this process (bytes), from /proc (Linux).
 pub fn rss_bytes() -> Option<u64> {
     let statm = std::fs::read_to_string("/proc/self/statm").ok()?;
@@ -13,8 +16,11 @@ pub fn rss_bytes() -> Option<u64> {
 
 /// Runs `hours` of simulated time and prints the bounds seen; fails when unhealthy.
 pub fn run(hours: f64, seed: u64) -> Result<()> {
-    if !hours.is_finite() || hours <= 0.0 || hours > 24.0 {
-        bail!("--hours must be in (0, 24], got {hours}");
+    // Below 10 s of simulated time the run holds too few ticks and targets
+    // (a new one every 1.5 s) for its bounds to mean anything.
+    let min_hours = MIN_SOAK_S / 3600.0;
+    if !hours.is_finite() || hours < min_hours || hours > 24.0 {
+        bail!("--hours must be between {min_hours:.5} (10 s) and 24, got {hours}");
     }
     let bar = ProgressBar::new(1000);
     bar.set_style(
