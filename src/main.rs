@@ -62,13 +62,16 @@ fn main() -> ExitCode {
             scenario,
             size,
             record,
-        }) => app::run(app::GuiOptions {
-            frames,
-            screenshot,
-            scenario,
-            size,
-            record,
-        }),
+        }) => {
+            let opts = app::GuiOptions {
+                frames,
+                screenshot,
+                scenario,
+                size,
+                record,
+            };
+            app::options::check(&opts).and_then(|()| app::run(opts))
+        }
         None => app::run(app::GuiOptions::default()),
     };
     match result {

@@ -13,6 +13,7 @@ mod gpu;
 mod interaction;
 mod lean_painter;
 mod model;
+pub mod options;
 mod painter;
 mod panels;
 mod plot_line;
