@@ -78,7 +78,11 @@ fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e:#}");
-            ExitCode::FAILURE
+            if e.downcast_ref::<experiment::InvalidRun>().is_some() {
+                ExitCode::from(experiment::EXIT_INVALID_RUN)
+            } else {
+                ExitCode::FAILURE
+            }
         }
     }
 }

@@ -261,3 +261,74 @@ fn views_and_cameras_are_checked_and_every_view_renders() {
         }
     }
 }
+
+/// fig7 with `old` replaced by `new`, named `case`, written into `dir`.
+fn fig7_variant(dir: &Path, old: &str, new: &str) -> std::path::PathBuf {
+    let text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenarios/fig7.toml"),
+    )
+    .unwrap();
+    assert!(text.contains(old), "fixture lacks {old}");
+    let text = text
+        .replacen(old, new, 1)
+        .replacen("name = \"fig7\"", "name = \"case\"", 1);
+    let path = dir.join("case.toml");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+#[test]
+fn invalid_runs_exit_3_keep_their_csv_and_never_print_nan() {
+    let dir = tempfile::tempdir().unwrap();
+    for (old, new, why) in [
+        ("mass_kg = 0.3", "mass_kg = 1e308", "non-finite"),
+        ("z_n_per_mm = 0.5", "z_n_per_mm = 1e-9", "end stop"),
+        (
+            "viscous_n_s_per_m = 3.0",
+            "viscous_n_s_per_m = 1e9",
+            "never moved",
+        ),
+        (
+            "reference_poles_rad_per_s = [30.0, 30.0, 30.0]",
+            "reference_poles_rad_per_s = [1e6, 1e6, 1e6]",
+            "oscillates",
+        ),
+    ] {
+        let scenario = fig7_variant(dir.path(), old, new);
+        let out_dir = dir.path().join("out");
+        let o = run(&[
+            "experiment",
+            scenario.to_str().unwrap(),
+            "--out",
+            out_dir.to_str().unwrap(),
+        ]);
+        let all = format!(
+            "{}{}",
+            String::from_utf8_lossy(&o.stdout),
+            String::from_utf8_lossy(&o.stderr)
+        );
+        assert_eq!(o.status.code(), Some(3), "{new}: {all}");
+        assert!(
+            all.contains("NOT VALID") && all.contains(why),
+            "{new}: {all}"
+        );
+        assert!(
+            !all.contains("NaN") && !all.contains("inf "),
+            "{new}: {all}"
+        );
+        assert!(
+            out_dir.join("case.csv").exists(),
+            "{new}: CSV kept for inspection"
+        );
+    }
+    // Certain nonsense is refused at load, naming the key.
+    let scenario = fig7_variant(
+        dir.path(),
+        "pressure_time_constant_ms = 30.0",
+        "pressure_time_constant_ms = 1e-300",
+    );
+    fails_with(
+        &["experiment", scenario.to_str().unwrap(), "--out", "/tmp"],
+        &["plant.pressure_time_constant_ms", "integration step"],
+    );
+}

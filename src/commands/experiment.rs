@@ -9,6 +9,44 @@ use compliance_sim::experiment;
 
 use crate::output::{AtomicFile, ensure_dir, write_atomic};
 
+/// Exit status of an `experiment` whose run was not valid (diverged, stuck
+/// at its limits, oscillating, frozen): the CSV and figure are written for
+/// inspection, but the numbers do not describe the display.
+pub const EXIT_INVALID_RUN: u8 = 3;
+
+/// The error of a run that finished but is not valid; `main` exits with
+/// [`EXIT_INVALID_RUN`] on it.
+#[derive(Debug)]
+pub struct InvalidRun {
+    /// The scenario's name.
+    pub scenario: String,
+    /// What was wrong, each with the time it began.
+    pub problems: Vec<String>,
+}
+
+impl std::fmt::Display for InvalidRun {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "the run of {} is not valid: {}",
+            self.scenario,
+            self.problems.join("; ")
+        )
+    }
+}
+
+impl std::error::Error for InvalidRun {}
+
+/// `value` with `decimals` and `unit`, or why there is none (a summary
+/// never prints NaN or inf).
+fn num(value: f64, decimals: usize, unit: &str, why_missing: &str) -> String {
+    if value.is_finite() {
+        format!("{value:.decimals$}{unit}")
+    } else {
+        format!("- ({why_missing})")
+    }
+}
+
 /// Runs `scenario_arg` and writes `<out>/<name>.csv` and `<out>/<name>.png`.
 pub fn run(scenario_arg: &str, out: &Path, identified: bool) -> Result<()> {
     let mut scenario = Scenario::load(scenario_arg)?;
@@ -50,18 +88,23 @@ pub fn run(scenario_arg: &str, out: &Path, identified: bool) -> Result<()> {
         "after settle        {:.1} s, {} samples",
         scenario.settle_s, m.samples
     );
+    let no_samples = "no samples after the settling time";
+    let undefined = "no sample with a displacement large enough to tell";
+    let non_finite = "the run's values are not finite";
     println!(
-        "K_{axis} model range    {:.3} .. {:.3} N/mm",
-        m.k_model_min, m.k_model_max
+        "K_{axis} model range    {} .. {}",
+        num(m.k_model_min, 3, "", no_samples),
+        num(m.k_model_max, 3, " N/mm", no_samples)
     );
     println!(
-        "stiffness RMS error {:.2} % (true force), {:.2} % (estimated force)",
-        100.0 * m.stiffness_rms_rel_error,
-        100.0 * m.stiffness_est_rms_rel_error
+        "stiffness RMS error {} (true force), {} (estimated force)",
+        num(100.0 * m.stiffness_rms_rel_error, 2, " %", undefined),
+        num(100.0 * m.stiffness_est_rms_rel_error, 2, " %", undefined)
     );
     println!(
-        "force estimate RMS  {:.4} N (|f_est - f_true|), {:.4} N along {axis}",
-        m.force_rms_error_n, m.force_axis_rms_error_n
+        "force estimate RMS  {} (|f_est - f_true|), {} along {axis}",
+        num(m.force_rms_error_n, 4, " N", non_finite),
+        num(m.force_axis_rms_error_n, 4, " N", non_finite)
     );
     let (lo, hi) = scenario.field.axis_range(scenario.displayed_axis);
     let levels = compliance_sim::perception::distinguishable_levels(
@@ -80,5 +123,17 @@ pub fn run(scenario_arg: &str, out: &Path, identified: bool) -> Result<()> {
         csv_path.display(),
         png_path.display()
     );
-    Ok(())
+    if run.problems.is_empty() {
+        println!("run                 valid (no divergence, limits, oscillation or frozen plant)");
+        Ok(())
+    } else {
+        for p in &run.problems {
+            println!("run NOT VALID       {p}");
+        }
+        Err(InvalidRun {
+            scenario: scenario.name.clone(),
+            problems: run.problems.iter().map(|p| p.to_string()).collect(),
+        }
+        .into())
+    }
 }

@@ -1,5 +1,6 @@
 //! Running a scenario to its end and measuring it (the paper's Fig. 7 / Fig. 8).
 
+use crate::monitor::{Problem, RunMonitor};
 use crate::scenario::Scenario;
 use crate::simulation::{Sample, Simulation};
 
@@ -33,6 +34,8 @@ pub struct Run {
     pub samples: Vec<Sample>,
     /// Summary numbers.
     pub metrics: Metrics,
+    /// What makes the run invalid ([`crate::monitor`]); empty for a valid run.
+    pub problems: Vec<Problem>,
 }
 
 /// Runs `scenario` for its whole duration, one sample per tick.
@@ -41,15 +44,19 @@ pub fn run(scenario: &Scenario) -> Run {
     let ticks = (scenario.duration_s / sim.sample_period_s()).round() as usize;
     let mut samples = Vec::with_capacity(ticks + 1);
     samples.push(sim.sample());
+    let mut monitor = RunMonitor::new();
     for _ in 0..ticks {
         sim.tick();
+        monitor.observe(&sim);
         samples.push(sim.sample());
     }
+    monitor.finish();
     let metrics = measure(scenario, &samples);
     Run {
         scenario: scenario.clone(),
         samples,
         metrics,
+        problems: monitor.problems().to_vec(),
     }
 }
 

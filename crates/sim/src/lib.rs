@@ -16,6 +16,7 @@ pub mod experiment;
 pub mod field;
 pub mod identify;
 pub mod kinematics;
+pub mod monitor;
 pub mod operator;
 pub mod perception;
 pub mod plant;

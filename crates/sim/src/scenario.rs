@@ -512,6 +512,20 @@ impl Scenario {
             1.0,
             1000.0,
         )?;
+        // The plant's pressure response is integrated in steps of
+        // T_s / substeps: a time constant shorter than one step cannot be
+        // resolved (1e-300 ms froze the pose while the estimate read 163 N).
+        let step_ms = c.sample_period_ms / c.plant_substeps.max(1) as f64;
+        if f.plant.pressure_time_constant_ms < step_ms {
+            return Err(v.err(
+                "plant.pressure_time_constant_ms",
+                &format!(
+                    "{:e} ms is shorter than the plant's integration step ({step_ms} ms = \
+                     control.sample_period_ms / control.plant_substeps)",
+                    f.plant.pressure_time_constant_ms
+                ),
+            ));
+        }
         v.pos("control.force_time_constant_ms", c.force_time_constant_ms)?;
         v.pos(
             "control.observer_time_constant_ms",

@@ -9,6 +9,7 @@ fn check(name: &str, peak: f64, valley: f64, force_tol_n: f64) {
     let r = run(&scenario);
     let m = r.metrics;
     eprintln!("{name}: {m:?} in {:?}", started.elapsed());
+    assert!(r.problems.is_empty(), "{name}: the monitor flags {:?}", r.problems);
     assert!(
         m.stiffness_rms_rel_error < 0.05,
         "{name}: stiffness RMS error {}",
