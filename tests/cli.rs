@@ -190,3 +190,39 @@ fn render_too_large_for_the_adapter_is_a_clean_error() {
     assert!(stderr.contains("16384x16384"), "{stderr}");
     assert!(!Path::new("/tmp/compliance-display-huge.png").exists());
 }
+
+/// A headless run that succeeds says nothing starting with `error:`. Mesa's
+/// Vulkan device-select layer used to connect to Wayland when the instance
+/// enabled `VK_KHR_wayland_surface`, and libwayland printed "error:
+/// XDG_RUNTIME_DIR is invalid or not set" twice; the variables are removed so
+/// that a desktop session's own Wayland set-up cannot hide it.
+#[test]
+fn headless_render_prints_no_error_lines() {
+    let dir = tempfile::tempdir().unwrap();
+    let png = dir.path().join("frame.png");
+    let out = bin()
+        .args(["render", "--time", "1", "--size", "64x40", "--out"])
+        .arg(&png)
+        .env_remove("XDG_RUNTIME_DIR")
+        .env_remove("WAYLAND_DISPLAY")
+        .env_remove("WAYLAND_SOCKET")
+        .env_remove("NODEVICE_SELECT")
+        .output()
+        .expect("binary runs");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    if stderr.contains("no GPU adapter") {
+        assert!(
+            std::env::var("REQUIRE_GPU_TESTS").is_err(),
+            "GPU required: {stderr}"
+        );
+        eprintln!("WARNING: headless stderr test SKIPPED: no GPU adapter");
+        return;
+    }
+    assert!(out.status.success(), "render failed: {stderr}");
+    assert!(png.exists());
+    let errors: Vec<&str> = stderr
+        .lines()
+        .filter(|l| l.trim_start().starts_with("error:"))
+        .collect();
+    assert!(errors.is_empty(), "error lines on success: {errors:?}");
+}

@@ -63,6 +63,78 @@ pub fn adapter_order(
     Ok(order)
 }
 
+/// Whether [`Gpu::headless`] opens Vulkan through an instance of its own
+/// ([`headless_vulkan_instance`]): on Linux, where Vulkan's window-system
+/// extensions are X11's and Wayland's.
+const OWN_VULKAN_INSTANCE: bool = cfg!(target_os = "linux");
+
+/// Vulkan instance extensions that only serve to show frames in an X11 or
+/// Wayland window. wgpu enables all of them that the loader offers, with or
+/// without a display, and a headless instance pays for that: Mesa's implicit
+/// layer `VK_LAYER_MESA_device_select` (on by default wherever Mesa's Vulkan
+/// drivers are installed) takes an enabled `VK_KHR_wayland_surface` as a sign
+/// that the program will present to a Wayland compositor, and in every
+/// `vkEnumeratePhysicalDevices` calls libwayland-client's
+/// `wl_display_connect(NULL)` to find the compositor's GPU. Without a Wayland
+/// session (no `WAYLAND_DISPLAY`, no `XDG_RUNTIME_DIR`: servers, CI, ssh)
+/// libwayland prints "error: XDG_RUNTIME_DIR is invalid or not set in the
+/// environment." on stderr, twice per enumeration (ash calls it once for the
+/// count and once for the list). `VK_KHR_xcb_surface` likewise makes the layer
+/// open an X11 connection.
+#[cfg(target_os = "linux")]
+const WINDOW_SYSTEM_EXTENSIONS: [&std::ffi::CStr; 3] = [
+    c"VK_KHR_xlib_surface",
+    c"VK_KHR_xcb_surface",
+    c"VK_KHR_wayland_surface",
+];
+
+/// A Vulkan-only wgpu instance without [`WINDOW_SYSTEM_EXTENSIONS`] (it
+/// cannot create window surfaces, which headless rendering never does), with
+/// `desc`'s flags and options; `None` when Vulkan is not available (logged).
+#[cfg(target_os = "linux")]
+fn headless_vulkan_instance(desc: &wgpu::InstanceDescriptor) -> Option<wgpu::Instance> {
+    use wgpu::hal;
+    let hal_desc = hal::InstanceDescriptor {
+        name: "wgpu",
+        flags: desc.flags,
+        memory_budget_thresholds: desc.memory_budget_thresholds,
+        backend_options: desc.backend_options.clone(),
+        telemetry: None,
+        display: None,
+    };
+    let without_window_systems: Box<hal::vulkan::CreateInstanceCallback> = Box::new(|args| {
+        args.extensions
+            .retain(|name| !WINDOW_SYSTEM_EXTENSIONS.contains(name));
+    });
+    // SAFETY: the callback only drops platform surface extensions from the
+    // list wgpu-hal asked for. wgpu-hal documents that the callback must not
+    // remove anything; the reason is that it consults the list later, and for
+    // these extensions it does so only in `create_surface_from_xlib`, `_xcb`
+    // and `_wayland`, which check that the extension is listed and otherwise
+    // return an error (wgpu-hal 30, vulkan/instance.rs). That is the state
+    // wgpu-hal itself creates on a driver that does not offer them
+    // (`desired_extensions` keeps only what the loader offers), and this
+    // instance never creates a surface.
+    let raw = unsafe {
+        hal::vulkan::Instance::init_with_callback(&hal_desc, Some(without_window_systems))
+    };
+    match raw {
+        // SAFETY: `raw` is a valid, initialised Vulkan instance that nothing
+        // else owns. (wgpu-core gives an instance made this way the default
+        // instance flags; wgpu-hal got `desc.flags`, the `WGPU_*` ones.)
+        Ok(raw) => Some(unsafe { wgpu::Instance::from_hal::<hal::api::Vulkan>(raw) }),
+        Err(e) => {
+            log::debug!("no headless Vulkan instance: {e}");
+            None
+        }
+    }
+}
+
+#[cfg(not(target_os = "linux"))]
+fn headless_vulkan_instance(_desc: &wgpu::InstanceDescriptor) -> Option<wgpu::Instance> {
+    None
+}
+
 /// Bytes per row of a copy of `width` RGBA8 pixels, padded to 256.
 pub fn padded_bytes_per_row(width: u32) -> u32 {
     (width * 4).div_ceil(ROW_ALIGN) * ROW_ALIGN
@@ -74,7 +146,11 @@ impl Gpu {
     /// Honours `WGPU_BACKEND` (e.g. `vulkan`, `gl`), `WGPU_ADAPTER_NAME`
     /// (case-insensitive substring of the adapter name, e.g. `llvmpipe`) and
     /// the other wgpu instance variables. Without a name, discrete GPUs are
-    /// preferred over integrated, virtual and CPU adapters.
+    /// preferred over integrated, virtual and CPU adapters. On Linux the
+    /// Vulkan instance is made without the X11 and Wayland surface
+    /// extensions, which nothing headless uses (Mesa's device-select layer
+    /// would otherwise connect to Wayland and, without a session, libwayland
+    /// would print "error: XDG_RUNTIME_DIR is invalid ...").
     pub fn headless() -> Result<Self, RenderError> {
         pollster::block_on(Self::headless_async())
     }
@@ -82,16 +158,38 @@ impl Gpu {
     async fn headless_async() -> Result<Self, RenderError> {
         let desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
         let backends = desc.backends;
-        let instance = wgpu::Instance::new(desc);
-        let adapters = instance.enumerate_adapters(backends).await;
-        if adapters.is_empty() {
+        // Each adapter with the instance it came from: Vulkan from an instance
+        // without window-system extensions ([`headless_vulkan_instance`]), the
+        // other backends from an ordinary one.
+        let mut found: Vec<(wgpu::Instance, wgpu::Adapter)> = Vec::new();
+        let own_vulkan = OWN_VULKAN_INSTANCE && backends.contains(wgpu::Backends::VULKAN);
+        if own_vulkan && let Some(instance) = headless_vulkan_instance(&desc) {
+            for adapter in instance.enumerate_adapters(wgpu::Backends::VULKAN).await {
+                found.push((instance.clone(), adapter));
+            }
+        }
+        let others = if own_vulkan {
+            backends.difference(wgpu::Backends::VULKAN)
+        } else {
+            backends
+        };
+        if !others.is_empty() {
+            let instance = wgpu::Instance::new(wgpu::InstanceDescriptor {
+                backends: others,
+                ..desc
+            });
+            for adapter in instance.enumerate_adapters(others).await {
+                found.push((instance.clone(), adapter));
+            }
+        }
+        if found.is_empty() {
             return Err(RenderError::NoAdapter {
                 backends: format!("{backends:?}"),
             });
         }
-        let candidates: Vec<(String, wgpu::DeviceType)> = adapters
+        let candidates: Vec<(String, wgpu::DeviceType)> = found
             .iter()
-            .map(|a| (a.get_info().name, a.get_info().device_type))
+            .map(|(_, a)| (a.get_info().name, a.get_info().device_type))
             .collect();
         let wanted = std::env::var("WGPU_ADAPTER_NAME").ok();
         let order = adapter_order(&candidates, wanted.as_deref()).map_err(|available| {
@@ -100,10 +198,12 @@ impl Gpu {
                 available,
             }
         })?;
-        let mut slots: Vec<Option<wgpu::Adapter>> = adapters.into_iter().map(Some).collect();
-        let adapters: Vec<wgpu::Adapter> = order.iter().filter_map(|&i| slots[i].take()).collect();
+        let mut slots: Vec<Option<(wgpu::Instance, wgpu::Adapter)>> =
+            found.into_iter().map(Some).collect();
+        let ordered: Vec<(wgpu::Instance, wgpu::Adapter)> =
+            order.iter().filter_map(|&i| slots[i].take()).collect();
         let mut last_error = None;
-        for adapter in adapters {
+        for (instance, adapter) in ordered {
             let info = adapter.get_info();
             let limits = wgpu::Limits::downlevel_defaults().using_resolution(adapter.limits());
             let desc = wgpu::DeviceDescriptor {
