@@ -226,3 +226,33 @@ fn headless_render_prints_no_error_lines() {
         .collect();
     assert!(errors.is_empty(), "error lines on success: {errors:?}");
 }
+
+/// Without a display the app says so in one line, names the headless
+/// commands and exits non-zero, without winit's source path in the registry.
+#[test]
+fn gui_without_a_display_says_so_and_names_the_headless_commands() {
+    for args in [&["gui", "--frames", "2"][..], &[][..]] {
+        let out = bin()
+            .args(args)
+            .env_remove("DISPLAY")
+            .env_remove("WAYLAND_DISPLAY")
+            .env_remove("WAYLAND_SOCKET")
+            .output()
+            .expect("binary runs");
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{args:?} succeeded: {stderr}");
+        assert!(!stderr.contains("panicked"), "{stderr}");
+        assert_eq!(stderr.trim_end().lines().count(), 1, "one line: {stderr}");
+        for needle in [
+            "no display found",
+            "neither DISPLAY nor WAYLAND_DISPLAY",
+            "compliance-display experiment fig7 --out out",
+            "compliance-display render ",
+        ] {
+            assert!(stderr.contains(needle), "expected '{needle}' in: {stderr}");
+        }
+        for path in [".cargo", "registry", "winit-", ".rs:"] {
+            assert!(!stderr.contains(path), "'{path}' in: {stderr}");
+        }
+    }
+}

@@ -7,6 +7,7 @@
 //! the measured frame rate and exits.
 
 mod colour_target;
+mod display;
 mod editors;
 mod gpu;
 mod interaction;
@@ -33,7 +34,7 @@ use compliance_sim::{Scenario, Snapshot};
 use winit::application::ApplicationHandler;
 use winit::dpi::PhysicalSize;
 use winit::event::WindowEvent;
-use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
+use winit::event_loop::{ActiveEventLoop, ControlFlow};
 use winit::window::{Window, WindowId};
 
 use colour_target::ColourTarget;
@@ -92,8 +93,7 @@ pub fn run(opts: GuiOptions) -> Result<()> {
     if opts.frames == Some(0) {
         anyhow::bail!("--frames must be at least 1");
     }
-    let event_loop = EventLoop::new()
-        .context("cannot connect to the display (is DISPLAY or WAYLAND_DISPLAY set?)")?;
+    let event_loop = display::event_loop()?;
     event_loop.set_control_flow(ControlFlow::Poll);
     let mut app = App::new(opts, Model::new(scenario, &source));
     event_loop
