@@ -332,3 +332,68 @@ fn invalid_runs_exit_3_keep_their_csv_and_never_print_nan() {
         &["plant.pressure_time_constant_ms", "integration step"],
     );
 }
+/// A headless run that succeeds says nothing starting with `error:`. Mesa's
+/// Vulkan device-select layer used to connect to Wayland when the instance
+/// enabled `VK_KHR_wayland_surface`, and libwayland printed "error:
+/// XDG_RUNTIME_DIR is invalid or not set" twice; the variables are removed so
+/// that a desktop session's own Wayland set-up cannot hide it.
+#[test]
+fn headless_render_prints_no_error_lines() {
+    let dir = tempfile::tempdir().unwrap();
+    let png = dir.path().join("frame.png");
+    let out = bin()
+        .args(["render", "--time", "1", "--size", "64x40", "--out"])
+        .arg(&png)
+        .env_remove("XDG_RUNTIME_DIR")
+        .env_remove("WAYLAND_DISPLAY")
+        .env_remove("WAYLAND_SOCKET")
+        .env_remove("NODEVICE_SELECT")
+        .output()
+        .expect("binary runs");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    if stderr.contains("no GPU adapter") {
+        assert!(
+            std::env::var("REQUIRE_GPU_TESTS").is_err(),
+            "GPU required: {stderr}"
+        );
+        eprintln!("WARNING: headless stderr test SKIPPED: no GPU adapter");
+        return;
+    }
+    assert!(out.status.success(), "render failed: {stderr}");
+    assert!(png.exists());
+    let errors: Vec<&str> = stderr
+        .lines()
+        .filter(|l| l.trim_start().starts_with("error:"))
+        .collect();
+    assert!(errors.is_empty(), "error lines on success: {errors:?}");
+}
+
+/// Without a display the app says so in one line, names the headless
+/// commands and exits non-zero, without winit's source path in the registry.
+#[test]
+fn gui_without_a_display_says_so_and_names_the_headless_commands() {
+    for args in [&["gui", "--frames", "2"][..], &[][..]] {
+        let out = bin()
+            .args(args)
+            .env_remove("DISPLAY")
+            .env_remove("WAYLAND_DISPLAY")
+            .env_remove("WAYLAND_SOCKET")
+            .output()
+            .expect("binary runs");
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{args:?} succeeded: {stderr}");
+        assert!(!stderr.contains("panicked"), "{stderr}");
+        assert_eq!(stderr.trim_end().lines().count(), 1, "one line: {stderr}");
+        for needle in [
+            "no display found",
+            "neither DISPLAY nor WAYLAND_DISPLAY",
+            "compliance-display experiment fig7 --out out",
+            "compliance-display render ",
+        ] {
+            assert!(stderr.contains(needle), "expected '{needle}' in: {stderr}");
+        }
+        for path in [".cargo", "registry", "winit-", ".rs:"] {
+            assert!(!stderr.contains(path), "'{path}' in: {stderr}");
+        }
+    }
+}

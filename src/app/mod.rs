@@ -7,6 +7,7 @@
 //! the measured frame rate and exits.
 
 mod colour_target;
+mod display;
 mod editors;
 mod field_map;
 mod gpu;
@@ -35,7 +36,7 @@ use compliance_sim::{Scenario, Snapshot};
 use winit::application::ApplicationHandler;
 use winit::dpi::PhysicalSize;
 use winit::event::WindowEvent;
-use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
+use winit::event_loop::{ActiveEventLoop, ControlFlow};
 use winit::window::{Window, WindowId};
 
 use colour_target::ColourTarget;
@@ -94,8 +95,7 @@ pub fn run(opts: GuiOptions) -> Result<()> {
     if opts.frames == Some(0) {
         anyhow::bail!("--frames must be at least 1");
     }
-    let event_loop = EventLoop::new()
-        .context("cannot connect to the display (is DISPLAY or WAYLAND_DISPLAY set?)")?;
+    let event_loop = display::event_loop()?;
     event_loop.set_control_flow(ControlFlow::Poll);
     let mut app = App::new(opts, Model::new(scenario, &source));
     event_loop
@@ -211,7 +211,8 @@ impl App {
             window.theme(),
             Some(max_side),
         );
-        let mut painter = UiPainter::from_env(&gpu.device, gpu.presenter.format())?;
+        let mut painter =
+            UiPainter::for_adapter(&gpu.adapter, &gpu.device, gpu.presenter.format())?;
         let viewport = Viewport::new(
             &gpu.device,
             &gpu.queue,
