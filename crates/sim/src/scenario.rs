@@ -16,6 +16,22 @@ use crate::kinematics::{Geometry, GeometryParams, Hand};
 use crate::operator::{Motion, OperatorParams};
 use crate::pneumatics::CylinderParams;
 
+/// Largest scenario file accepted (bytes): a real one is a few kB; a 50 MB
+/// description took minutes to parse.
+pub const MAX_SCENARIO_BYTES: usize = 1 << 20;
+/// Longest key or reason an error message echoes (characters).
+pub const MAX_ECHO_CHARS: usize = 400;
+
+/// `text` cut to [`MAX_ECHO_CHARS`] characters (with "..." when cut).
+fn clip(text: &str) -> String {
+    if text.chars().count() <= MAX_ECHO_CHARS {
+        text.to_string()
+    } else {
+        let cut: String = text.chars().take(MAX_ECHO_CHARS).collect();
+        format!("{cut}...")
+    }
+}
+
 /// Longest scenario `name` accepted (characters).
 pub const MAX_NAME_LEN: usize = 64;
 
@@ -427,9 +443,21 @@ impl Scenario {
         Self::from_path(path)
     }
 
-    /// Loads a TOML file.
+    /// Loads a TOML file (at most [`MAX_SCENARIO_BYTES`]).
     pub fn from_path(path: &Path) -> Result<Self, ScenarioError> {
         let file = path.display().to_string();
+        if let Ok(meta) = std::fs::metadata(path)
+            && meta.len() > MAX_SCENARIO_BYTES as u64
+        {
+            return Err(ScenarioError {
+                file,
+                key: "-".into(),
+                reason: format!(
+                    "{} bytes: a scenario file may hold at most {MAX_SCENARIO_BYTES} bytes",
+                    meta.len()
+                ),
+            });
+        }
         let text = std::fs::read_to_string(path).map_err(|e| ScenarioError {
             file: file.clone(),
             key: "-".into(),
@@ -440,6 +468,16 @@ impl Scenario {
 
     /// Parses and validates TOML text; `file` names it in errors.
     pub fn from_toml_str(text: &str, file: &str) -> Result<Self, ScenarioError> {
+        if text.len() > MAX_SCENARIO_BYTES {
+            return Err(ScenarioError {
+                file: file.to_string(),
+                key: "-".into(),
+                reason: format!(
+                    "{} bytes: a scenario may hold at most {MAX_SCENARIO_BYTES} bytes",
+                    text.len()
+                ),
+            });
+        }
         let parsed: ScenarioFile = toml::from_str(text).map_err(|e| parse_error(file, text, &e))?;
         Self::from_file(parsed, file)
     }
@@ -993,13 +1031,13 @@ fn parse_error(file: &str, text: &str, e: &toml::de::Error) -> ScenarioError {
             (None, true) => format!("line {line_no}"),
         };
     }
-    let mut reason = message.trim().to_string();
+    let mut reason = clip(message.trim());
     if let Some(suggestion) = suggest_unknown(&message) {
         reason.push_str(&format!("; did you mean `{suggestion}`?"));
     }
     ScenarioError {
         file: file.to_string(),
-        key,
+        key: clip(&key),
         reason,
     }
 }

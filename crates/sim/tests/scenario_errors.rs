@@ -216,3 +216,20 @@ fn settling_must_leave_something_to_measure() {
     let ok = edited("settle_s = 5.0", "settle_s = 99.0");
     Scenario::from_toml_str(&ok, "test.toml").expect("99 s of settling in a 100 s run");
 }
+
+#[test]
+fn huge_inputs_are_refused_quickly_with_short_messages() {
+    let big = format!(
+        "{}\n# {}\n",
+        fig7_text(),
+        "x".repeat(compliance_sim::scenario::MAX_SCENARIO_BYTES)
+    );
+    let t = std::time::Instant::now();
+    let e = err_of(&big);
+    assert!(e.reason.contains("at most"), "{e}");
+    assert!(t.elapsed().as_secs_f64() < 1.0);
+    // A 1 MB-long unknown key: named, but not echoed whole.
+    let key = "k".repeat(500_000);
+    let e = err_of(&format!("{}\n[plant]\n{key} = 1.0\n", fig7_text()));
+    assert!(e.to_string().len() < 1000, "{} bytes of message", e.to_string().len());
+}
