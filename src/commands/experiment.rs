@@ -7,7 +7,9 @@ use anyhow::{Context, Result};
 use compliance_sim::Scenario;
 use compliance_sim::experiment;
 
-use crate::output::{AtomicFile, ensure_dir, write_atomic};
+use std::io::Write;
+
+use crate::output::{AtomicFile, ensure_dir};
 
 /// Exit status of an `experiment` whose run was not valid (diverged, stuck
 /// at its limits, oscillating, frozen): the CSV and figure are written for
@@ -69,12 +71,21 @@ pub fn run(scenario_arg: &str, out: &Path, identified: bool) -> Result<()> {
     let wall = started.elapsed();
     let csv_path = out.join(format!("{}.csv", scenario.name));
     let png_path = out.join(format!("{}.png", scenario.name));
+    // The output set lands together: both files are written to temporary
+    // files first and renamed into place only when both succeeded.
+    for path in [&csv_path, &png_path] {
+        crate::output::refuse_overwriting_input(scenario_arg, path)?;
+    }
     let mut csv = AtomicFile::create(&csv_path)?;
     crate::output::csv::write_samples(csv.writer(), &run.samples)
         .with_context(|| format!("{}: write failed", csv_path.display()))?;
+    let png_bytes = crate::output::plot::experiment_png(&run, 1200, 1000)?;
+    let mut png = AtomicFile::create(&png_path)?;
+    png.writer()
+        .write_all(&png_bytes)
+        .with_context(|| format!("{}: write failed", png_path.display()))?;
     csv.commit()?;
-    let png = crate::output::plot::experiment_png(&run, 1200, 1000)?;
-    write_atomic(&png_path, &png)?;
+    png.commit()?;
     let m = run.metrics;
     let axis = scenario.displayed_axis.name();
     println!("scenario            {}", scenario.name);

@@ -247,6 +247,7 @@ impl Plan {
         check_fps(args.fps)?;
         check_size(args.size)?;
         let format = Format::from_path(&args.out)?;
+        crate::output::refuse_overwriting_input(&args.scenario, &args.out)?;
         let scenario = Scenario::load(&args.scenario)?;
         let duration_s = match args.duration_s {
             Some(d) => {

@@ -40,6 +40,7 @@ pub fn run(
     {
         bail!("{}: --out must end in .png", out.display());
     }
+    crate::output::refuse_overwriting_input(scenario, out)?;
     let scenario = Scenario::load(scenario)?;
     let gpu = open_gpu()?;
     let mut renderer = gpu.renderer(sample_count(&gpu))?;

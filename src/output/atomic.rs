@@ -86,3 +86,43 @@ pub fn ensure_dir(dir: &Path) -> Result<()> {
     std::fs::create_dir_all(dir)
         .with_context(|| format!("{}: cannot create output folder", dir.display()))
 }
+
+/// Refuses to write `out` when it is the scenario file `input` (a path, not
+/// a built-in name): `record --scenario s.gif --out s.gif` would replace the
+/// scenario with the recording.
+pub fn refuse_overwriting_input(input: &str, out: &Path) -> Result<()> {
+    let input_path = Path::new(input);
+    if !input_path.exists() {
+        return Ok(());
+    }
+    let same = match (input_path.canonicalize(), out.canonicalize()) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => false,
+    };
+    if same {
+        anyhow::bail!(
+            "{}: the output would overwrite the scenario file it was made from; choose another --out",
+            out.display()
+        );
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod guard_tests {
+    use super::*;
+
+    #[test]
+    fn the_input_is_never_the_output() {
+        let dir = tempfile::tempdir().unwrap();
+        let s = dir.path().join("s.gif");
+        std::fs::write(&s, "name = \"s\"").unwrap();
+        let err = refuse_overwriting_input(s.to_str().unwrap(), &s).unwrap_err();
+        assert!(err.to_string().contains("overwrite the scenario"), "{err}");
+        // The same file reached by another path.
+        let other = dir.path().join(".").join("s.gif");
+        assert!(refuse_overwriting_input(s.to_str().unwrap(), &other).is_err());
+        assert!(refuse_overwriting_input(s.to_str().unwrap(), &dir.path().join("t.gif")).is_ok());
+        assert!(refuse_overwriting_input("fig7", &s).is_ok());
+    }
+}

@@ -9,4 +9,4 @@ pub mod csv;
 pub mod plot;
 pub mod record;
 
-pub use atomic::{AtomicFile, ensure_dir, write_atomic};
+pub use atomic::{AtomicFile, ensure_dir, refuse_overwriting_input, write_atomic};

@@ -231,5 +231,9 @@ fn huge_inputs_are_refused_quickly_with_short_messages() {
     // A 1 MB-long unknown key: named, but not echoed whole.
     let key = "k".repeat(500_000);
     let e = err_of(&format!("{}\n[plant]\n{key} = 1.0\n", fig7_text()));
-    assert!(e.to_string().len() < 1000, "{} bytes of message", e.to_string().len());
+    assert!(
+        e.to_string().len() < 1000,
+        "{} bytes of message",
+        e.to_string().len()
+    );
 }
