@@ -9,6 +9,7 @@ use compliance_sim::experiment;
 
 use std::io::Write;
 
+use crate::output::csv::CsvSink;
 use crate::output::{AtomicFile, ensure_dir};
 
 /// Exit status of an `experiment` whose run was not valid (diverged, stuck
@@ -49,6 +50,20 @@ fn num(value: f64, decimals: usize, unit: &str, why_missing: &str) -> String {
     }
 }
 
+/// A progress bar over the simulated seconds, shown on runs longer than
+/// ten minutes of simulated time (hidden otherwise and when not a terminal).
+fn progress(duration_s: f64) -> indicatif::ProgressBar {
+    if duration_s < 600.0 {
+        return indicatif::ProgressBar::hidden();
+    }
+    let bar = indicatif::ProgressBar::new(duration_s as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("simulating {bar:30} {pos}/{len} s  eta {eta}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    bar
+}
+
 /// Runs `scenario_arg` and writes `<out>/<name>.csv` and `<out>/<name>.png`.
 pub fn run(scenario_arg: &str, out: &Path, identified: bool) -> Result<()> {
     let mut scenario = Scenario::load(scenario_arg)?;
@@ -66,20 +81,35 @@ pub fn run(scenario_arg: &str, out: &Path, identified: bool) -> Result<()> {
         scenario.name = format!("{}-identified", scenario.name);
     }
     ensure_dir(out)?;
-    let started = Instant::now();
-    let run = experiment::run(&scenario);
-    let wall = started.elapsed();
     let csv_path = out.join(format!("{}.csv", scenario.name));
     let png_path = out.join(format!("{}.png", scenario.name));
-    // The output set lands together: both files are written to temporary
-    // files first and renamed into place only when both succeeded.
     for path in [&csv_path, &png_path] {
         crate::output::refuse_overwriting_input(scenario_arg, path)?;
     }
+    // The output set lands together: both files are written to temporary
+    // files first and renamed into place only when both succeeded. Samples
+    // stream into the CSV as they are made, so memory stays flat however
+    // long the run.
+    let started = Instant::now();
     let mut csv = AtomicFile::create(&csv_path)?;
-    crate::output::csv::write_samples(csv.writer(), &run.samples)
+    let mut sink = CsvSink::new(std::io::BufWriter::new(csv.writer()))?;
+    let bar = progress(scenario.duration_s);
+    let period_s = scenario.control.sample_period_s;
+    let mut ticks = 0u64;
+    let streamed = experiment::run_streaming(&scenario, |s| {
+        ticks += 1;
+        if ticks % 1000 == 0 {
+            bar.set_position((ticks as f64 * period_s) as u64);
+        }
+        sink.push(s)
+    })
+    .with_context(|| format!("{}: write failed", csv_path.display()))?;
+    sink.finish()
         .with_context(|| format!("{}: write failed", csv_path.display()))?;
-    let png_bytes = crate::output::plot::experiment_png(&run, 1200, 1000)?;
+    bar.finish_and_clear();
+    let wall = started.elapsed();
+    let run = &streamed.plot;
+    let png_bytes = crate::output::plot::experiment_png(run, 1200, 1000)?;
     let mut png = AtomicFile::create(&png_path)?;
     png.writer()
         .write_all(&png_bytes)

@@ -22,12 +22,27 @@ pub const HEADERS: [&str; 16] = [
     "k_realized_est_n_per_mm",
 ];
 
-/// Writes samples as CSV into `w` (one row per control tick).
-pub fn write_samples<W: std::io::Write>(w: W, samples: &[Sample]) -> anyhow::Result<()> {
-    let mut out = csv::Writer::from_writer(w);
-    out.write_record(HEADERS)?;
-    let mut row: Vec<String> = Vec::with_capacity(HEADERS.len());
-    for s in samples {
+/// A CSV being written one row at a time (a long run streams its samples
+/// here instead of holding them).
+pub struct CsvSink<W: std::io::Write> {
+    out: csv::Writer<W>,
+    row: Vec<String>,
+}
+
+impl<W: std::io::Write> CsvSink<W> {
+    /// Starts the CSV in `w` with its header row.
+    pub fn new(w: W) -> anyhow::Result<Self> {
+        let mut out = csv::Writer::from_writer(w);
+        out.write_record(HEADERS)?;
+        Ok(Self {
+            out,
+            row: Vec::with_capacity(HEADERS.len()),
+        })
+    }
+
+    /// Appends one sample's row.
+    pub fn push(&mut self, s: &Sample) -> anyhow::Result<()> {
+        let row = &mut self.row;
         row.clear();
         row.push(format!("{:.3}", s.t_s));
         for k in 0..3 {
@@ -50,8 +65,22 @@ pub fn write_samples<W: std::io::Write>(w: W, samples: &[Sample]) -> anyhow::Res
                 "NaN".into()
             });
         }
-        out.write_record(&row)?;
+        self.out.write_record(&*row)?;
+        Ok(())
     }
-    out.flush()?;
-    Ok(())
+
+    /// Flushes what is buffered.
+    pub fn finish(mut self) -> anyhow::Result<()> {
+        self.out.flush()?;
+        Ok(())
+    }
+}
+
+/// Writes samples as CSV into `w` (one row per control tick).
+pub fn write_samples<W: std::io::Write>(w: W, samples: &[Sample]) -> anyhow::Result<()> {
+    let mut sink = CsvSink::new(w)?;
+    for s in samples {
+        sink.push(s)?;
+    }
+    sink.finish()
 }

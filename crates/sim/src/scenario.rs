@@ -16,6 +16,9 @@ use crate::kinematics::{Geometry, GeometryParams, Hand};
 use crate::operator::{Motion, OperatorParams};
 use crate::pneumatics::CylinderParams;
 
+/// Longest simulated run accepted (s): `experiment` streams its samples, so
+/// memory stays flat, but its CSV grows by 16 MB per 1000 s.
+pub const MAX_DURATION_S: f64 = 1e5;
 /// Largest scenario file accepted (bytes): a real one is a few kB; a 50 MB
 /// description took minutes to parse.
 pub const MAX_SCENARIO_BYTES: usize = 1 << 20;
@@ -487,8 +490,15 @@ impl Scenario {
         let v = Validator { file };
         check_name(&v, &f.name)?;
         v.pos("duration_s", f.duration_s)?;
-        if f.duration_s > 1e6 {
-            return Err(v.err("duration_s", "longer than 1e6 s"));
+        if f.duration_s > MAX_DURATION_S {
+            return Err(v.err(
+                "duration_s",
+                &format!(
+                    "{} s is longer than the {MAX_DURATION_S} s limit (about 15 min of \
+                     computing and a 1.6 GB CSV)",
+                    f.duration_s
+                ),
+            ));
         }
 
         let e = &f.experiment;

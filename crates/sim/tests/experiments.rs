@@ -103,3 +103,35 @@ fn same_scenario_and_seed_give_bit_identical_samples() {
             .any(|(x, y)| x.force_est_n != y.force_est_n)
     );
 }
+
+#[test]
+fn streamed_runs_measure_what_kept_runs_do_and_thin_only_the_figure() {
+    use compliance_sim::experiment::{MAX_PLOT_SAMPLES, run_streaming};
+    let mut s = Scenario::load("fig7").expect("fig7");
+    s.duration_s = 300.0; // 30 001 samples: the figure keeps every 2nd
+    let kept = run(&s);
+    let mut streamed_rows = 0usize;
+    let mut last_t = -1.0;
+    let streamed = run_streaming(&s, |x| {
+        assert!(x.t_s > last_t, "samples in time order");
+        last_t = x.t_s;
+        streamed_rows += 1;
+        Ok::<(), ()>(())
+    })
+    .expect("no sink error");
+    assert_eq!(streamed_rows, kept.samples.len());
+    assert_eq!(streamed.metrics, kept.metrics, "same bits either way");
+    assert_eq!(streamed.problems, kept.problems);
+    assert!(streamed.plot.samples.len() <= MAX_PLOT_SAMPLES);
+    assert_eq!(streamed.plot.samples.len(), kept.samples.len().div_ceil(2));
+    assert_eq!(streamed.plot.samples[1].t_s, kept.samples[2].t_s);
+    assert_eq!(streamed.plot.samples[1].pose, kept.samples[2].pose);
+    // A sink error stops the run at once.
+    let mut n = 0;
+    let stopped = run_streaming(&s, |_| {
+        n += 1;
+        if n == 10 { Err("disk full") } else { Ok(()) }
+    });
+    assert_eq!(stopped.err(), Some("disk full"));
+    assert_eq!(n, 10);
+}
