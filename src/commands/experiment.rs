@@ -98,7 +98,7 @@ pub fn run(scenario_arg: &str, out: &Path, identified: bool) -> Result<()> {
     let mut ticks = 0u64;
     let streamed = experiment::run_streaming(&scenario, |s| {
         ticks += 1;
-        if ticks % 1000 == 0 {
+        if ticks.is_multiple_of(1000) {
             bar.set_position((ticks as f64 * period_s) as u64);
         }
         sink.push(s)

@@ -70,7 +70,7 @@ pub fn run_streaming<E>(
     let mut take = |k: usize, s: Sample| -> Result<(), E> {
         each(&s)?;
         acc.push(&s);
-        if k % stride == 0 {
+        if k.is_multiple_of(stride) {
             plot.push(s);
         }
         Ok(())

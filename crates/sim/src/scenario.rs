@@ -1128,10 +1128,10 @@ mod tests {
                             }
                         })
                         .collect();
-                    if let Err(e) = toml::from_str::<ScenarioFile>(&edited.join("\n")) {
-                        if e.message().contains("unknown field") {
-                            found.push((key.to_string(), typo, e.message().to_string()));
-                        }
+                    if let Err(e) = toml::from_str::<ScenarioFile>(&edited.join("\n"))
+                        && e.message().contains("unknown field")
+                    {
+                        found.push((key.to_string(), typo, e.message().to_string()));
                     }
                 }
             }
