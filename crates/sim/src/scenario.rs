@@ -946,33 +946,19 @@ fn parse_error(file: &str, text: &str, e: &toml::de::Error) -> ScenarioError {
     }
 }
 
-/// From serde's "unknown field `x`, expected one of `a`, `b`" picks the closest.
+/// From serde's "unknown field `x`, expected one of `a`, `b`" picks the
+/// closest (Levenshtein distance; the alphabetically first on a tie), if it
+/// is close enough.
 fn suggest_unknown(message: &str) -> Option<String> {
     let unknown = message.split("unknown field `").nth(1)?.split('`').next()?;
     let expected = message.split("expected").nth(1)?;
     let candidates: Vec<&str> = expected.split('`').skip(1).step_by(2).collect();
     candidates
         .into_iter()
-        .map(|c| (edit_distance(unknown, c), c))
+        .map(|c| (strsim::levenshtein(unknown, c), c))
         .min()
         .filter(|(d, c)| *d <= c.len().max(unknown.len()) / 2 + 1)
         .map(|(_, c)| c.to_string())
-}
-
-/// Levenshtein distance.
-fn edit_distance(a: &str, b: &str) -> usize {
-    let a: Vec<char> = a.chars().collect();
-    let b: Vec<char> = b.chars().collect();
-    let mut prev: Vec<usize> = (0..=b.len()).collect();
-    for i in 1..=a.len() {
-        let mut cur = vec![i; b.len() + 1];
-        for j in 1..=b.len() {
-            let cost = usize::from(a[i - 1] != b[j - 1]);
-            cur[j] = (prev[j] + 1).min(cur[j - 1] + 1).min(prev[j - 1] + cost);
-        }
-        prev = cur;
-    }
-    prev[b.len()]
 }
 
 #[cfg(test)]
@@ -986,9 +972,110 @@ mod tests {
         }
     }
 
+    /// serde's message for each key of each built-in scenario with a few
+    /// typos (a character dropped, doubled, swapped with the next, replaced,
+    /// appended): `(key, typo, message)`.
+    fn typo_messages() -> Vec<(String, String, String)> {
+        let typos = |k: &str| -> Vec<String> {
+            let c: Vec<char> = k.chars().collect();
+            let n = c.len();
+            let s = |v: Vec<char>| v.into_iter().collect::<String>();
+            let mut out = vec![
+                s(c[..n - 1].to_vec()),
+                s([&c[..1], &c[..]].concat()),
+                format!("{k}x"),
+            ];
+            if n >= 2 {
+                let mut w = c.clone();
+                w.swap(n / 2 - 1, n / 2);
+                out.push(s(w));
+                let mut r = c.clone();
+                r[n / 2] = 'q';
+                out.push(s(r));
+            }
+            out
+        };
+        let mut found = Vec::new();
+        for (_, text) in BUILT_INS {
+            let lines: Vec<&str> = text.lines().collect();
+            for (i, line) in lines.iter().enumerate() {
+                let t = line.trim();
+                let key = if t.starts_with('#') || t.is_empty() {
+                    continue;
+                } else if t.starts_with('[') {
+                    t.trim_matches(|c| c == '[' || c == ']').rsplit('.').next()
+                } else {
+                    t.split('=').next().map(str::trim)
+                };
+                let Some(key) = key.filter(|k| !k.is_empty()) else {
+                    continue;
+                };
+                for typo in typos(key) {
+                    let edited: Vec<String> = lines
+                        .iter()
+                        .enumerate()
+                        .map(|(j, l)| {
+                            if j == i {
+                                l.replacen(key, &typo, 1)
+                            } else {
+                                l.to_string()
+                            }
+                        })
+                        .collect();
+                    if let Err(e) = toml::from_str::<ScenarioFile>(&edited.join("\n"))
+                        && e.message().contains("unknown field")
+                    {
+                        found.push((key.to_string(), typo, e.message().to_string()));
+                    }
+                }
+            }
+        }
+        found
+    }
+
+    /// Parses `text` and returns the suggestion for its unknown key.
+    fn suggestion_for(text: &str) -> Option<String> {
+        let e = toml::from_str::<ScenarioFile>(text).expect_err(text);
+        suggest_unknown(e.message())
+    }
+
     #[test]
-    fn edit_distance_works() {
-        assert_eq!(edit_distance("mass_kgg", "mass_kg"), 1);
-        assert_eq!(edit_distance("", "abc"), 3);
+    fn unknown_keys_get_the_key_they_are_a_typo_of() {
+        // Checked before strsim replaced the hand-written Levenshtein
+        // distance: both gave the same suggestion for all 884 typos.
+        let messages = typo_messages();
+        assert!(messages.len() > 800, "{} typos", messages.len());
+        let wrong: Vec<String> = messages
+            .iter()
+            .filter(|(key, _, m)| suggest_unknown(m).as_deref() != Some(key.as_str()))
+            .map(|(key, typo, m)| format!("{typo} ({key}): {:?}", suggest_unknown(m)))
+            .collect();
+        assert!(wrong.is_empty(), "{wrong:#?}");
+    }
+
+    #[test]
+    fn hand_picked_suggestions() {
+        let fig7 = BUILT_INS[0].1;
+        let cases = [
+            ("mass_kg = 0.3", "mass_kgg = 0.3", Some("mass_kg")),
+            ("mass_kg = 0.3", "mas_kg = 0.3", Some("mass_kg")),
+            ("[sensors]", "[sensorz]", Some("sensors")),
+            ("adc_bits = 12", "adcbits = 12", Some("adc_bits")),
+            (
+                "pressure_noise_pa = 0.0",
+                "presure_noise_pa = 0.0",
+                Some("pressure_noise_pa"),
+            ),
+            ("settle_s = 5.0", "setle_time_s = 5.0", Some("settle_s")),
+            // x_, y_ and z_n_per_mm are all one edit away: the first wins.
+            ("x_n_per_mm = 0.1", "q_n_per_mm = 0.1", Some("x_n_per_mm")),
+            ("seed = 7", "random_seed = 7", None),
+            ("mass_kg = 0.3", "weight = 0.3", None),
+        ];
+        for (old, new, expected) in cases {
+            assert!(fig7.contains(old), "{old}");
+            let text = fig7.replacen(old, new, 1);
+            assert_eq!(suggestion_for(&text).as_deref(), expected, "{new}");
+        }
     }
 }
