@@ -209,7 +209,8 @@ impl App {
             window.theme(),
             Some(max_side),
         );
-        let mut painter = UiPainter::from_env(&gpu.device, gpu.presenter.format())?;
+        let mut painter =
+            UiPainter::for_adapter(&gpu.adapter, &gpu.device, gpu.presenter.format())?;
         let viewport = Viewport::new(
             &gpu.device,
             &gpu.queue,

@@ -6,14 +6,47 @@
 //! arithmetic) behind a uniform branch; Mesa's lavapipe (llvmpipe) 22.x runs both
 //! sides of such branches for every fragment, which costs ~250 ms per 1280x720
 //! frame on a 2-core machine. The lean painter draws the same meshes with at
-//! most one texture sample per fragment and is the default; `COMPLIANCE_PAINTER=egui-wgpu` selects
-//! egui-wgpu's.
+//! most one texture sample per fragment.
+//!
+//! A reason for software adapters only: on a GPU the app uses egui-wgpu's
+//! painter, which upstream maintains, and on a CPU adapter the lean one, as
+//! the presenter picks the wgpu surface on GPUs and softbuffer on CPUs
+//! ([`PainterChoice::choose`]); `COMPLIANCE_PAINTER=lean` or `egui-wgpu`
+//! overrides. (Measured again with egui-wgpu 0.37 on llvmpipe, Mesa 22.3.6,
+//! 2 cores, `gui --frames 120` at 1280x720 under Xvfb: about 22 fps with
+//! egui-wgpu's painter against 45 to 60 fps with the lean one, so less than
+//! the ~250 ms above, but still the slower one there.)
 
 use anyhow::{Result, bail};
 use egui::epaint::ImageDelta;
 use egui::{ClippedPrimitive, TextureId};
 
 use super::lean_painter::LeanPainter;
+
+/// Which painter draws the UI.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PainterChoice {
+    /// The lean painter ([`super::lean_painter`]).
+    Lean,
+    /// egui-wgpu's renderer.
+    EguiWgpu,
+}
+
+impl PainterChoice {
+    /// The painter for an adapter of type `device_type`: `env` (the value of
+    /// `COMPLIANCE_PAINTER`, `lean` or `egui-wgpu`) when set and not empty,
+    /// otherwise the lean painter on a CPU adapter (software rasterisers such
+    /// as llvmpipe) and egui-wgpu's on every other type.
+    pub fn choose(device_type: wgpu::DeviceType, env: Option<&str>) -> Result<Self> {
+        match env {
+            Some("lean") => Ok(Self::Lean),
+            Some("egui-wgpu") => Ok(Self::EguiWgpu),
+            None | Some("") if device_type == wgpu::DeviceType::Cpu => Ok(Self::Lean),
+            None | Some("") => Ok(Self::EguiWgpu),
+            Some(other) => bail!("COMPLIANCE_PAINTER={other:?}: use `lean` or `egui-wgpu`"),
+        }
+    }
+}
 
 /// Which painter to use.
 #[allow(clippy::large_enum_variant)] // one long-lived instance per window
@@ -25,20 +58,35 @@ pub enum UiPainter {
 }
 
 impl UiPainter {
-    /// The painter chosen by `COMPLIANCE_PAINTER` (`lean`, the default, or `egui-wgpu`).
-    pub fn from_env(device: &wgpu::Device, format: wgpu::TextureFormat) -> Result<Self> {
-        match std::env::var("COMPLIANCE_PAINTER").as_deref() {
-            Err(_) | Ok("") | Ok("lean") => Ok(Self::Lean(LeanPainter::new(device, format)?)),
-            Ok("egui-wgpu") => Ok(Self::EguiWgpu(egui_wgpu::Renderer::new(
+    /// The painter for `adapter` ([`PainterChoice::choose`], reading
+    /// `COMPLIANCE_PAINTER`), drawing into `format`.
+    pub fn for_adapter(
+        adapter: &wgpu::Adapter,
+        device: &wgpu::Device,
+        format: wgpu::TextureFormat,
+    ) -> Result<Self> {
+        let env = std::env::var("COMPLIANCE_PAINTER").ok();
+        let choice = PainterChoice::choose(adapter.get_info().device_type, env.as_deref())?;
+        Self::new(choice, device, format)
+    }
+
+    /// The painter `choice`, drawing into `format`.
+    pub fn new(
+        choice: PainterChoice,
+        device: &wgpu::Device,
+        format: wgpu::TextureFormat,
+    ) -> Result<Self> {
+        Ok(match choice {
+            PainterChoice::Lean => Self::Lean(LeanPainter::new(device, format)?),
+            PainterChoice::EguiWgpu => Self::EguiWgpu(egui_wgpu::Renderer::new(
                 device,
                 format,
                 egui_wgpu::RendererOptions {
                     dithering: false,
                     ..Default::default()
                 },
-            ))),
-            Ok(other) => bail!("COMPLIANCE_PAINTER={other:?}: use `lean` or `egui-wgpu`"),
-        }
+            )),
+        })
     }
 
     /// Short name for the status line.
@@ -167,5 +215,31 @@ impl UiPainter {
                 r.render(&mut pass.forget_lifetime(), jobs, &screen);
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::PainterChoice::{self, EguiWgpu, Lean};
+    use wgpu::DeviceType::*;
+
+    #[test]
+    fn the_painter_follows_the_adapter_type_unless_overridden() {
+        let choose = |t, env| PainterChoice::choose(t, env).unwrap();
+        for unset in [None, Some("")] {
+            assert_eq!(choose(Cpu, unset), Lean);
+            for gpu in [DiscreteGpu, IntegratedGpu, VirtualGpu, Other] {
+                assert_eq!(choose(gpu, unset), EguiWgpu, "{gpu:?}");
+            }
+        }
+        for t in [Cpu, DiscreteGpu, IntegratedGpu, VirtualGpu, Other] {
+            assert_eq!(choose(t, Some("lean")), Lean, "{t:?}");
+            assert_eq!(choose(t, Some("egui-wgpu")), EguiWgpu, "{t:?}");
+        }
+        let err = PainterChoice::choose(DiscreteGpu, Some("egui")).unwrap_err();
+        assert!(
+            err.to_string().contains("use `lean` or `egui-wgpu`"),
+            "{err}"
+        );
     }
 }
