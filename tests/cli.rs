@@ -397,3 +397,39 @@ fn gui_without_a_display_says_so_and_names_the_headless_commands() {
         }
     }
 }
+
+#[test]
+fn non_physical_identification_is_refused() {
+    // fig7-mismatch with a friction smoothing speed of 0.1 mm/s: the fit's
+    // viscosity comes out negative (about -16 N s/m).
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenarios/fig7-mismatch.toml"),
+    )
+    .unwrap()
+    .replacen(
+        "friction_velocity_scale_mm_per_s = 0.5",
+        "friction_velocity_scale_mm_per_s = 0.1",
+        1,
+    )
+    .replacen("name = \"fig7-mismatch\"", "name = \"fv01\"", 1);
+    let path = dir.path().join("fv01.toml");
+    std::fs::write(&path, text).unwrap();
+    let p = path.to_str().unwrap();
+    fails_with(
+        &["identify", "--scenario", p],
+        &["not a physical model", "viscosity"],
+    );
+    let out = dir.path().join("out");
+    fails_with(
+        &[
+            "experiment",
+            p,
+            "--identified",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        &["--identified", "not a physical model"],
+    );
+    assert!(files_in(&out).is_empty(), "{:?}", files_in(&out));
+}

@@ -77,6 +77,11 @@ pub fn run(scenario_arg: &str, out: &Path, identified: bool) -> Result<()> {
             fit.pressure_time_constant_s * 1e3,
             fit.pressure_gain_pa_per_v * 1e-3
         );
+        if let Some(why) = fit.non_physical(&scenario.nominal) {
+            anyhow::bail!(
+                "--identified: the fit is not a physical model, so the run would mean nothing: {why}"
+            );
+        }
         scenario.nominal = fit.as_nominal(&scenario.nominal);
         scenario.name = format!("{}-identified", scenario.name);
     }

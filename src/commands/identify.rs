@@ -55,6 +55,8 @@ pub fn run(scenario: &str) -> Result<()> {
         n.velocity_coefficient_pa_s_per_m * 1e-3,
     );
     println!("force-fit residual RMS: {:.4} N", fit.force_fit_rms_n);
-    println!("note: the fitted mass includes the platform's inertia reflected onto each rod");
+    if let Some(why) = fit.non_physical(&s.nominal) {
+        anyhow::bail!("the fit is not a physical model, so it is not to be used: {why}");
+    }
     Ok(())
 }

@@ -122,6 +122,31 @@ pub fn run(scenario: &str, out: &Path, coupling_n_per_mm: f64) -> Result<()> {
         );
     }
     println!("wrote {} and {}", csv_path.display(), png_path.display());
+    let disagreements: Vec<String> = checks
+        .iter()
+        .filter(|(_, predicted_stable, peak)| (*peak < 0.01) != *predicted_stable)
+        .map(|(k, predicted_stable, _)| {
+            format!(
+                "K = {k:.4} N/mm predicted {} but simulated {}",
+                if *predicted_stable {
+                    "stable"
+                } else {
+                    "unstable"
+                },
+                if *predicted_stable {
+                    "oscillating"
+                } else {
+                    "at rest"
+                }
+            )
+        })
+        .collect();
+    if !disagreements.is_empty() {
+        bail!(
+            "the nonlinear simulation disagrees with the linear prediction: {}",
+            disagreements.join("; ")
+        );
+    }
     Ok(())
 }
 

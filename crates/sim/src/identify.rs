@@ -53,6 +53,51 @@ pub struct Identified {
 }
 
 impl Identified {
+    /// Why this fit cannot be a physical model of `base`'s cylinder, if it
+    /// cannot: a mass or time constant not above zero, a negative viscosity,
+    /// friction below zero or beyond the force the cylinder can make at full
+    /// supply pressure, a non-positive gain, or a value that is not finite.
+    pub fn non_physical(&self, base: &CylinderParams) -> Option<String> {
+        let capacity_n = base.supply_pressure_pa * base.area_head_m2.max(base.area_rod_m2);
+        let values = [
+            ("mass", self.mass_kg),
+            ("viscosity", self.viscous_n_s_per_m),
+            ("friction", self.coulomb_friction_n),
+            ("T_p", self.pressure_time_constant_s),
+            ("k_p", self.pressure_gain_pa_per_v),
+            ("k_v", self.velocity_coefficient_pa_s_per_m),
+        ];
+        if let Some((name, v)) = values.iter().find(|(_, v)| !v.is_finite()) {
+            return Some(format!("the fitted {name} is not finite ({v})"));
+        }
+        if self.mass_kg <= 0.0 {
+            return Some(format!(
+                "the fitted mass {:.4} kg is not positive",
+                self.mass_kg
+            ));
+        }
+        if self.viscous_n_s_per_m < 0.0 {
+            return Some(format!(
+                "the fitted viscosity {:.3} N s/m is negative",
+                self.viscous_n_s_per_m
+            ));
+        }
+        if self.coulomb_friction_n < 0.0 || self.coulomb_friction_n > capacity_n {
+            return Some(format!(
+                "the fitted friction {:.3} N is outside 0 .. {capacity_n:.1} N (the cylinder's force at full supply)",
+                self.coulomb_friction_n
+            ));
+        }
+        if self.pressure_time_constant_s <= 0.0 || self.pressure_gain_pa_per_v <= 0.0 {
+            return Some(format!(
+                "the fitted valve (T_p {:.2} ms, k_p {:.2} kPa/V) is not a positive lag and gain",
+                self.pressure_time_constant_s * 1e3,
+                self.pressure_gain_pa_per_v * 1e-3
+            ));
+        }
+        None
+    }
+
     /// The nominal model with the fitted values (areas, limits kept from `base`).
     pub fn as_nominal(&self, base: &CylinderParams) -> CylinderParams {
         CylinderParams {
@@ -215,5 +260,52 @@ mod tests {
     fn low_pass_keeps_dc() {
         let y = low_pass(&vec![2.0; 500], 0.01);
         assert!((y[499] - 2.0).abs() < 1e-9);
+    }
+}
+
+#[cfg(test)]
+mod physical_tests {
+    use super::*;
+
+    #[test]
+    fn non_physical_fits_are_named() {
+        let base = CylinderParams::design();
+        let good = Identified {
+            mass_kg: 0.45,
+            viscous_n_s_per_m: 6.0,
+            coulomb_friction_n: 0.8,
+            pressure_time_constant_s: 0.04,
+            pressure_gain_pa_per_v: 34e3,
+            velocity_coefficient_pa_s_per_m: 4e5,
+            force_fit_rms_n: 0.01,
+            samples: 100,
+        };
+        assert_eq!(good.non_physical(&base), None);
+        let bad = |f: &dyn Fn(&mut Identified)| {
+            let mut x = good;
+            f(&mut x);
+            x.non_physical(&base)
+        };
+        assert!(bad(&|x| x.mass_kg = -1.47).unwrap().contains("mass"));
+        assert!(
+            bad(&|x| x.viscous_n_s_per_m = -17.0)
+                .unwrap()
+                .contains("viscosity")
+        );
+        assert!(
+            bad(&|x| x.coulomb_friction_n = 1e4)
+                .unwrap()
+                .contains("friction")
+        );
+        assert!(
+            bad(&|x| x.pressure_gain_pa_per_v = 0.0)
+                .unwrap()
+                .contains("k_p")
+        );
+        assert!(
+            bad(&|x| x.mass_kg = f64::NAN)
+                .unwrap()
+                .contains("not finite")
+        );
     }
 }
