@@ -16,6 +16,19 @@ use crate::kinematics::{Geometry, GeometryParams, Hand};
 use crate::operator::{Motion, OperatorParams};
 use crate::pneumatics::CylinderParams;
 
+/// The sections that are one table each (`[[stiffness.bump]]` is a list).
+const SINGLE_TABLES: [&str; 9] = [
+    "experiment",
+    "geometry",
+    "plant",
+    "nominal",
+    "sensors",
+    "control",
+    "stiffness",
+    "operator",
+    "operator.motion",
+];
+
 /// Longest simulated run accepted (s): `experiment` streams its samples, so
 /// memory stays flat, but its CSV grows by 16 MB per 1000 s.
 pub const MAX_DURATION_S: f64 = 1e5;
@@ -471,6 +484,23 @@ impl Scenario {
 
     /// Parses and validates TOML text; `file` names it in errors.
     pub fn from_toml_str(text: &str, file: &str) -> Result<Self, ScenarioError> {
+        // `[[plant]]` (an array of tables) where `[plant]` is meant gets
+        // serde's "invalid type: map, expected f64": say what it is.
+        for (i, line) in text.lines().enumerate() {
+            let t = line.trim();
+            if let Some(name) = t.strip_prefix("[[").and_then(|r| r.strip_suffix("]]")) {
+                let name = name.trim();
+                if SINGLE_TABLES.contains(&name) {
+                    return Err(ScenarioError {
+                        file: file.to_string(),
+                        key: format!("{name} (line {})", i + 1),
+                        reason: format!(
+                            "`[[{name}]]` declares a list of tables; this section is one table: write `[{name}]`"
+                        ),
+                    });
+                }
+            }
+        }
         if text.len() > MAX_SCENARIO_BYTES {
             return Err(ScenarioError {
                 file: file.to_string(),
@@ -1031,7 +1061,20 @@ fn parse_error(file: &str, text: &str, e: &toml::de::Error) -> ScenarioError {
                 .trim_matches('"')
                 .to_string()
         };
+        // A missing field is named by the message, not by the line: the
+        // span points at its table (or the whole file for a top-level one).
+        let missing = message
+            .strip_prefix("missing field `")
+            .and_then(|m| m.split('`').next())
+            .map(str::to_string);
         key = match (section, name.is_empty()) {
+            _ if missing.is_some() => {
+                let field = missing.clone().unwrap_or_default();
+                match header(line) {
+                    Some(sec) if start > 0 => format!("{sec}.{field}"),
+                    _ => field,
+                }
+            }
             (_, true) if header(line).is_some() => {
                 format!("{} (line {line_no})", header(line).unwrap_or_default())
             }

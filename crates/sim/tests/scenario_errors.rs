@@ -237,3 +237,14 @@ fn huge_inputs_are_refused_quickly_with_short_messages() {
         e.to_string().len()
     );
 }
+
+#[test]
+fn list_tables_and_missing_fields_name_the_right_key() {
+    let e = err_of(&edited("[plant]", "[[plant]]"));
+    assert!(e.key.starts_with("plant"), "{e}");
+    assert!(e.reason.contains("write `[plant]`"), "{e}");
+    let e = err_of("duration_s = 10.0\n");
+    assert_eq!(e.key, "name", "{e}");
+    // `[[stiffness.bump]]` stays a list.
+    Scenario::from_toml_str(fig7_text(), "test.toml").expect("fig7 has a bump list");
+}
