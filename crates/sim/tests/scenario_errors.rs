@@ -171,6 +171,38 @@ proptest! {
     fn loader_never_panics_on_garbage(text in "\\PC{0,200}") {
         let _ = Scenario::from_toml_str(&text, "g.toml");
     }
+
+    /// Arbitrary names: accepted only as plain file stems, otherwise refused
+    /// naming `name`, with a short message free of control characters.
+    #[test]
+    fn names_are_plain_file_stems_or_refused(name in "\\PC{0,80}") {
+        let escaped: String = name.chars().flat_map(|c| c.escape_default()).collect();
+        let text = edited("name = \"fig7\"", &format!("name = \"{escaped}\""));
+        match Scenario::from_toml_str(&text, "n.toml") {
+            Ok(s) => {
+                prop_assert!(!s.name.is_empty() && !s.name.starts_with('.'));
+                prop_assert!(s.name.chars().all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c)));
+            }
+            Err(e) => {
+                prop_assert!(e.to_string().len() < 800);
+                prop_assert!(!e.to_string().chars().any(|c| c.is_control()), "{e}");
+            }
+        }
+    }
+
+    /// Huge values of every kind: a short keyed error, never a panic.
+    #[test]
+    fn huge_inputs_give_short_messages(len in 1_000usize..200_000, which in 0usize..3) {
+        let blob = "z".repeat(len);
+        let text = match which {
+            0 => format!("{}\n[plant]\n{blob} = 1.0\n", fig7_text()),
+            1 => edited("description = \"", &format!("description = \"{blob}")),
+            _ => edited("mass_kg = 0.3", &format!("mass_kg = \"{blob}\"")),
+        };
+        if let Err(e) = Scenario::from_toml_str(&text, "h.toml") {
+            prop_assert!(e.to_string().len() < 1_000, "{} bytes", e.to_string().len());
+        }
+    }
 }
 
 #[test]
