@@ -433,3 +433,42 @@ fn non_physical_identification_is_refused() {
     );
     assert!(files_in(&out).is_empty(), "{:?}", files_in(&out));
 }
+
+/// SIGINT, SIGTERM or SIGHUP during a long experiment: a message, a non-zero
+/// exit, and nothing in the output folder (no CSV, no temporary file).
+#[cfg(unix)]
+#[test]
+fn interrupted_experiments_leave_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = fig7_variant(dir.path(), "duration_s = 100.0", "duration_s = 20000.0");
+    for signal in ["INT", "TERM", "HUP"] {
+        let out = dir.path().join(format!("out-{signal}"));
+        let child = bin()
+            .args(["experiment", scenario.to_str().unwrap(), "--out"])
+            .arg(&out)
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        // Wait for the temporary CSV (the run has started).
+        let started = std::time::Instant::now();
+        while files_in(&out).is_empty() && started.elapsed().as_secs() < 20 {
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        }
+        std::thread::sleep(std::time::Duration::from_millis(300));
+        let kill = Command::new("kill")
+            .args([&format!("-{signal}"), &child.id().to_string()])
+            .status()
+            .unwrap();
+        assert!(kill.success());
+        let o = child.wait_with_output().unwrap();
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success(), "SIG{signal}: {stderr}");
+        assert!(stderr.contains("interrupted"), "SIG{signal}: {stderr}");
+        assert!(
+            files_in(&out).is_empty(),
+            "SIG{signal} left {:?}",
+            files_in(&out)
+        );
+    }
+}

@@ -96,6 +96,7 @@ pub fn run(scenario_arg: &str, out: &Path, identified: bool) -> Result<()> {
     // stream into the CSV as they are made, so memory stays flat however
     // long the run.
     let started = Instant::now();
+    let interrupted = super::interrupt::catch_interrupts();
     let mut csv = AtomicFile::create(&csv_path)?;
     let mut sink = CsvSink::new(std::io::BufWriter::new(csv.writer()))?;
     let bar = progress(scenario.duration_s);
@@ -105,10 +106,17 @@ pub fn run(scenario_arg: &str, out: &Path, identified: bool) -> Result<()> {
         ticks += 1;
         if ticks.is_multiple_of(1000) {
             bar.set_position((ticks as f64 * period_s) as u64);
+            if super::interrupt::is_set(&interrupted) {
+                anyhow::bail!(
+                    "interrupted at t = {:.1} s; nothing written to {}",
+                    s.t_s,
+                    out.display()
+                );
+            }
         }
         sink.push(s)
-    })
-    .with_context(|| format!("{}: write failed", csv_path.display()))?;
+            .with_context(|| format!("{}: write failed", csv_path.display()))
+    })?;
     sink.finish()
         .with_context(|| format!("{}: write failed", csv_path.display()))?;
     bar.finish_and_clear();

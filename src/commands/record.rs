@@ -130,7 +130,7 @@ fn ms_per(d: Duration, n: u64) -> f64 {
 pub fn run(args: &RecordArgs) -> Result<()> {
     let started = Instant::now();
     // First, so that no Ctrl-C can leave the temporary file behind.
-    let interrupted = catch_interrupts();
+    let interrupted = super::interrupt::catch_interrupts();
     let plan = Plan::new(args)?;
     let created_frames_dir = args.frames_dir.as_ref().is_some_and(|d| !d.exists());
     if let Some(dir) = &args.frames_dir {
@@ -214,19 +214,6 @@ fn record(
     };
     report(args, plan, &done, &timing, &gpu, samples);
     Ok(())
-}
-
-/// A flag that Ctrl-C, SIGTERM and SIGHUP set (`ctrlc`'s `termination`
-/// feature catches all three).
-fn catch_interrupts() -> Arc<AtomicBool> {
-    let interrupted = Arc::new(AtomicBool::new(false));
-    let flag = interrupted.clone();
-    if let Err(e) = ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst)) {
-        log::warn!(
-            "cannot catch Ctrl-C ({e}); an interrupted recording may leave a .partial- file"
-        );
-    }
-    interrupted
 }
 
 /// The checked arguments: scenario, size, duration and frame count.
