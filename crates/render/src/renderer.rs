@@ -663,30 +663,12 @@ fn begin_scene_pass<'e>(
 
 /// The colour-map look-up texture (sRGB, so sampling returns linear colour).
 fn create_lut(device: &wgpu::Device, queue: &wgpu::Queue) -> (wgpu::Texture, wgpu::TextureView) {
-    let size = wgpu::Extent3d {
-        width: colormap::LUT_SIZE as u32,
-        height: 1,
-        depth_or_array_layers: 1,
-    };
-    let texture = device.create_texture(&wgpu::TextureDescriptor {
-        label: Some("colour map"),
-        size,
-        mip_level_count: 1,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D2,
-        format: wgpu::TextureFormat::Rgba8UnormSrgb,
-        usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
-        view_formats: &[],
-    });
-    queue.write_texture(
-        texture.as_image_copy(),
+    let texture = crate::pipelines::srgb_rgba_texture(
+        device,
+        queue,
+        "colour map",
+        (colormap::LUT_SIZE as u32, 1),
         &colormap::lut_rgba8(),
-        wgpu::TexelCopyBufferLayout {
-            offset: 0,
-            bytes_per_row: Some(4 * colormap::LUT_SIZE as u32),
-            rows_per_image: Some(1),
-        },
-        size,
     );
     let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
     (texture, view)

@@ -116,6 +116,43 @@ pub fn srgb_hex(hex: u32, alpha: f32) -> [f32; 4] {
     [ch(16), ch(8), ch(0), alpha]
 }
 
+/// A sampled `width` x `height` texture of sRGB RGBA bytes (`rgba`, rows
+/// packed), uploaded at once; sampling it returns linear colour.
+pub fn srgb_rgba_texture(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    label: &str,
+    (width, height): (u32, u32),
+    rgba: &[u8],
+) -> wgpu::Texture {
+    let size = wgpu::Extent3d {
+        width,
+        height,
+        depth_or_array_layers: 1,
+    };
+    let texture = device.create_texture(&wgpu::TextureDescriptor {
+        label: Some(label),
+        size,
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: wgpu::TextureFormat::Rgba8UnormSrgb,
+        usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+        view_formats: &[],
+    });
+    queue.write_texture(
+        texture.as_image_copy(),
+        rgba,
+        wgpu::TexelCopyBufferLayout {
+            offset: 0,
+            bytes_per_row: Some(4 * width),
+            rows_per_image: Some(height),
+        },
+        size,
+    );
+    texture
+}
+
 /// Decodes one sRGB component (0..1) to linear.
 pub fn srgb_to_linear(c: f32) -> f32 {
     if c <= 0.04045 {
