@@ -9,6 +9,8 @@ need=()
 [ -e /usr/share/vulkan/icd.d/lvp_icd.x86_64.json ] || ls /usr/share/vulkan/icd.d/lvp_icd*.json >/dev/null 2>&1 || need+=(mesa-vulkan-drivers)
 ldconfig -p 2>/dev/null | grep -q 'libvulkan.so.1' || need+=(libvulkan1)
 command -v xvfb-run >/dev/null 2>&1 || need+=(xvfb xauth)
+# The MP4 recorder pipes frames to ffmpeg: install it so that path is tested.
+command -v ffmpeg >/dev/null 2>&1 || need+=(ffmpeg)
 if [ ${#need[@]} -gt 0 ]; then
   echo "installing: ${need[*]}"
   SUDO=""
@@ -22,8 +24,8 @@ cargo fmt --all --check
 cargo clippy --workspace --all-targets --locked -- -D warnings
 python3 scripts/import-graph.py --check >/dev/null
 
-# Screenshot tests must run, not skip, here: lavapipe is installed above.
-export REQUIRE_GPU_TESTS=1
+# GPU tests fail without an adapter unless ALLOW_NO_GPU=1; lavapipe is
+# installed above, so they run here.
 cargo test --release --workspace --locked
 # Benchmarks are not run here (timings belong in `cargo bench`), but must build.
 cargo bench --workspace --no-run --locked

@@ -182,7 +182,7 @@ fn render_too_large_for_the_adapter_is_a_clean_error() {
     assert!(!stderr.contains("panicked"), "{stderr}");
     if stderr.contains("no GPU adapter") {
         assert!(
-            std::env::var("REQUIRE_GPU_TESTS").is_err(),
+            std::env::var("ALLOW_NO_GPU").is_ok_and(|v| v == "1"),
             "GPU required: {stderr}"
         );
         eprintln!("WARNING: GPU size-limit test SKIPPED: no GPU adapter");
@@ -245,7 +245,7 @@ fn views_and_cameras_are_checked_and_every_view_renders() {
         let stderr = String::from_utf8_lossy(&out.stderr);
         if stderr.contains("no GPU adapter") {
             assert!(
-                std::env::var("REQUIRE_GPU_TESTS").is_err(),
+                std::env::var("ALLOW_NO_GPU").is_ok_and(|v| v == "1"),
                 "GPU required: {stderr}"
             );
             eprintln!("WARNING: view render test SKIPPED: no GPU adapter");
@@ -353,7 +353,7 @@ fn headless_render_prints_no_error_lines() {
     let stderr = String::from_utf8_lossy(&out.stderr);
     if stderr.contains("no GPU adapter") {
         assert!(
-            std::env::var("REQUIRE_GPU_TESTS").is_err(),
+            std::env::var("ALLOW_NO_GPU").is_ok_and(|v| v == "1"),
             "GPU required: {stderr}"
         );
         eprintln!("WARNING: headless stderr test SKIPPED: no GPU adapter");

@@ -3,9 +3,9 @@
 //! ffmpeg, unwritable folders and Ctrl-C fail cleanly without leaving a file.
 //!
 //! Tests that render need a GPU adapter (Mesa's lavapipe will do). Without one
-//! they print a loud warning and pass, unless `REQUIRE_GPU_TESTS=1` (as in
-//! CI), where they fail. Argument and ffmpeg checks run before the GPU is
-//! opened, so those tests run everywhere.
+//! they fail, unless `ALLOW_NO_GPU=1` (then they print a loud warning and
+//! pass). Argument and ffmpeg checks run before the GPU is opened, so those
+//! tests run everywhere.
 
 use std::io::{BufReader, Cursor};
 use std::path::{Path, PathBuf};
@@ -62,7 +62,7 @@ fn listing(dir: &Path) -> Vec<String> {
 }
 
 /// Whether rendering works here; without a GPU adapter prints a warning (or
-/// panics when `REQUIRE_GPU_TESTS=1`).
+/// panics unless `ALLOW_NO_GPU=1`).
 fn have_gpu() -> bool {
     static GPU: OnceLock<bool> = OnceLock::new();
     *GPU.get_or_init(|| {
@@ -73,16 +73,16 @@ fn have_gpu() -> bool {
         }
         let err = String::from_utf8_lossy(&o.stderr);
         if err.contains("no GPU adapter") {
-            if std::env::var("REQUIRE_GPU_TESTS").is_ok_and(|v| v == "1") {
+            if !std::env::var("ALLOW_NO_GPU").is_ok_and(|v| v == "1") {
                 panic!(
-                    "REQUIRE_GPU_TESTS=1 but no GPU adapter could be opened:\n{}",
+                    "no GPU adapter could be opened (set ALLOW_NO_GPU=1 to skip):\n{}",
                     text(&o)
                 );
             }
             eprintln!("\n==============================================================");
             eprintln!("WARNING: record tests SKIPPED: no GPU adapter");
             eprintln!(
-                "(install mesa-vulkan-drivers for lavapipe; REQUIRE_GPU_TESTS=1 makes this fail)"
+                "(install mesa-vulkan-drivers for lavapipe; skipped only because ALLOW_NO_GPU=1)"
             );
             eprintln!("==============================================================\n");
             return false;

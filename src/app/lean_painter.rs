@@ -704,8 +704,8 @@ mod tests {
         let gpu = match compliance_render::Gpu::headless() {
             Ok(gpu) => gpu,
             Err(e) => {
-                if std::env::var("REQUIRE_GPU_TESTS").is_ok_and(|v| v == "1") {
-                    panic!("REQUIRE_GPU_TESTS=1 but no GPU adapter: {e}");
+                if !std::env::var("ALLOW_NO_GPU").is_ok_and(|v| v == "1") {
+                    panic!("no GPU adapter ({e}); set ALLOW_NO_GPU=1 to skip the GPU tests");
                 }
                 eprintln!("WARNING: lean painter GPU test SKIPPED: no adapter ({e})");
                 return;

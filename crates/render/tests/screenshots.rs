@@ -17,8 +17,8 @@
 //!   fingertip (and is gone with `--no-map`), the platform moves on screen
 //!   when its height changes, rendering is deterministic, faults show in red.
 //!
-//! Without any GPU adapter the tests print a warning and pass, unless
-//! `REQUIRE_GPU_TESTS=1` (as in CI), where they fail.
+//! Without any GPU adapter the tests fail, unless `ALLOW_NO_GPU=1` says
+//! that skipping them (with a warning) is meant.
 
 use std::path::PathBuf;
 use std::sync::OnceLock;
@@ -62,8 +62,8 @@ fn gpu() -> Option<&'static Gpu> {
     match gpu {
         Ok(gpu) => Some(gpu),
         Err(e) => {
-            if std::env::var("REQUIRE_GPU_TESTS").is_ok_and(|v| v == "1") {
-                panic!("REQUIRE_GPU_TESTS=1 but no GPU adapter could be opened: {e}");
+            if !std::env::var("ALLOW_NO_GPU").is_ok_and(|v| v == "1") {
+                panic!("no GPU adapter could be opened ({e}); set ALLOW_NO_GPU=1 to skip");
             }
             eprintln!("WARNING: screenshot tests SKIPPED: no GPU adapter ({e})");
             None
