@@ -98,6 +98,27 @@ pub fn status_lines(s: &Snapshot) -> Vec<(String, u32)> {
     ]
 }
 
+/// Where the status block (time, forces, stiffness) lies on a frame
+/// `height_px` tall: its panel's top-left and bottom-right corners (px).
+pub fn status_box_rect(s: &Snapshot, atlas: &GlyphAtlas, height_px: u32) -> ([f32; 2], [f32; 2]) {
+    let h = height_px as f32;
+    let line = atlas.line_height_px.ceil();
+    let margin = (h * 0.03).clamp(6.0, 24.0).round();
+    let pad = (line * 0.35).round();
+    let lines = status_lines(s);
+    let widest = lines
+        .iter()
+        .map(|(t, _)| atlas.measure(t))
+        .fold(0.0, f32::max);
+    (
+        [margin, margin],
+        [
+            margin + widest + 2.0 * pad,
+            margin + lines.len() as f32 * line + 2.0 * pad,
+        ],
+    )
+}
+
 /// What the HUD shows besides the colour bar and the faults.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct HudParts {
@@ -139,18 +160,8 @@ pub fn build(
     // Status block, top left.
     if parts.status_box {
         let lines = status_lines(s);
-        let widest = lines
-            .iter()
-            .map(|(t, _)| atlas.measure(t))
-            .fold(0.0, f32::max);
-        b.rect(
-            [margin, margin],
-            [
-                margin + widest + 2.0 * pad,
-                margin + lines.len() as f32 * line + 2.0 * pad,
-            ],
-            panel,
-        );
+        let (min, max) = status_box_rect(s, atlas, height);
+        b.rect(min, max, panel);
         for (i, (text, hex)) in lines.iter().enumerate() {
             b.text(
                 text,

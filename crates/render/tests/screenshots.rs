@@ -118,7 +118,33 @@ fn compare(actual: &RgbaImage, reference: &RgbaImage) -> (usize, RgbaImage) {
     (count, diff)
 }
 
-fn check_reference(name: &str, actual: &RgbaImage) {
+/// Pixels differing by more than [`CHANNEL_TOLERANCE`] inside `rect`.
+fn differing_in(actual: &RgbaImage, reference: &RgbaImage, rect: ([f32; 2], [f32; 2])) -> usize {
+    let (min, max) = rect;
+    let mut n = 0;
+    for y in (min[1].floor().max(0.0) as u32)..(max[1].ceil() as u32).min(actual.height()) {
+        for x in (min[0].floor().max(0.0) as u32)..(max[0].ceil() as u32).min(actual.width()) {
+            let (a, r) = (actual.get_pixel(x, y), reference.get_pixel(x, y));
+            if (0..4).any(|c| a[c].abs_diff(r[c]) > CHANNEL_TOLERANCE) {
+                n += 1;
+            }
+        }
+    }
+    n
+}
+
+/// The status block of `snapshot` on a `WIDTH` x `HEIGHT` frame: the
+/// numbers, where no pixel may differ (0.5 % of the frame is more than a
+/// whole line of text, so a wrong force or stiffness would pass the global
+/// tolerance).
+fn status_rect(snapshot: &Snapshot) -> ([f32; 2], [f32; 2]) {
+    let atlas =
+        compliance_render::text::GlyphAtlas::new(compliance_render::hud::text_size_px(HEIGHT))
+            .expect("font");
+    compliance_render::hud::status_box_rect(snapshot, &atlas, HEIGHT)
+}
+
+fn check_reference(name: &str, actual: &RgbaImage, status: ([f32; 2], [f32; 2])) {
     let dir = screenshots_dir();
     let reference_path = dir.join(format!("{name}.png"));
     if std::env::var("UPDATE_SCREENSHOTS").is_ok_and(|v| v == "1") {
@@ -144,6 +170,15 @@ fn check_reference(name: &str, actual: &RgbaImage) {
         actual.dimensions(),
         "{name}: reference has another size"
     );
+    let in_status = differing_in(actual, &reference, status);
+    if in_status > 0 {
+        let actual_path = dir.join(format!("{name}.actual.png"));
+        let _ = actual.save(&actual_path);
+        panic!(
+            "{name}: {in_status} pixels of the status block (its numbers) differ; see {}",
+            actual_path.display()
+        );
+    }
     let (count, diff) = compare(actual, &reference);
     let allowed = (MAX_DIFFERENT_FRACTION * (actual.width() * actual.height()) as f64) as usize;
     if count > allowed {
@@ -160,22 +195,53 @@ fn check_reference(name: &str, actual: &RgbaImage) {
 }
 
 /// The references show the product's default view (`--view iso`), relief
-/// and map inset included.
-fn reference(gpu: &Gpu, scenario: &str, t_s: f64) -> RgbaImage {
+/// and map inset included, with 4x MSAA (the GPU default) or 1x (llvmpipe's
+/// default for every command).
+fn check_scene(gpu: &Gpu, name: &str, scenario: &str, t_s: f64, samples: u32) {
     let s = snapshot(scenario, t_s);
-    render(gpu, &s, &View::Iso.camera(&s))
+    let mut renderer = gpu.renderer(samples).expect("renderer");
+    let img = gpu
+        .render_rgba(&mut renderer, &s, &View::Iso.camera(&s), WIDTH, HEIGHT)
+        .expect("render");
+    check_reference(name, &img, status_rect(&s));
 }
 
 #[test]
 fn reference_fig7_at_20_s() {
     let Some(gpu) = gpu() else { return };
-    check_reference("fig7_t20", &reference(gpu, "fig7", 20.0));
+    check_scene(gpu, "fig7_t20", "fig7", 20.0, 4);
+}
+
+#[test]
+fn reference_fig7_at_20_s_single_sampled() {
+    let Some(gpu) = gpu() else { return };
+    check_scene(gpu, "fig7_t20_1x", "fig7", 20.0, 1);
 }
 
 #[test]
 fn reference_fig8_at_30_s() {
     let Some(gpu) = gpu() else { return };
-    check_reference("fig8_t30", &reference(gpu, "fig8", 30.0));
+    check_scene(gpu, "fig8_t30", "fig8", 30.0, 4);
+}
+
+#[test]
+fn a_wrong_number_in_the_status_block_is_caught() {
+    let Some(gpu) = gpu() else { return };
+    // The reference's snapshot with the estimated force changed in its
+    // second decimal: one glyph differs, far below the global 0.5 %.
+    let s = snapshot("fig7", 20.0);
+    let mut wrong = s.clone();
+    wrong.force_est_n[2] += 0.03;
+    let reference = image::open(screenshots_dir().join("fig7_t20.png"))
+        .expect("reference")
+        .to_rgba8();
+    let img = render(gpu, &wrong, &View::Iso.camera(&s));
+    let (count, _) = compare(&img, &reference);
+    assert!(
+        count <= (MAX_DIFFERENT_FRACTION * (WIDTH * HEIGHT) as f64) as usize,
+        "the global tolerance alone would catch it ({count} px): the check below proves nothing"
+    );
+    assert!(differing_in(&img, &reference, status_rect(&s)) > 0);
 }
 
 fn luminance(p: &Rgba<u8>) -> f64 {
