@@ -498,3 +498,48 @@ fn interrupted_by(signal: &str) {
         listing(dir.path())
     );
 }
+
+/// Frame k of a recording is the frame `render --time k/fps` draws, pixel
+/// for pixel (the README's claim), in every view.
+#[test]
+fn recorded_frames_are_the_rendered_frames() {
+    if !have_gpu() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    for view in ["iso", "contact"] {
+        let frames = dir.path().join(format!("frames-{view}"));
+        let o = record(
+            &dir.path().join(format!("{view}.png")),
+            &["--frames", frames.to_str().unwrap(), "--view", view],
+        );
+        assert!(o.status.success(), "{}", text(&o));
+        for (k, t) in [(0, "0"), (3, "0.6")] {
+            let rendered = dir.path().join(format!("render-{view}-{k}.png"));
+            let r = Command::new(BIN)
+                .args([
+                    "render",
+                    "--scenario",
+                    "explore",
+                    "--size",
+                    "64x36",
+                    "--time",
+                    t,
+                ])
+                .args(["--view", view, "--out"])
+                .arg(&rendered)
+                .output()
+                .unwrap();
+            assert!(r.status.success(), "{}", text(&r));
+            let a = image::open(frames.join(format!("frame_{k:05}.png")))
+                .unwrap()
+                .to_rgba8();
+            let b = image::open(&rendered).unwrap().to_rgba8();
+            assert_eq!(a.dimensions(), b.dimensions());
+            assert!(
+                a.as_raw() == b.as_raw(),
+                "{view}: frame {k} differs from render --time {t}"
+            );
+        }
+    }
+}
