@@ -472,3 +472,21 @@ fn interrupted_experiments_leave_nothing() {
         );
     }
 }
+
+#[test]
+fn soak_reports_flat_memory_and_its_bounds() {
+    let o = run(&["soak", "--hours", "0.05"]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success(),
+        "{stdout}{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    for line in [
+        "non-finite       none",
+        "numerical resets 0",
+        "memory (RSS)",
+    ] {
+        assert!(stdout.contains(line), "{line}: {stdout}");
+    }
+}

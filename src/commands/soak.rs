@@ -4,6 +4,9 @@ use anyhow::{Result, bail};
 use compliance_sim::soak::soak;
 use indicatif::{ProgressBar, ProgressStyle};
 
+/// Most the resident set may grow from 10 % of a soak to its end (bytes).
+const MAX_RSS_GROWTH_BYTES: u64 = 2 << 20;
+
 /// Shortest soak (simulated s).
 const MIN_SOAK_S: f64 = 10.0;
 
@@ -77,6 +80,19 @@ pub fn run(hours: f64, seed: u64) -> Result<()> {
     );
     if !report.healthy() {
         bail!("soak failed: bounds violated");
+    }
+    // Flat memory: what the run holds is fixed-size (trail, history), so
+    // from 10 % of the run to its end the resident set may grow by at most
+    // the allocator's slack.
+    if let (Some(mid), Some(end)) = (rss_mid, rss_end)
+        && end > mid + MAX_RSS_GROWTH_BYTES
+    {
+        bail!(
+            "soak failed: memory grew from {} at 10 % to {} at the end (more than {} MiB)",
+            mib(rss_mid),
+            mib(rss_end),
+            MAX_RSS_GROWTH_BYTES >> 20
+        );
     }
     Ok(())
 }
