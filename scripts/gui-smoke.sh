@@ -10,7 +10,8 @@
 # lavapipe; the app also reads the window back from the X server and fails
 # unless it shows exactly the captured frame) and the wgpu surface (the
 # default on GPUs). egui-wgpu's painter (the default on GPUs) is run once more
-# through softbuffer, with 20 frames only: on lavapipe it is slow.
+# through softbuffer, with 20 frames only: on lavapipe it is slow. The two
+# 120-frame runs must end in the same simulated state.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -68,3 +69,20 @@ for run in "softbuffer lean 120" "surface lean 120" "softbuffer egui-wgpu 20"; d
   fi
   echo "gui-smoke [$name]: OK ($png, $size bytes, $colours colours; $gif, $gif_size bytes)"
 done
+
+# The simulation does not depend on how frames reach the window: the two
+# 120-frame runs must end in the same state (the `sim:` lines: time, target,
+# fingertip, forces, and the hash of the whole history).
+a=$(grep -E '^sim: ' target/gui-smoke-softbuffer.log || true)
+b=$(grep -E '^sim: ' target/gui-smoke-surface.log || true)
+if [ -z "$a" ] || [ "$a" != "$b" ]; then
+  echo "gui-smoke: FAILED: the present paths end in different states:" >&2
+  echo "  softbuffer: $a" >&2
+  echo "  surface:    $b" >&2
+  exit 1
+fi
+grep -q 'history hash' <<<"$a" || { echo "gui-smoke: FAILED: no history hash" >&2; exit 1; }
+echo "gui-smoke: both present paths end in the same state ($(grep -o 'history hash [0-9a-f]*' <<<"$a"))"
+# ... and record the same 3D view, byte for byte.
+cmp -s target/gui-smoke-softbuffer.gif target/gui-smoke-surface.gif || { echo "gui-smoke: FAILED: the two present paths recorded different 3D views" >&2; exit 1; }
+echo "gui-smoke: both present paths recorded the same 3D view ($(stat -c %s target/gui-smoke-surface.gif) bytes)"
