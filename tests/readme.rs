@@ -1,0 +1,97 @@
+//! The README's Results table is what `experiment` prints: each number in
+//! it equals the command's, rounded to the decimals the README shows.
+
+use std::process::Command;
+
+/// The numbers in `text`, each with its count of decimals.
+fn numbers(text: &str) -> Vec<(f64, usize)> {
+    let mut out = Vec::new();
+    let mut cur = String::new();
+    for c in text.chars().chain(std::iter::once(' ')) {
+        if c.is_ascii_digit() || (c == '.' && !cur.is_empty() && !cur.contains('.')) {
+            cur.push(c);
+        } else {
+            let t = cur.trim_end_matches('.');
+            if let Ok(v) = t.parse::<f64>() {
+                let decimals = t.split_once('.').map_or(0, |(_, d)| d.len());
+                out.push((v, decimals));
+            }
+            cur.clear();
+        }
+    }
+    out
+}
+
+/// The printed numbers of `experiment ARGS` that the table shows: the two
+/// stiffness errors (%), the two force errors (N), the model range.
+fn printed(args: &[&str]) -> Vec<f64> {
+    let dir = tempfile::tempdir().unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_compliance-display"))
+        .arg("experiment")
+        .args(args)
+        .arg("--out")
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&o.stdout).to_string();
+    assert!(
+        o.status.success(),
+        "{args:?}: {stdout}{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let line = |prefix: &str| -> Vec<f64> {
+        let l = stdout
+            .lines()
+            .find(|l| l.starts_with(prefix))
+            .unwrap_or_else(|| panic!("no '{prefix}' line in {stdout}"));
+        numbers(&l[prefix.len()..])
+            .into_iter()
+            .map(|(v, _)| v)
+            .collect()
+    };
+    let mut v = line("stiffness RMS error");
+    v.extend(line("force estimate RMS"));
+    v.extend(line("K_"));
+    v
+}
+
+#[test]
+fn results_table_matches_what_experiment_prints() {
+    let readme =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
+    let rows: Vec<&str> = readme
+        .lines()
+        .filter(|l| l.starts_with("| `experiment "))
+        .collect();
+    assert!(rows.len() >= 4, "{rows:?}");
+    for row in rows {
+        let cells: Vec<&str> = row.split('|').map(str::trim).collect();
+        let command = cells[1].trim_matches('`');
+        let args: Vec<&str> = command.split_whitespace().skip(1).collect();
+        // Cells: stiffness errors (2 numbers), force errors (2 numbers and a
+        // "3-D"), model range (2 numbers).
+        let mut shown: Vec<(f64, usize)> = numbers(cells[2]);
+        shown.extend(
+            numbers(cells[3])
+                .into_iter()
+                .filter(|(v, d)| !(*v == 3.0 && *d == 0)),
+        );
+        shown.extend(numbers(cells[4]));
+        let actual = printed(&args);
+        assert_eq!(shown.len(), 6, "{row}: {shown:?}");
+        // printed: 2 stiffness, 2 force, then the range's 2 values.
+        let actual: Vec<f64> = actual
+            .iter()
+            .take(4)
+            .chain(actual.iter().skip(4).take(2))
+            .copied()
+            .collect();
+        for ((v, d), a) in shown.iter().zip(&actual) {
+            let scale = 10f64.powi(*d as i32);
+            assert!(
+                ((a * scale).round() - v * scale).abs() < 0.5,
+                "{command}: the README says {v}, experiment prints {a}"
+            );
+        }
+    }
+}
