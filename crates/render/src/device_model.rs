@@ -517,20 +517,55 @@ mod tests {
 
     #[test]
     fn visible_rod_follows_the_leg_length() {
-        let rest = snapshot(0.0);
-        let pressed = snapshot(12.0);
-        let rod_len = |s: &Snapshot, i: usize| {
-            let b = v3(s.base_joints_world_m[i]);
-            let t = v3(s.platform_joints_world_m[i]);
-            (t - b).length() - barrel_length_m(s) - BARREL_OFFSET_M
+        // The rods as `build` places them: each runs from the barrel's end
+        // (its cap) to the platform joint, so its visible length changes
+        // exactly as the joint-to-joint length does.
+        let rod_ends = |s: &Snapshot| -> Vec<(Vec3, Vec3)> {
+            build(s, &OrbitCamera::default())
+                .iter()
+                .filter(|p| {
+                    p.shape == Shape::Cylinder
+                        && (Vec3::from_slice(&p.instance.world_from_model[0][..3]).length()
+                            - ROD_RADIUS_M)
+                            .abs()
+                            < 1e-7
+                })
+                .map(end_of)
+                .collect()
         };
-        assert_eq!(barrel_length_m(&rest), barrel_length_m(&pressed));
+        let (rest, pressed) = (snapshot(0.0), snapshot(12.0));
+        let (a, b) = (rod_ends(&rest), rod_ends(&pressed));
+        assert_eq!((a.len(), b.len()), (6, 6));
+        for (s, ends) in [(&rest, &a), (&pressed, &b)] {
+            for (i, (bottom, top)) in ends.iter().enumerate() {
+                let base = v3(s.base_joints_world_m[i]);
+                let joint = v3(s.platform_joints_world_m[i]);
+                let d = (joint - base).normalize();
+                let cap = base + d * (BARREL_OFFSET_M + barrel_length_m(s) - CAP_LENGTH_M);
+                assert!(
+                    (*top - joint).length() < 1e-6,
+                    "leg {i}: rod top {top} vs joint {joint}"
+                );
+                assert!(
+                    (*bottom - cap).length() < 1e-6,
+                    "leg {i}: rod bottom {bottom} vs {cap}"
+                );
+            }
+        }
         for i in 0..6 {
-            assert!(rod_len(&pressed, i) > 0.0, "rod {i} vanished");
-            let dl = pressed.leg_displacement_m[i];
+            let leg = |s: &Snapshot| {
+                (v3(s.platform_joints_world_m[i]) - v3(s.base_joints_world_m[i])).length()
+            };
+            let visible = |e: &(Vec3, Vec3)| (e.1 - e.0).length();
+            let d_visible = visible(&b[i]) - visible(&a[i]);
             assert!(
-                (rod_len(&pressed, i) - rod_len(&rest, i) - dl).abs() < 5e-4,
-                "leg {i}"
+                (d_visible - (leg(&pressed) - leg(&rest))).abs() < 1e-6,
+                "leg {i}: the rod grew {d_visible} m, the leg {} m",
+                leg(&pressed) - leg(&rest)
+            );
+            assert!(
+                pressed.leg_displacement_m[i].abs() > 1e-5,
+                "leg {i} did not move"
             );
         }
     }
