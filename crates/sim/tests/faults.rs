@@ -45,6 +45,26 @@ fn run_bounded(sim: &mut Simulation, seconds: f64) -> Vec<Fault> {
     seen
 }
 
+/// Largest pose (mm) and force-estimate (N) difference between `a` and `b`.
+fn differences(a: &Simulation, b: &Simulation) -> (f64, f64) {
+    let pose_mm = (0..3)
+        .map(|k| (a.pose()[k] - b.pose()[k]).abs() * 1e3)
+        .fold(0.0, f64::max);
+    let force_n = (0..3)
+        .map(|k| (a.sample().force_est_n[k] - b.sample().force_est_n[k]).abs())
+        .fold(0.0, f64::max);
+    (pose_mm, force_n)
+}
+
+#[test]
+fn healthy_runs_raise_no_fault() {
+    for name in ["fig7", "fig8", "explore"] {
+        let mut sim = Simulation::new(Scenario::load(name).unwrap());
+        let seen = run_bounded(&mut sim, 30.0);
+        assert!(seen.is_empty(), "{name}: {seen:?}");
+    }
+}
+
 #[test]
 fn position_sensor_dropout_is_held_and_reported() {
     let mut sim = fig7();
@@ -78,13 +98,33 @@ fn pressure_sensor_dropout_stuck_and_noise_stay_bounded() {
     ] {
         let mut sim = fig7();
         sim.run_until(5.0);
+        let mut twin = sim.clone();
         sim.inject_sensor_fault(0, SensorKind::PressureHead, fault);
         sim.inject_sensor_fault(3, SensorKind::PressureRod, fault);
         let seen = run_bounded(&mut sim, 5.0);
+        twin.run_until(sim.time_s());
         assert!(
             seen.contains(&Fault::SensorFaultInjected { leg: 0 }),
             "{fault:?}: {seen:?}"
         );
+        let (pose_mm, force_n) = differences(&sim, &twin);
+        eprintln!(
+            "{fault:?}: pose {pose_mm:.4} mm, estimate {force_n:.4} N from the fault-free twin"
+        );
+        // Measured against the fault-free twin after 5 s (fig7 from 5 s):
+        // stuck 0.35 mm / 0.096 N, 20 kPa noise 1.26 mm / 0.26 N. A dropout
+        // (the last value held) drifts 24.6 mm / 0.78 N: the controller has
+        // no safe reaction to it yet (issue 14, faults detected from the
+        // sensors), so it is only bounded by the checks in run_bounded.
+        match fault {
+            SensorFault::Stuck => {
+                assert!(pose_mm < 0.5 && force_n < 0.15, "{pose_mm} mm {force_n} N")
+            }
+            SensorFault::Noisy(_) => {
+                assert!(pose_mm < 2.0 && force_n < 0.4, "{pose_mm} mm {force_n} N")
+            }
+            _ => {}
+        }
     }
 }
 
@@ -93,8 +133,19 @@ fn stuck_and_noisy_position_sensors_stay_bounded() {
     for fault in [SensorFault::Stuck, SensorFault::Noisy(0.5e-3)] {
         let mut sim = fig7();
         sim.run_until(5.0);
+        let mut twin = sim.clone();
         sim.inject_sensor_fault(4, SensorKind::Position, fault);
         run_bounded(&mut sim, 5.0);
+        twin.run_until(sim.time_s());
+        let (pose_mm, force_n) = differences(&sim, &twin);
+        eprintln!(
+            "{fault:?}: pose {pose_mm:.4} mm, estimate {force_n:.4} N from the fault-free twin"
+        );
+        // Measured: 0.5 mm of position noise 0.070 mm / 0.44 N. A stuck
+        // position sensor drifts 21.6 mm: no safe reaction yet (issue 14).
+        if let SensorFault::Noisy(_) = fault {
+            assert!(pose_mm < 0.15 && force_n < 0.6, "{pose_mm} mm {force_n} N");
+        }
     }
 }
 
@@ -137,8 +188,7 @@ fn end_stop_is_reported() {
     let mut sim = Simulation::new(s);
     let seen = run_bounded(&mut sim, 4.0);
     assert!(
-        seen.iter()
-            .any(|f| matches!(f, Fault::EndStop { .. } | Fault::ReferenceClamped { .. })),
+        seen.iter().any(|f| matches!(f, Fault::EndStop { .. })),
         "{seen:?}"
     );
 }
