@@ -66,6 +66,16 @@ fn progress(duration_s: f64) -> indicatif::ProgressBar {
 
 /// Runs `scenario_arg` and writes `<out>/<name>.csv` and `<out>/<name>.png`.
 pub fn run(scenario_arg: &str, out: &Path, identified: bool) -> Result<()> {
+    let scenario = load(scenario_arg, identified)?;
+    ensure_dir(out)?;
+    let (run, paths, wall) = simulate_and_write(scenario_arg, &scenario, out)?;
+    print_summary(&scenario, &run, &paths, wall);
+    verdict(&scenario, &run)
+}
+
+/// The scenario, with the identified nominal model when asked for (refused
+/// when the fit is not physical).
+fn load(scenario_arg: &str, identified: bool) -> Result<Scenario> {
     let mut scenario = Scenario::load(scenario_arg)?;
     if identified {
         let fit = compliance_sim::identify::identify(&scenario);
@@ -85,7 +95,21 @@ pub fn run(scenario_arg: &str, out: &Path, identified: bool) -> Result<()> {
         scenario.nominal = fit.as_nominal(&scenario.nominal);
         scenario.name = format!("{}-identified", scenario.name);
     }
-    ensure_dir(out)?;
+    Ok(scenario)
+}
+
+/// Runs `scenario`, streaming its CSV, then writes the figure; both land in
+/// `out` only when both succeeded. Returns the figure's run (the whole run's
+/// metrics and problems), the two paths and the wall time of the run.
+fn simulate_and_write(
+    scenario_arg: &str,
+    scenario: &Scenario,
+    out: &Path,
+) -> Result<(
+    experiment::Run,
+    [std::path::PathBuf; 2],
+    std::time::Duration,
+)> {
     let csv_path = out.join(format!("{}.csv", scenario.name));
     let png_path = out.join(format!("{}.png", scenario.name));
     for path in [&csv_path, &png_path] {
@@ -102,7 +126,7 @@ pub fn run(scenario_arg: &str, out: &Path, identified: bool) -> Result<()> {
     let bar = progress(scenario.duration_s);
     let period_s = scenario.control.sample_period_s;
     let mut ticks = 0u64;
-    let streamed = experiment::run_streaming(&scenario, |s| {
+    let streamed = experiment::run_streaming(scenario, |s| {
         ticks += 1;
         if ticks.is_multiple_of(1000) {
             bar.set_position((ticks as f64 * period_s) as u64);
@@ -129,6 +153,16 @@ pub fn run(scenario_arg: &str, out: &Path, identified: bool) -> Result<()> {
         .with_context(|| format!("{}: write failed", png_path.display()))?;
     csv.commit()?;
     png.commit()?;
+    Ok((streamed.plot, [csv_path, png_path], wall))
+}
+
+/// Prints the summary; a figure that cannot be computed says why.
+fn print_summary(
+    scenario: &Scenario,
+    run: &experiment::Run,
+    [csv_path, png_path]: &[std::path::PathBuf; 2],
+    wall: std::time::Duration,
+) {
     let m = run.metrics;
     let axis = scenario.displayed_axis.name();
     println!("scenario            {}", scenario.name);
@@ -177,6 +211,10 @@ pub fn run(scenario_arg: &str, out: &Path, identified: bool) -> Result<()> {
         csv_path.display(),
         png_path.display()
     );
+}
+
+/// Ok for a valid run, [`InvalidRun`] otherwise (after saying why).
+fn verdict(scenario: &Scenario, run: &experiment::Run) -> Result<()> {
     if run.problems.is_empty() {
         println!("run                 valid (no divergence, limits, oscillation or frozen plant)");
         Ok(())

@@ -35,93 +35,20 @@ pub fn run(scenario: &str, out: &Path, coupling_n_per_mm: f64) -> Result<()> {
     let map_s = started.elapsed().as_secs_f64();
 
     let csv_path = out.join("stability.csv");
-    let mut f = AtomicFile::create(&csv_path)?;
-    {
-        let mut w = csv::Writer::from_writer(f.writer());
-        w.write_record([
-            "sample_period_ms",
-            "observer_time_constant_ms",
-            "k_min_n_per_mm",
-            "k_max_n_per_mm",
-            "open_above",
-            "open_below",
-        ])?;
-        for p in &map {
-            w.write_record([
-                format!("{}", p.sample_period_s * 1e3),
-                format!("{}", p.observer_time_constant_s * 1e3),
-                format!("{:.5}", p.range.k_min_n_per_mm),
-                format!("{:.5}", p.range.k_max_n_per_mm),
-                p.range.open_above.to_string(),
-                p.range.open_below.to_string(),
-            ])?;
-        }
-        w.flush()?;
-    }
-    f.commit()?;
+    write_csv(&csv_path, &map)?;
 
-    // Check the design point's lower edge in the nonlinear simulation.
-    let design = map
-        .iter()
-        .find(|p| {
-            (p.sample_period_s - s.control.sample_period_s).abs() < 1e-9
-                && (p.observer_time_constant_s - s.control.observer_time_constant_s).abs() < 1e-9
-        })
-        .map(|p| p.range)
-        .unwrap_or_else(|| compliance_sim::stability::stable_range(&base, axis, 40));
-    let mut checks = Vec::new();
-    if design.k_min_n_per_mm.is_finite() {
-        for factor in [0.7, 1.4] {
-            let k = design.k_min_n_per_mm * factor;
-            let peak = simulate_point(&s, axis, coupling, k);
-            checks.push((k, factor > 1.0, peak));
-        }
-    }
-
+    let (design, checks) = check_edge(&s, &map, &base, axis, coupling);
     let png = plot(&map, axis, coupling_n_per_mm, &s, &checks)?;
     let png_path = out.join("stability.png");
     write_atomic(&png_path, &png)?;
 
-    println!(
-        "stability of the sampled-data loop along {} with a {coupling_n_per_mm} N/mm fingertip",
-        axis.name()
-    );
-    println!("map: {} points in {:.2} s", map.len(), map_s);
-    println!(
-        "design point (T_s {} ms, T_q {} ms): stable for K_{} >= {:.3} N/mm{}",
-        s.control.sample_period_s * 1e3,
-        s.control.observer_time_constant_s * 1e3,
-        axis.name(),
-        design.k_min_n_per_mm,
-        if design.open_above {
-            " (no upper limit up to 100 N/mm)".to_string()
-        } else {
-            format!(" and <= {:.2} N/mm", design.k_max_n_per_mm)
-        }
-    );
-    for (k, predicted_stable, peak) in &checks {
-        let observed_stable = *peak < 0.01;
-        println!(
-            "simulation check: K = {k:.4} N/mm, predicted {}, simulated peak speed {:.4} m/s in the last second -> {} ({})",
-            if *predicted_stable {
-                "stable"
-            } else {
-                "unstable"
-            },
-            peak,
-            if observed_stable {
-                "at rest"
-            } else {
-                "oscillating"
-            },
-            if observed_stable == *predicted_stable {
-                "agrees"
-            } else {
-                "DISAGREES"
-            }
-        );
-    }
+    report(&s, axis, coupling_n_per_mm, &map, map_s, &design, &checks);
     println!("wrote {} and {}", csv_path.display(), png_path.display());
+    agree(&checks)
+}
+
+/// An error when a simulated check disagrees with the linear prediction.
+fn agree(checks: &[EdgeCheck]) -> Result<()> {
     let disagreements: Vec<String> = checks
         .iter()
         .filter(|(_, predicted_stable, peak)| (*peak < 0.01) != *predicted_stable)
@@ -148,6 +75,119 @@ pub fn run(scenario: &str, out: &Path, coupling_n_per_mm: f64) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// One simulated check of the design point's edge: stiffness (N/mm),
+/// whether the linear model predicts it stable, the simulated peak speed (m/s).
+type EdgeCheck = (f64, bool, f64);
+
+/// Writes the map as CSV (through a temporary file).
+fn write_csv(csv_path: &Path, map: &[MapPoint]) -> Result<()> {
+    let mut f = AtomicFile::create(csv_path)?;
+    {
+        let mut w = csv::Writer::from_writer(f.writer());
+        w.write_record([
+            "sample_period_ms",
+            "observer_time_constant_ms",
+            "k_min_n_per_mm",
+            "k_max_n_per_mm",
+            "open_above",
+            "open_below",
+        ])?;
+        for p in map {
+            w.write_record([
+                format!("{}", p.sample_period_s * 1e3),
+                format!("{}", p.observer_time_constant_s * 1e3),
+                format!("{:.5}", p.range.k_min_n_per_mm),
+                format!("{:.5}", p.range.k_max_n_per_mm),
+                p.range.open_above.to_string(),
+                p.range.open_below.to_string(),
+            ])?;
+        }
+        w.flush()?;
+    }
+    f.commit()?;
+
+    Ok(())
+}
+
+/// The design point's stable range and its lower edge checked in the
+/// nonlinear simulation at 0.7 and 1.4 times the predicted edge.
+fn check_edge(
+    s: &Scenario,
+    map: &[MapPoint],
+    base: &LoopModel,
+    axis: Axis,
+    coupling: f64,
+) -> (compliance_sim::stability::StableRange, Vec<EdgeCheck>) {
+    let design = map
+        .iter()
+        .find(|p| {
+            (p.sample_period_s - s.control.sample_period_s).abs() < 1e-9
+                && (p.observer_time_constant_s - s.control.observer_time_constant_s).abs() < 1e-9
+        })
+        .map(|p| p.range)
+        .unwrap_or_else(|| compliance_sim::stability::stable_range(base, axis, 40));
+    let mut checks = Vec::new();
+    if design.k_min_n_per_mm.is_finite() {
+        for factor in [0.7, 1.4] {
+            let k = design.k_min_n_per_mm * factor;
+            let peak = simulate_point(s, axis, coupling, k);
+            checks.push((k, factor > 1.0, peak));
+        }
+    }
+    (design, checks)
+}
+
+/// Prints the map's summary and each simulated check.
+fn report(
+    s: &Scenario,
+    axis: Axis,
+    coupling_n_per_mm: f64,
+    map: &[MapPoint],
+    map_s: f64,
+    design: &compliance_sim::stability::StableRange,
+    checks: &[EdgeCheck],
+) {
+    println!(
+        "stability of the sampled-data loop along {} with a {coupling_n_per_mm} N/mm fingertip",
+        axis.name()
+    );
+    println!("map: {} points in {:.2} s", map.len(), map_s);
+    println!(
+        "design point (T_s {} ms, T_q {} ms): stable for K_{} >= {:.3} N/mm{}",
+        s.control.sample_period_s * 1e3,
+        s.control.observer_time_constant_s * 1e3,
+        axis.name(),
+        design.k_min_n_per_mm,
+        if design.open_above {
+            " (no upper limit up to 100 N/mm)".to_string()
+        } else {
+            format!(" and <= {:.2} N/mm", design.k_max_n_per_mm)
+        }
+    );
+    for (k, predicted_stable, peak) in checks {
+        let observed_stable = *peak < 0.01;
+        println!(
+            "simulation check: K = {k:.4} N/mm, predicted {}, simulated peak speed {:.4} m/s in the last second -> {} ({})",
+            if *predicted_stable {
+                "stable"
+            } else {
+                "unstable"
+            },
+            peak,
+            if observed_stable {
+                "at rest"
+            } else {
+                "oscillating"
+            },
+            if observed_stable == *predicted_stable {
+                "agrees"
+            } else {
+                "DISAGREES"
+            }
+        );
+    }
 }
 
 fn plot(
