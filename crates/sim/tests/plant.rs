@@ -77,7 +77,7 @@ fn one_volt_with_the_rods_held_gives_k_p() {
         &platform,
         &mut half,
         &u,
-        0.5,
+        0.75,
         0.0,
         10.0 * t_p,
         100,
