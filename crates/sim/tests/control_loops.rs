@@ -20,6 +20,8 @@ fn observer_converges_to_constant_force_with_time_constant_tq() {
     });
     let tq = sim.controller.params.observer_time_constant_s;
     let ts = sim.sample_period_s();
+    // The measured values below are for these (the free scenario's defaults).
+    assert_eq!((tq, ts), (0.030, 0.010));
     let mut est = Vec::new();
     for _ in 0..((10.0 * tq / ts) as usize) {
         sim.tick();
@@ -28,23 +30,34 @@ fn observer_converges_to_constant_force_with_time_constant_tq() {
     let at = |t: f64| est.iter().find(|(ti, _)| *ti >= t - 1e-9).unwrap().1 / -2.0;
     let first_order = |t: f64| 1.0 - (-t / tq).exp();
     eprintln!(
-        "fraction at T_q {:.3}, 2T_q {:.3}, 5T_q {:.3}",
+        "fraction at T_q {:.3}, 2T_q {:.3}, 5T_q {:.3} (ideal lag {:.3}, {:.3}, {:.3})",
         at(tq),
         at(2.0 * tq),
-        at(5.0 * tq)
+        at(5.0 * tq),
+        first_order(tq),
+        first_order(2.0 * tq),
+        first_order(5.0 * tq)
     );
-    // One sample of delay in the discrete observer: compare with the lag a tick later.
+    // The estimate is not a pure first-order lag: it lags about one tick
+    // (T_s = 10 ms, a third of T_q) and the platform moves under the force, so
+    // the closed loop gives (measured, deterministic: no sensor noise) 0.483 at
+    // T_q (the ideal lag 0.632), 0.872 at 2 T_q (0.865) and 1.003 at 5 T_q.
+    // Bounds: the measured values +/- 0.03. Scaling T_q in the observer by
+    // 1.1 gave 0.443 / 0.855 and by 0.9 gave 0.517 / 0.926 (measured): both
+    // fail here; the old bounds (+/- 0.15 and 0.1 about the ideal lag)
+    // passed the 0.9 case.
+    assert!((at(tq) - 0.483).abs() < 0.03, "at T_q: {}", at(tq));
     assert!(
-        (at(tq) - first_order(tq)).abs() < 0.15,
-        "at T_q: {}",
-        at(tq)
-    );
-    assert!(
-        (at(2.0 * tq) - first_order(2.0 * tq)).abs() < 0.1,
+        (at(2.0 * tq) - 0.872).abs() < 0.03,
         "at 2 T_q: {}",
         at(2.0 * tq)
     );
-    assert!(at(5.0 * tq) > 0.97, "at 5 T_q: {}", at(5.0 * tq));
+    // Measured 1.003 (a slight overshoot); the ideal lag gives 0.993.
+    assert!(
+        (at(5.0 * tq) - 1.0).abs() < 0.02,
+        "at 5 T_q: {}",
+        at(5.0 * tq)
+    );
     sim.run_until(3.0);
     let f = sim.controller.wrench_estimate[2];
     assert!((f + 2.0).abs() < 0.02, "final estimate {f}");
