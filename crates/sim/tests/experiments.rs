@@ -3,7 +3,7 @@
 use compliance_sim::Scenario;
 use compliance_sim::experiment::run;
 
-fn check(name: &str, peak: f64, valley: f64, force_tol_n: f64) {
+fn check(name: &str, peak: f64, valley: f64, stiffness_tol: f64, force_tol_n: f64) {
     let scenario = Scenario::load(name).expect("built-in loads");
     let started = std::time::Instant::now();
     let r = run(&scenario);
@@ -15,7 +15,7 @@ fn check(name: &str, peak: f64, valley: f64, force_tol_n: f64) {
         r.problems
     );
     assert!(
-        m.stiffness_rms_rel_error < 0.05,
+        m.stiffness_rms_rel_error < stiffness_tol,
         "{name}: stiffness RMS error {}",
         m.stiffness_rms_rel_error
     );
@@ -41,14 +41,17 @@ fn check(name: &str, peak: f64, valley: f64, force_tol_n: f64) {
     );
 }
 
+// Measured (deterministic: no sensor noise, fixed seed): fig7 1.772 %
+// stiffness RMS error and 0.0138 N force RMS error; fig8 2.308 % and 0.0147 N.
+// Bounds: about a quarter over the stiffness value and 0.005 N over the force.
 #[test]
-fn fig7_realises_eq6_within_5_percent() {
-    check("fig7", 1.5, 0.5, 0.05);
+fn fig7_realises_eq6_within_2_2_percent() {
+    check("fig7", 1.5, 0.5, 0.022, 0.02);
 }
 
 #[test]
-fn fig8_realises_eq7_within_5_percent() {
-    check("fig8", 2.0, 0.5, 0.05);
+fn fig8_realises_eq7_within_2_7_percent() {
+    check("fig8", 2.0, 0.5, 0.027, 0.02);
 }
 
 #[test]
@@ -134,4 +137,54 @@ fn streamed_runs_measure_what_kept_runs_do_and_thin_only_the_figure() {
     });
     assert_eq!(stopped.err(), Some("disk full"));
     assert_eq!(n, 10);
+}
+
+#[test]
+fn fig7_sinks_by_hand_computed_eq6_depths() {
+    // Independent of the field code: Eq. 6 K_z = 1.0 exp(-(x^2+y^2)/10) + 0.5
+    // N/mm pressed with 2 N sinks the platform by z = -2/K_z. At y = 0:
+    // K = 1.5 N/mm, z = -2/1.5 = -1.333 mm. At |y| = 3 mm: K = exp(-0.9) + 0.5
+    // = 0.9066 N/mm, z = -2.206 mm. At |y| = 12 mm: K = 0.5 + exp(-14.4)
+    // = 0.5 N/mm, z = -4.000 mm. Samples within 0.2 mm of each |y| after
+    // t = 10 s (the press ramps in over 1 s; settle_s is 5 s), each against
+    // the hand formula at its own x and y (the y = 3 mm flank is steep: 0.2 mm
+    // of y there is 0.1 mm of z).
+    let scenario = Scenario::load("fig7").unwrap();
+    let home_z_mm = compliance_sim::Simulation::new(scenario.clone())
+        .controller
+        .home[2]
+        * 1e3;
+    let hand_z_mm =
+        |x_mm: f64, y_mm: f64| -2.0 / ((-(x_mm * x_mm + y_mm * y_mm) / 10.0).exp() + 0.5);
+    assert!((hand_z_mm(0.0, 0.0) + 1.3333).abs() < 1e-4);
+    assert!((hand_z_mm(0.0, 3.0) + 2.2061).abs() < 1e-4);
+    assert!((hand_z_mm(0.0, 12.0) + 4.0).abs() < 1e-4);
+    let r = run(&scenario);
+    let mut worst = [(0.0, 0.0f64, 0usize), (3.0, 0.0, 0), (12.0, 0.0, 0)];
+    for s in r.samples.iter().filter(|s| s.t_s > 10.0) {
+        let (x_mm, y_mm) = (s.pose[0] * 1e3, s.pose[1] * 1e3);
+        let z_mm = s.pose[2] * 1e3 - home_z_mm;
+        for (y, w, n) in worst.iter_mut() {
+            if (y_mm.abs() - *y).abs() < 0.2 {
+                *w = w.max((z_mm - hand_z_mm(x_mm, y_mm)).abs());
+                *n += 1;
+            }
+        }
+    }
+    // Measured worst |z - hand z|: 0.0131 mm at y = 0 (96 samples, the
+    // fastest pass, ~2 mm/s, but the ridge is flat there), 0.1145 mm at
+    // |y| = 3 mm (198 samples; z changes at ~1.2 mm/s on the flank, so this is
+    // consistent with the position loop lagging ~0.1 s), 0.0377 mm at
+    // |y| = 12 mm (1050 samples, the turnarounds). Bounds: 0.02, 0.15 and
+    // 0.05 mm. A bump of half the height moves z at y = 0 by 0.67 mm (10 % of the height: 0.08 mm); a width
+    // of 2 x 10 mm^2 moves it at y = 3 mm by 0.45 mm.
+    let bounds_mm = [0.02, 0.15, 0.05];
+    for ((y, w, n), bound) in worst.into_iter().zip(bounds_mm) {
+        eprintln!("|y| = {y} mm: {n} samples, worst |z - hand z| {w:.4} mm");
+        assert!(n > 20, "|y| = {y} mm visited");
+        assert!(
+            w < bound,
+            "|y| = {y} mm: {w:.4} mm off the hand value, over {bound} mm"
+        );
+    }
 }
