@@ -452,7 +452,16 @@ mod tests {
         // Either side of the lower edge at the design point, in the nonlinear sim.
         let s = Scenario::load("fig7").unwrap();
         let r = stable_range(&model_from(&s), Axis::Z, 30);
-        assert!(r.k_min_n_per_mm > 0.01 && r.k_min_n_per_mm < 1.0, "{r:?}");
+        eprintln!("{r:?}");
+        // Measured 0.1048 N/mm (README: K_z >= 0.105 N/mm at T_s = 10 ms,
+        // T_q = 30 ms, a 1 N/mm fingertip); the bisection resolves it far
+        // finer than this. Bounds +/- ~10 % (measured: the model's finger
+        // coupling 20 % too stiff gives 0.117 and fails, which the old
+        // 0.01..1.0 passed; T_q 20 % off only moves it to 0.100 / 0.106).
+        assert!(
+            r.k_min_n_per_mm > 0.095 && r.k_min_n_per_mm < 0.115,
+            "{r:?}"
+        );
         let inside = simulate_point(&s, Axis::Z, 1000.0, r.k_min_n_per_mm * 1.4);
         let outside = simulate_point(&s, Axis::Z, 1000.0, r.k_min_n_per_mm * 0.7);
         assert!(
