@@ -124,6 +124,12 @@ mod tests {
         assert_eq!(lut.len(), LUT_SIZE * 4);
         assert_eq!(&lut[lut.len() - 4..lut.len() - 1], &top_colour_u8());
         assert_eq!(normalise(1.0, 0.5, 1.5), 0.5);
+        // The range starts at `min`, not 0: a map over [0, max] would give
+        // 2/3 above, 1/3 here and 0.625 for 1.25 in [1, 2] (all exact in f32).
+        assert_eq!(normalise(0.5, 0.5, 1.5), 0.0);
+        assert_eq!(normalise(1.5, 0.5, 1.5), 1.0);
+        assert_eq!(normalise(1.25, 1.0, 2.0), 0.25);
+        assert_eq!(normalise(0.2, 0.5, 1.5), 0.0);
         assert_eq!(normalise(9.0, 0.5, 1.5), 1.0);
         assert_eq!(normalise(f32::NAN, 0.5, 1.5), 0.0);
         assert_eq!(normalise(1.0, 1.0, 1.0), 0.0);
