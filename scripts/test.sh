@@ -19,9 +19,21 @@ if [ ${#need[@]} -gt 0 ]; then
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq "${need[@]}"
 fi
 
-# Style and layering first: they fail fast.
-cargo fmt --all --check
-cargo clippy --workspace --all-targets --locked -- -D warnings
+# Style and layering first: they fail fast. rustfmt and clippy come with
+# rustup's default profile; where they are missing, try to add them.
+for tool in rustfmt clippy; do
+  cargo "${tool/rustfmt/fmt}" --version >/dev/null 2>&1 || rustup component add "$tool" >/dev/null 2>&1 || true
+done
+if cargo fmt --version >/dev/null 2>&1; then
+  cargo fmt --all --check
+else
+  echo "WARNING: rustfmt is not installed and could not be added: formatting not checked" >&2
+fi
+if cargo clippy --version >/dev/null 2>&1; then
+  cargo clippy --workspace --all-targets --locked -- -D warnings
+else
+  echo "WARNING: clippy is not installed and could not be added: lints not checked" >&2
+fi
 python3 scripts/import-graph.py --check >/dev/null
 
 # GPU tests fail without an adapter unless ALLOW_NO_GPU=1; lavapipe is
