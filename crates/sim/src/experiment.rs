@@ -78,8 +78,9 @@ pub fn run_streaming<E>(
     take(0, sim.sample())?;
     for k in 1..=ticks {
         sim.tick();
-        monitor.observe(&sim);
-        take(k, sim.sample())?;
+        let sample = sim.sample();
+        monitor.observe(&sim, &sample);
+        take(k, sample)?;
     }
     monitor.finish();
     let metrics = acc.finish();

@@ -110,12 +110,12 @@ impl RunMonitor {
         }
     }
 
-    /// Looks at `sim` after a tick.
-    pub fn observe(&mut self, sim: &Simulation) {
+    /// Looks at `sim` after a tick; `sample` is its [`Simulation::sample`]
+    /// now (the caller has it already).
+    pub fn observe(&mut self, sim: &Simulation, sample: &crate::simulation::Sample) {
         let t = sim.time_s();
         let pose = sim.pose();
         let vel = sim.velocity();
-        let sample = sim.sample();
         let finite = pose.iter().all(|v| v.is_finite())
             && vel.iter().all(|v| v.is_finite())
             && sim
@@ -217,7 +217,7 @@ mod tests {
         let mut m = RunMonitor::new();
         while sim.time_s() < seconds {
             sim.tick();
-            m.observe(&sim);
+            m.observe(&sim, &sim.sample());
         }
         m.finish();
         m.problems().to_vec()
