@@ -656,43 +656,21 @@ impl Scenario {
         let geometry = Geometry::new(&self.geometry);
         let c = self.operator.centre_m;
         let mut points = vec![c];
-        let ext = match &self.operator.motion {
-            Motion::Hold => vec![],
-            Motion::Reciprocate {
-                axis, amplitude_m, ..
-            } => {
-                let mut d = Vector3::zeros();
-                d[axis.index()] = *amplitude_m;
-                vec![d, -d]
-            }
-            Motion::Raster {
-                fast_axis,
-                slow_axis,
-                half_extent_fast_m,
-                half_extent_slow_m,
-                ..
-            } => {
-                let mut out = Vec::new();
-                for (a, b) in [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)] {
-                    let mut d = Vector3::zeros();
-                    d[fast_axis.index()] += a * half_extent_fast_m;
-                    d[slow_axis.index()] += b * half_extent_slow_m;
-                    out.push(d);
-                }
-                out
-            }
-            Motion::Random { half_extent_m, .. } => {
-                let mut out = Vec::new();
-                for sx in [-1.0, 1.0] {
-                    for sy in [-1.0, 1.0] {
-                        for sz in [-1.0, 1.0] {
-                            out.push(Vector3::new(sx, sy, sz).component_mul(half_extent_m));
+        // The corners of the box the motion reaches (its extremes: the two
+        // ends of a reciprocation, the four of a raster, the eight of a box).
+        let mut ext: Vec<Vector3<f64>> = Vec::new();
+        if let Some(r) = self.operator.motion.reach_m() {
+            for sx in [-1.0, 1.0] {
+                for sy in [-1.0, 1.0] {
+                    for sz in [-1.0, 1.0] {
+                        let d = Vector3::new(sx, sy, sz).component_mul(&r);
+                        if !ext.contains(&d) {
+                            ext.push(d);
                         }
                     }
                 }
-                out
             }
-        };
+        }
         points.extend(ext.into_iter().map(|d| c + d));
         for p in points {
             let h = Hand::new(p.x, p.y, p.z, 0.0, 0.0, 0.0);
