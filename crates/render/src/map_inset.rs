@@ -3,7 +3,7 @@
 //! its trail coloured by the realised-vs-model stiffness error. Drawn at the
 //! bottom left of the frame (the colour bar keeps the top right).
 //!
-//! Pure CPU: overlay triangles in pixels.
+//! Pure CPU: overlay triangles in pixels, and the map image ([`raster`]).
 
 use compliance_sim::{FieldGrid, Snapshot};
 
@@ -121,53 +121,6 @@ pub fn error_colour(error: f32) -> [f32; 4] {
     } else {
         srgb_hex(0xff3030, 1.0)
     }
-}
-
-/// Contour segments (grid coordinates, fractional samples) of `grid` at
-/// every whole JND level, by marching squares over its cells.
-pub fn contour_segments(grid: &FieldGrid) -> Vec<([f32; 2], [f32; 2])> {
-    let mut out = Vec::new();
-    if !grid_is_usable(grid) {
-        return out;
-    }
-    let level = |iu: usize, iv: usize| jnd_level(grid.values[iv * grid.nu + iu], grid.min);
-    let top = jnd_level(grid.max, grid.min).floor() as i32;
-    for iv in 0..grid.nv - 1 {
-        for iu in 0..grid.nu - 1 {
-            // Corners counter-clockwise: (0,0) (1,0) (1,1) (0,1).
-            let c = [
-                ([iu as f32, iv as f32], level(iu, iv)),
-                ([iu as f32 + 1.0, iv as f32], level(iu + 1, iv)),
-                ([iu as f32 + 1.0, iv as f32 + 1.0], level(iu + 1, iv + 1)),
-                ([iu as f32, iv as f32 + 1.0], level(iu, iv + 1)),
-            ];
-            let (lo, hi) = c.iter().fold((f32::MAX, f32::MIN), |(lo, hi), (_, l)| {
-                (lo.min(*l), hi.max(*l))
-            });
-            for k in (lo.ceil() as i32).max(1)..=(hi.floor() as i32).min(top) {
-                let k = k as f32;
-                // Crossings of level k on the four edges.
-                let mut pts: Vec<[f32; 2]> = Vec::with_capacity(4);
-                for e in 0..4 {
-                    let ((pa, la), (pb, lb)) = (c[e], c[(e + 1) % 4]);
-                    if (la < k) != (lb < k) {
-                        let f = (k - la) / (lb - la);
-                        pts.push([pa[0] + f * (pb[0] - pa[0]), pa[1] + f * (pb[1] - pa[1])]);
-                    }
-                }
-                match pts.len() {
-                    2 => out.push((pts[0], pts[1])),
-                    // A saddle: pair the crossings in edge order.
-                    4 => {
-                        out.push((pts[0], pts[1]));
-                        out.push((pts[2], pts[3]));
-                    }
-                    _ => {}
-                }
-            }
-        }
-    }
-    out
 }
 
 /// The map image of `grid` in `frame`: sRGB RGBA bytes, row-major, of
@@ -377,47 +330,52 @@ mod tests {
     use compliance_sim::{Scenario, Simulation};
 
     #[test]
-    fn fig7_contours_are_the_colour_bars_jnd_levels() {
+    fn fig7_map_contours_lie_at_the_colour_bars_jnd_levels() {
         let mut sim = Simulation::new(Scenario::load("fig7").expect("fig7"));
         sim.run_until(1.0);
         let g = sim.snapshot().field;
-        let segs = contour_segments(&g);
-        assert!(!segs.is_empty());
-        // Eq. 6 is radially symmetric around the origin: every contour
-        // point lies where K = 0.5 * 1.15^k for a whole k, i.e. at the
-        // radius r^2 = -10 ln((0.5 * 1.15^k - 0.5) / 1.0) mm^2.
-        let to_mm = |p: [f32; 2]| {
-            let u = g.u_range_m[0] + (g.u_range_m[1] - g.u_range_m[0]) * p[0] / (g.nu - 1) as f32;
-            let v = g.v_range_m[0] + (g.v_range_m[1] - g.v_range_m[0]) * p[1] / (g.nv - 1) as f32;
-            (u * 1e3, v * 1e3)
+        // A map large enough to resolve the rings: 1200 px across y's 30.4 mm.
+        let frame = MapFrame::fit(&g, [0.0, 0.0], [1200.0, 1200.0]);
+        let (w, h) = frame.size_px();
+        let img = raster(&g, &frame);
+        // Walk the row through the peak (x = 0) from the centre to the
+        // right (+y): Eq. 6 is K = 0.5 * 1.15^k at r_k^2 = -10 ln(0.5
+        // (1.15^k - 1)) mm^2 for the 7 JND steps k = 1..7.
+        let row = h / 2;
+        let mm_per_px = (g.v_range_m[1] - g.v_range_m[0]) * 1e3 / w as f32;
+        let dark = |x: u32| {
+            let i = ((row * w + x) * 4) as usize;
+            img[i..i + 3].iter().all(|c| *c < 70)
         };
-        let radii: Vec<f32> = (1..=7)
-            .map(|k| {
-                let kk = 0.5 * 1.15f32.powi(k);
-                (-10.0 * ((kk - 0.5) / 1.0).ln()).sqrt()
-            })
-            .collect();
-        let mut seen = [false; 7];
-        for (a, _) in &segs {
-            let (x, y) = to_mm(*a);
-            let r = (x * x + y * y).sqrt();
-            let (i, d) = radii
-                .iter()
-                .enumerate()
-                .map(|(i, q)| (i, (q - r).abs()))
-                .fold((0, f32::MAX), |b, c| if c.1 < b.1 { c } else { b });
-            // Linear interpolation on a 0.5-mm grid: within 0.1 mm.
-            assert!(
-                d < 0.1,
-                "contour point at r = {r} mm, nearest level {} mm",
-                radii[i]
-            );
-            seen[i] = true;
+        let mut found: Vec<f32> = Vec::new();
+        let mut run: Option<u32> = None;
+        for x in w / 2..w {
+            match (dark(x), run) {
+                (true, None) => run = Some(x),
+                (false, Some(x0)) => {
+                    found.push(((x0 + x - 1) as f32 / 2.0 + 0.5 - w as f32 / 2.0) * mm_per_px);
+                    run = None;
+                }
+                _ => {}
+            }
         }
+        let expected: Vec<f32> = (1..=7)
+            .rev()
+            .map(|k| (-10.0 * (0.5 * (1.15f32.powi(k) - 1.0)).ln()).sqrt())
+            .collect();
         assert_eq!(
-            seen, [true; 7],
-            "all 7 JND steps above 0.5 N/mm have a contour"
+            found.len(),
+            7,
+            "lines at {found:?} mm, expected {expected:?}"
         );
+        for (f, e) in found.iter().zip(&expected) {
+            // Bilinear interpolation between 0.48 mm grid samples and the
+            // line's own width: within 0.1 mm.
+            assert!(
+                (f - e).abs() < 0.1,
+                "a line at {f:.3} mm, expected {e:.3} mm"
+            );
+        }
     }
 
     #[test]

@@ -116,16 +116,4 @@ impl Builder<'_> {
         ];
         self.out.extend([p[0], p[1], p[2], p[0], p[2], p[3]]);
     }
-
-    /// A triangle of the colour map: value `t[i]` (0..1) at corner `p[i]`.
-    pub fn colour_map_triangle(&mut self, p: [[f32; 2]; 3], t: [f32; 3]) {
-        for i in 0..3 {
-            self.out.push(OverlayVertex {
-                pos_px: p[i],
-                uv: [t[i], 0.5],
-                colour: [1.0; 4],
-                mode: QuadMode::ColourMap as u32 as f32,
-            });
-        }
-    }
 }
