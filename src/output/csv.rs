@@ -1,26 +1,6 @@
-//! The per-tick CSV of a run.
+//! The per-tick CSV of a run (columns and their text form: `compliance_sim::columns`).
 
-use compliance_sim::Sample;
-
-/// Column headers, fixed: tools downstream read them by name.
-pub const HEADERS: [&str; 16] = [
-    "t_s",
-    "x_mm",
-    "y_mm",
-    "z_mm",
-    "phi_rad",
-    "theta_rad",
-    "psi_rad",
-    "fx_true_n",
-    "fy_true_n",
-    "fz_true_n",
-    "fx_est_n",
-    "fy_est_n",
-    "fz_est_n",
-    "k_model_n_per_mm",
-    "k_realized_true_n_per_mm",
-    "k_realized_est_n_per_mm",
-];
+use compliance_sim::{Sample, columns};
 
 /// A CSV being written one row at a time (a long run streams its samples
 /// here instead of holding them).
@@ -33,39 +13,17 @@ impl<W: std::io::Write> CsvSink<W> {
     /// Starts the CSV in `w` with its header row.
     pub fn new(w: W) -> anyhow::Result<Self> {
         let mut out = csv::Writer::from_writer(w);
-        out.write_record(HEADERS)?;
+        out.write_record(columns::COLUMNS)?;
         Ok(Self {
             out,
-            row: Vec::with_capacity(HEADERS.len()),
+            row: Vec::with_capacity(columns::COLUMNS.len()),
         })
     }
 
     /// Appends one sample's row.
     pub fn push(&mut self, s: &Sample) -> anyhow::Result<()> {
-        let row = &mut self.row;
-        row.clear();
-        row.push(format!("{:.3}", s.t_s));
-        for k in 0..3 {
-            row.push(format!("{:.6}", s.pose[k] * 1e3));
-        }
-        for k in 3..6 {
-            row.push(format!("{:.8}", s.pose[k]));
-        }
-        for v in s.force_true_n.iter().chain(s.force_est_n.iter()) {
-            row.push(format!("{v:.6}"));
-        }
-        for v in [
-            s.k_model_n_per_mm,
-            s.k_realized_true_n_per_mm,
-            s.k_realized_est_n_per_mm,
-        ] {
-            row.push(if v.is_finite() {
-                format!("{v:.6}")
-            } else {
-                "NaN".into()
-            });
-        }
-        self.out.write_record(&*row)?;
+        columns::format_row(s, &mut self.row);
+        self.out.write_record(&self.row)?;
         Ok(())
     }
 

@@ -11,6 +11,7 @@
 // values: the negation is the point, `partial_cmp` would hide it.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+pub mod columns;
 pub mod control;
 pub mod experiment;
 pub mod field;
