@@ -246,6 +246,13 @@ impl Geometry {
             let r = self.inverse_unchecked(&h) - l;
             residual_m = r.amax();
             if residual_m <= tolerance_m {
+                // Converged, but near a singularity the leg lengths pin the
+                // pose down only loosely: refuse a pose the readings cannot
+                // resolve instead of returning it as if it were exact.
+                let condition = jacobian_condition(&self.jacobian(&h));
+                if !(condition <= FK_MAX_CONDITION) {
+                    return Err(KinematicsError::Singular { condition });
+                }
                 return Ok(h);
             }
             let j = self.jacobian(&h);
@@ -265,6 +272,24 @@ impl Geometry {
     pub fn link_velocity(&self, h: &Hand, h_dot: &Hand) -> Links {
         self.jacobian(h) * h_dot
     }
+}
+
+/// Largest 2-norm condition number of the Jacobian at which
+/// [`Geometry::forward`] accepts its solution. In the device's working region
+/// cond(J) is 50-120 (standard posture: 80); it passes 1e3 only within about
+/// 3 deg of the yaw-90-deg singularity, where one 12-bit step of a leg reading
+/// (12 um) can move the solved pose by millimetres.
+pub const FK_MAX_CONDITION: f64 = 1e3;
+
+/// 2-norm condition number of `j` (ratio of its extreme singular values;
+/// infinite when singular or not finite).
+pub fn jacobian_condition(j: &Matrix6<f64>) -> f64 {
+    if j.iter().any(|v| !v.is_finite()) {
+        return f64::INFINITY;
+    }
+    let s = j.singular_values();
+    let (max, min) = (s.max(), s.min());
+    if min > 0.0 { max / min } else { f64::INFINITY }
 }
 
 /// Solves `a x = b` by LU with partial pivoting; errors on a (near-)singular `a`.
@@ -414,6 +439,78 @@ mod tests {
         assert!(
             g.forward(&Links::from_element(f64::NAN), &Hand::zeros(), 1e-12, 10)
                 .is_err()
+        );
+    }
+
+    /// Yaw 90 deg at z = -20 mm is a singular pose inside the stroke (links
+    /// -7.2..14.3 mm): the six leg lengths no longer fix the pose.
+    fn singular_pose() -> Hand {
+        Hand::new(0.0, 0.0, -0.020, 0.0, 0.0, 90f64.to_radians())
+    }
+
+    #[test]
+    fn fk_fails_near_a_reachable_singularity() {
+        let g = geometry();
+        let near_deg: [f64; 4] = [89.5, 89.9, 90.0, 90.3];
+        for psi_deg in near_deg {
+            let h = Hand::new(0.0, 0.0, -0.020, 0.0, 0.0, psi_deg.to_radians());
+            let l = g.inverse(&h).expect("pose is inside the stroke");
+            // Warm start one degree away, as the controller would have it.
+            let guess = Hand::new(0.0, 0.0, -0.020, 0.0, 0.0, (psi_deg - 1.0).to_radians());
+            let err = g.forward(&l, &guess, 1e-10, 20).unwrap_err();
+            match err {
+                KinematicsError::Singular { condition } => assert!(condition > FK_MAX_CONDITION),
+                other => panic!("psi {psi_deg}: expected Singular, got {other}"),
+            }
+        }
+        // Far enough away the same solver converges to the pose, within the
+        // leg tolerance times cond(J) (1e-10 m x 645 at 85 deg).
+        for psi_deg in [0.0f64, 30.0, 60.0, 85.0] {
+            let h = Hand::new(0.001, -0.002, -0.020, 0.01, -0.02, psi_deg.to_radians());
+            let l = g.inverse(&h).unwrap();
+            let guess = Hand::new(0.0, 0.0, -0.020, 0.0, 0.0, (psi_deg - 1.0).to_radians());
+            let got = g.forward(&l, &guess, 1e-10, 20).unwrap();
+            assert!(
+                (got - h).amax() < 1e-7,
+                "psi {psi_deg}: {:?}",
+                (got - h).amax()
+            );
+        }
+        let c0 = jacobian_condition(&g.jacobian(&Hand::zeros()));
+        assert!((75.0..85.0).contains(&c0), "standard posture cond {c0}");
+        assert!(jacobian_condition(&g.jacobian(&singular_pose())) > 1e12);
+    }
+
+    #[test]
+    fn controller_reports_fk_failure_near_a_singularity() {
+        use crate::control::{ControlParams, Controller, Measurement};
+        use crate::pneumatics::CylinderParams;
+        let g = geometry();
+        let nominal = CylinderParams::design();
+        let mut c = Controller::new(ControlParams::default(), nominal, 12);
+        let field = crate::field::StiffnessField::eq6(1.0);
+        let reading = |h: &Hand| {
+            let l = g.inverse(h).unwrap();
+            Measurement {
+                displacement_m: l,
+                p1_pa: Links::zeros(),
+                p2_pa: Links::zeros(),
+            }
+        };
+        // Walk the readings towards the singular yaw in 1 deg steps.
+        let mut failed_at = None;
+        for step in 0..=90 {
+            let h = Hand::new(0.0, 0.0, -0.020, 0.0, 0.0, (step as f64).to_radians());
+            c.tick(&g, &field, &reading(&h));
+            if c.flags.fk_failed {
+                failed_at = Some(step);
+                break;
+            }
+        }
+        // cond(J) = 645 at 85 deg, 1607 at 88 deg (hand-checked by SVD).
+        assert!(
+            matches!(failed_at, Some(86..=88)),
+            "FK failure first flagged at {failed_at:?} deg"
         );
     }
 
