@@ -254,6 +254,45 @@ mod tests {
         let peak = f.axis_value_at(Axis::X, &Vector3::new(0.005, 0.0, -0.010));
         assert!((peak - 2000.0).abs() < 1e-9);
         assert!(f.validate().is_ok());
+        // The other diagonal entries Eq. 7 leaves constant (N/m, N m/rad).
+        let k = f.matrix_at(&Hand::zeros());
+        assert_eq!(k[(1, 1)], 100.0);
+        assert_eq!(k[(2, 2)], 200.0, "k_z_n_per_mm = 0.2 is 200 N/m");
+        assert_eq!(
+            StiffnessField::eq7(3.0, 50.0).matrix_at(&Hand::zeros())[(2, 2)],
+            3000.0
+        );
+        assert_eq!((k[(3, 3)], k[(4, 4)], k[(5, 5)]), (50.0, 50.0, 50.0));
+    }
+
+    #[test]
+    fn axes_split_into_translations_and_rotations() {
+        let kinds: Vec<bool> = Axis::ALL.iter().map(|a| a.is_translation()).collect();
+        assert_eq!(kinds, [true, true, true, false, false, false]);
+        for (i, a) in Axis::ALL.iter().enumerate() {
+            assert_eq!(a.index(), i);
+        }
+    }
+
+    /// The names printed to users are the ones a scenario file accepts.
+    #[test]
+    fn names_are_what_scenario_files_parse() {
+        #[derive(serde::Deserialize)]
+        struct A {
+            axis: Axis,
+        }
+        #[derive(serde::Deserialize)]
+        struct P {
+            plane: Plane,
+        }
+        for a in Axis::ALL {
+            let parsed: A = toml::from_str(&format!("axis = '{}'", a.name())).unwrap();
+            assert_eq!(parsed.axis, a);
+        }
+        for p in [Plane::Xy, Plane::Yz, Plane::Xz, Plane::Xyz] {
+            let parsed: P = toml::from_str(&format!("plane = '{}'", p.name())).unwrap();
+            assert_eq!(parsed.plane, p);
+        }
     }
 
     #[test]

@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# Mutation testing of the simulation core with cargo-mutants: how many
+# deliberately broken versions of the code the sim crate's tests catch.
+# Slow (about 25 s per mutant on a 2-core machine; 858 mutants in the five
+# files below), so it is not part of CI. Configuration and reasoned
+# exclusions: .cargo/mutants.toml. Results: docs/TESTING.md.
+#
+#   scripts/mutants.sh                 # the five core files
+#   scripts/mutants.sh field plant     # some of them
+#   MUTANTS_OUT=dir MUTANTS_JOBS=2 scripts/mutants.sh ...
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+command -v cargo-mutants >/dev/null 2>&1 || cargo install --locked cargo-mutants
+
+files=("$@")
+[ ${#files[@]} -gt 0 ] || files=(control field kinematics pneumatics plant)
+out="${MUTANTS_OUT:-target/mutants}"
+mkdir -p "$out"
+for f in "${files[@]}"; do
+  f="${f%.rs}"
+  # One output folder per file, so files can be run (and rerun) separately.
+  cargo mutants --package compliance-sim --file "crates/sim/src/$f.rs" \
+    --jobs "${MUTANTS_JOBS:-1}" --output "$out/$f" || true
+done
+python3 scripts/mutants-summary.py "$out"/*/mutants.out/outcomes.json
