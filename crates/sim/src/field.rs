@@ -266,6 +266,29 @@ mod tests {
     }
 
     #[test]
+    fn a_dip_lowers_the_range_and_must_stay_positive() {
+        let mut f = StiffnessField::diagonal([100.0, 100.0, 500.0, 50.0, 50.0, 50.0]);
+        let dip = Bump {
+            axis: Axis::Z,
+            amplitude_si: -300.0,
+            centre_m: Vector3::zeros(),
+            width_m2: 10e-6,
+            plane: Plane::Xy,
+        };
+        f.bumps.push(dip);
+        f.bumps.push(Bump {
+            amplitude_si: 200.0,
+            centre_m: Vector3::new(0.005, 0.0, 0.0),
+            ..dip
+        });
+        assert_eq!(f.axis_range(Axis::Z), (200.0, 700.0));
+        assert_eq!(f.axis_range(Axis::X), (100.0, 100.0));
+        assert!(f.validate().is_ok());
+        f.bumps[0].amplitude_si = -600.0;
+        assert!(f.validate().is_err(), "a dip below zero stiffness accepted");
+    }
+
+    #[test]
     fn axes_split_into_translations_and_rotations() {
         let kinds: Vec<bool> = Axis::ALL.iter().map(|a| a.is_translation()).collect();
         assert_eq!(kinds, [true, true, true, false, false, false]);
