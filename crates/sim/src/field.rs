@@ -327,5 +327,11 @@ mod tests {
         let mut g = StiffnessField::diagonal([100.0; 6]);
         g.base_si[(0, 1)] = 5.0;
         assert!(g.validate().is_err(), "asymmetric accepted");
+        // Round-off asymmetry (1e-8 N/m on entries of 1000 N/m) is symmetric
+        // enough: the tolerance scales with the largest entry.
+        let mut h = StiffnessField::diagonal([1000.0; 6]);
+        h.base_si[(0, 1)] = 100.0;
+        h.base_si[(1, 0)] = 100.0 + 1e-8;
+        assert!(h.validate().is_ok(), "{:?}", h.validate());
     }
 }
