@@ -17,10 +17,12 @@ files=("$@")
 [ ${#files[@]} -gt 0 ] || files=(control field kinematics pneumatics plant)
 out="${MUTANTS_OUT:-target/mutants}"
 mkdir -p "$out"
-for f in "${files[@]}"; do
-  f="${f%.rs}"
-  # One output folder per file, so files can be run (and rerun) separately.
-  cargo mutants --package compliance-sim --file "crates/sim/src/$f.rs" \
-    --jobs "${MUTANTS_JOBS:-1}" --output "$out/$f" || true
-done
-python3 scripts/mutants-summary.py "$out"/*/mutants.out/outcomes.json
+args=()
+for f in "${files[@]}"; do args+=(--file "crates/sim/src/${f%.rs}.rs"); done
+# One invocation for all files: one baseline build. Extra cargo-mutants
+# options (e.g. --in-place in a scratch worktree whose target is warm, or
+# --re to rerun some mutants) go in MUTANTS_ARGS.
+# shellcheck disable=SC2086
+cargo mutants --package compliance-sim "${args[@]}" --jobs "${MUTANTS_JOBS:-1}" \
+  --output "$out" ${MUTANTS_ARGS:-} || true
+python3 scripts/mutants-summary.py "$out/mutants.out/outcomes.json"
