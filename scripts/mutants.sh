@@ -21,8 +21,8 @@ args=()
 for f in "${files[@]}"; do args+=(--file "crates/sim/src/${f%.rs}.rs"); done
 # One invocation for all files: one baseline build. Extra cargo-mutants
 # options (e.g. --in-place in a scratch worktree whose target is warm, or
-# --re to rerun some mutants) go in MUTANTS_ARGS.
+# --re to rerun some mutants) go in MUTANTS_ARGS (--in-place excludes --jobs).
+[ -z "${MUTANTS_JOBS:-}" ] || args+=(--jobs "$MUTANTS_JOBS")
 # shellcheck disable=SC2086
-cargo mutants --package compliance-sim "${args[@]}" --jobs "${MUTANTS_JOBS:-1}" \
-  --output "$out" ${MUTANTS_ARGS:-} || true
+cargo mutants --package compliance-sim "${args[@]}" --output "$out" ${MUTANTS_ARGS:-} || true
 python3 scripts/mutants-summary.py "$out/mutants.out/outcomes.json"
