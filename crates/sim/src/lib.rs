@@ -22,12 +22,14 @@ pub mod operator;
 pub mod perception;
 pub mod plant;
 pub mod pneumatics;
+pub mod replay;
 pub mod scenario;
 pub mod sensors;
 pub mod simulation;
 pub mod snapshot;
 pub mod soak;
 pub mod stability;
+pub mod timeline;
 
 pub use field::{Axis, Plane, StiffnessField};
 pub use kinematics::{Geometry, Hand, Links};

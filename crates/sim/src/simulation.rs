@@ -31,9 +31,9 @@ pub enum SensorKind {
 }
 
 /// Number of contact points kept in the trail.
-const TRAIL_CAPACITY: usize = 2400;
+pub const TRAIL_CAPACITY: usize = 2400;
 /// Control ticks between two trail points.
-const TRAIL_EVERY_TICKS: u64 = 5;
+pub const TRAIL_EVERY_TICKS: u64 = 5;
 /// Samples per side of the field grid.
 const GRID_SAMPLES: usize = 64;
 /// Half-extent of the field grid around the operator's centre (m) along
@@ -444,11 +444,19 @@ impl Simulation {
 
     /// Samples the field on its display plane (cached until the field changes).
     pub fn field_grid(&mut self) -> FieldGrid {
+        let (ua, va) = self.scenario.field_plane.axes();
+        let out_axis = 3 - ua.index() - va.index();
+        self.field_grid_at(self.pose_true[out_axis])
+    }
+
+    /// Samples the field on its display plane at the hand coordinate
+    /// `offset` (m) of the out-of-plane axis, as [`Self::field_grid`] does
+    /// for the current pose (a replay asks for a logged pose's grid).
+    pub fn field_grid_at(&mut self, offset: f64) -> FieldGrid {
         let plane = self.scenario.field_plane;
         let axis = self.scenario.displayed_axis;
         let (ua, va) = plane.axes();
         let out_axis = 3 - ua.index() - va.index();
-        let offset = self.pose_true[out_axis];
         let offset_key = (offset * 2000.0).round() as i64; // 0.5 mm buckets
         if let Some((rev, key, grid)) = &self.grid_cache
             && *rev == self.field_revision
@@ -497,6 +505,12 @@ impl Simulation {
         grid
     }
 
+    /// The operator's target point in the world frame when it pulls the
+    /// fingertip (coupled axes or a target set from outside), else `None`.
+    pub fn target_world_m(&self) -> Option<[f32; 3]> {
+        target_world_m(&self.geometry, &self.operator, self.time_s)
+    }
+
     /// Everything a frame shows.
     pub fn snapshot(&mut self) -> Snapshot {
         let h = self.pose_true;
@@ -512,16 +526,7 @@ impl Simulation {
         m[3] = [c.x as f32, c.y as f32, c.z as f32, 1.0];
         let to32 = |v: Vector3<f64>| [v.x as f32, v.y as f32, v.z as f32];
         let sample = self.sample();
-        let target = if self.operator.params.coupled.iter().any(|c| *c)
-            || self.operator.external_target_m.is_some()
-        {
-            let t = self.operator.target_m(self.time_s);
-            Some(to32(g.platform_centre_world(&Hand::new(
-                t.x, t.y, t.z, 0.0, 0.0, 0.0,
-            ))))
-        } else {
-            None
-        };
+        let target = self.target_world_m();
         let field = self.field_grid();
         let g = &self.geometry;
         Snapshot {
@@ -556,5 +561,17 @@ impl Simulation {
             trail_stiffness_error: self.trail_error.iter().copied().collect(),
             faults: self.faults(),
         }
+    }
+}
+
+/// Where `operator`'s target is at `t_s` in the world frame of `geometry`,
+/// when it pulls the fingertip; shared by [`Simulation::snapshot`] and replays.
+pub fn target_world_m(geometry: &Geometry, operator: &Operator, t_s: f64) -> Option<[f32; 3]> {
+    if operator.params.coupled.iter().any(|c| *c) || operator.external_target_m.is_some() {
+        let t = operator.target_m(t_s);
+        let c = geometry.platform_centre_world(&Hand::new(t.x, t.y, t.z, 0.0, 0.0, 0.0));
+        Some([c.x as f32, c.y as f32, c.z as f32])
+    } else {
+        None
     }
 }
