@@ -32,10 +32,15 @@ pub enum Command {
     /// Simulate to a time and write one frame of the device as PNG (headless GPU).
     /// 4x MSAA on GPUs, 1x on a software rasteriser; COMPLIANCE_MSAA=1 or 4 overrides.
     Render {
-        /// Built-in name or scenario TOML path.
-        #[arg(long, default_value = "fig7")]
-        scenario: String,
-        /// Simulated time of the frame (s).
+        /// Built-in name or scenario TOML path (default fig7; with --replay,
+        /// the built-in named like the CSV, e.g. fig7.csv: fig7).
+        #[arg(long)]
+        scenario: Option<String>,
+        /// Draw this logged run (a CSV of `experiment` or the app's export)
+        /// instead of simulating.
+        #[arg(long)]
+        replay: Option<PathBuf>,
+        /// Simulated (or logged) time of the frame (s).
         #[arg(long, default_value_t = 20.0)]
         time: f64,
         /// Image size, WIDTHxHEIGHT.
@@ -81,9 +86,14 @@ pub enum Command {
     /// ffmpeg (must be on PATH). COMPLIANCE_MSAA=4 forces 4x MSAA on a software
     /// rasteriser (default there: 1x).
     Record {
-        /// Built-in name or scenario TOML path.
-        #[arg(long, default_value = "explore")]
-        scenario: String,
+        /// Built-in name or scenario TOML path (default explore; with
+        /// --replay, the built-in named like the CSV).
+        #[arg(long)]
+        scenario: Option<String>,
+        /// Record this logged run (a CSV of `experiment` or the app's export)
+        /// instead of simulating; frame k shows the row at k / fps.
+        #[arg(long)]
+        replay: Option<PathBuf>,
         /// Output file: .gif (animated GIF), .png (APNG) or .mp4 (H.264 via ffmpeg).
         #[arg(long)]
         out: PathBuf,
@@ -120,6 +130,15 @@ pub enum Command {
         /// With --frames: record the 3D view of the run (the Record button's path) to this file.
         #[arg(long)]
         record: Option<PathBuf>,
+        /// Open this logged run (CSV) on the timeline instead of a live simulation.
+        #[arg(long)]
+        replay: Option<PathBuf>,
+        /// Overlay this second logged run (CSV) on the plots and as a ghost in the 3D view.
+        #[arg(long)]
+        compare: Option<PathBuf>,
+        /// Start fresh: do not restore (nor save) the camera, layout and last scenario.
+        #[arg(long)]
+        no_restore: bool,
     },
 }
 

@@ -21,12 +21,14 @@ fn main() -> ExitCode {
         }) => experiment::run(&scenario, &out, identified),
         Some(cli::Command::Render {
             scenario,
+            replay,
             time,
             size,
             out,
             view,
         }) => render::run(
-            &scenario,
+            scenario.as_deref(),
+            replay.as_deref(),
             time,
             size,
             &out,
@@ -41,6 +43,7 @@ fn main() -> ExitCode {
         Some(cli::Command::Soak { hours, seed }) => soak::run(hours, seed),
         Some(cli::Command::Record {
             scenario,
+            replay,
             out,
             fps,
             size,
@@ -49,6 +52,7 @@ fn main() -> ExitCode {
             view,
         }) => record::run(&record::RecordArgs {
             scenario,
+            replay,
             out,
             fps,
             size,
@@ -62,6 +66,9 @@ fn main() -> ExitCode {
             scenario,
             size,
             record,
+            replay,
+            compare,
+            no_restore,
         }) => {
             let opts = app::GuiOptions {
                 frames,
@@ -69,6 +76,9 @@ fn main() -> ExitCode {
                 scenario,
                 size,
                 record,
+                replay,
+                compare,
+                no_restore,
             };
             app::options::check(&opts).and_then(|()| app::run(opts))
         }

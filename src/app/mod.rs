@@ -10,20 +10,25 @@ mod colour_target;
 mod display;
 mod editors;
 mod field_map;
+mod ghost;
 mod gpu;
 mod interaction;
+mod keys;
 mod lean_painter;
 mod model;
 pub mod options;
 mod painter;
 mod panels;
+mod playback;
 mod plot_line;
 mod plots;
 mod present;
 mod recording;
 mod script;
+mod settings;
 mod sim_driver;
 mod style;
+mod timeline_bar;
 mod ui_draws;
 mod viewport;
 
@@ -65,6 +70,12 @@ pub struct GuiOptions {
     pub size: (u32, u32),
     /// With `frames`: record the 3D view of the whole run into this file.
     pub record: Option<PathBuf>,
+    /// A logged run (CSV) to open on the timeline instead of a live simulation.
+    pub replay: Option<PathBuf>,
+    /// A second logged run overlaid on the plots and as a ghost.
+    pub compare: Option<PathBuf>,
+    /// Neither restore nor save the persisted settings.
+    pub no_restore: bool,
 }
 
 impl Default for GuiOptions {
@@ -75,14 +86,45 @@ impl Default for GuiOptions {
             scenario: None,
             record: None,
             size: (1280, 720),
+            replay: None,
+            compare: None,
+            no_restore: false,
         }
     }
 }
 
 /// Opens the app and runs it until the window closes (or the scripted frames end).
 pub fn run(opts: GuiOptions) -> Result<()> {
-    let source = opts.scenario.clone().unwrap_or_else(|| "free".into());
-    let scenario = Scenario::load(&source).map_err(|e| anyhow!("{e}"))?;
+    let mut model = match &opts.replay {
+        Some(csv) => {
+            let run = compliance_sim::replay::LoggedRun::open(csv, opts.scenario.as_deref())?;
+            let source = run.scenario.name.clone();
+            let mut model = Model::new(run.scenario.clone(), &source);
+            model.driver = sim_driver::SimDriver::from_log(run);
+            model
+        }
+        None => {
+            let source = opts.scenario.clone().unwrap_or_else(|| "free".into());
+            let scenario = Scenario::load(&source).map_err(|e| anyhow!("{e}"))?;
+            Model::new(scenario, &source)
+        }
+    };
+    if let Some(saved) = settings_path(&opts).as_deref().and_then(settings::Settings::load_or_warn) {
+        if opts.scenario.is_none()
+            && opts.replay.is_none()
+            && saved.last_scenario != model.scenario_source
+        {
+            model.load_scenario(&saved.last_scenario);
+            model.messages.scenario = None;
+        }
+        model.restore(&saved);
+    }
+    if let Some(csv) = &opts.compare {
+        model.load_compare(&csv.display().to_string());
+        if let Some(Msg::Error(e)) = &model.messages.output {
+            anyhow::bail!("{e}");
+        }
+    }
     if let Some(p) = &opts.screenshot {
         let dir = p
             .parent()
@@ -97,11 +139,20 @@ pub fn run(opts: GuiOptions) -> Result<()> {
     }
     let event_loop = display::event_loop()?;
     event_loop.set_control_flow(ControlFlow::Poll);
-    let mut app = App::new(opts, Model::new(scenario, &source));
+    let mut app = App::new(opts, model);
     event_loop
         .run_app(&mut app)
         .context("the window's event loop failed")?;
     app.outcome.unwrap_or(Ok(()))
+}
+
+/// Where the settings are read and written: the user's config folder,
+/// `None` for scripted runs (`--frames`) and `--no-restore`.
+fn settings_path(opts: &GuiOptions) -> Option<PathBuf> {
+    if opts.frames.is_some() || opts.no_restore {
+        return None;
+    }
+    settings::default_path()
 }
 
 /// The window and everything that draws into it.
@@ -270,7 +321,7 @@ impl App {
         }
         m.driver.apply_input(&m.operator_input());
         m.driver.advance(dt, self.script.is_some() || recording);
-        let snapshot = m.driver.sim.snapshot();
+        let snapshot = m.driver.snapshot();
         self.profile.sim_s += t0.elapsed().as_secs_f64();
         let t1 = Instant::now();
 
@@ -297,8 +348,9 @@ impl App {
             rect: None,
         };
         let full = r.egui_ctx.run_ui(raw, |ui| {
-            shortcuts(ui, m, &snapshot);
+            keys::shortcuts(ui, m, &snapshot);
             panels::build(ui, m, &snapshot, &mut slot);
+            keys::help_overlay(ui.ctx(), m);
         });
         self.last_viewport_rect = slot.rect;
         let delay = full
@@ -431,41 +483,6 @@ impl App {
             let e = anyhow!("{e}");
             self.fail(event_loop, e);
         }
-    }
-}
-
-/// Keyboard shortcuts that work while no text field has focus: F12/P
-/// screenshot, Space pause, 1-4 the camera views (iso, top, side, contact).
-fn shortcuts(ui: &egui::Ui, m: &mut Model, snapshot: &Snapshot) {
-    let typing = ui.ctx().egui_wants_keyboard_input();
-    let (f12, p, space) = ui.input(|i| {
-        (
-            i.key_pressed(egui::Key::F12),
-            i.key_pressed(egui::Key::P),
-            i.key_pressed(egui::Key::Space),
-        )
-    });
-    if !typing {
-        let keys = [
-            egui::Key::Num1,
-            egui::Key::Num2,
-            egui::Key::Num3,
-            egui::Key::Num4,
-        ];
-        if let Some(view) = ui.input(|i| {
-            keys.iter()
-                .zip(compliance_render::View::ALL)
-                .find(|(k, _)| i.key_pressed(**k))
-                .map(|(_, v)| v)
-        }) {
-            m.camera = view.camera(snapshot);
-        }
-    }
-    if f12 || (p && !typing) {
-        m.screenshot_requested = true;
-    }
-    if space && !typing {
-        m.driver.paused = !m.driver.paused;
     }
 }
 
@@ -663,7 +680,7 @@ fn print_state(m: &Model, s: &Snapshot) {
     );
     println!(
         "sim: history hash {:016x} (equal across runs: deterministic)",
-        history_hash(&m.driver.history)
+        history_hash(m.driver.history())
     );
 }
 
@@ -716,6 +733,11 @@ impl ApplicationHandler for App {
                     self.outcome = Some(Err(anyhow!(
                         "the window was closed before the scripted frames ended"
                     )));
+                }
+                if let Some(path) = settings_path(&self.opts)
+                    && let Err(e) = self.model.settings().save(&path)
+                {
+                    eprintln!("warning: cannot save settings to {}: {e:#}", path.display());
                 }
                 event_loop.exit();
             }

@@ -131,6 +131,15 @@ pub struct Model {
     pub recording: Option<super::recording::AppRecording>,
     /// Record was clicked: start with the 3D view's size after this frame.
     pub record_start_requested: bool,
+    /// The help overlay (? or F1) is open.
+    pub show_help: bool,
+    /// A second logged run drawn over the plots and as a ghost in the 3D view.
+    pub compare: Option<compliance_sim::replay::LoggedRun>,
+    /// The path typed into "compare with...".
+    pub compare_path: String,
+    /// Sizes of the setup and readouts panels (widths) and of the plots
+    /// (height), in points: as restored at start, then as last drawn.
+    pub panel_sizes_pt: Option<[f32; 3]>,
 }
 
 impl Model {
@@ -158,6 +167,10 @@ impl Model {
             record_path: "recording.gif".into(),
             recording: None,
             record_start_requested: false,
+            show_help: false,
+            compare: None,
+            compare_path: String::new(),
+            panel_sizes_pt: None,
         }
         .with_stability_checked()
     }
@@ -199,6 +212,7 @@ impl Model {
                     ..Messages::default()
                 };
                 self.interaction.target_m = None;
+                self.driver.log_only = false;
                 self.driver.rebuild(s);
                 self.scenario_source = name.to_string();
                 self.check_stability();
@@ -207,8 +221,87 @@ impl Model {
         }
     }
 
+    /// The refusal of an edit while a stored tick is shown (the session is
+    /// not forked: go live first), `None` when live.
+    pub fn refuse_edit_when_scrubbed(&self) -> Option<Msg> {
+        let d = &self.driver;
+        if d.log_only {
+            return Some(Msg::Error(
+                "refused: a logged run is shown; load a scenario to edit a live one".into(),
+            ));
+        }
+        d.is_replaying().then(|| {
+            Msg::Error(format!(
+                "refused: scrubbed back to t = {:.2} s; press Live (End) first, edits apply to the live run",
+                d.shown_time_s()
+            ))
+        })
+    }
+
+    /// What is saved for the next start (see `settings.rs`).
+    pub fn settings(&self) -> super::settings::Settings {
+        use super::settings::{CameraSettings, LayoutSettings, Settings, VERSION};
+        let [setup, readouts, plots] = self.panel_sizes_pt.unwrap_or([0.0; 3]);
+        Settings {
+            version: VERSION,
+            camera: CameraSettings::from(&self.camera),
+            layout: LayoutSettings {
+                setup_width_pt: setup,
+                readouts_width_pt: readouts,
+                plots_height_pt: plots,
+                render_scale: self.render_scale,
+                hud_numbers: self.hud_numbers,
+            },
+            last_scenario: self.scenario_source.clone(),
+            output_folder: self.screenshot_dir.clone(),
+        }
+    }
+
+    /// Applies saved settings (the scenario is the caller's: it is loaded first).
+    pub fn restore(&mut self, s: &super::settings::Settings) {
+        if let Some(c) = s.camera.camera() {
+            self.camera = c;
+        }
+        let l = &s.layout;
+        let sizes = [l.setup_width_pt, l.readouts_width_pt, l.plots_height_pt];
+        if sizes.iter().all(|v| v.is_finite() && *v > 10.0 && *v < 5000.0) {
+            self.panel_sizes_pt = Some(sizes);
+        }
+        if l.render_scale.is_finite() {
+            self.render_scale = l.render_scale.clamp(0.5, 1.0);
+        }
+        self.hud_numbers = l.hud_numbers;
+        if !s.output_folder.trim().is_empty() {
+            self.screenshot_dir = s.output_folder.clone();
+        }
+    }
+
+    /// Loads the logged run at `path` (drawn with the running scenario when
+    /// the file's name is not a built-in's) to compare with; on error keeps
+    /// the current one and shows why.
+    pub fn load_compare(&mut self, path: &str) {
+        let path = Path::new(path.trim());
+        let scenario = compliance_sim::replay::scenario_for(path, None)
+            .unwrap_or_else(|_| self.driver.sim.scenario.clone());
+        match compliance_sim::replay::LoggedRun::load(path, scenario) {
+            Ok(run) => {
+                self.messages.output = Some(Msg::Info(format!(
+                    "comparing with {} ({} rows)",
+                    path.display(),
+                    run.timeline.len()
+                )));
+                self.compare = Some(run);
+            }
+            Err(e) => self.messages.output = Some(Msg::Error(e.to_string())),
+        }
+    }
+
     /// Validates the field form and, if it passes, shows the new field.
     pub fn apply_field(&mut self) {
+        if let Some(m) = self.refuse_edit_when_scrubbed() {
+            self.messages.field = Some(m);
+            return;
+        }
         match self.field_form.to_field() {
             Ok(f) => {
                 self.driver.sim.set_field(f);
@@ -221,6 +314,10 @@ impl Model {
 
     /// Validates the parameter form and, if it passes, restarts the simulation with it.
     pub fn apply_params(&mut self) {
+        if let Some(m) = self.refuse_edit_when_scrubbed() {
+            self.messages.params = Some(m);
+            return;
+        }
         let mut current = self.driver.sim.scenario.clone();
         current.field = self.driver.sim.field().clone();
         match self.params_form.apply_to(&current) {
@@ -352,6 +449,27 @@ mod tests {
             "{:?}",
             m.stability_warnings
         );
+    }
+
+    #[test]
+    fn edits_are_refused_while_scrubbed_back() {
+        let mut m = model();
+        m.driver.advance(1.0, true);
+        m.driver.seek_time(0.2);
+        let before = m.driver.sim.field().clone();
+        m.field_form.base_n_per_mm[2] = 2.0;
+        m.apply_field();
+        assert!(
+            matches!(&m.messages.field, Some(Msg::Error(e)) if e.contains("scrubbed back to t = 0.20 s")),
+            "{:?}",
+            m.messages.field
+        );
+        assert_eq!(*m.driver.sim.field(), before);
+        m.apply_params();
+        assert!(matches!(m.messages.params, Some(Msg::Error(_))));
+        m.driver.go_live();
+        m.apply_field();
+        assert!(matches!(m.messages.field, Some(Msg::Info(_))));
     }
 
     #[test]

@@ -46,35 +46,45 @@ pub fn build(ui: &mut Ui, model: &mut Model, snapshot: &Snapshot, slot: &mut Vie
     // Panel sizes follow the window so the 3D view keeps at least ~40 % of it.
     let screen = ui.max_rect().size();
     let side = |frac: f32, lo: f32, hi: f32| (screen.x * frac).clamp(lo, hi);
+    let restored = model.panel_sizes_pt;
+    let or_restored = |k: usize, d: f32| restored.map_or(d, |r| r[k]);
     egui::Panel::top("run_controls").show(ui, |ui| run_controls(ui, model));
-    egui::Panel::bottom("plots")
+    let plots = egui::Panel::bottom("plots")
         .resizable(true)
-        .default_size((screen.y * 0.28).clamp(110.0, 260.0))
+        .default_size(or_restored(2, (screen.y * 0.28).clamp(110.0, 260.0)))
         .min_size(90.0)
         .max_size((screen.y * 0.45).max(90.0))
         .show(ui, |ui| {
             let k_range = [snapshot.field.min, snapshot.field.max];
             plots::show(
                 ui,
-                &model.driver.history,
+                model.driver.history(),
+                model.driver.shown_len(),
+                model.compare.as_ref().map(|c| c.timeline.samples()),
                 model.driver.sim.scenario.displayed_axis,
                 k_range,
             );
         });
-    egui::Panel::left("setup")
-        .default_size(side(0.225, 250.0, 320.0))
+    let setup = egui::Panel::left("setup")
+        .default_size(or_restored(0, side(0.225, 250.0, 320.0)))
         .min_size(250.0)
         .max_size(side(0.3, 250.0, 480.0))
         .show(ui, |ui| {
             egui::ScrollArea::both().show(ui, |ui| setup_panel(ui, model));
         });
-    egui::Panel::right("readouts")
-        .default_size(side(0.205, 235.0, 300.0))
+    let readouts = egui::Panel::right("readouts")
+        .default_size(or_restored(1, side(0.205, 235.0, 300.0)))
         .min_size(235.0)
         .max_size(side(0.3, 235.0, 480.0))
         .show(ui, |ui| {
             egui::ScrollArea::both().show(ui, |ui| readouts_panel(ui, model, snapshot));
         });
+    model.panel_sizes_pt = Some([
+        setup.response.rect.width(),
+        readouts.response.rect.width(),
+        plots.response.rect.height(),
+    ]);
+    egui::Panel::bottom("timeline").show(ui, |ui| super::timeline_bar::show(ui, model));
     egui::CentralPanel::default()
         .frame(egui::Frame::NONE)
         .show(ui, |ui| {
@@ -89,8 +99,8 @@ fn run_controls(ui: &mut Ui, model: &mut Model) {
         if ui.button(label).on_hover_text("Space").clicked() {
             d.paused = !d.paused;
         }
-        if ui.add_enabled(d.paused, egui::Button::new("Step")).on_hover_text("one control tick").clicked() {
-            d.step_once();
+        if ui.add_enabled(d.paused, egui::Button::new("Step")).on_hover_text("one control tick (Right)").clicked() {
+            d.step_by(1);
         }
         if ui.button("↺ Reset").on_hover_text("restart the scenario from rest").clicked() {
             d.reset();
@@ -107,7 +117,8 @@ fn run_controls(ui: &mut Ui, model: &mut Model) {
         }
         ui.separator();
         let r = d.rates();
-        ui.label(format!("t = {:.2} s", d.sim.time_s()));
+        ui.label(super::timeline_bar::status_text(model));
+        let d = &model.driver;
         ui.label(format!("real time ×{:.2}", r.real_time_factor));
         ui.label(format!("sim {:.0} ticks/s (T_s {:.1} ms)", r.ticks_per_s, d.sim.sample_period_s() * 1e3));
         ui.label(format!("frame {:.1} ms, {:.0} fps", model.stats.frame_ms, model.stats.fps));
@@ -356,13 +367,31 @@ fn readouts_panel(ui: &mut Ui, model: &mut Model, s: &Snapshot) {
             model.export_csv();
         }
     });
+    ui.horizontal(|ui| {
+        ui.add(
+            egui::TextEdit::singleline(&mut model.compare_path)
+                .hint_text("run.csv")
+                .desired_width(130.0),
+        );
+        if ui
+            .button("Compare with…")
+            .on_hover_text("overlay a logged run (CSV): dashed in the plots, a ghost in the 3D view")
+            .clicked()
+        {
+            let path = model.compare_path.clone();
+            model.load_compare(&path);
+        }
+        if model.compare.is_some() && ui.small_button("✖").on_hover_text("stop comparing").clicked() {
+            model.compare = None;
+        }
+    });
     let d = &model.driver;
-    let note = if d.history_truncated {
+    let note = if d.history_truncated() {
         " (oldest dropped)"
     } else {
         ""
     };
-    ui.small(format!("{} samples recorded{note}", d.history.len()));
+    ui.small(format!("{} samples recorded{note}", d.history().len()));
     message(ui, &model.messages.output);
     ui.add_space(4.0);
     ui.small(RichText::new(&model.adapter).weak());
@@ -395,6 +424,9 @@ fn viewport(ui: &mut Ui, model: &mut Model, snapshot: &Snapshot, slot: &mut View
         &mut model.camera,
         snapshot,
     );
+    if let Some(ghost) = model.compare.as_ref().and_then(|c| c.snapshot_at(snapshot.time_s)) {
+        super::ghost::draw(ui.painter(), &ghost, &model.camera, slot.size_px, rect);
+    }
 
     // A short legend of the mouse controls, bottom left of the view.
     let hint = if model.interaction.dragging_target() {

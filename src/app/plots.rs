@@ -46,14 +46,12 @@ const GRID_SPACING_PX: std::ops::RangeInclusive<f32> = 20.0..=300.0;
 /// is six triangles egui would tessellate and a software rasteriser draw.
 const SIMPLIFY_TOLERANCE_PX: f32 = 0.25;
 
-/// The samples of the last [`WINDOW_S`].
-fn window(history: &VecDeque<Sample>) -> Vec<&Sample> {
-    let Some(last) = history.back() else {
-        return Vec::new();
-    };
-    let t0 = last.t_s - WINDOW_S;
+/// The samples of the [`WINDOW_S`] that end at `t_end` (s).
+fn window(history: &VecDeque<Sample>, t_end: f64) -> Vec<&Sample> {
+    let t0 = t_end - WINDOW_S;
     let start = history.partition_point(|s| s.t_s < t0);
-    history.range(start..).collect()
+    let end = history.partition_point(|s| s.t_s <= t_end + 1e-9);
+    history.range(start..end.max(start)).collect()
 }
 
 /// `f` of `samples` (in time order) as plot points, reduced to the lowest and
@@ -175,12 +173,28 @@ fn hidden_lines(ctx: &egui::Context, id: egui::Id) -> ItemIdSet {
 /// Draws the three plots side by side in `ui`, for `axis` (the displayed one);
 /// `k_range` is the range the field's stiffness takes there, which fixes the
 /// stiffness plot's scale (realised stiffness is wild at tiny displacements).
-pub fn show(ui: &mut Ui, history: &VecDeque<Sample>, axis: Axis, k_range: [f32; 2]) {
-    let samples = window(history);
+///
+/// The window ends at the `shown`-th sample of `history` (all of it while
+/// live, the cursor's tick while scrubbed back); `compare`, a second run
+/// whose time axis is aligned with this one's at t = 0, is drawn over it in
+/// the same colours, dashed.
+pub fn show(
+    ui: &mut Ui,
+    history: &VecDeque<Sample>,
+    shown: usize,
+    compare: Option<&VecDeque<Sample>>,
+    axis: Axis,
+    k_range: [f32; 2],
+) {
+    let t_end = history
+        .get(shown.saturating_sub(1))
+        .or(history.back())
+        .map_or(0.0, |s| s.t_s);
+    let samples = window(history, t_end);
+    let ghost = compare.map(|c| window(c, t_end)).unwrap_or_default();
     // Each plot is a third of the width; its time axis spans WINDOW_S.
     let plot_px = (ui.available_width() / 3.0 * ui.pixels_per_point()).max(30.0);
     let bucket_s = WINDOW_S * f64::from(BUCKET_PX / plot_px);
-    let t_end = history.back().map_or(0.0, |s| s.t_s);
     let t_start = (t_end - WINDOW_S).max(0.0).min(t_end);
     let fa = if axis.is_translation() {
         axis.index()
@@ -226,6 +240,13 @@ pub fn show(ui: &mut Ui, history: &VecDeque<Sample>, axis: Axis, k_range: [f32; 
         width_pt,
         points: series(&samples, bucket_s, f),
     };
+    // The compared run: the same lines, dashed, named "... (B)".
+    let ghost_lines = |specs: &[(&'static str, Color32, &dyn Fn(&Sample) -> f64)]| {
+        specs
+            .iter()
+            .map(|(name, colour, f)| (*name, *colour, series(&ghost, bucket_s, f)))
+            .collect::<Vec<_>>()
+    };
     let k_hi = f64::from(k_range[1].max(k_range[0])).max(1e-3) * 1.5;
     let k_lo = (f64::from(k_range[0]) * 0.5).min(0.0);
     ui.columns(3, |cols| {
@@ -234,8 +255,13 @@ pub fn show(ui: &mut Ui, history: &VecDeque<Sample>, axis: Axis, k_range: [f32; 
             line("estimated", est_colour(), 1.6, &|s| s.force_est_n[fa]),
             line("true", true_colour(), 1.6, &|s| s.force_true_n[fa]),
         ];
+        let force_b = ghost_lines(&[
+            ("estimated", est_colour(), &|s| s.force_est_n[fa]),
+            ("true", true_colour(), &|s| s.force_true_n[fa]),
+        ]);
         plot(ids[0], format!("F_{fname} (N)")).show(&mut cols[0], |p| {
             add_lines(p, force, plot_size_px, None, &hidden[0]);
+            add_dashed(p, force_b);
         });
         let pose = vec![
             line("x", Color32::from_rgb(240, 100, 90), 1.4, &|s| {
@@ -248,8 +274,14 @@ pub fn show(ui: &mut Ui, history: &VecDeque<Sample>, axis: Axis, k_range: [f32; 
                 s.pose[2] * 1e3
             }),
         ];
+        let pose_b = ghost_lines(&[
+            ("x", Color32::from_rgb(240, 100, 90), &|s| s.pose[0] * 1e3),
+            ("y", Color32::from_rgb(110, 210, 120), &|s| s.pose[1] * 1e3),
+            ("z", Color32::from_rgb(110, 160, 255), &|s| s.pose[2] * 1e3),
+        ]);
         plot(ids[1], "pose (mm)".into()).show(&mut cols[1], |p| {
             add_lines(p, pose, plot_size_px, None, &hidden[1]);
+            add_dashed(p, pose_b);
         });
         let stiffness = vec![
             line("model", Color32::from_gray(220), 1.6, &|s| {
@@ -262,11 +294,18 @@ pub fn show(ui: &mut Ui, history: &VecDeque<Sample>, axis: Axis, k_range: [f32; 
                 s.k_realized_est_n_per_mm
             }),
         ];
+        let stiffness_b = ghost_lines(&[
+            ("model", Color32::from_gray(220), &|s| s.k_model_n_per_mm),
+            ("realised (true F)", true_colour(), &|s| {
+                s.k_realized_true_n_per_mm.clamp(k_lo, k_hi)
+            }),
+        ]);
         plot(ids[2], format!("K_{} ({kunit})", axis.name()))
             .auto_bounds([true, false])
             .show(&mut cols[2], |p| {
                 p.set_plot_bounds_y(k_lo..=k_hi);
                 add_lines(p, stiffness, plot_size_px, Some([k_lo, k_hi]), &hidden[2]);
+                add_dashed(p, stiffness_b);
             });
     });
 }
@@ -303,6 +342,21 @@ fn add_lines(
     }
 }
 
+/// Adds the compared run's lines, dashed, named "NAME (B)".
+fn add_dashed(p: &mut egui_plot::PlotUi<'_>, lines: Vec<(&'static str, Color32, Vec<[f64; 2]>)>) {
+    for (name, colour, points) in lines {
+        if points.is_empty() {
+            continue;
+        }
+        p.add(
+            egui_plot::Line::new(format!("{name} (B)"), PlotPoints::from(points))
+                .color(colour)
+                .width(1.2)
+                .style(egui_plot::LineStyle::dashed_loose()),
+        );
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -322,11 +376,14 @@ mod tests {
     #[test]
     fn window_keeps_the_last_20_s() {
         let h: VecDeque<Sample> = (0..10_000).map(|i| sample(i as f64 * 0.01)).collect();
-        let w = window(&h);
+        let w = window(&h, 99.99);
         assert!((2000..=2001).contains(&w.len()), "{}", w.len()); // the edge sample is a float comparison
         assert!(w[0].t_s >= 99.99 - WINDOW_S - 1e-9);
         assert_eq!(w.last().map(|s| s.t_s), h.back().map(|s| s.t_s));
-        assert!(window(&VecDeque::new()).is_empty());
+        assert!(window(&VecDeque::new(), 1.0).is_empty());
+        // Scrubbed back to t = 30 s: the window ends there.
+        let w = window(&h, 30.0);
+        assert!((w.last().unwrap().t_s - 30.0).abs() < 1e-9 && w[0].t_s >= 10.0 - 1e-9);
     }
 
     #[test]
@@ -340,7 +397,7 @@ mod tests {
                 s
             })
             .collect();
-        let w = window(&h);
+        let w = window(&h, 19.99);
         let bucket_s = 0.15;
         let pts: Vec<egui_plot::PlotPoint> = series(&w, bucket_s, |s| s.force_est_n[2])
             .into_iter()
@@ -405,7 +462,7 @@ mod tests {
                 s
             })
             .collect();
-        let w = window(&h);
+        let w = window(&h, h.back().unwrap().t_s);
         let plot_px = [400.0_f32, 150.0];
         let bucket_s = WINDOW_S * f64::from(BUCKET_PX / plot_px[0]);
         let lines = vec![
@@ -485,7 +542,7 @@ mod tests {
     #[test]
     fn nan_points_are_left_out() {
         let h: VecDeque<Sample> = (0..10).map(|i| sample(i as f64)).collect();
-        let w = window(&h);
+        let w = window(&h, 9.0);
         assert_eq!(series(&w, 0.1, |s| s.k_realized_true_n_per_mm).len(), 0);
         assert_eq!(series(&w, 0.1, |s| s.k_model_n_per_mm).len(), 10);
     }

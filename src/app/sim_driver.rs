@@ -11,7 +11,8 @@
 use std::collections::VecDeque;
 use std::time::{Duration, Instant};
 
-use compliance_sim::{Sample, Scenario, Simulation};
+use compliance_sim::timeline::{DEFAULT_CAPACITY_TICKS, Timeline};
+use compliance_sim::{Sample, Scenario, Simulation, Snapshot};
 
 /// Slowest and fastest simulation speed (x real time).
 pub const SPEED_RANGE: (f64, f64) = (0.1, 10.0);
@@ -20,8 +21,9 @@ pub const MAX_TICKS_PER_FRAME: u32 = 600;
 /// In the interactive app, stop ticking once a frame has spent this long on the
 /// simulation (ignored under `--frames`, which must be deterministic).
 const TICK_BUDGET: Duration = Duration::from_millis(8);
-/// Samples kept for plotting and CSV export (about 33 min at 100 Hz).
-pub const HISTORY_CAPACITY: usize = 200_000;
+/// Ticks kept on the session's timeline for scrubbing, plotting and CSV
+/// export (66.7 min at 100 Hz; see `Timeline` for the bytes per tick).
+pub const HISTORY_CAPACITY: usize = DEFAULT_CAPACITY_TICKS;
 /// Window over which the rates shown are measured (s of wall time).
 const RATE_WINDOW_S: f64 = 0.5;
 
@@ -51,16 +53,20 @@ pub struct SimDriver {
     pub paused: bool,
     /// Simulated seconds per real second, within [`SPEED_RANGE`].
     pub speed: f64,
-    /// Every sample since the last rebuild (oldest dropped beyond [`HISTORY_CAPACITY`]).
-    pub history: VecDeque<Sample>,
+    /// Every tick since the last rebuild (oldest dropped beyond
+    /// [`HISTORY_CAPACITY`]), or a logged run's rows.
+    pub timeline: Timeline,
+    /// The stored tick shown instead of the live simulation (scrubbed back
+    /// or replaying), `None` while live. See `playback.rs`.
+    pub cursor: Option<usize>,
+    /// A logged run with no live simulation behind it (`gui --replay`).
+    pub log_only: bool,
     /// Whether the last frame hit the tick cap (the backlog was dropped).
     pub capped_last_frame: bool,
     /// Frames in which the cap was hit since the last rebuild.
     pub capped_frames: u64,
-    /// Whether the oldest samples have been dropped from the history.
-    pub history_truncated: bool,
-    accumulator_s: f64,
-    pending_steps: u32,
+    pub(super) accumulator_s: f64,
+    pub(super) pending_steps: u32,
     rate_window_start: Option<Instant>,
     rate_window_sim_s: f64,
     rate_window_ticks: u64,
@@ -70,28 +76,66 @@ pub struct SimDriver {
 impl SimDriver {
     /// A driver for a fresh simulation of `scenario`, running at 1x.
     pub fn new(scenario: Scenario) -> Self {
-        let mut d = Self {
-            sim: Simulation::new(scenario),
+        let mut sim = Simulation::new(scenario);
+        let mut timeline = Timeline::new(&sim, HISTORY_CAPACITY);
+        timeline.push_sim(&mut sim);
+        Self {
+            sim,
             paused: false,
             speed: 1.0,
-            history: VecDeque::new(),
+            timeline,
+            cursor: None,
+            log_only: false,
             capped_last_frame: false,
             capped_frames: 0,
-            history_truncated: false,
             accumulator_s: 0.0,
             pending_steps: 0,
             rate_window_start: None,
             rate_window_sim_s: 0.0,
             rate_window_ticks: 0,
             rates: Rates::default(),
-        };
-        d.history.push_back(d.sim.sample());
+        }
+    }
+
+    /// A driver showing a logged run from its first row, paused, with no live
+    /// simulation behind it.
+    pub fn from_log(run: compliance_sim::replay::LoggedRun) -> Self {
+        let mut d = Self::new(run.scenario);
+        d.timeline = run.timeline;
+        d.cursor = Some(0);
+        d.log_only = true;
+        d.paused = true;
         d
     }
 
-    /// Replaces the simulation by a fresh one of `scenario` (keeps speed and pause).
+    /// Every stored sample, oldest first.
+    pub fn history(&self) -> &VecDeque<Sample> {
+        self.timeline.samples()
+    }
+
+    /// Whether the oldest ticks have been dropped from the timeline.
+    pub fn history_truncated(&self) -> bool {
+        self.timeline.truncated()
+    }
+
+    /// What the 3D view and the panels show now: the stored tick under the
+    /// cursor, or the live simulation.
+    pub fn snapshot(&mut self) -> Snapshot {
+        match self.cursor.and_then(|i| self.timeline.snapshot(i)) {
+            Some(s) => s,
+            None => self.sim.snapshot(),
+        }
+    }
+
+    /// Samples the plots show: all up to the cursor's tick (all while live).
+    pub fn shown_len(&self) -> usize {
+        self.cursor.map_or(self.timeline.len(), |i| i + 1)
+    }
+
+    /// Replaces the simulation by a fresh one of `scenario` (keeps speed and
+    /// pause), live.
     pub fn rebuild(&mut self, scenario: Scenario) {
-        let (paused, speed) = (self.paused, self.speed);
+        let (paused, speed) = (self.paused && !self.log_only, self.speed);
         *self = Self::new(scenario);
         self.paused = paused;
         self.speed = speed;
@@ -148,6 +192,9 @@ impl SimDriver {
         } else {
             0.0
         };
+        if let Some(i) = self.cursor {
+            return self.advance_replay(i, dt);
+        }
         let mut wanted: u64 = 0;
         if self.paused {
             self.accumulator_s = 0.0;
@@ -168,7 +215,7 @@ impl SimDriver {
                 break;
             }
             self.sim.tick();
-            self.record(self.sim.sample());
+            self.timeline.push_sim(&mut self.sim);
             ran += 1;
         }
         if capped {
@@ -179,14 +226,6 @@ impl SimDriver {
         self.capped_last_frame = capped;
         self.measure(ran, ran as f64 * period);
         ran
-    }
-
-    fn record(&mut self, s: Sample) {
-        if self.history.len() == HISTORY_CAPACITY {
-            self.history.pop_front();
-            self.history_truncated = true;
-        }
-        self.history.push_back(s);
     }
 
     fn measure(&mut self, ticks: u32, sim_s: f64) {
@@ -208,7 +247,7 @@ impl SimDriver {
 
     /// The recorded history as one contiguous slice copy (for CSV export).
     pub fn history_vec(&self) -> Vec<Sample> {
-        self.history.iter().copied().collect()
+        self.history().iter().copied().collect()
     }
 }
 

@@ -14,7 +14,8 @@ use std::sync::mpsc::{SyncSender, sync_channel};
 use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result, bail};
-use compliance_sim::{Scenario, Simulation};
+use compliance_sim::replay::LoggedRun;
+use compliance_sim::{Scenario, Simulation, Snapshot};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use super::headless::{open_gpu, sample_count};
@@ -34,8 +35,11 @@ const PALETTE_SAMPLES: u64 = 5;
 /// What `record` was asked to do.
 #[derive(Debug, Clone)]
 pub struct RecordArgs {
-    /// Built-in scenario name or TOML path.
-    pub scenario: String,
+    /// Built-in scenario name or TOML path (`None`: explore, or with
+    /// `replay` the built-in named like the CSV).
+    pub scenario: Option<String>,
+    /// A logged run (CSV) to record instead of simulating.
+    pub replay: Option<PathBuf>,
     /// Output file (.gif, .png or .mp4).
     pub out: PathBuf,
     /// Frames per second.
@@ -172,7 +176,7 @@ fn record(
     let mut frames = FrameSource {
         renderer: gpu.renderer(samples)?,
         gpu: &gpu,
-        sim: Simulation::new(plan.scenario.clone()),
+        source: plan.source.clone(),
         plan,
     };
     frames.renderer.set_map_inset(args.view.map);
@@ -216,9 +220,33 @@ fn record(
     Ok(())
 }
 
+/// Where the frames come from.
+#[derive(Clone)]
+enum Source {
+    /// A simulation, run forward to each frame's time.
+    Live(Box<Simulation>),
+    /// A logged run: each frame shows the row nearest to its time.
+    Replay(Box<LoggedRun>),
+}
+
+impl Source {
+    /// The snapshot at `t_s` (a live simulation only moves forward).
+    fn snapshot_at(&mut self, t_s: f64) -> Snapshot {
+        match self {
+            Source::Live(sim) => {
+                sim.run_until(t_s);
+                sim.snapshot()
+            }
+            Source::Replay(run) => run
+                .snapshot_at(t_s)
+                .expect("a loaded run has at least one row"),
+        }
+    }
+}
+
 /// The checked arguments: scenario, size, duration and frame count.
 struct Plan {
-    scenario: Scenario,
+    source: Source,
     format: Format,
     out: PathBuf,
     fps: u32,
@@ -234,17 +262,39 @@ impl Plan {
         check_fps(args.fps)?;
         check_size(args.size)?;
         let format = Format::from_path(&args.out)?;
-        crate::output::refuse_overwriting_input(&args.scenario, &args.out)?;
-        let scenario = Scenario::load(&args.scenario)?;
-        let duration_s = match args.duration_s {
-            Some(d) => {
-                check_duration(d)?;
-                d
+        if let Some(s) = &args.scenario {
+            crate::output::refuse_overwriting_input(s, &args.out)?;
+        }
+        if let Some(d) = args.duration_s {
+            check_duration(d)?;
+        }
+        let (source, duration_s) = match &args.replay {
+            Some(csv) => {
+                crate::output::refuse_overwriting_input(&csv.display().to_string(), &args.out)?;
+                let run = LoggedRun::open(csv, args.scenario.as_deref())?;
+                let (t0, t1) = run.span_s();
+                let logged_s = t1 - t0.min(0.0) + run.scenario.control.sample_period_s;
+                let d = args
+                    .duration_s
+                    .unwrap_or_else(|| logged_s.min(DEFAULT_MAX_DURATION_S));
+                if d > logged_s + 1e-9 {
+                    bail!(
+                        "{}: --duration {d} s is longer than the logged run ({t0:.3}..{t1:.3} s)",
+                        csv.display()
+                    );
+                }
+                (Source::Replay(Box::new(run)), d)
             }
-            None => scenario.duration_s.min(DEFAULT_MAX_DURATION_S),
+            None => {
+                let scenario = Scenario::load(args.scenario.as_deref().unwrap_or("explore"))?;
+                let d = args
+                    .duration_s
+                    .unwrap_or(scenario.duration_s.min(DEFAULT_MAX_DURATION_S));
+                (Source::Live(Box::new(Simulation::new(scenario))), d)
+            }
         };
         Ok(Self {
-            scenario,
+            source,
             format,
             out: args.out.clone(),
             fps: args.fps,
@@ -276,25 +326,24 @@ impl Plan {
     }
 }
 
-/// The simulation and the renderer that make the frames.
+/// The simulation (or log) and the renderer that make the frames.
 struct FrameSource<'a> {
     gpu: &'a compliance_render::Gpu,
     renderer: compliance_render::Renderer,
-    sim: Simulation,
+    source: Source,
     plan: &'a Plan,
 }
 
 impl FrameSource<'_> {
-    /// Renders `sim` (this one or a probe running ahead) as it is now.
+    /// Renders `snapshot`.
     fn render(
         gpu: &compliance_render::Gpu,
         renderer: &mut compliance_render::Renderer,
         plan: &Plan,
-        sim: &mut Simulation,
+        snapshot: &Snapshot,
     ) -> Result<image::RgbaImage, compliance_render::RenderError> {
-        let snapshot = sim.snapshot();
-        let camera = plan.view.camera(&snapshot);
-        gpu.render_rgba(renderer, &snapshot, &camera, plan.width, plan.height)
+        let camera = plan.view.camera(snapshot);
+        gpu.render_rgba(renderer, snapshot, &camera, plan.width, plan.height)
     }
 }
 
@@ -311,7 +360,7 @@ fn train_palette(
     if plan.format != Format::Gif {
         return Ok(0.0);
     }
-    let mut probe = frames.sim.clone();
+    let mut probe = frames.source.clone();
     let mut samples_rgba = Vec::new();
     let count = PALETTE_SAMPLES.min(n);
     for j in 0..count {
@@ -320,12 +369,11 @@ fn train_palette(
         } else {
             0
         };
-        probe.run_until(plan.frame_time(k));
         samples_rgba.push(FrameSource::render(
             frames.gpu,
             &mut frames.renderer,
             plan,
-            &mut probe,
+            &probe.snapshot_at(plan.frame_time(k)),
         )?);
         if interrupted.load(Ordering::SeqCst) {
             return Err(plan.stopped(0));
@@ -401,11 +449,10 @@ fn render_frames(
             break;
         }
         let t = Instant::now();
-        frames.sim.run_until(plan.frame_time(k));
+        let snapshot = frames.source.snapshot_at(plan.frame_time(k));
         let t_render = Instant::now();
         out.sim += t_render - t;
-        let image =
-            match FrameSource::render(frames.gpu, &mut frames.renderer, plan, &mut frames.sim) {
+        let image = match FrameSource::render(frames.gpu, &mut frames.renderer, plan, &snapshot) {
                 Ok(i) => i,
                 Err(e) => {
                     out.error = Some(anyhow::Error::new(e).context(format!(

@@ -3,6 +3,7 @@
 use std::path::Path;
 
 use anyhow::{Result, bail};
+use compliance_sim::replay::LoggedRun;
 use compliance_sim::{Scenario, Simulation};
 
 use super::headless::{open_gpu, png_bytes, sample_count};
@@ -23,9 +24,12 @@ pub fn check_time(time_s: f64) -> Result<()> {
     Ok(())
 }
 
-/// Renders `scenario` at `time_s` into `out`.
+/// Renders `scenario` at `time_s` into `out`; with `replay`, the logged
+/// run's row at `time_s` instead (drawn with `scenario`, or the built-in
+/// named like the CSV).
 pub fn run(
-    scenario: &str,
+    scenario: Option<&str>,
+    replay: Option<&Path>,
     time_s: f64,
     size: (u32, u32),
     out: &Path,
@@ -40,14 +44,32 @@ pub fn run(
     {
         bail!("{}: --out must end in .png", out.display());
     }
-    crate::output::refuse_overwriting_input(scenario, out)?;
-    let scenario = Scenario::load(scenario)?;
+    if let Some(s) = scenario {
+        crate::output::refuse_overwriting_input(s, out)?;
+    }
+    let snapshot = match replay {
+        Some(csv) => {
+            crate::output::refuse_overwriting_input(&csv.display().to_string(), out)?;
+            let run = LoggedRun::open(csv, scenario)?;
+            let (t0, t1) = run.span_s();
+            if time_s < t0 - 1e-9 || time_s > t1 + 1e-9 {
+                bail!(
+                    "{}: --time {time_s} s is outside the logged run ({t0:.3}..{t1:.3} s)",
+                    csv.display()
+                );
+            }
+            run.snapshot_at(time_s)
+                .ok_or_else(|| anyhow::anyhow!("{}: no row at {time_s} s", csv.display()))?
+        }
+        None => {
+            let mut sim = Simulation::new(Scenario::load(scenario.unwrap_or("fig7"))?);
+            sim.run_until(time_s);
+            sim.snapshot()
+        }
+    };
     let gpu = open_gpu()?;
     let mut renderer = gpu.renderer(sample_count(&gpu))?;
     renderer.set_map_inset(view.map);
-    let mut sim = Simulation::new(scenario);
-    sim.run_until(time_s);
-    let snapshot = sim.snapshot();
     let image = gpu.render_rgba(
         &mut renderer,
         &snapshot,
@@ -57,11 +79,12 @@ pub fn run(
     )?;
     write_atomic(out, &png_bytes(&image)?)?;
     println!(
-        "wrote {} ({}x{}, t = {:.2} s, {})",
+        "wrote {} ({}x{}, t = {:.2} s{}, {})",
         out.display(),
         size.0,
         size.1,
-        sim.time_s(),
+        snapshot.time_s,
+        replay.map_or(String::new(), |p| format!(", replayed from {}", p.display())),
         gpu.describe()
     );
     Ok(())

@@ -43,6 +43,38 @@ pub enum ReplayError {
         /// What is wrong.
         reason: String,
     },
+    /// The scenario to draw it with cannot be found or loaded.
+    #[error("{path}: {reason}")]
+    Scenario {
+        /// The log.
+        path: PathBuf,
+        /// Why.
+        reason: String,
+    },
+}
+
+/// The scenario a log at `path` is drawn with: `scenario` (a built-in name
+/// or TOML path) when given, else the built-in named like the file
+/// (`experiment` writes `fig7.csv` for `fig7`).
+pub fn scenario_for(path: &Path, scenario: Option<&str>) -> Result<Scenario, ReplayError> {
+    let err = |reason: String| ReplayError::Scenario {
+        path: path.to_path_buf(),
+        reason,
+    };
+    match scenario {
+        Some(name) => Scenario::load(name).map_err(|e| err(e.to_string())),
+        None => {
+            let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("");
+            if Scenario::built_in_names().contains(&stem) {
+                Scenario::load(stem).map_err(|e| err(e.to_string()))
+            } else {
+                Err(err(format!(
+                    "'{stem}' is not a built-in scenario; name the scenario the run was made \
+                     with (--scenario NAME or FILE.toml)"
+                )))
+            }
+        }
+    }
 }
 
 /// A logged run: its scenario and every row as a timeline.
@@ -128,6 +160,17 @@ impl LoggedRun {
             scenario,
             timeline,
         })
+    }
+
+    /// Reads `path` with the scenario [`scenario_for`] finds.
+    pub fn open(path: &Path, scenario: Option<&str>) -> Result<Self, ReplayError> {
+        let scenario = scenario_for(path, scenario)?;
+        Self::load(path, scenario)
+    }
+
+    /// The logged time span `[first, last]` (s).
+    pub fn span_s(&self) -> (f64, f64) {
+        self.timeline.span_s().unwrap_or((0.0, 0.0))
     }
 
     /// The snapshot of the row nearest to `t_s`.
@@ -236,6 +279,19 @@ mod tests {
         assert_eq!(run.timeline.len(), 51);
         let s = run.snapshot_at(0.3).expect("row");
         assert!((s.time_s - 0.3).abs() < 1e-9);
+    }
+
+    #[test]
+    fn scenario_from_the_file_name() {
+        assert_eq!(
+            scenario_for(Path::new("out/fig8.csv"), None)
+                .expect("built-in")
+                .name,
+            "fig8"
+        );
+        let e = scenario_for(Path::new("out/run.csv"), None).expect_err("unknown");
+        assert!(e.to_string().contains("--scenario"), "{e}");
+        assert!(scenario_for(Path::new("run.csv"), Some("fig7")).is_ok());
     }
 
     #[test]
