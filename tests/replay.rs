@@ -97,6 +97,17 @@ fn replayed_frame_matches_the_live_one() {
     let share = differing(&a, &b);
     println!("fig7 t = 40 s, 640x360: {:.3} % of pixels differ", share * 100.0);
     assert!(share <= 0.005, "{:.3} % of pixels differ", share * 100.0);
+    // The comparison sees a frame of another instant.
+    let other = dir.path().join("replay41.png");
+    let o = run(&[
+        "render", "--replay", csv.to_str().unwrap(), "--time", "41", "--size", "640x360", "--out",
+        other.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let c = image::open(&other).unwrap().to_rgba8();
+    let moved = differing(&a, &c);
+    println!("against t = 41 s: {:.3} % differ", moved * 100.0);
+    assert!(moved > 0.0);
     // And a record of the log decodes to the same frame at the same time.
     let gif_frames = dir.path().join("frames");
     let gif = dir.path().join("replay.gif");

@@ -3,7 +3,7 @@
 //! field has focus (F12 always).
 
 use compliance_sim::Snapshot;
-use egui::{Key, Modifiers};
+use egui::Key;
 
 use super::model::Model;
 
@@ -118,7 +118,7 @@ mod tests {
     use super::*;
 
 /// A key press as egui receives it from winit .
-fn key_event(key: Key, modifiers: Modifiers) -> egui::Event {
+fn key_event(key: Key, modifiers: egui::Modifiers) -> egui::Event {
     egui::Event::Key {
         key,
         physical_key: Some(key),
@@ -139,15 +139,22 @@ fn key_event(key: Key, modifiers: Modifiers) -> egui::Event {
     /// Runs one egui frame with `events` and the shortcuts.
     fn press(ctx: &egui::Context, m: &mut Model, events: Vec<egui::Event>) {
         let snapshot = m.driver.snapshot();
+        // egui-winit reports the held modifiers before the key.
+        let modifiers = match events.first() {
+            Some(egui::Event::Key { modifiers, .. }) => *modifiers,
+            _ => egui::Modifiers::NONE,
+        };
+        let mut all = vec![egui::Event::ModifiersChanged(modifiers)];
+        all.extend(events);
         let raw = egui::RawInput {
-            events,
+            events: all,
             ..Default::default()
         };
         let _ = ctx.run_ui(raw, |ui| shortcuts(ui, m, &snapshot));
     }
 
     fn key(k: Key) -> Vec<egui::Event> {
-        vec![key_event(k, Modifiers::NONE)]
+        vec![key_event(k, egui::Modifiers::NONE)]
     }
 
     #[test]
@@ -160,7 +167,7 @@ fn key_event(key: Key, modifiers: Modifiers) -> egui::Event {
         press(&ctx, &mut m, key(Key::ArrowLeft));
         assert!(m.driver.is_replaying());
         assert!((m.driver.shown_time_s() - (t_live - 0.01)).abs() < 1e-9);
-        press(&ctx, &mut m, vec![key_event(Key::ArrowLeft, Modifiers::SHIFT)]);
+        press(&ctx, &mut m, vec![key_event(Key::ArrowLeft, egui::Modifiers::SHIFT)]);
         assert!((m.driver.shown_time_s() - (t_live - 1.01)).abs() < 1e-9);
         press(&ctx, &mut m, key(Key::ArrowRight));
         assert!((m.driver.shown_time_s() - (t_live - 1.0)).abs() < 1e-9);
