@@ -95,12 +95,22 @@ fn replayed_frame_matches_the_live_one() {
     let a = image::open(&live).unwrap().to_rgba8();
     let b = image::open(&replay).unwrap().to_rgba8();
     let share = differing(&a, &b);
-    println!("fig7 t = 40 s, 640x360: {:.3} % of pixels differ", share * 100.0);
+    println!(
+        "fig7 t = 40 s, 640x360: {:.3} % of pixels differ",
+        share * 100.0
+    );
     assert!(share <= 0.005, "{:.3} % of pixels differ", share * 100.0);
     // The comparison sees a frame of another instant.
     let other = dir.path().join("replay41.png");
     let o = run(&[
-        "render", "--replay", csv.to_str().unwrap(), "--time", "41", "--size", "640x360", "--out",
+        "render",
+        "--replay",
+        csv.to_str().unwrap(),
+        "--time",
+        "41",
+        "--size",
+        "640x360",
+        "--out",
         other.to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", text(&o));
@@ -157,7 +167,10 @@ fn refused(csv: &Path, line: u64, what: &str) {
         let t = text(&o);
         assert!(!o.status.success(), "{t}");
         let want = format!("{}: line {line}:", csv.display());
-        assert!(t.contains(&want) && t.contains(what), "want '{want}' and '{what}':\n{t}");
+        assert!(
+            t.contains(&want) && t.contains(what),
+            "want '{want}' and '{what}':\n{t}"
+        );
         assert!(!t.contains("panicked"), "{t}");
         assert!(!out.exists(), "{t}");
     }

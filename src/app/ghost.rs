@@ -57,7 +57,10 @@ pub fn draw(
     let stroke = Stroke::new(1.5, GHOST);
     painter.extend(egui::Shape::dashed_line(&hexagon, stroke, 6.0, 4.0));
     painter.circle_stroke(tip, 7.0, stroke);
-    painter.line_segment([tip - egui::vec2(4.0, 0.0), tip + egui::vec2(4.0, 0.0)], stroke);
+    painter.line_segment(
+        [tip - egui::vec2(4.0, 0.0), tip + egui::vec2(4.0, 0.0)],
+        stroke,
+    );
     painter.text(
         tip + egui::vec2(10.0, -10.0),
         egui::Align2::LEFT_BOTTOM,

@@ -117,16 +117,16 @@ mod tests {
 
     use super::*;
 
-/// A key press as egui receives it from winit .
-fn key_event(key: Key, modifiers: egui::Modifiers) -> egui::Event {
-    egui::Event::Key {
-        key,
-        physical_key: Some(key),
-        pressed: true,
-        repeat: false,
-        modifiers,
+    /// A key press as egui receives it from winit .
+    fn key_event(key: Key, modifiers: egui::Modifiers) -> egui::Event {
+        egui::Event::Key {
+            key,
+            physical_key: Some(key),
+            pressed: true,
+            repeat: false,
+            modifiers,
+        }
     }
-}
 
     fn model() -> Model {
         let mut m = Model::new(Scenario::load("fig7").expect("built-in"), "fig7");
@@ -167,7 +167,11 @@ fn key_event(key: Key, modifiers: egui::Modifiers) -> egui::Event {
         press(&ctx, &mut m, key(Key::ArrowLeft));
         assert!(m.driver.is_replaying());
         assert!((m.driver.shown_time_s() - (t_live - 0.01)).abs() < 1e-9);
-        press(&ctx, &mut m, vec![key_event(Key::ArrowLeft, egui::Modifiers::SHIFT)]);
+        press(
+            &ctx,
+            &mut m,
+            vec![key_event(Key::ArrowLeft, egui::Modifiers::SHIFT)],
+        );
         assert!((m.driver.shown_time_s() - (t_live - 1.01)).abs() < 1e-9);
         press(&ctx, &mut m, key(Key::ArrowRight));
         assert!((m.driver.shown_time_s() - (t_live - 1.0)).abs() < 1e-9);

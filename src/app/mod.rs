@@ -109,7 +109,10 @@ pub fn run(opts: GuiOptions) -> Result<()> {
             Model::new(scenario, &source)
         }
     };
-    if let Some(saved) = settings_path(&opts).as_deref().and_then(settings::Settings::load_or_warn) {
+    if let Some(saved) = settings_path(&opts)
+        .as_deref()
+        .and_then(settings::Settings::load_or_warn)
+    {
         if opts.scenario.is_none()
             && opts.replay.is_none()
             && saved.last_scenario != model.scenario_source

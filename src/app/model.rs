@@ -264,7 +264,10 @@ impl Model {
         }
         let l = &s.layout;
         let sizes = [l.setup_width_pt, l.readouts_width_pt, l.plots_height_pt];
-        if sizes.iter().all(|v| v.is_finite() && *v > 10.0 && *v < 5000.0) {
+        if sizes
+            .iter()
+            .all(|v| v.is_finite() && *v > 10.0 && *v < 5000.0)
+        {
             self.panel_sizes_pt = Some(sizes);
         }
         if l.render_scale.is_finite() {

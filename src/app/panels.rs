@@ -375,13 +375,20 @@ fn readouts_panel(ui: &mut Ui, model: &mut Model, s: &Snapshot) {
         );
         if ui
             .button("Compare with…")
-            .on_hover_text("overlay a logged run (CSV): dashed in the plots, a ghost in the 3D view")
+            .on_hover_text(
+                "overlay a logged run (CSV): dashed in the plots, a ghost in the 3D view",
+            )
             .clicked()
         {
             let path = model.compare_path.clone();
             model.load_compare(&path);
         }
-        if model.compare.is_some() && ui.small_button("✖").on_hover_text("stop comparing").clicked() {
+        if model.compare.is_some()
+            && ui
+                .small_button("✖")
+                .on_hover_text("stop comparing")
+                .clicked()
+        {
             model.compare = None;
         }
     });
@@ -424,7 +431,11 @@ fn viewport(ui: &mut Ui, model: &mut Model, snapshot: &Snapshot, slot: &mut View
         &mut model.camera,
         snapshot,
     );
-    if let Some(ghost) = model.compare.as_ref().and_then(|c| c.snapshot_at(snapshot.time_s)) {
+    if let Some(ghost) = model
+        .compare
+        .as_ref()
+        .and_then(|c| c.snapshot_at(snapshot.time_s))
+    {
         super::ghost::draw(ui.painter(), &ghost, &model.camera, slot.size_px, rect);
     }
 
@@ -464,6 +475,100 @@ fn viewport(ui: &mut Ui, model: &mut Model, snapshot: &Snapshot, slot: &mut View
             t,
             egui::FontId::proportional(14.0),
             Color32::from_rgb(255, 170, 120),
+        );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::path::Path;
+
+    use compliance_sim::replay::LoggedRun;
+    use compliance_sim::{Simulation, columns};
+
+    use super::*;
+    use crate::app::sim_driver::SimDriver;
+
+    /// Every text the frame's shapes show.
+    fn texts(shapes: &[egui::epaint::ClippedShape]) -> Vec<String> {
+        fn walk(s: &egui::Shape, out: &mut Vec<String>) {
+            match s {
+                egui::Shape::Text(t) => out.push(t.galley.text().to_string()),
+                egui::Shape::Vec(v) => v.iter().for_each(|s| walk(s, out)),
+                _ => {}
+            }
+        }
+        let mut out = Vec::new();
+        for c in shapes {
+            walk(&c.shape, &mut out);
+        }
+        out
+    }
+
+    #[test]
+    fn replaying_fig7_shows_the_logged_values_in_the_panels() {
+        // fig7's CSV to 41 s, as `experiment` writes it.
+        let scenario = Scenario::load("fig7").expect("built-in");
+        let mut sim = Simulation::new(scenario.clone());
+        let mut csv = columns::COLUMNS.join(",") + "\n";
+        let mut row = Vec::new();
+        let mut logged_at_40 = Vec::new();
+        for k in 0..=4100 {
+            if k > 0 {
+                sim.tick();
+            }
+            columns::format_row(&sim.sample(), &mut row);
+            if k == 4000 {
+                logged_at_40 = row.clone();
+            }
+            csv += &(row.join(",") + "\n");
+        }
+        let run = LoggedRun::read(csv.as_bytes(), Path::new("fig7.csv"), scenario.clone())
+            .expect("reads");
+        let mut model = Model::new(scenario, "fig7");
+        model.driver = SimDriver::from_log(run);
+        model.driver.seek_time(40.0);
+        let snapshot = model.driver.snapshot();
+        assert_eq!(snapshot.time_s, 40.0);
+        let ctx = egui::Context::default();
+        let raw = egui::RawInput {
+            screen_rect: Some(egui::Rect::from_min_size(
+                egui::Pos2::ZERO,
+                egui::vec2(1280.0, 800.0),
+            )),
+            ..Default::default()
+        };
+        let mut slot = ViewportSlot {
+            texture_id: egui::TextureId::Managed(0),
+            size_px: (640, 360),
+            wanted_px: (640, 360),
+            rect: None,
+        };
+        // Twice: the first frame lays out the panels.
+        let mut full = None;
+        for _ in 0..2 {
+            full = Some(ctx.run_ui(raw.clone(), |ui| {
+                build(ui, &mut model, &snapshot, &mut slot)
+            }));
+        }
+        let shown = texts(&full.expect("ran").shapes);
+        let cell = |name: &str| -> f64 {
+            let k = columns::COLUMNS
+                .iter()
+                .position(|c| *c == name)
+                .expect("column");
+            logged_at_40[k].parse().expect("number")
+        };
+        for name in ["fz_true_n", "fz_est_n", "k_model_n_per_mm"] {
+            let want = fmt(cell(name), 3);
+            assert!(
+                shown.iter().any(|t| *t == want),
+                "{name} = {want} not shown; texts: {shown:?}"
+            );
+        }
+        assert!(
+            shown.iter().any(|t| t.contains("LOG t = 40.00 / 41.00 s")),
+            "{shown:?}"
         );
     }
 }

@@ -45,9 +45,14 @@ impl CameraSettings {
     /// The camera, `None` when a value is not finite or out of range.
     pub fn camera(&self) -> Option<OrbitCamera> {
         let finite = self.target_m.iter().all(|v| v.is_finite())
-            && [self.yaw_rad, self.pitch_rad, self.distance_m, self.fov_y_rad]
-                .iter()
-                .all(|v| v.is_finite());
+            && [
+                self.yaw_rad,
+                self.pitch_rad,
+                self.distance_m,
+                self.fov_y_rad,
+            ]
+            .iter()
+            .all(|v| v.is_finite());
         let sane = self.distance_m > 1e-4
             && self.distance_m < 100.0
             && self.fov_y_rad > 0.01

@@ -30,20 +30,40 @@ pub fn show(ui: &mut Ui, m: &mut Model) {
         let badge = RichText::new(status_text(m))
             .monospace()
             .color(if replaying { REPLAY_AMBER } else { LIVE_GREEN });
-        if ui.button("⏮").on_hover_text("first stored tick (Home)").clicked() {
+        if ui
+            .button("⏮")
+            .on_hover_text("first stored tick (Home)")
+            .clicked()
+        {
             m.driver.seek_index(0);
         }
-        if ui.button("◀").on_hover_text("one tick back (Left; Shift: 1 s)").clicked() {
+        if ui
+            .button("◀")
+            .on_hover_text("one tick back (Left; Shift: 1 s)")
+            .clicked()
+        {
             m.driver.step_by(-1);
         }
         let play = if m.driver.paused { "▶" } else { "❚❚" };
-        if ui.button(play).on_hover_text("play / pause (Space)").clicked() {
+        if ui
+            .button(play)
+            .on_hover_text("play / pause (Space)")
+            .clicked()
+        {
             m.driver.paused = !m.driver.paused;
         }
-        if ui.button("▶|").on_hover_text("one tick forward (Right; Shift: 1 s)").clicked() {
+        if ui
+            .button("▶|")
+            .on_hover_text("one tick forward (Right; Shift: 1 s)")
+            .clicked()
+        {
             m.driver.step_by(1);
         }
-        let live_label = if m.driver.log_only { "⏭ End" } else { "⏭ Live" };
+        let live_label = if m.driver.log_only {
+            "⏭ End"
+        } else {
+            "⏭ Live"
+        };
         if ui
             .add_enabled(replaying, egui::Button::new(live_label))
             .on_hover_text("back to the live run (End)")
@@ -60,7 +80,9 @@ pub fn show(ui: &mut Ui, m: &mut Model) {
         let slider = egui::Slider::new(&mut t, t0..=t1.max(t0 + 1e-3))
             .show_value(false)
             .clamping(egui::SliderClamping::Always);
-        let r = ui.add(slider).on_hover_text("drag to scrub through the session");
+        let r = ui
+            .add(slider)
+            .on_hover_text("drag to scrub through the session");
         if r.changed() {
             m.driver.seek_time(t);
         }

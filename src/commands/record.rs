@@ -453,15 +453,15 @@ fn render_frames(
         let t_render = Instant::now();
         out.sim += t_render - t;
         let image = match FrameSource::render(frames.gpu, &mut frames.renderer, plan, &snapshot) {
-                Ok(i) => i,
-                Err(e) => {
-                    out.error = Some(anyhow::Error::new(e).context(format!(
-                        "rendering frame {k} (t = {:.3} s)",
-                        plan.frame_time(k)
-                    )));
-                    break;
-                }
-            };
+            Ok(i) => i,
+            Err(e) => {
+                out.error = Some(anyhow::Error::new(e).context(format!(
+                    "rendering frame {k} (t = {:.3} s)",
+                    plan.frame_time(k)
+                )));
+                break;
+            }
+        };
         out.render += t_render.elapsed();
         if tx.send((k, image)).is_err() {
             break; // the encoder stopped: its error is reported by the caller

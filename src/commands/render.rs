@@ -84,7 +84,10 @@ pub fn run(
         size.0,
         size.1,
         snapshot.time_s,
-        replay.map_or(String::new(), |p| format!(", replayed from {}", p.display())),
+        replay.map_or(String::new(), |p| format!(
+            ", replayed from {}",
+            p.display()
+        )),
         gpu.describe()
     );
     Ok(())

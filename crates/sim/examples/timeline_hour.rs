@@ -51,10 +51,12 @@ fn main() {
     );
     println!(
         "timeline: {} ticks stored (capacity {DEFAULT_CAPACITY_TICKS}), {} B per tick, \
-         counted {:.1} MiB; process RSS {rss_start:.1} -> {rss_end:.1} MiB (+{:.1} MiB)",
+         counted {:.1} MiB ({} grids, {} fault sets); process RSS {rss_start:.1} -> {rss_end:.1} MiB (+{:.1} MiB)",
         timeline.len(),
         Timeline::bytes_per_tick(),
         timeline.heap_bytes() as f64 / 1048576.0,
+        timeline.interned().0,
+        timeline.interned().1,
         rss_end - rss_start
     );
     let (t0, t1) = timeline.span_s().expect("not empty");

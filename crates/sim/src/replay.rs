@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 
 use crate::columns::COLUMNS;
 use crate::scenario::Scenario;
-use crate::simulation::{Sample, Simulation, target_world_m};
+use crate::simulation::{Sample, Simulation, grid_offset_bucket, target_world_m};
 use crate::timeline::Timeline;
 
 /// Columns that may be `NaN` in a valid log (a realised stiffness is
@@ -146,8 +146,17 @@ impl LoggedRun {
             last_t = sample.t_s;
             operator.advance(sample.t_s);
             let target = target_world_m(&sim.geometry, &operator, sample.t_s);
-            let grid = sim.field_grid_at(sample.pose[out_axis]);
-            timeline.push(sample, [[0.0; 2]; 6], [0.0; 6], target, Vec::new(), grid);
+            let offset = sample.pose[out_axis];
+            let key = (sim.field_grid_key().0, grid_offset_bucket(offset));
+            timeline.push(
+                sample,
+                [[0.0; 2]; 6],
+                [0.0; 6],
+                target,
+                Vec::new(),
+                key,
+                || sim.field_grid_at(offset),
+            );
         }
         if timeline.is_empty() {
             return Err(bad(
@@ -316,7 +325,10 @@ mod tests {
         // Truncated in the middle of the last row.
         let cut = &text[..text.len() - 40];
         let e = error(cut);
-        assert!(e.starts_with("run.csv: line 7:") && e.contains("truncated"), "{e}");
+        assert!(
+            e.starts_with("run.csv: line 7:") && e.contains("truncated"),
+            "{e}"
+        );
         // A NaN where none may be.
         let lines: Vec<&str> = text.lines().collect();
         let mut cells: Vec<String> = lines[3].split(',').map(str::to_string).collect();
@@ -324,13 +336,19 @@ mod tests {
         let mut with_nan: Vec<String> = lines.iter().map(|l| l.to_string()).collect();
         with_nan[3] = cells.join(",");
         let e = error(&with_nan.join("\n"));
-        assert!(e.starts_with("run.csv: line 4:") && e.contains("x_mm"), "{e}");
+        assert!(
+            e.starts_with("run.csv: line 4:") && e.contains("x_mm"),
+            "{e}"
+        );
         // Not a number.
         with_nan[3] = with_nan[3].replacen("NaN", "abc", 1);
         assert!(error(&with_nan.join("\n")).contains("'abc' is not a number"));
         // Someone else's CSV.
         let e = error("name,age\nann,3\n");
-        assert!(e.starts_with("run.csv: line 1: not a compliance-display run CSV"), "{e}");
+        assert!(
+            e.starts_with("run.csv: line 1: not a compliance-display run CSV"),
+            "{e}"
+        );
         // Only the header.
         assert!(error(&(COLUMNS.join(",") + "\n")).contains("no rows"));
         // Time going backwards.

@@ -442,6 +442,18 @@ impl Simulation {
         }
     }
 
+    /// What [`Self::field_grid`] depends on: the field's revision and the
+    /// 0.5 mm bucket of the out-of-plane offset (equal keys, equal grids
+    /// but for where in the bucket it was sampled).
+    pub fn field_grid_key(&self) -> (u64, i64) {
+        let (ua, va) = self.scenario.field_plane.axes();
+        let out_axis = 3 - ua.index() - va.index();
+        (
+            self.field_revision,
+            grid_offset_bucket(self.pose_true[out_axis]),
+        )
+    }
+
     /// Samples the field on its display plane (cached until the field changes).
     pub fn field_grid(&mut self) -> FieldGrid {
         let (ua, va) = self.scenario.field_plane.axes();
@@ -457,7 +469,7 @@ impl Simulation {
         let axis = self.scenario.displayed_axis;
         let (ua, va) = plane.axes();
         let out_axis = 3 - ua.index() - va.index();
-        let offset_key = (offset * 2000.0).round() as i64; // 0.5 mm buckets
+        let offset_key = grid_offset_bucket(offset);
         if let Some((rev, key, grid)) = &self.grid_cache
             && *rev == self.field_revision
             && *key == offset_key
@@ -574,4 +586,9 @@ pub fn target_world_m(geometry: &Geometry, operator: &Operator, t_s: f64) -> Opt
     } else {
         None
     }
+}
+
+/// The 0.5 mm bucket of an out-of-plane offset (m) the field grid is cached by.
+pub fn grid_offset_bucket(offset_m: f64) -> i64 {
+    (offset_m * 2000.0).round() as i64
 }

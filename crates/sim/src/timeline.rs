@@ -14,7 +14,9 @@
 use std::collections::{HashMap, VecDeque};
 
 use crate::kinematics::{Geometry, Hand};
-use crate::simulation::{Sample, Simulation, TRAIL_CAPACITY, TRAIL_EVERY_TICKS};
+use crate::simulation::{
+    Sample, Simulation, TRAIL_CAPACITY, TRAIL_EVERY_TICKS, grid_offset_bucket,
+};
 use crate::snapshot::{Fault, FieldGrid, Snapshot};
 
 /// What a tick needs beyond its [`Sample`] to redraw it.
@@ -50,7 +52,7 @@ pub struct Timeline {
     truncated: bool,
     frame: Frame,
     grids: Vec<FieldGrid>,
-    grid_index: HashMap<(u64, u32), u32>,
+    grid_index: HashMap<(u64, i64), u32>,
     fault_sets: Vec<Vec<Fault>>,
     fault_index: HashMap<Vec<Fault>, u32>,
 }
@@ -59,9 +61,12 @@ impl Timeline {
     /// An empty timeline for runs of `sim`'s device, keeping at most
     /// `capacity` ticks (at least 1).
     pub fn new(sim: &Simulation, capacity: usize) -> Self {
+        // Reserved up front (address space: pages become resident as ticks
+        // are stored), so the queues never double past the capacity.
+        let reserve = capacity.clamp(1, DEFAULT_CAPACITY_TICKS);
         Self {
-            samples: VecDeque::new(),
-            extras: VecDeque::new(),
+            samples: VecDeque::with_capacity(reserve),
+            extras: VecDeque::with_capacity(reserve),
             capacity: capacity.max(1),
             truncated: false,
             frame: Frame {
@@ -84,11 +89,25 @@ impl Timeline {
         let valve_v = std::array::from_fn(|i| v[i] as f32);
         let target_world_m = sim.target_world_m();
         let faults = sim.faults();
-        let grid = sim.field_grid();
-        self.push(sim.sample(), pressures_pa, valve_v, target_world_m, faults, grid);
+        // The grid is fetched (a 16 kB copy) only when its key is new.
+        let key = sim.field_grid_key();
+        let grid = match self.grid_index.get(&key) {
+            Some(i) => *i,
+            None => self.intern_grid(sim.field_grid()),
+        };
+        self.push_indexed(
+            sim.sample(),
+            pressures_pa,
+            valve_v,
+            target_world_m,
+            faults,
+            grid,
+        );
     }
 
-    /// Appends one tick.
+    /// Appends one tick. Its field grid is the one stored under `grid_key`
+    /// (field revision, offset bucket), or `grid()` when there is none yet.
+    #[allow(clippy::too_many_arguments)]
     pub fn push(
         &mut self,
         sample: Sample,
@@ -96,10 +115,28 @@ impl Timeline {
         valve_v: [f32; 6],
         target_world_m: Option<[f32; 3]>,
         faults: Vec<Fault>,
-        grid: FieldGrid,
+        grid_key: (u64, i64),
+        grid: impl FnOnce() -> FieldGrid,
+    ) {
+        let grid = match self.grid_index.get(&grid_key) {
+            Some(i) => *i,
+            None => self.intern_grid(grid()),
+        };
+        self.push_indexed(sample, pressures_pa, valve_v, target_world_m, faults, grid);
+    }
+
+    /// Appends one tick whose grid is already stored (index `grid`).
+    #[allow(clippy::too_many_arguments)]
+    fn push_indexed(
+        &mut self,
+        sample: Sample,
+        pressures_pa: [[f32; 2]; 6],
+        valve_v: [f32; 6],
+        target_world_m: Option<[f32; 3]>,
+        faults: Vec<Fault>,
+        grid: u32,
     ) {
         let faults = self.intern_faults(faults);
-        let grid = self.intern_grid(grid);
         if self.samples.len() == self.capacity {
             self.samples.pop_front();
             self.extras.pop_front();
@@ -130,25 +167,19 @@ impl Timeline {
         i
     }
 
+    /// Stores a grid not stored yet: one per field revision and 0.5 mm
+    /// bucket of the out-of-plane offset, as the simulation caches them.
     fn intern_grid(&mut self, grid: FieldGrid) -> u32 {
-        let key = (grid.revision, grid.offset_m.to_bits());
-        if let Some(last) = self.extras.back()
-            && self.grid_key(last.grid) == key
-        {
-            return last.grid;
-        }
-        if let Some(i) = self.grid_index.get(&key) {
-            return *i;
-        }
+        let key = (grid.revision, grid_offset_bucket(f64::from(grid.offset_m)));
         let i = self.grids.len() as u32;
         self.grid_index.insert(key, i);
         self.grids.push(grid);
         i
     }
 
-    fn grid_key(&self, i: u32) -> (u64, u32) {
-        let g = &self.grids[i as usize];
-        (g.revision, g.offset_m.to_bits())
+    /// Distinct grids and fault sets stored.
+    pub fn interned(&self) -> (usize, usize) {
+        (self.grids.len(), self.fault_sets.len())
     }
 
     /// Ticks stored.
