@@ -562,7 +562,7 @@ mod tests {
         for name in ["fz_true_n", "fz_est_n", "k_model_n_per_mm"] {
             let want = fmt(cell(name), 3);
             assert!(
-                shown.iter().any(|t| *t == want),
+                shown.contains(&want),
                 "{name} = {want} not shown; texts: {shown:?}"
             );
         }

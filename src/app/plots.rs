@@ -241,7 +241,7 @@ pub fn show(
         points: series(&samples, bucket_s, f),
     };
     // The compared run: the same lines, dashed, named "... (B)".
-    let ghost_lines = |specs: &[(&'static str, Color32, &dyn Fn(&Sample) -> f64)]| {
+    let ghost_lines = |specs: &[GhostSpec<'_>]| {
         specs
             .iter()
             .map(|(name, colour, f)| (*name, *colour, series(&ghost, bucket_s, f)))
@@ -341,6 +341,9 @@ fn add_lines(
         p.add(StripLine::new(name, points).color(colour).width(width_pt));
     }
 }
+
+/// One line of the compared run: name, colour and the value plotted.
+type GhostSpec<'a> = (&'static str, Color32, &'a dyn Fn(&Sample) -> f64);
 
 /// Adds the compared run's lines, dashed, named "NAME (B)".
 fn add_dashed(p: &mut egui_plot::PlotUi<'_>, lines: Vec<(&'static str, Color32, Vec<[f64; 2]>)>) {

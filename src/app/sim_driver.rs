@@ -97,14 +97,13 @@ impl SimDriver {
         }
     }
 
-    /// A driver showing a logged run from its first row, paused, with no live
+    /// A driver playing a logged run from its first row at 1x, with no live
     /// simulation behind it.
     pub fn from_log(run: compliance_sim::replay::LoggedRun) -> Self {
         let mut d = Self::new(run.scenario);
         d.timeline = run.timeline;
         d.cursor = Some(0);
         d.log_only = true;
-        d.paused = true;
         d
     }
 

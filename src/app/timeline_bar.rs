@@ -31,14 +31,14 @@ pub fn show(ui: &mut Ui, m: &mut Model) {
             .monospace()
             .color(if replaying { REPLAY_AMBER } else { LIVE_GREEN });
         if ui
-            .button("⏮")
+            .button("|◀◀")
             .on_hover_text("first stored tick (Home)")
             .clicked()
         {
             m.driver.seek_index(0);
         }
         if ui
-            .button("◀")
+            .button("|◀")
             .on_hover_text("one tick back (Left; Shift: 1 s)")
             .clicked()
         {
@@ -60,9 +60,9 @@ pub fn show(ui: &mut Ui, m: &mut Model) {
             m.driver.step_by(1);
         }
         let live_label = if m.driver.log_only {
-            "⏭ End"
+            "End ▶▶|"
         } else {
-            "⏭ Live"
+            "Live ▶▶|"
         };
         if ui
             .add_enabled(replaying, egui::Button::new(live_label))

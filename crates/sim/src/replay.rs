@@ -232,7 +232,8 @@ fn parse_row(record: &csv::StringRecord) -> Result<Sample, String> {
         let v: f64 = text
             .parse()
             .map_err(|_| format!("{name} = '{text}' is not a number"))?;
-        if !v.is_finite() && !(v.is_nan() && MAY_BE_NAN.contains(&name)) {
+        let allowed_nan = v.is_nan() && MAY_BE_NAN.contains(&name);
+        if !(v.is_finite() || allowed_nan) {
             return Err(format!("{name} = {text}: must be a finite number"));
         }
         Ok(v)
