@@ -384,6 +384,32 @@ mod tests {
     }
 
     #[test]
+    fn scrubbing_back_gives_the_snapshot_of_that_tick() {
+        let mut sim = Simulation::new(Scenario::load("fig8").expect("built-in"));
+        let mut tl = Timeline::new(&sim, 10_000);
+        tl.push_sim(&mut sim);
+        let mut then = None;
+        for k in 1..=1500 {
+            sim.tick();
+            tl.push_sim(&mut sim);
+            if k == 600 {
+                then = Some(sim.snapshot());
+            }
+        }
+        let then = then.expect("taken");
+        let back = tl
+            .snapshot(tl.index_at(6.0).expect("stored"))
+            .expect("stored");
+        assert_eq!(back.time_s, then.time_s);
+        assert_eq!(back.hand_pose, then.hand_pose);
+        assert_eq!(back.pressures_pa, then.pressures_pa);
+        assert_eq!(back.field, then.field);
+        assert_eq!(back.trail_world_m.len(), then.trail_world_m.len());
+        let last = |v: &Vec<[f32; 3]>| v.last().copied();
+        assert_eq!(last(&back.trail_world_m), last(&then.trail_world_m));
+    }
+
+    #[test]
     fn capacity_bounds_and_index_at() {
         let (sim, tl) = run("fig7", 300, 100);
         assert_eq!(tl.len(), 100);
