@@ -46,35 +46,45 @@ pub fn build(ui: &mut Ui, model: &mut Model, snapshot: &Snapshot, slot: &mut Vie
     // Panel sizes follow the window so the 3D view keeps at least ~40 % of it.
     let screen = ui.max_rect().size();
     let side = |frac: f32, lo: f32, hi: f32| (screen.x * frac).clamp(lo, hi);
+    let restored = model.panel_sizes_pt;
+    let or_restored = |k: usize, d: f32| restored.map_or(d, |r| r[k]);
     egui::Panel::top("run_controls").show(ui, |ui| run_controls(ui, model));
-    egui::Panel::bottom("plots")
+    let plots = egui::Panel::bottom("plots")
         .resizable(true)
-        .default_size((screen.y * 0.28).clamp(110.0, 260.0))
+        .default_size(or_restored(2, (screen.y * 0.28).clamp(110.0, 260.0)))
         .min_size(90.0)
         .max_size((screen.y * 0.45).max(90.0))
         .show(ui, |ui| {
             let k_range = [snapshot.field.min, snapshot.field.max];
             plots::show(
                 ui,
-                &model.driver.history,
+                model.driver.history(),
+                model.driver.shown_len(),
+                model.compare.as_ref().map(|c| c.timeline.samples()),
                 model.driver.sim.scenario.displayed_axis,
                 k_range,
             );
         });
-    egui::Panel::left("setup")
-        .default_size(side(0.225, 250.0, 320.0))
+    let setup = egui::Panel::left("setup")
+        .default_size(or_restored(0, side(0.225, 250.0, 320.0)))
         .min_size(250.0)
         .max_size(side(0.3, 250.0, 480.0))
         .show(ui, |ui| {
             egui::ScrollArea::both().show(ui, |ui| setup_panel(ui, model));
         });
-    egui::Panel::right("readouts")
-        .default_size(side(0.205, 235.0, 300.0))
+    let readouts = egui::Panel::right("readouts")
+        .default_size(or_restored(1, side(0.205, 235.0, 300.0)))
         .min_size(235.0)
         .max_size(side(0.3, 235.0, 480.0))
         .show(ui, |ui| {
             egui::ScrollArea::both().show(ui, |ui| readouts_panel(ui, model, snapshot));
         });
+    model.panel_sizes_pt = Some([
+        setup.response.rect.width(),
+        readouts.response.rect.width(),
+        plots.response.rect.height(),
+    ]);
+    egui::Panel::bottom("timeline").show(ui, |ui| super::timeline_bar::show(ui, model));
     egui::CentralPanel::default()
         .frame(egui::Frame::NONE)
         .show(ui, |ui| {
@@ -89,8 +99,8 @@ fn run_controls(ui: &mut Ui, model: &mut Model) {
         if ui.button(label).on_hover_text("Space").clicked() {
             d.paused = !d.paused;
         }
-        if ui.add_enabled(d.paused, egui::Button::new("Step")).on_hover_text("one control tick").clicked() {
-            d.step_once();
+        if ui.add_enabled(d.paused, egui::Button::new("Step")).on_hover_text("one control tick (Right)").clicked() {
+            d.step_by(1);
         }
         if ui.button("↺ Reset").on_hover_text("restart the scenario from rest").clicked() {
             d.reset();
@@ -107,7 +117,8 @@ fn run_controls(ui: &mut Ui, model: &mut Model) {
         }
         ui.separator();
         let r = d.rates();
-        ui.label(format!("t = {:.2} s", d.sim.time_s()));
+        ui.label(super::timeline_bar::status_text(model));
+        let d = &model.driver;
         ui.label(format!("real time ×{:.2}", r.real_time_factor));
         ui.label(format!("sim {:.0} ticks/s (T_s {:.1} ms)", r.ticks_per_s, d.sim.sample_period_s() * 1e3));
         ui.label(format!("frame {:.1} ms, {:.0} fps", model.stats.frame_ms, model.stats.fps));
@@ -356,13 +367,38 @@ fn readouts_panel(ui: &mut Ui, model: &mut Model, s: &Snapshot) {
             model.export_csv();
         }
     });
+    ui.horizontal(|ui| {
+        ui.add(
+            egui::TextEdit::singleline(&mut model.compare_path)
+                .hint_text("run.csv")
+                .desired_width(130.0),
+        );
+        if ui
+            .button("Compare with…")
+            .on_hover_text(
+                "overlay a logged run (CSV): dashed in the plots, a ghost in the 3D view",
+            )
+            .clicked()
+        {
+            let path = model.compare_path.clone();
+            model.load_compare(&path);
+        }
+        if model.compare.is_some()
+            && ui
+                .small_button("✖")
+                .on_hover_text("stop comparing")
+                .clicked()
+        {
+            model.compare = None;
+        }
+    });
     let d = &model.driver;
-    let note = if d.history_truncated {
+    let note = if d.history_truncated() {
         " (oldest dropped)"
     } else {
         ""
     };
-    ui.small(format!("{} samples recorded{note}", d.history.len()));
+    ui.small(format!("{} samples recorded{note}", d.history().len()));
     message(ui, &model.messages.output);
     ui.add_space(4.0);
     ui.small(RichText::new(&model.adapter).weak());
@@ -395,6 +431,13 @@ fn viewport(ui: &mut Ui, model: &mut Model, snapshot: &Snapshot, slot: &mut View
         &mut model.camera,
         snapshot,
     );
+    if let Some(ghost) = model
+        .compare
+        .as_ref()
+        .and_then(|c| c.snapshot_at(snapshot.time_s))
+    {
+        super::ghost::draw(ui.painter(), &ghost, &model.camera, slot.size_px, rect);
+    }
 
     // A short legend of the mouse controls, bottom left of the view.
     let hint = if model.interaction.dragging_target() {
@@ -432,6 +475,100 @@ fn viewport(ui: &mut Ui, model: &mut Model, snapshot: &Snapshot, slot: &mut View
             t,
             egui::FontId::proportional(14.0),
             Color32::from_rgb(255, 170, 120),
+        );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::path::Path;
+
+    use compliance_sim::replay::LoggedRun;
+    use compliance_sim::{Simulation, columns};
+
+    use super::*;
+    use crate::app::sim_driver::SimDriver;
+
+    /// Every text the frame's shapes show.
+    fn texts(shapes: &[egui::epaint::ClippedShape]) -> Vec<String> {
+        fn walk(s: &egui::Shape, out: &mut Vec<String>) {
+            match s {
+                egui::Shape::Text(t) => out.push(t.galley.text().to_string()),
+                egui::Shape::Vec(v) => v.iter().for_each(|s| walk(s, out)),
+                _ => {}
+            }
+        }
+        let mut out = Vec::new();
+        for c in shapes {
+            walk(&c.shape, &mut out);
+        }
+        out
+    }
+
+    #[test]
+    fn replaying_fig7_shows_the_logged_values_in_the_panels() {
+        // fig7's CSV to 41 s, as `experiment` writes it.
+        let scenario = Scenario::load("fig7").expect("built-in");
+        let mut sim = Simulation::new(scenario.clone());
+        let mut csv = columns::COLUMNS.join(",") + "\n";
+        let mut row = Vec::new();
+        let mut logged_at_40 = Vec::new();
+        for k in 0..=4100 {
+            if k > 0 {
+                sim.tick();
+            }
+            columns::format_row(&sim.sample(), &mut row);
+            if k == 4000 {
+                logged_at_40 = row.clone();
+            }
+            csv += &(row.join(",") + "\n");
+        }
+        let run = LoggedRun::read(csv.as_bytes(), Path::new("fig7.csv"), scenario.clone())
+            .expect("reads");
+        let mut model = Model::new(scenario, "fig7");
+        model.driver = SimDriver::from_log(run);
+        model.driver.seek_time(40.0);
+        let snapshot = model.driver.snapshot();
+        assert_eq!(snapshot.time_s, 40.0);
+        let ctx = egui::Context::default();
+        let raw = egui::RawInput {
+            screen_rect: Some(egui::Rect::from_min_size(
+                egui::Pos2::ZERO,
+                egui::vec2(1280.0, 800.0),
+            )),
+            ..Default::default()
+        };
+        let mut slot = ViewportSlot {
+            texture_id: egui::TextureId::Managed(0),
+            size_px: (640, 360),
+            wanted_px: (640, 360),
+            rect: None,
+        };
+        // Twice: the first frame lays out the panels.
+        let mut full = None;
+        for _ in 0..2 {
+            full = Some(ctx.run_ui(raw.clone(), |ui| {
+                build(ui, &mut model, &snapshot, &mut slot)
+            }));
+        }
+        let shown = texts(&full.expect("ran").shapes);
+        let cell = |name: &str| -> f64 {
+            let k = columns::COLUMNS
+                .iter()
+                .position(|c| *c == name)
+                .expect("column");
+            logged_at_40[k].parse().expect("number")
+        };
+        for name in ["fz_true_n", "fz_est_n", "k_model_n_per_mm"] {
+            let want = fmt(cell(name), 3);
+            assert!(
+                shown.contains(&want),
+                "{name} = {want} not shown; texts: {shown:?}"
+            );
+        }
+        assert!(
+            shown.iter().any(|t| t.contains("LOG t = 40.00 / 41.00 s")),
+            "{shown:?}"
         );
     }
 }
