@@ -7,7 +7,7 @@
 use std::path::Path;
 
 use nalgebra::{Matrix6, Vector3};
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 use crate::control::ControlParams;
@@ -113,7 +113,7 @@ pub struct ScenarioError {
 }
 
 /// `[experiment]`: what is measured.
-#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct ExperimentSection {
     /// Axis along which realised stiffness is measured.
@@ -138,7 +138,7 @@ impl Default for ExperimentSection {
 }
 
 /// `[geometry]`.
-#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 #[allow(missing_docs)]
 pub struct GeometrySection {
@@ -164,7 +164,7 @@ impl Default for GeometrySection {
 }
 
 /// `[plant]`: the true cylinders.
-#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 #[allow(missing_docs)]
 pub struct PlantSection {
@@ -202,7 +202,7 @@ impl Default for PlantSection {
 }
 
 /// `[nominal]`: the controller's model; every key defaults to the plant's value.
-#[derive(Debug, Clone, Deserialize, PartialEq, Default)]
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq, Default)]
 #[serde(deny_unknown_fields, default)]
 #[allow(missing_docs)]
 pub struct NominalSection {
@@ -217,7 +217,7 @@ pub struct NominalSection {
 }
 
 /// `[sensors]`.
-#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 #[allow(missing_docs)]
 pub struct SensorSection {
@@ -239,7 +239,7 @@ impl Default for SensorSection {
 }
 
 /// `[control]`.
-#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 #[allow(missing_docs)]
 pub struct ControlSection {
@@ -263,7 +263,7 @@ impl Default for ControlSection {
 }
 
 /// `[[stiffness.bump]]`.
-#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 #[allow(missing_docs)]
 pub struct BumpSection {
@@ -277,7 +277,7 @@ pub struct BumpSection {
 }
 
 /// `[stiffness]`.
-#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 #[allow(missing_docs)]
 pub struct StiffnessSection {
@@ -306,7 +306,7 @@ impl Default for StiffnessSection {
 }
 
 /// `[operator.motion]`.
-#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
 #[serde(tag = "kind", rename_all = "lowercase", deny_unknown_fields)]
 #[allow(missing_docs)]
 pub enum MotionSection {
@@ -332,7 +332,7 @@ pub enum MotionSection {
 }
 
 /// `[operator]`.
-#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 #[allow(missing_docs)]
 pub struct OperatorSection {
@@ -360,7 +360,7 @@ impl Default for OperatorSection {
 }
 
 /// The whole file as written.
-#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 #[allow(missing_docs)]
 pub struct ScenarioFile {
@@ -386,6 +386,24 @@ pub struct ScenarioFile {
     pub stiffness: StiffnessSection,
     #[serde(default)]
     pub operator: OperatorSection,
+}
+
+impl ScenarioFile {
+    /// Parses TOML text into the file as written (defaults filled in), without
+    /// validating it; `file` names it in errors. [`Scenario::from_file`] validates.
+    pub fn from_toml_str(text: &str, file: &str) -> Result<Self, ScenarioError> {
+        toml::from_str(text).map_err(|e| parse_error(file, text, &e))
+    }
+
+    /// The file as TOML text with every key written out (defaults included):
+    /// loading it gives the same [`Scenario`].
+    pub fn to_toml_string(&self) -> Result<String, ScenarioError> {
+        toml::to_string(self).map_err(|e| ScenarioError {
+            file: self.name.clone(),
+            key: "-".into(),
+            reason: format!("cannot be written as TOML: {e}"),
+        })
+    }
 }
 
 /// Sensor settings in SI.
@@ -511,7 +529,7 @@ impl Scenario {
                 ),
             });
         }
-        let parsed: ScenarioFile = toml::from_str(text).map_err(|e| parse_error(file, text, &e))?;
+        let parsed = ScenarioFile::from_toml_str(text, file)?;
         Self::from_file(parsed, file)
     }
 
