@@ -39,6 +39,15 @@ python3 scripts/import-graph.py --check >/dev/null
 # GPU tests fail without an adapter unless ALLOW_NO_GPU=1; lavapipe is
 # installed above, so they run here.
 cargo test --release --workspace --locked
+# The Python module (crates/python): a venv with its tools, the module built
+# into it by maturin (reusing target/, so wgpu is not built a second time),
+# then its tests (pytest), which compare with the release binary.
+python3 -m venv .venv
+.venv/bin/python -m pip install -q --disable-pip-version-check maturin numpy pytest pillow matplotlib "dask[distributed]"
+cargo build --release --locked --bin compliance-display
+VIRTUAL_ENV="$PWD/.venv" CARGO_TARGET_DIR="$PWD/target" \
+  .venv/bin/maturin develop --release --locked -q -m crates/python/Cargo.toml
+.venv/bin/python -m pytest -q python/tests
 # Benchmarks are not run here (timings belong in `cargo bench`), but must build.
 cargo bench --workspace --no-run --locked
 if [ -x scripts/gui-smoke.sh ]; then

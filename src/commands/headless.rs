@@ -12,15 +12,9 @@ pub fn open_gpu() -> Result<Gpu> {
 }
 
 /// MSAA samples: the adapter's recommendation, or `COMPLIANCE_MSAA` (1 or 4),
-/// as in the desktop app.
+/// as in the desktop app ([`Gpu::sample_count_from_env`]).
 pub fn sample_count(gpu: &Gpu) -> u32 {
-    match std::env::var("COMPLIANCE_MSAA")
-        .ok()
-        .and_then(|v| v.trim().parse::<u32>().ok())
-    {
-        Some(n @ (1 | 4)) => n,
-        _ => gpu.recommended_sample_count(),
-    }
+    gpu.sample_count_from_env()
 }
 
 /// Encodes an RGBA image as PNG bytes (default compression: a file to keep).

@@ -5,16 +5,14 @@
 use std::path::Path;
 
 use anyhow::{Result, anyhow, bail};
-use compliance_sim::stability::{LoopModel, MapPoint, simulate_point, stability_map};
+use compliance_sim::stability::{
+    EdgeCheck, LoopModel, MAP_OBSERVER_S as OBSERVER_S, MAP_PERIODS_S as PERIODS_S, MapPoint,
+    design_point_checks, stability_map,
+};
 use compliance_sim::{Axis, Scenario};
 use plotters::prelude::*;
 
 use crate::output::{AtomicFile, ensure_dir, write_atomic};
-
-/// Sampling periods of the map (s).
-const PERIODS_S: [f64; 7] = [0.002, 0.005, 0.01, 0.015, 0.02, 0.03, 0.04];
-/// Observer time constants of the map (s).
-const OBSERVER_S: [f64; 6] = [0.005, 0.01, 0.02, 0.03, 0.05, 0.1];
 
 /// Writes `<out>/stability.csv` and `<out>/stability.png`.
 pub fn run(scenario: &str, out: &Path, coupling_n_per_mm: f64) -> Result<()> {
@@ -37,7 +35,7 @@ pub fn run(scenario: &str, out: &Path, coupling_n_per_mm: f64) -> Result<()> {
     let csv_path = out.join("stability.csv");
     write_csv(&csv_path, &map)?;
 
-    let (design, checks) = check_edge(&s, &map, &base, axis, coupling);
+    let (design, checks) = design_point_checks(&s, &map, &base, axis, coupling);
     let png = plot(&map, axis, coupling_n_per_mm, &s, &checks)?;
     let png_path = out.join("stability.png");
     write_atomic(&png_path, &png)?;
@@ -51,16 +49,20 @@ pub fn run(scenario: &str, out: &Path, coupling_n_per_mm: f64) -> Result<()> {
 fn agree(checks: &[EdgeCheck]) -> Result<()> {
     let disagreements: Vec<String> = checks
         .iter()
-        .filter(|(_, predicted_stable, peak)| (*peak < 0.01) != *predicted_stable)
-        .map(|(k, predicted_stable, _)| {
+        .filter(|c| !c.agrees())
+        .map(|&EdgeCheck {
+                  k_n_per_mm: k,
+                  predicted_stable,
+                  ..
+              }| {
             format!(
                 "K = {k:.4} N/mm predicted {} but simulated {}",
-                if *predicted_stable {
+                if predicted_stable {
                     "stable"
                 } else {
                     "unstable"
                 },
-                if *predicted_stable {
+                if predicted_stable {
                     "oscillating"
                 } else {
                     "at rest"
@@ -76,10 +78,6 @@ fn agree(checks: &[EdgeCheck]) -> Result<()> {
     }
     Ok(())
 }
-
-/// One simulated check of the design point's edge: stiffness (N/mm),
-/// whether the linear model predicts it stable, the simulated peak speed (m/s).
-type EdgeCheck = (f64, bool, f64);
 
 /// Writes the map as CSV (through a temporary file).
 fn write_csv(csv_path: &Path, map: &[MapPoint]) -> Result<()> {
@@ -111,34 +109,6 @@ fn write_csv(csv_path: &Path, map: &[MapPoint]) -> Result<()> {
     Ok(())
 }
 
-/// The design point's stable range and its lower edge checked in the
-/// nonlinear simulation at 0.7 and 1.4 times the predicted edge.
-fn check_edge(
-    s: &Scenario,
-    map: &[MapPoint],
-    base: &LoopModel,
-    axis: Axis,
-    coupling: f64,
-) -> (compliance_sim::stability::StableRange, Vec<EdgeCheck>) {
-    let design = map
-        .iter()
-        .find(|p| {
-            (p.sample_period_s - s.control.sample_period_s).abs() < 1e-9
-                && (p.observer_time_constant_s - s.control.observer_time_constant_s).abs() < 1e-9
-        })
-        .map(|p| p.range)
-        .unwrap_or_else(|| compliance_sim::stability::stable_range(base, axis, 40));
-    let mut checks = Vec::new();
-    if design.k_min_n_per_mm.is_finite() {
-        for factor in [0.7, 1.4] {
-            let k = design.k_min_n_per_mm * factor;
-            let peak = simulate_point(s, axis, coupling, k);
-            checks.push((k, factor > 1.0, peak));
-        }
-    }
-    (design, checks)
-}
-
 /// Prints the map's summary and each simulated check.
 fn report(
     s: &Scenario,
@@ -166,8 +136,9 @@ fn report(
             format!(" and <= {:.2} N/mm", design.k_max_n_per_mm)
         }
     );
-    for (k, predicted_stable, peak) in checks {
-        let observed_stable = *peak < 0.01;
+    for c in checks {
+        let (k, predicted_stable, peak) = (c.k_n_per_mm, &c.predicted_stable, c.peak_speed_m_per_s);
+        let observed_stable = c.at_rest();
         println!(
             "simulation check: K = {k:.4} N/mm, predicted {}, simulated peak speed {:.4} m/s in the last second -> {} ({})",
             if *predicted_stable {
@@ -195,7 +166,7 @@ fn plot(
     axis: Axis,
     coupling: f64,
     s: &Scenario,
-    checks: &[(f64, bool, f64)],
+    checks: &[EdgeCheck],
 ) -> Result<Vec<u8>> {
     crate::output::plot::register_font();
     let (w, h) = (1100u32, 800u32);
@@ -252,8 +223,9 @@ fn plot(
                 .map_err(|e| anyhow!("{e}"))?;
         }
         let ts_ms = s.control.sample_period_s * 1e3;
-        for (k, stable, peak) in checks {
-            let at_rest = *peak < 0.01;
+        for c in checks {
+            let (k, stable) = (&c.k_n_per_mm, &c.predicted_stable);
+            let at_rest = c.at_rest();
             let c = if at_rest { GREEN } else { RED };
             chart
                 .draw_series(std::iter::once(TriangleMarker::new(

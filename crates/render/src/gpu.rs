@@ -276,6 +276,20 @@ impl Gpu {
         }
     }
 
+    /// MSAA samples for headless frames: [`Self::recommended_sample_count`],
+    /// or `COMPLIANCE_MSAA` (1 or 4) where set, as in the desktop app. The
+    /// CLI's `render` and `record` and the Python bindings use it, so they
+    /// draw the same pixels.
+    pub fn sample_count_from_env(&self) -> u32 {
+        match std::env::var("COMPLIANCE_MSAA")
+            .ok()
+            .and_then(|v| v.trim().parse::<u32>().ok())
+        {
+            Some(n @ (1 | 4)) => n,
+            _ => self.recommended_sample_count(),
+        }
+    }
+
     /// A renderer for off-screen frames ([`OFFSCREEN_FORMAT`]).
     pub fn renderer(&self, sample_count: u32) -> Result<Renderer, RenderError> {
         Renderer::new(&self.device, &self.queue, OFFSCREEN_FORMAT, sample_count)

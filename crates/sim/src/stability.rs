@@ -361,6 +361,70 @@ pub fn simulate_point(
     peak
 }
 
+/// Sampling periods of the `stability` command's map (s).
+pub const MAP_PERIODS_S: [f64; 7] = [0.002, 0.005, 0.01, 0.015, 0.02, 0.03, 0.04];
+/// Observer time constants of the `stability` command's map (s).
+pub const MAP_OBSERVER_S: [f64; 6] = [0.005, 0.01, 0.02, 0.03, 0.05, 0.1];
+
+/// One check of the design point's lower edge in the nonlinear simulation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EdgeCheck {
+    /// Displayed stiffness simulated (N/mm).
+    pub k_n_per_mm: f64,
+    /// Whether the linear model predicts it stable.
+    pub predicted_stable: bool,
+    /// Largest speed along the axis in the last second ([`simulate_point`], m/s).
+    pub peak_speed_m_per_s: f64,
+}
+
+impl EdgeCheck {
+    /// Speed below which a simulated point counts as at rest (m/s).
+    pub const AT_REST_M_PER_S: f64 = 0.01;
+
+    /// Whether the simulation came to rest.
+    pub fn at_rest(&self) -> bool {
+        self.peak_speed_m_per_s < Self::AT_REST_M_PER_S
+    }
+
+    /// Whether simulation and linear prediction agree.
+    pub fn agrees(&self) -> bool {
+        self.at_rest() == self.predicted_stable
+    }
+}
+
+/// The scenario's design point's stable range (from `map` where it holds the
+/// scenario's T_s and T_q, else computed) and its lower edge checked in the
+/// nonlinear simulation at 0.7 and 1.4 times the predicted edge (none when
+/// the range has no finite lower edge).
+pub fn design_point_checks(
+    s: &crate::scenario::Scenario,
+    map: &[MapPoint],
+    base: &LoopModel,
+    axis: Axis,
+    coupling_n_per_m: f64,
+) -> (StableRange, Vec<EdgeCheck>) {
+    let design = map
+        .iter()
+        .find(|p| {
+            (p.sample_period_s - s.control.sample_period_s).abs() < 1e-9
+                && (p.observer_time_constant_s - s.control.observer_time_constant_s).abs() < 1e-9
+        })
+        .map(|p| p.range)
+        .unwrap_or_else(|| stable_range(base, axis, 40));
+    let mut checks = Vec::new();
+    if design.k_min_n_per_mm.is_finite() {
+        for factor in [0.7, 1.4] {
+            let k = design.k_min_n_per_mm * factor;
+            checks.push(EdgeCheck {
+                k_n_per_mm: k,
+                predicted_stable: factor > 1.0,
+                peak_speed_m_per_s: simulate_point(s, axis, coupling_n_per_m, k),
+            });
+        }
+    }
+    (design, checks)
+}
+
 /// Coupling assumed for a fingertip that is not coupled by a spring (N/m): a
 /// pressing human fingertip is roughly this stiff.
 pub const FINGER_STIFFNESS_N_PER_M: f64 = 1000.0;

@@ -1,0 +1,73 @@
+//! The Python module `compliance_display`: the simulator, the renderer and
+//! the analyses of compliance-display, driven from Python.
+//!
+//! A thin layer over `compliance-sim` and `compliance-render`: the scenario
+//! loader's checks, the CSV's columns (`compliance_sim::columns`) and the
+//! CLI's renderer set-up are theirs, not copies. Long calls release the GIL.
+#![warn(missing_docs)]
+
+mod analyses;
+mod convert;
+mod errors;
+mod render;
+mod scenario;
+mod simulation;
+mod sweep;
+
+use pyo3::prelude::*;
+
+/// Simulate and show a pneumatic Stewart-platform compliance display (a
+/// six-cylinder platform whose fingertip force is estimated by a disturbance
+/// observer), from Python.
+///
+/// Classes: `Scenario` (a scenario file, its keys as attributes with units in
+/// their names), `Simulation` (step it, run it into NumPy arrays with the CSV's
+/// columns, steer the fingertip), `Snapshot` (one instant, what a frame shows).
+///
+/// Functions: `render` (a frame as an (h, w, 4) uint8 array, headless GPU),
+/// `experiment`, `identify`, `stability` (the CLI's analyses), `sweep` (many
+/// scenarios on a thread pool), `metric_names`.
+///
+/// Constants: `COLUMNS` (the per-tick log's column names, units in the
+/// names) and `COLUMN_DECIMALS` (the decimals the CSV writes each with).
+///
+/// Long calls (`Simulation.run`, `render`, the analyses, `sweep`) release
+/// the GIL, so Python threads run scenarios in parallel.
+///
+/// Example::
+///
+///     import compliance_display as cd
+///     s = cd.Scenario.load("fig7")
+///     s.control_observer_time_constant_ms = 20.0
+///     log = cd.Simulation(s).run(10.0)      # dict of numpy arrays
+///     print(log["k_realized_est_n_per_mm"][-1])
+#[pymodule]
+fn compliance_display(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add_class::<scenario::PyScenario>()?;
+    m.add_class::<simulation::PySimulation>()?;
+    m.add_class::<simulation::PySnapshot>()?;
+    m.add_function(wrap_pyfunction!(render::render, m)?)?;
+    m.add_function(wrap_pyfunction!(render::adapter, m)?)?;
+    m.add_function(wrap_pyfunction!(analyses::experiment, m)?)?;
+    m.add_function(wrap_pyfunction!(analyses::identify, m)?)?;
+    m.add_function(wrap_pyfunction!(analyses::stability, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(metric_names, m)?)?;
+    m.add("ScenarioError", py.get_type::<errors::ScenarioError>())?;
+    m.add("InvalidRunError", py.get_type::<errors::InvalidRunError>())?;
+    m.add("COLUMNS", compliance_sim::columns::COLUMNS.to_vec())?;
+    m.add("COLUMN_DECIMALS", compliance_sim::columns::DECIMALS.to_vec())?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    // A Snapshot is a read-only mapping.
+    py.import("collections.abc")?
+        .getattr("Mapping")?
+        .call_method1("register", (py.get_type::<simulation::PySnapshot>(),))?;
+    Ok(())
+}
+
+/// The names of the metrics `experiment` and `sweep` report.
+#[pyfunction]
+fn metric_names() -> Vec<String> {
+    analyses::metric_names()
+}
