@@ -35,10 +35,14 @@ def points(base, tq_ms, k_n_per_mm, duration_s=None):
     return out
 
 
-def run(client, base, tq_ms, k_n_per_mm, duration_s=None):
-    """Runs the grid on `client`'s cluster; returns [((tq, k), row), ...]."""
+def run(client, base, tq_ms, k_n_per_mm, duration_s=None, timeout_s=None):
+    """Runs the grid on `client`'s cluster; returns [((tq, k), row), ...].
+    Raises TimeoutError when it has not finished after `timeout_s`."""
+    from dask.distributed import wait
+
     grid = points(base, tq_ms, k_n_per_mm, duration_s)
     futures = client.map(run_point, [s for _, s in grid], pure=False)
+    wait(futures, timeout=timeout_s)
     rows = client.gather(futures)
     return [(key, row) for (key, _), row in zip(grid, rows)]
 
@@ -57,6 +61,7 @@ def main(argv=None):
     p.add_argument("--duration-s", type=float, default=None, help="shorter runs (default: the scenario's)")
     p.add_argument("--scheduler", default=None, help="address of a running Dask scheduler")
     p.add_argument("--workers", type=int, default=2, help="LocalCluster workers (one thread each)")
+    p.add_argument("--timeout-s", type=float, default=None, help="give up after this long")
     a = p.parse_args(argv)
     base = cd.Scenario.load(a.scenario)
     if a.scheduler:
@@ -67,7 +72,7 @@ def main(argv=None):
                                dashboard_address=None)
         client = Client(cluster)
     try:
-        table = run(client, base, a.tq_ms, a.k_n_per_mm, a.duration_s)
+        table = run(client, base, a.tq_ms, a.k_n_per_mm, a.duration_s, a.timeout_s)
     finally:
         client.close()
         if cluster is not None:

@@ -51,13 +51,16 @@ def test_python_threads_run_simulations_side_by_side():
 
 def test_dask_example_on_a_local_cluster():
     pytest.importorskip("dask.distributed")
+    # The workers import the example module by name (its functions travel by
+    # reference): they inherit this sys.path.
     sys.path.insert(0, str(EXAMPLES))
     try:
         import sweep_dask
+
+        table = sweep_dask.main(["--tq-ms", "10", "50", "--k-n-per-mm", "0.5", "1.0",
+                                 "--duration-s", "8", "--workers", "2", "--timeout-s", "120"])
     finally:
         sys.path.remove(str(EXAMPLES))
-    table = sweep_dask.main(["--tq-ms", "10", "50", "--k-n-per-mm", "0.5", "1.0",
-                             "--duration-s", "8", "--workers", "2"])
     assert [key for key, _ in table] == [(10.0, 0.5), (10.0, 1.0), (50.0, 0.5), (50.0, 1.0)]
     local = cd.sweep([s for _, s in sweep_dask.points(cd.Scenario.load("fig7"), [10, 50], [0.5, 1.0], 8.0)],
                      sweep_dask.METRICS)
