@@ -8,6 +8,7 @@ running `Simulation.run` (the GIL is released) against one after the other.
 """
 
 import argparse
+import os
 import statistics
 import threading
 import time
@@ -19,6 +20,15 @@ def timed(f):
     t0 = time.perf_counter()
     f()
     return time.perf_counter() - t0
+
+
+def cpu_per_wall(f):
+    """CPU seconds this process used per wall second while running f: about
+    2 when two threads really ran side by side, about 1 when the machine (its
+    load, or a CPU quota) gave this process one core's worth."""
+    c0, t0 = time.process_time(), time.perf_counter()
+    f()
+    return (time.process_time() - c0) / (time.perf_counter() - t0)
 
 
 def main():
@@ -34,6 +44,9 @@ def main():
     m1, m2 = statistics.median(one), statistics.median(two)
     print(f"sweep of {len(scenarios)} x 20 s: 1 thread {m1:.3f} s, 2 threads {m2:.3f} s, "
           f"speed-up {m1 / m2:.2f}x (median of {a.repeats}; target >= 1.7x)")
+    print(f"  CPU s per wall s: 1 thread {cpu_per_wall(lambda: cd.sweep(scenarios, threads=1)):.2f}, "
+          f"2 threads {cpu_per_wall(lambda: cd.sweep(scenarios, threads=2)):.2f}; "
+          f"load average {' '.join(f'{x:.1f}' for x in os.getloadavg())} on {os.cpu_count()} cores")
 
     def pair_threads():
         ts = [threading.Thread(target=lambda: cd.Simulation(base).run(20.0)) for _ in range(2)]

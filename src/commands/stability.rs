@@ -50,25 +50,27 @@ fn agree(checks: &[EdgeCheck]) -> Result<()> {
     let disagreements: Vec<String> = checks
         .iter()
         .filter(|c| !c.agrees())
-        .map(|&EdgeCheck {
-                  k_n_per_mm: k,
-                  predicted_stable,
-                  ..
-              }| {
-            format!(
-                "K = {k:.4} N/mm predicted {} but simulated {}",
-                if predicted_stable {
-                    "stable"
-                } else {
-                    "unstable"
-                },
-                if predicted_stable {
-                    "oscillating"
-                } else {
-                    "at rest"
-                }
-            )
-        })
+        .map(
+            |&EdgeCheck {
+                 k_n_per_mm: k,
+                 predicted_stable,
+                 ..
+             }| {
+                format!(
+                    "K = {k:.4} N/mm predicted {} but simulated {}",
+                    if predicted_stable {
+                        "stable"
+                    } else {
+                        "unstable"
+                    },
+                    if predicted_stable {
+                        "oscillating"
+                    } else {
+                        "at rest"
+                    }
+                )
+            },
+        )
         .collect();
     if !disagreements.is_empty() {
         bail!(

@@ -89,7 +89,11 @@ pub fn experiment<'py>(
     d.set_item("columns", columns_to_dict(py, cols)?)?;
     d.set_item("metrics", metrics_dict(py, &metrics)?)?;
     let (lo, hi) = s.field.axis_range(s.displayed_axis);
-    let scale = if s.displayed_axis.is_translation() { 1e-3 } else { 1.0 };
+    let scale = if s.displayed_axis.is_translation() {
+        1e-3
+    } else {
+        1.0
+    };
     d.set_item("field_range_n_per_mm", (lo * scale, hi * scale))?;
     d.set_item(
         "perceivable_levels",
@@ -120,10 +124,19 @@ pub fn experiment<'py>(
 /// `velocity_coefficient_kpa_s_per_m`; `force_fit_rms_n`, `samples`, and
 /// `non_physical` (None, or why the fit is not a physical model).
 #[pyfunction]
-pub fn identify<'py>(py: Python<'py>, scenario: PyRef<'py, PyScenario>) -> PyResult<Bound<'py, PyDict>> {
+pub fn identify<'py>(
+    py: Python<'py>,
+    scenario: PyRef<'py, PyScenario>,
+) -> PyResult<Bound<'py, PyDict>> {
     let s = scenario.scenario.clone();
     let fit = py.detach(|| compliance_sim::identify::identify(&s));
-    let params = |m: f64, b: f64, fc: f64, tp_s: f64, kp_pa: f64, kv_pa: f64| -> PyResult<Bound<'py, PyDict>> {
+    let params = |m: f64,
+                  b: f64,
+                  fc: f64,
+                  tp_s: f64,
+                  kp_pa: f64,
+                  kv_pa: f64|
+     -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
         d.set_item("mass_kg", m)?;
         d.set_item("viscous_n_s_per_m", b)?;
@@ -209,12 +222,19 @@ pub fn stability<'py>(
         ));
     }
     if !(2..=200).contains(&steps) {
-        return Err(bad_argument("steps", format!("must be 2..=200, got {steps}")));
+        return Err(bad_argument(
+            "steps",
+            format!("must be 2..=200, got {steps}"),
+        ));
     }
     let periods = positive_list("periods_s", periods_s, &MAP_PERIODS_S)?;
     let observers = positive_list("observer_s", observer_s, &MAP_OBSERVER_S)?;
     let s = scenario.scenario.clone();
-    let axis = if s.displayed_axis.is_translation() { s.displayed_axis } else { Axis::Z };
+    let axis = if s.displayed_axis.is_translation() {
+        s.displayed_axis
+    } else {
+        Axis::Z
+    };
     let coupling = coupling_n_per_mm * 1e3;
     let (map, design, checks, map_s) = py.detach(|| {
         let base = LoopModel::from_scenario(&s, axis, coupling);
@@ -229,11 +249,20 @@ pub fn stability<'py>(
     };
     let m = PyDict::new(py);
     m.set_item("sample_period_ms", col(&|p| p.sample_period_s * 1e3))?;
-    m.set_item("observer_time_constant_ms", col(&|p| p.observer_time_constant_s * 1e3))?;
+    m.set_item(
+        "observer_time_constant_ms",
+        col(&|p| p.observer_time_constant_s * 1e3),
+    )?;
     m.set_item("k_min_n_per_mm", col(&|p| p.range.k_min_n_per_mm))?;
     m.set_item("k_max_n_per_mm", col(&|p| p.range.k_max_n_per_mm))?;
-    m.set_item("open_above", PyArray1::from_vec(py, map.iter().map(|p| p.range.open_above).collect()))?;
-    m.set_item("open_below", PyArray1::from_vec(py, map.iter().map(|p| p.range.open_below).collect()))?;
+    m.set_item(
+        "open_above",
+        PyArray1::from_vec(py, map.iter().map(|p| p.range.open_above).collect()),
+    )?;
+    m.set_item(
+        "open_below",
+        PyArray1::from_vec(py, map.iter().map(|p| p.range.open_below).collect()),
+    )?;
     let dd = PyDict::new(py);
     dd.set_item("k_min_n_per_mm", design.k_min_n_per_mm)?;
     dd.set_item("k_max_n_per_mm", design.k_max_n_per_mm)?;

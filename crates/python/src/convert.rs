@@ -13,7 +13,10 @@ pub fn to_py<'py>(py: Python<'py>, v: &toml::Value) -> PyResult<Bound<'py, PyAny
         toml::Value::Boolean(b) => PyBool::new(py, *b).to_owned().into_any(),
         toml::Value::Datetime(d) => PyString::new(py, &d.to_string()).into_any(),
         toml::Value::Array(a) => {
-            let items = a.iter().map(|x| to_py(py, x)).collect::<PyResult<Vec<_>>>()?;
+            let items = a
+                .iter()
+                .map(|x| to_py(py, x))
+                .collect::<PyResult<Vec<_>>>()?;
             PyList::new(py, items)?.into_any()
         }
         toml::Value::Table(t) => table_to_py(py, t)?.into_any(),
@@ -66,7 +69,10 @@ pub fn from_py(obj: &Bound<'_, PyAny>, like: Option<&toml::Value>) -> Result<tom
         }
         return Ok(toml::Value::Table(t));
     }
-    if obj.is_instance_of::<PyList>() || obj.is_instance_of::<PyTuple>() || obj.hasattr("tolist").unwrap_or(false) {
+    if obj.is_instance_of::<PyList>()
+        || obj.is_instance_of::<PyTuple>()
+        || obj.hasattr("tolist").unwrap_or(false)
+    {
         // A NumPy array or scalar reads as its `tolist()`.
         let list = if obj.hasattr("tolist").unwrap_or(false) {
             obj.call_method0("tolist").map_err(|e| e.to_string())?

@@ -57,7 +57,10 @@ fn compliance_display(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("ScenarioError", py.get_type::<errors::ScenarioError>())?;
     m.add("InvalidRunError", py.get_type::<errors::InvalidRunError>())?;
     m.add("COLUMNS", compliance_sim::columns::COLUMNS.to_vec())?;
-    m.add("COLUMN_DECIMALS", compliance_sim::columns::DECIMALS.to_vec())?;
+    m.add(
+        "COLUMN_DECIMALS",
+        compliance_sim::columns::DECIMALS.to_vec(),
+    )?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     // A Snapshot is a read-only mapping.
     py.import("collections.abc")?

@@ -23,7 +23,8 @@ static HEADLESS: Mutex<Option<Headless>> = Mutex::new(None);
 /// Opens the GPU if it is not open yet: a `RuntimeError` when there is no adapter.
 fn open(slot: &mut Option<Headless>) -> Result<&mut Headless, String> {
     if slot.is_none() {
-        let gpu = Gpu::headless().map_err(|e| format!("no GPU adapter for headless rendering: {e}"))?;
+        let gpu =
+            Gpu::headless().map_err(|e| format!("no GPU adapter for headless rendering: {e}"))?;
         let renderer = gpu
             .renderer(gpu.sample_count_from_env())
             .map_err(|e| format!("cannot make a renderer on {}: {e}", gpu.describe()))?;
@@ -36,7 +37,8 @@ fn open(slot: &mut Option<Headless>) -> Result<&mut Headless, String> {
 /// (azimuth deg, elevation deg, distance mm) around the iso target.
 fn camera_choice(view: &str, orbit: Option<(f32, f32, f32)>) -> PyResult<CameraChoice> {
     Ok(match orbit {
-        Some((a, e, d)) => CameraChoice::parse_orbit(&format!("{a},{e},{d}")).map_err(|e| bad_argument("camera", e))?,
+        Some((a, e, d)) => CameraChoice::parse_orbit(&format!("{a},{e},{d}"))
+            .map_err(|e| bad_argument("camera", e))?,
         None => CameraChoice::View(View::parse(view).map_err(|e| bad_argument("view", e))?),
     })
 }
@@ -66,15 +68,22 @@ pub fn render<'py>(
     } else if let Ok(snap) = source.cast::<PySnapshot>() {
         snap.borrow().inner.clone()
     } else {
-        return Err(PyTypeError::new_err("render: source must be a Simulation or a Snapshot"));
+        return Err(PyTypeError::new_err(
+            "render: source must be a Simulation or a Snapshot",
+        ));
     };
     let choice = camera_choice(view, camera)?;
     let (w, h) = size;
     if !(1..=16384).contains(&w) || !(1..=16384).contains(&h) {
-        return Err(bad_argument("size", format!("({w}, {h}): each side must be 1..=16384 pixels")));
+        return Err(bad_argument(
+            "size",
+            format!("({w}, {h}): each side must be 1..=16384 pixels"),
+        ));
     }
     let pixels = py.detach(|| -> Result<Vec<u8>, String> {
-        let mut slot = HEADLESS.lock().map_err(|_| "the GPU lock is poisoned".to_string())?;
+        let mut slot = HEADLESS
+            .lock()
+            .map_err(|_| "the GPU lock is poisoned".to_string())?;
         let hl = open(&mut slot)?;
         hl.renderer.set_map_inset(map);
         let image = hl
@@ -93,7 +102,9 @@ pub fn render<'py>(
 #[pyfunction]
 pub fn adapter(py: Python<'_>) -> PyResult<String> {
     py.detach(|| {
-        let mut slot = HEADLESS.lock().map_err(|_| "the GPU lock is poisoned".to_string())?;
+        let mut slot = HEADLESS
+            .lock()
+            .map_err(|_| "the GPU lock is poisoned".to_string())?;
         Ok::<_, String>(open(&mut slot)?.gpu.describe())
     })
     .map_err(PyRuntimeError::new_err)

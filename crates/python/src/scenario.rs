@@ -39,8 +39,7 @@ impl PyScenario {
     pub(crate) fn parse(py: Python<'_>, text: &str, source: &str) -> PyResult<Self> {
         let scenario = compliance_sim::Scenario::from_toml_str(text, source)
             .map_err(|e| scenario_error(py, &e))?;
-        let file =
-            ScenarioFile::from_toml_str(text, source).map_err(|e| scenario_error(py, &e))?;
+        let file = ScenarioFile::from_toml_str(text, source).map_err(|e| scenario_error(py, &e))?;
         let table = toml::Table::try_from(&file).map_err(|e| {
             scenario_error(
                 py,
@@ -85,11 +84,12 @@ impl PyScenario {
         }
         let v = from_py(value, t.get(leaf)).map_err(refuse)?;
         t.insert(leaf.to_string(), v);
-        let text = toml::to_string(&table).map_err(|e| refuse(format!("cannot be written as TOML: {e}")))?;
+        let text = toml::to_string(&table)
+            .map_err(|e| refuse(format!("cannot be written as TOML: {e}")))?;
         Self::parse(py, &text, &self.source)
     }
 
-    /// Every dotted path of the table (sections and values), in file order.
+    /// Every dotted path of the table (sections and values), sorted.
     fn paths(&self) -> Vec<(String, bool)> {
         fn walk(prefix: &str, t: &toml::Table, out: &mut Vec<(String, bool)>) {
             for (k, v) in t {
@@ -121,7 +121,9 @@ impl PyScenario {
         }
         paths
             .iter()
-            .filter(|(p, is_table)| *is_table && attr.starts_with(&format!("{}_", p.replace('.', "_"))))
+            .filter(|(p, is_table)| {
+                *is_table && attr.starts_with(&format!("{}_", p.replace('.', "_")))
+            })
             .max_by_key(|(p, _)| p.len())
             .map(|(p, _)| format!("{p}.{}", &attr[p.len() + 1..]))
     }
@@ -214,11 +216,12 @@ impl PyScenario {
     /// The scenario as TOML text, every key written (defaults included);
     /// `Scenario.from_toml(s.to_toml())` is the same scenario.
     fn to_toml(&self) -> PyResult<String> {
-        toml::to_string(&self.table)
-            .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(format!("cannot write TOML: {e}")))
+        toml::to_string(&self.table).map_err(|e| {
+            pyo3::exceptions::PyRuntimeError::new_err(format!("cannot write TOML: {e}"))
+        })
     }
 
-    /// The dotted keys of every value (`plant.mass_kg`, ...), in file order.
+    /// The dotted keys of every value (`plant.mass_kg`, ...), sorted.
     fn keys(&self) -> Vec<String> {
         self.paths()
             .into_iter()
@@ -269,7 +272,12 @@ impl PyScenario {
         }
     }
 
-    fn __setattr__(&mut self, py: Python<'_>, name: &str, value: &Bound<'_, PyAny>) -> PyResult<()> {
+    fn __setattr__(
+        &mut self,
+        py: Python<'_>,
+        name: &str,
+        value: &Bound<'_, PyAny>,
+    ) -> PyResult<()> {
         let key = self.key_of(name).ok_or_else(|| self.no_attribute(name))?;
         *self = self.with_key(py, &key, value)?;
         Ok(())

@@ -16,7 +16,9 @@ const DETACH_ABOVE_TICKS: u64 = 64;
 
 /// Samples as one `Vec` per CSV column (`compliance_sim::columns`).
 pub fn columns_of(samples: impl IntoIterator<Item = Sample>, capacity: usize) -> Vec<Vec<f64>> {
-    let mut cols: Vec<Vec<f64>> = (0..COLUMNS.len()).map(|_| Vec::with_capacity(capacity)).collect();
+    let mut cols: Vec<Vec<f64>> = (0..COLUMNS.len())
+        .map(|_| Vec::with_capacity(capacity))
+        .collect();
     for s in samples {
         for (c, v) in cols.iter_mut().zip(values(&s)) {
             c.push(v);
@@ -127,7 +129,10 @@ impl PySimulation {
     fn set_target_mm(&mut self, x: f64, y: f64, z: f64) -> PyResult<()> {
         for (name, v) in [("x", x), ("y", y), ("z", z)] {
             if !v.is_finite() || v.abs() > 1000.0 {
-                return Err(bad_argument(name, format!("must be finite and within 1000 mm, got {v}")));
+                return Err(bad_argument(
+                    name,
+                    format!("must be finite and within 1000 mm, got {v}"),
+                ));
             }
         }
         self.sim.operator.external_target_m = Some([x * 1e-3, y * 1e-3, z * 1e-3].into());
@@ -145,7 +150,10 @@ impl PySimulation {
     fn set_press_n(&mut self, fx: f64, fy: f64, fz: f64) -> PyResult<()> {
         for (name, v) in [("fx", fx), ("fy", fy), ("fz", fz)] {
             if !v.is_finite() || v.abs() > 100.0 {
-                return Err(bad_argument(name, format!("must be finite and within 100 N, got {v}")));
+                return Err(bad_argument(
+                    name,
+                    format!("must be finite and within 100 N, got {v}"),
+                ));
             }
         }
         self.sim.operator.params.press_force_n = nalgebra::Vector3::zeros();
@@ -169,14 +177,19 @@ impl PySimulation {
         };
         let p = points_mm.as_array();
         if p.ncols() != 3 {
-            return Err(bad_argument("points_mm", format!("must have shape (n, 3), got {:?}", p.shape())));
+            return Err(bad_argument(
+                "points_mm",
+                format!("must have shape (n, 3), got {:?}", p.shape()),
+            ));
         }
         let scale = if axis.is_translation() { 1e-3 } else { 1.0 };
         let field = self.sim.field();
         let out: Vec<f64> = p
             .rows()
             .into_iter()
-            .map(|r| field.axis_value_at(axis, &[r[0] * 1e-3, r[1] * 1e-3, r[2] * 1e-3].into()) * scale)
+            .map(|r| {
+                field.axis_value_at(axis, &[r[0] * 1e-3, r[1] * 1e-3, r[2] * 1e-3].into()) * scale
+            })
             .collect();
         Ok(PyArray1::from_vec(py, out))
     }
@@ -266,12 +279,16 @@ const SNAPSHOT_KEYS: [&str; 20] = [
     "faults",
 ];
 
-fn rows<'py, const N: usize>(py: Python<'py>, v: &[[f32; N]]) -> PyResult<Bound<'py, PyArray2<f32>>> {
+fn rows<'py, const N: usize>(
+    py: Python<'py>,
+    v: &[[f32; N]],
+) -> PyResult<Bound<'py, PyArray2<f32>>> {
     let rows: Vec<Vec<f32>> = v.iter().map(|r| r.to_vec()).collect();
     if rows.is_empty() {
         return Ok(PyArray2::zeros(py, [0, N], false));
     }
-    PyArray2::from_vec2(py, &rows).map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))
+    PyArray2::from_vec2(py, &rows)
+        .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))
 }
 
 impl PySnapshot {
@@ -284,7 +301,9 @@ impl PySnapshot {
             "base_joints_world_m" => rows(py, &s.base_joints_world_m)?.into_any(),
             "platform_joints_world_m" => rows(py, &s.platform_joints_world_m)?.into_any(),
             "leg_displacement_m" => PyArray1::from_slice(py, &s.leg_displacement_m).into_any(),
-            "leg_standard_length_m" => PyArray1::from_slice(py, &s.leg_standard_length_m).into_any(),
+            "leg_standard_length_m" => {
+                PyArray1::from_slice(py, &s.leg_standard_length_m).into_any()
+            }
             "stroke_range_m" => PyArray1::from_slice(py, &s.stroke_range_m).into_any(),
             "pressures_pa" => rows(py, &s.pressures_pa)?.into_any(),
             "valve_v" => PyArray1::from_slice(py, &s.valve_v).into_any(),
@@ -339,18 +358,30 @@ impl PySnapshot {
     fn values<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyAny>>> {
         SNAPSHOT_KEYS
             .iter()
-            .map(|k| self.item(py, k).map(|v| v.unwrap_or_else(|| py.None().into_bound(py))))
+            .map(|k| {
+                self.item(py, k)
+                    .map(|v| v.unwrap_or_else(|| py.None().into_bound(py)))
+            })
             .collect()
     }
 
     /// (key, value) pairs, in key order.
     fn items<'py>(&self, py: Python<'py>) -> PyResult<Vec<(&'static str, Bound<'py, PyAny>)>> {
-        Ok(SNAPSHOT_KEYS.iter().copied().zip(self.values(py)?).collect())
+        Ok(SNAPSHOT_KEYS
+            .iter()
+            .copied()
+            .zip(self.values(py)?)
+            .collect())
     }
 
     /// The value of `key`, or `default`.
     #[pyo3(signature = (key, default = None))]
-    fn get<'py>(&self, py: Python<'py>, key: &str, default: Option<Bound<'py, PyAny>>) -> PyResult<Bound<'py, PyAny>> {
+    fn get<'py>(
+        &self,
+        py: Python<'py>,
+        key: &str,
+        default: Option<Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
         Ok(self
             .item(py, key)?
             .or(default)
@@ -371,7 +402,10 @@ impl PySnapshot {
     }
 
     fn __iter__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        PyList::new(py, SNAPSHOT_KEYS)?.into_any().try_iter().map(|i| i.into_any())
+        PyList::new(py, SNAPSHOT_KEYS)?
+            .into_any()
+            .try_iter()
+            .map(|i| i.into_any())
     }
 
     fn __repr__(&self) -> String {

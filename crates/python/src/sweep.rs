@@ -48,9 +48,12 @@ pub fn sweep<'py>(
     let threads = match threads {
         Some(0) => return Err(bad_argument("threads", "must be at least 1")),
         Some(n) => n,
-        None => std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1),
+        None => std::thread::available_parallelism()
+            .map(|n| n.get())
+            .unwrap_or(1),
     };
-    let jobs: Vec<compliance_sim::Scenario> = scenarios.iter().map(|s| s.scenario.clone()).collect();
+    let jobs: Vec<compliance_sim::Scenario> =
+        scenarios.iter().map(|s| s.scenario.clone()).collect();
     let rows = py.detach(|| run_pool(&jobs, threads));
     rows.into_iter()
         .map(|r| {
@@ -79,7 +82,8 @@ fn run_pool(jobs: &[compliance_sim::Scenario], threads: usize) -> Vec<Row> {
                     let i = next.fetch_add(1, Ordering::Relaxed);
                     let Some(s) = jobs.get(i) else { break };
                     let started = std::time::Instant::now();
-                    let run = experiment::run_streaming(s, |_| Ok::<(), std::convert::Infallible>(()));
+                    let run =
+                        experiment::run_streaming(s, |_| Ok::<(), std::convert::Infallible>(()));
                     let Ok(run) = run;
                     let row = Row {
                         name: s.name.clone(),
