@@ -4,6 +4,7 @@ import csv
 import math
 
 import numpy as np
+import pytest
 
 import compliance_display as cd
 
@@ -86,6 +87,12 @@ def test_stiffness_at_is_the_field():
     assert k.shape == (3,)
     # fig7 is Eq. (6): a bump over a base; the peak at the centre, the base far out.
     assert k[0] > k[2] > k[1] > 0
+    assert sim.stiffness_at([0.0, 0.0, 0.0])[0] == k[0], "one point as a list"
+    assert sim.stiffness_at(pts, axis="x")[0] == pytest.approx(0.1), "fig7's K_x is 0.1 N/mm"
+    with pytest.raises(ValueError, match="points_mm"):
+        sim.stiffness_at(np.zeros((2, 2)))
+    with pytest.raises(ValueError, match="axis"):
+        sim.stiffness_at(pts, axis="w")
     log = sim.run(1.0)
     here = np.array([[log["x_mm"][-1], log["y_mm"][-1], log["z_mm"][-1]]])
     assert abs(sim.stiffness_at(here)[0] - log["k_model_n_per_mm"][-1]) < 1e-9

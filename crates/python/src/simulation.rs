@@ -161,16 +161,23 @@ impl PySimulation {
         Ok(())
     }
 
-    /// The displayed stiffness field at `points_mm` ((n, 3) array of hand
-    /// positions, mm): an (n,) float64 array along `axis` (default: the
+    /// The displayed stiffness field at `points_mm` ((n, 3) array-like of
+    /// hand positions, mm; one point may be given as (x, y, z)): an (n,) float64 array along `axis` (default: the
     /// scenario's displayed axis) in N/mm, or N m/rad for a rotational axis.
     #[pyo3(signature = (points_mm, axis = None))]
     fn stiffness_at<'py>(
         &self,
         py: Python<'py>,
-        points_mm: PyReadonlyArray2<'py, f64>,
+        points_mm: &Bound<'py, PyAny>,
         axis: Option<&str>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        // Any array-like (a list of points, one point) as an (n, 3) float64 array.
+        let np = py.import("numpy")?;
+        let points = np.call_method1("atleast_2d", (np.call_method1("asarray", (points_mm, "float64"))?,))?;
+        let points = points
+            .cast::<PyArray2<f64>>()
+            .map_err(|_| bad_argument("points_mm", "must be an (n, 3) array of numbers"))?;
+        let points_mm: PyReadonlyArray2<'py, f64> = points.readonly();
         let axis = match axis {
             None => self.sim.scenario.displayed_axis,
             Some(a) => parse_axis(a)?,
