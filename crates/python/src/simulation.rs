@@ -173,7 +173,10 @@ impl PySimulation {
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         // Any array-like (a list of points, one point) as an (n, 3) float64 array.
         let np = py.import("numpy")?;
-        let points = np.call_method1("atleast_2d", (np.call_method1("asarray", (points_mm, "float64"))?,))?;
+        let points = np.call_method1(
+            "atleast_2d",
+            (np.call_method1("asarray", (points_mm, "float64"))?,),
+        )?;
         let points = points
             .cast::<PyArray2<f64>>()
             .map_err(|_| bad_argument("points_mm", "must be an (n, 3) array of numbers"))?;
