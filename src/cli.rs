@@ -48,11 +48,14 @@ pub enum Command {
         #[command(flatten)]
         view: ViewOpts,
     },
-    /// Fit the nominal model (m, b, friction, T_p, k_p) from sensor data and compare with the plant.
+    /// Fit the nominal model (m, b, friction law, T_p, k_p, k_v) from sensor data, check it on held-out data and compare with the plant.
     Identify {
         /// Built-in name or scenario TOML path.
         #[arg(long, default_value = "fig7-mismatch")]
         scenario: String,
+        /// Instead: identify every plant of the built-in plant family and print the README's tables.
+        #[arg(long, conflicts_with = "scenario")]
+        family: bool,
     },
     /// Map the stable range of displayed stiffness over T_s and T_q (CSV + PNG).
     Stability {

@@ -32,7 +32,7 @@ fn main() -> ExitCode {
             &out,
             &commands::view::ViewArgs::from_cli(&view),
         ),
-        Some(cli::Command::Identify { scenario }) => identify::run(&scenario),
+        Some(cli::Command::Identify { scenario, family }) => identify::run(&scenario, family),
         Some(cli::Command::Stability {
             scenario,
             out,

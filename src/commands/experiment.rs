@@ -78,21 +78,27 @@ pub fn run(scenario_arg: &str, out: &Path, identified: bool) -> Result<()> {
 fn load(scenario_arg: &str, identified: bool) -> Result<Scenario> {
     let mut scenario = Scenario::load(scenario_arg)?;
     if identified {
-        let fit = compliance_sim::identify::identify(&scenario);
+        let ident = compliance_sim::identify::identify_checked(&scenario);
+        let fit = &ident.fit;
         println!(
-            "identified nominal model: m {:.3} kg, b {:.2} N s/m, friction {:.3} N, T_p {:.1} ms, k_p {:.1} kPa/V",
+            "identified nominal model: m {:.3} kg, b {:.2} N s/m, friction {:.3} N (static {:.3} N, v_s {:.2} mm/s), T_p {:.1} ms, k_p {:.1} kPa/V",
             fit.mass_kg,
             fit.viscous_n_s_per_m,
             fit.coulomb_friction_n,
+            fit.static_friction_n,
+            fit.friction_velocity_scale_m_per_s * 1e3,
             fit.pressure_time_constant_s * 1e3,
             fit.pressure_gain_pa_per_v * 1e-3
         );
-        if let Some(why) = fit.non_physical(&scenario.nominal) {
+        for line in ident.verdict() {
+            println!("{line}");
+        }
+        if let Some(why) = &ident.non_physical {
             anyhow::bail!(
                 "--identified: the fit is not a physical model, so the run would mean nothing: {why}"
             );
         }
-        scenario.nominal = fit.as_nominal(&scenario.nominal);
+        scenario.nominal = ident.model(&scenario.nominal);
         scenario.name = format!("{}-identified", scenario.name);
     }
     Ok(scenario)

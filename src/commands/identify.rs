@@ -1,62 +1,158 @@
-//! `compliance-display identify`: fit the nominal model from sensor data.
+//! `compliance-display identify`: fit the nominal model from sensor data,
+//! check it on held-out data, and compare with the plant; `--family` does it
+//! for every plant of `compliance_sim::plant_family` and prints the tables.
 
 use anyhow::Result;
 use compliance_sim::Scenario;
-use compliance_sim::identify::identify;
+use compliance_sim::identify::{Identification, identify_checked};
+use compliance_sim::plant_family::{VariantResult, evaluate, plant_family};
+use compliance_sim::pneumatics::CylinderParams;
 
-/// Identifies the scenario's plant and prints fitted against true values.
-pub fn run(scenario: &str) -> Result<()> {
+/// Identifies the scenario's plant (or, with `family`, every plant of the
+/// family) and prints fitted against true values and the verdict.
+pub fn run(scenario: &str, family: bool) -> Result<()> {
+    if family {
+        return run_family();
+    }
     let s = Scenario::load(scenario)?;
     let started = std::time::Instant::now();
-    let fit = identify(&s);
-    let p = &s.plant;
-    let n = &s.nominal;
+    let ident = identify_checked(&s);
     println!(
         "identified the plant of '{}' from sensor data ({} samples per cylinder, {:.2} s)",
         s.name,
-        fit.samples,
+        ident.fit.samples,
         started.elapsed().as_secs_f64()
     );
-    println!(
-        "{:<28} {:>12} {:>12} {:>12}",
-        "parameter", "fitted", "true plant", "old nominal"
-    );
-    let row =
-        |name: &str, f: f64, t: f64, o: f64| println!("{name:<28} {f:>12.4} {t:>12.4} {o:>12.4}");
-    row("mass m [kg]", fit.mass_kg, p.mass_kg, n.mass_kg);
-    row(
-        "viscous b [N s/m]",
-        fit.viscous_n_s_per_m,
-        p.viscous_n_s_per_m,
-        n.viscous_n_s_per_m,
-    );
-    row(
-        "Coulomb friction [N]",
-        fit.coulomb_friction_n,
-        p.coulomb_friction_n,
-        n.coulomb_friction_n,
-    );
-    row(
-        "T_p [ms]",
-        fit.pressure_time_constant_s * 1e3,
-        p.pressure_time_constant_s * 1e3,
-        n.pressure_time_constant_s * 1e3,
-    );
-    row(
-        "k_p [kPa/V]",
-        fit.pressure_gain_pa_per_v * 1e-3,
-        p.pressure_gain_pa_per_v * 1e-3,
-        n.pressure_gain_pa_per_v * 1e-3,
-    );
-    row(
-        "k_v [kPa s/m]",
-        fit.velocity_coefficient_pa_s_per_m * 1e-3,
-        p.velocity_coefficient_pa_s_per_m * 1e-3,
-        n.velocity_coefficient_pa_s_per_m * 1e-3,
-    );
-    println!("force-fit residual RMS: {:.4} N", fit.force_fit_rms_n);
-    if let Some(why) = fit.non_physical(&s.nominal) {
+    print_parameters(&ident, &s.plant, &s.nominal);
+    for line in ident.verdict() {
+        println!("{line}");
+    }
+    if let Some(why) = &ident.non_physical {
         anyhow::bail!("the fit is not a physical model, so it is not to be used: {why}");
     }
     Ok(())
+}
+
+/// The parameter table: fitted, true plant, old nominal.
+fn print_parameters(ident: &Identification, p: &CylinderParams, n: &CylinderParams) {
+    let fit = ident.fit.as_nominal(n);
+    println!(
+        "{:<30} {:>12} {:>12} {:>12}",
+        "parameter", "fitted", "true plant", "old nominal"
+    );
+    for (name, get) in parameters() {
+        println!(
+            "{name:<30} {:>12.4} {:>12.4} {:>12.4}",
+            get(&fit),
+            get(p),
+            get(n)
+        );
+    }
+    let law = ident
+        .fit
+        .friction_law
+        .map_or("none fitted".to_string(), |l| format!("{l:?}"));
+    println!("friction law: {law}");
+    println!("force-fit residual RMS: {:.4} N", ident.fit.force_fit_rms_n);
+}
+
+/// A parameter's name with its unit, and how to read it (in that unit).
+type Parameter = (&'static str, fn(&CylinderParams) -> f64);
+
+/// The parameters identification fits.
+fn parameters() -> [Parameter; 9] {
+    [
+        ("mass m [kg]", |c| c.mass_kg),
+        ("viscous b [N s/m]", |c| c.viscous_n_s_per_m),
+        ("Coulomb friction F_c [N]", |c| c.coulomb_friction_n),
+        ("static friction F_s [N]", |c| {
+            c.coulomb_friction_n + c.stiction_excess_n()
+        }),
+        ("smoothing v_s [mm/s]", |c| {
+            c.friction_velocity_scale_m_per_s * 1e3
+        }),
+        ("Stribeck v_st [mm/s]", |c| c.stribeck_velocity_m_per_s * 1e3),
+        ("T_p [ms]", |c| c.pressure_time_constant_s * 1e3),
+        ("k_p [kPa/V]", |c| c.pressure_gain_pa_per_v * 1e-3),
+        ("k_v [kPa s/m]", |c| c.velocity_coefficient_pa_s_per_m * 1e-3),
+    ]
+}
+
+/// `identify --family`: every variant, then the two Markdown tables.
+fn run_family() -> Result<()> {
+    let family = plant_family()?;
+    let mut results = Vec::new();
+    for v in &family {
+        eprintln!("{}: {}", v.name, v.description);
+        let r = evaluate(v);
+        for line in r.identification.verdict() {
+            eprintln!("  {line}");
+        }
+        results.push(r);
+    }
+    print_family_tables(&results);
+    let problems: Vec<String> = results
+        .iter()
+        .flat_map(|r| r.problems.iter().map(move |p| format!("{}: {p}", r.name)))
+        .collect();
+    if !problems.is_empty() {
+        anyhow::bail!("runs that are not valid: {}", problems.join("; "));
+    }
+    Ok(())
+}
+
+/// Fitted vs true parameters, then the experiment's errors before and after.
+fn print_family_tables(results: &[VariantResult]) {
+    let params = parameters();
+    let mut header = String::from("| variant |");
+    for (name, _) in &params {
+        header.push_str(&format!(" {name} |"));
+    }
+    println!("{header}");
+    println!("|{}", " --- |".repeat(params.len() + 1));
+    for r in results {
+        let fit = r.identification.fit.as_nominal(&r.truth);
+        let mut line = format!("| {} |", r.name);
+        for (_, get) in &params {
+            line.push_str(&format!(" {} / {} |", short(get(&fit)), short(get(&r.truth))));
+        }
+        println!("{line}");
+    }
+    println!();
+    println!(
+        "| variant | friction law | model used (rod / valve) | force estimate RMS, nominal -> identified | realised stiffness RMS, nominal -> identified |"
+    );
+    println!("| --- | --- | --- | --- | --- |");
+    for r in results {
+        let i = &r.identification;
+        let used = |kept: bool| if kept { "fitted" } else { "nominal" };
+        let law = i.fit.friction_law.map_or("-".into(), |l| format!("{l:?}"));
+        println!(
+            "| {} | {law} | {} / {} | {} N -> **{} N** | {} % -> **{} %** |",
+            r.name,
+            used(i.rod_kept()),
+            used(i.valve_kept()),
+            short(r.before.force_rms_error_n),
+            short(r.after.force_rms_error_n),
+            short(100.0 * r.before.stiffness_rms_rel_error),
+            short(100.0 * r.after.stiffness_rms_rel_error),
+        );
+    }
+}
+
+/// Three significant digits, or `-` for a value that is not finite.
+fn short(x: f64) -> String {
+    if !x.is_finite() {
+        return "-".into();
+    }
+    let digits = if x.abs() >= 100.0 {
+        0
+    } else if x.abs() >= 10.0 {
+        1
+    } else if x.abs() >= 1.0 {
+        2
+    } else {
+        3
+    };
+    format!("{x:.digits$}")
 }

@@ -11,7 +11,7 @@ use crate::sensors::Quantizer;
 
 /// Time constant of each of the two velocity filters that feed the friction
 /// model (s); 25 ms measured best on fig7-mismatch (15 ms: 0.108 N, 35 ms: 0.114 N).
-const FRICTION_VELOCITY_FILTER_S: f64 = 0.025;
+pub(crate) const FRICTION_VELOCITY_FILTER_S: f64 = 0.025;
 
 /// Controller settings.
 #[derive(Debug, Clone, Copy, PartialEq)]

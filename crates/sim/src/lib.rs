@@ -21,6 +21,7 @@ pub mod monitor;
 pub mod operator;
 pub mod perception;
 pub mod plant;
+pub mod plant_family;
 pub mod pneumatics;
 pub mod scenario;
 pub mod sensors;

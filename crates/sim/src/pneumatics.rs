@@ -19,6 +19,11 @@ pub struct CylinderParams {
     pub coulomb_friction_n: f64,
     /// Velocity over which the friction's sign is smoothed (m/s).
     pub friction_velocity_scale_m_per_s: f64,
+    /// Static (breakaway) friction force (N); above `coulomb_friction_n` it
+    /// adds a Stribeck peak at low speed, at or below it there is none.
+    pub static_friction_n: f64,
+    /// Speed over which the static friction decays to Coulomb (m/s).
+    pub stribeck_velocity_m_per_s: f64,
     /// Pressure response time constant T_p (s).
     pub pressure_time_constant_s: f64,
     /// Steady pressure gain k_p (Pa/V).
@@ -50,6 +55,8 @@ impl CylinderParams {
             viscous_n_s_per_m: 3.0,
             coulomb_friction_n: 0.0,
             friction_velocity_scale_m_per_s: 0.005,
+            static_friction_n: 0.0,
+            stribeck_velocity_m_per_s: 0.001,
             pressure_time_constant_s: t_p,
             pressure_gain_pa_per_v: 40e3,
             velocity_coefficient_pa_s_per_m: t_p * p0 / 0.020,
@@ -79,13 +86,25 @@ impl CylinderParams {
         (self.generated_force(lo, hi), self.generated_force(hi, lo))
     }
 
-    /// Friction force opposing velocity `v` (N).
+    /// Excess of static over Coulomb friction (N), 0 without stiction.
+    pub fn stiction_excess_n(&self) -> f64 {
+        (self.static_friction_n - self.coulomb_friction_n).max(0.0)
+    }
+
+    /// Friction force opposing velocity `v` (N): the Stribeck law
+    /// `(F_c + (F_s - F_c) exp(-(v/v_st)^2)) tanh(v/v_s)`.
     pub fn friction(&self, v_m_per_s: f64) -> f64 {
-        if self.coulomb_friction_n == 0.0 {
-            0.0
-        } else {
-            self.coulomb_friction_n * (v_m_per_s / self.friction_velocity_scale_m_per_s).tanh()
+        let excess = self.stiction_excess_n();
+        if self.coulomb_friction_n == 0.0 && excess == 0.0 {
+            return 0.0;
         }
+        let sign = (v_m_per_s / self.friction_velocity_scale_m_per_s).tanh();
+        let peak = if excess > 0.0 {
+            excess * (-(v_m_per_s / self.stribeck_velocity_m_per_s).powi(2)).exp()
+        } else {
+            0.0
+        };
+        (self.coulomb_friction_n + peak) * sign
     }
 }
 
@@ -190,6 +209,27 @@ mod tests {
         }
         assert!((s.p1_pa - 40e3).abs() < 50.0, "p1 {}", s.p1_pa);
         assert!((s.p2_pa + 40e3).abs() < 50.0, "p2 {}", s.p2_pa);
+    }
+
+    #[test]
+    fn stiction_peaks_at_low_speed() {
+        let p = CylinderParams {
+            coulomb_friction_n: 0.8,
+            static_friction_n: 1.2,
+            friction_velocity_scale_m_per_s: 1e-4,
+            stribeck_velocity_m_per_s: 2e-3,
+            ..CylinderParams::design()
+        };
+        // Just past the smoothing speed: nearly the static force.
+        assert!((p.friction(1e-3) - (0.8 + 0.4 * (-0.25f64).exp())).abs() < 1e-3);
+        // Far above the Stribeck speed: Coulomb.
+        assert!((p.friction(-0.02) + 0.8).abs() < 1e-6);
+        assert_eq!(p.friction(0.0), 0.0);
+        let no_stiction = CylinderParams {
+            static_friction_n: 0.5,
+            ..p
+        };
+        assert!((no_stiction.friction(1e-3) - 0.8).abs() < 1e-6);
     }
 
     #[test]

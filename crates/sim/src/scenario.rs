@@ -174,6 +174,9 @@ pub struct PlantSection {
     pub viscous_n_s_per_m: f64,
     pub coulomb_friction_n: f64,
     pub friction_velocity_scale_mm_per_s: f64,
+    /// Breakaway friction (N); above `coulomb_friction_n` it is stiction.
+    pub static_friction_n: f64,
+    pub stribeck_velocity_mm_per_s: f64,
     pub pressure_time_constant_ms: f64,
     pub pressure_gain_kpa_per_v: f64,
     pub velocity_length_mm: f64,
@@ -191,6 +194,8 @@ impl Default for PlantSection {
             viscous_n_s_per_m: 3.0,
             coulomb_friction_n: 0.0,
             friction_velocity_scale_mm_per_s: 5.0,
+            static_friction_n: 0.0,
+            stribeck_velocity_mm_per_s: 1.0,
             pressure_time_constant_ms: 30.0,
             pressure_gain_kpa_per_v: 40.0,
             velocity_length_mm: 20.0,
@@ -768,6 +773,17 @@ fn plant_params(v: &Validator, p: &PlantSection) -> Result<CylinderParams, Scena
         "plant.friction_velocity_scale_mm_per_s",
         p.friction_velocity_scale_mm_per_s,
     )?;
+    v.nonneg("plant.static_friction_n", p.static_friction_n)?;
+    if p.static_friction_n > 0.0 && p.static_friction_n < p.coulomb_friction_n {
+        return Err(v.err(
+            "plant.static_friction_n",
+            "must be 0 (no stiction) or at least coulomb_friction_n",
+        ));
+    }
+    v.pos(
+        "plant.stribeck_velocity_mm_per_s",
+        p.stribeck_velocity_mm_per_s,
+    )?;
     v.pos(
         "plant.pressure_time_constant_ms",
         p.pressure_time_constant_ms,
@@ -792,6 +808,8 @@ fn plant_params(v: &Validator, p: &PlantSection) -> Result<CylinderParams, Scena
         viscous_n_s_per_m: p.viscous_n_s_per_m,
         coulomb_friction_n: p.coulomb_friction_n,
         friction_velocity_scale_m_per_s: p.friction_velocity_scale_mm_per_s * 1e-3,
+        static_friction_n: p.static_friction_n,
+        stribeck_velocity_m_per_s: p.stribeck_velocity_mm_per_s * 1e-3,
         pressure_time_constant_s: t_p,
         pressure_gain_pa_per_v: p.pressure_gain_kpa_per_v * 1e3,
         velocity_coefficient_pa_s_per_m: t_p * p0 / (p.velocity_length_mm * 1e-3),
@@ -812,6 +830,8 @@ fn nominal_params(
         mass_kg: n.mass_kg.unwrap_or(p.mass_kg),
         viscous_n_s_per_m: n.viscous_n_s_per_m.unwrap_or(p.viscous_n_s_per_m),
         coulomb_friction_n: n.coulomb_friction_n.unwrap_or(0.0),
+        // The model has no stiction unless identified.
+        static_friction_n: 0.0,
         pressure_time_constant_ms: n
             .pressure_time_constant_ms
             .unwrap_or(p.pressure_time_constant_ms),
