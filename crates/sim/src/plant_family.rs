@@ -9,7 +9,7 @@
 //! on which the identifier's settings were chosen.
 
 use crate::experiment::{self, Metrics};
-use crate::identify::{self, Identification};
+use crate::identify::{self, FitSettings, Identification};
 use crate::pneumatics::CylinderParams;
 use crate::scenario::{Scenario, ScenarioError};
 
@@ -26,15 +26,21 @@ pub struct Variant {
 
 /// The true cylinder's values that make a variant.
 #[derive(Debug, Clone, Copy)]
-struct Truth {
-    mass_kg: f64,
-    viscous_n_s_per_m: f64,
-    coulomb_n: f64,
-    smoothing_mm_per_s: f64,
-    /// Static friction and Stribeck speed; None: no stiction.
-    stiction: Option<(f64, f64)>,
-    t_p_ms: f64,
-    k_p_kpa_per_v: f64,
+pub struct Truth {
+    /// m (kg).
+    pub mass_kg: f64,
+    /// b (N s/m).
+    pub viscous_n_s_per_m: f64,
+    /// F_c (N).
+    pub coulomb_n: f64,
+    /// v_s (mm/s).
+    pub smoothing_mm_per_s: f64,
+    /// Static friction (N) and Stribeck speed (mm/s); None: no stiction.
+    pub stiction: Option<(f64, f64)>,
+    /// T_p (ms).
+    pub t_p_ms: f64,
+    /// k_p (kPa/V).
+    pub k_p_kpa_per_v: f64,
 }
 
 /// (name, description, truth).
@@ -194,18 +200,26 @@ pub fn plant_family() -> Result<Vec<Variant>, ScenarioError> {
     let base = Scenario::load("fig7-mismatch")?;
     Ok(FAMILY
         .iter()
-        .map(|(name, description, truth)| {
-            let mut scenario = base.clone();
-            scenario.name = format!("family-{name}");
-            scenario.plant = truth.apply(&base.plant);
-            scenario.plant_substeps = truth.substeps(base.control.sample_period_s);
-            Variant {
-                name,
-                description,
-                scenario,
-            }
-        })
+        .map(|(name, description, truth)| variant(&base, name, description, truth))
         .collect())
+}
+
+/// `base` with the true cylinder `truth` (and the plant step its friction needs).
+pub fn variant(
+    base: &Scenario,
+    name: &'static str,
+    description: &'static str,
+    truth: &Truth,
+) -> Variant {
+    let mut scenario = base.clone();
+    scenario.name = format!("family-{name}");
+    scenario.plant = truth.apply(&base.plant);
+    scenario.plant_substeps = truth.substeps(base.control.sample_period_s);
+    Variant {
+        name,
+        description,
+        scenario,
+    }
 }
 
 /// Identification on one variant and the experiment before and after.
@@ -227,8 +241,13 @@ pub struct VariantResult {
 
 /// Identifies `variant` and runs its experiment with and without the result.
 pub fn evaluate(variant: &Variant) -> VariantResult {
+    evaluate_with(variant, &FitSettings::default())
+}
+
+/// [`evaluate`] with other fit settings.
+pub fn evaluate_with(variant: &Variant, settings: &FitSettings) -> VariantResult {
     let s = &variant.scenario;
-    let identification = identify::identify_checked(s);
+    let identification = identify::identify_checked_with(s, settings);
     let before = experiment::run(s);
     let mut identified = s.clone();
     identified.nominal = identification.model(&s.nominal);

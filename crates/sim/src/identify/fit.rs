@@ -16,24 +16,54 @@
 //!   For each smoothing speed `v_s` and Stribeck speed `v_st` of a grid the
 //!   law is linear in `m, b, F_c, F_s - F_c`; every candidate whose values
 //!   are physical (m > 0, b, F_c, F_s - F_c >= 0) is solved, and the simplest
-//!   law within [`SIMPLER_LAW_MARGIN`] of the best residual is kept (no
-//!   friction, Coulomb, Coulomb with stiction).
+//!   law within [`FitSettings::simpler_law_margin`] of the best residual is
+//!   kept (no friction, Coulomb, Coulomb with stiction).
 
 use nalgebra::{DMatrix, DVector};
 
 use super::record::Recording;
 use crate::pneumatics::CylinderParams;
 
-/// Cut-off of the regression low-pass (rad/s).
-const FILTER_RAD_PER_S: f64 = 2.0 * std::f64::consts::PI * 8.0;
-/// Cut-off of the velocity the friction law is evaluated on (rad/s): higher
-/// than the regression filter, so the friction's switching keeps its shape.
-const SIGN_FILTER_RAD_PER_S: f64 = 2.0 * std::f64::consts::PI * 20.0;
 /// Ticks left out at the end (the backward pass's start-up).
 const TAIL_TICKS: usize = 100;
-/// A simpler friction law is kept when its residual is within this factor
-/// of the best law's.
-pub const SIMPLER_LAW_MARGIN: f64 = 1.02;
+/// Ticks on each side of a low-speed tick whose rows are left out (the
+/// regression filter's reach).
+const LOW_SPEED_REACH_TICKS: usize = 6;
+
+/// The fit's settings (chosen on `fig7-mismatch` and the tuning plants of
+/// `examples/ident_tuning.rs`, never on `plant_family`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FitSettings {
+    /// Cut-off of the regression low-pass (Hz).
+    pub regression_cutoff_hz: f64,
+    /// Cut-off of the velocity the friction law is evaluated on (Hz).
+    pub sign_cutoff_hz: f64,
+    /// Rows within reach of a tick slower than this are left out of the rod
+    /// fit (m/s): there the 12-bit position cannot tell the friction's sign,
+    /// and a sticking rod's friction is no function of its speed. 0: none.
+    pub low_speed_exclusion_m_per_s: f64,
+    /// A Stribeck speed is tried only above this multiple of the smoothing speed.
+    pub stribeck_min_ratio: f64,
+    /// A simpler friction law is kept when its residual is within this
+    /// factor of the best law's.
+    pub simpler_law_margin: f64,
+}
+
+impl Default for FitSettings {
+    fn default() -> Self {
+        Self {
+            regression_cutoff_hz: 8.0,
+            sign_cutoff_hz: 20.0,
+            low_speed_exclusion_m_per_s: 1.0e-3,
+            stribeck_min_ratio: 0.0,
+            simpler_law_margin: 1.02,
+        }
+    }
+}
+
+fn rad(hz: f64) -> f64 {
+    std::f64::consts::TAU * hz
+}
 
 /// Friction smoothing speeds tried (m/s): 0.05 mm/s to 50 mm/s, 6 a decade.
 fn smoothing_grid_m_per_s() -> impl Iterator<Item = f64> {
@@ -152,8 +182,13 @@ fn near_limit(d: &[f64], nominal: &CylinderParams) -> Vec<bool> {
 }
 
 /// Fits the pressure model on all six legs together.
-pub fn fit_valve(rec: &Recording, nominal: &CylinderParams) -> Option<ValveFit> {
+pub fn fit_valve(
+    rec: &Recording,
+    nominal: &CylinderParams,
+    settings: &FitSettings,
+) -> Option<ValveFit> {
     let ts = rec.sample_period_s;
+    let w = rad(settings.regression_cutoff_hz);
     let n = rec.len();
     let mut rows = Vec::new();
     let mut rhs = Vec::new();
@@ -169,9 +204,9 @@ pub fn fit_valve(rec: &Recording, nominal: &CylinderParams) -> Option<ValveFit> 
             .collect();
         let bad = near_limit(&d, nominal);
         let (d_f, u_f, v_f) = (
-            zero_phase(&d, ts, FILTER_RAD_PER_S),
-            zero_phase(&u, ts, FILTER_RAD_PER_S),
-            zero_phase(&v_avg, ts, FILTER_RAD_PER_S),
+            zero_phase(&d, ts, w),
+            zero_phase(&u, ts, w),
+            zero_phase(&v_avg, ts, w),
         );
         for k in rec.skip..n.saturating_sub(TAIL_TICKS) {
             if bad[k] || bad[k + 1] {
@@ -200,20 +235,26 @@ struct RodSignals {
     sign_velocity: Vec<f64>,
     /// Where each leg's run of ticks starts in the stacked vectors, and its length.
     legs: Vec<(usize, usize)>,
+    /// Rows kept for the fit (not near a low-speed tick).
+    keep: Vec<bool>,
     ts: f64,
+    w: f64,
 }
 
 impl RodSignals {
-    fn new(rec: &Recording, nominal: &CylinderParams) -> Self {
+    fn new(rec: &Recording, nominal: &CylinderParams, settings: &FitSettings) -> Self {
         let ts = rec.sample_period_s;
         let n = rec.len();
+        let w = rad(settings.regression_cutoff_hz);
         let mut s = RodSignals {
             acc: Vec::new(),
             vel: Vec::new(),
             force: Vec::new(),
             sign_velocity: Vec::new(),
             legs: Vec::new(),
+            keep: Vec::new(),
             ts,
+            w,
         };
         for leg in 0..6 {
             let l = column(&rec.displacement_m, leg);
@@ -222,9 +263,9 @@ impl RodSignals {
                 .collect();
             let central = |x: &[f64], k: usize| (x[k + 1] - x[k - 1]) / (2.0 * ts);
             let second = |x: &[f64], k: usize| (x[k + 1] - 2.0 * x[k] + x[k - 1]) / (ts * ts);
-            let l_f = zero_phase(&l, ts, FILTER_RAD_PER_S);
-            let l_s = zero_phase(&l, ts, SIGN_FILTER_RAD_PER_S);
-            let f_f = zero_phase(&f_c, ts, FILTER_RAD_PER_S);
+            let l_f = zero_phase(&l, ts, w);
+            let l_s = zero_phase(&l, ts, rad(settings.sign_cutoff_hz));
+            let f_f = zero_phase(&f_c, ts, w);
             let start = s.acc.len();
             for k in rec.skip.max(1)..n.saturating_sub(TAIL_TICKS) {
                 s.acc.push(second(&l_f, k));
@@ -232,7 +273,16 @@ impl RodSignals {
                 s.force.push(f_f[k]);
                 s.sign_velocity.push(central(&l_s, k));
             }
-            s.legs.push((start, s.acc.len() - start));
+            let len = s.acc.len() - start;
+            s.legs.push((start, len));
+            let slow: Vec<bool> = s.sign_velocity[start..]
+                .iter()
+                .map(|v| v.abs() < settings.low_speed_exclusion_m_per_s)
+                .collect();
+            let r = LOW_SPEED_REACH_TICKS;
+            s.keep.extend((0..len).map(|k| {
+                !slow[k.saturating_sub(r)..(k + r + 1).min(len)].contains(&true)
+            }));
         }
         s
     }
@@ -249,18 +299,24 @@ impl RodSignals {
                     (v / v_s).tanh() * peak
                 })
                 .collect();
-            out.extend(zero_phase(&raw, self.ts, FILTER_RAD_PER_S));
+            out.extend(zero_phase(&raw, self.ts, self.w));
         }
         out
     }
 }
 
 /// Fits the motion model and its friction law on all six legs together.
-pub fn fit_rod(rec: &Recording, nominal: &CylinderParams) -> Option<RodFit> {
-    let sig = RodSignals::new(rec, nominal);
+pub fn fit_rod(
+    rec: &Recording,
+    nominal: &CylinderParams,
+    settings: &FitSettings,
+) -> Option<RodFit> {
+    let sig = RodSignals::new(rec, nominal, settings);
+    let kept: Vec<usize> = (0..sig.acc.len()).filter(|&k| sig.keep[k]).collect();
+    let force: Vec<f64> = kept.iter().map(|&k| sig.force[k]).collect();
     let rows_of = |extra: &[&Vec<f64>]| -> Vec<Vec<f64>> {
-        (0..sig.acc.len())
-            .map(|k| {
+        kept.iter()
+            .map(|&k| {
                 let mut r = vec![sig.acc[k], sig.vel[k]];
                 r.extend(extra.iter().map(|e| e[k]));
                 r
@@ -274,7 +330,7 @@ pub fn fit_rod(rec: &Recording, nominal: &CylinderParams) -> Option<RodFit> {
             best[slot] = Some(fit);
         }
     };
-    let rows_used = sig.acc.len();
+    let rows_used = kept.len();
     let fit_of = |x: &[f64], law: FrictionLaw, v_s: f64, v_st: f64, rms: f64| RodFit {
         mass_kg: x[0],
         viscous_n_s_per_m: x[1],
@@ -287,7 +343,7 @@ pub fn fit_rod(rec: &Recording, nominal: &CylinderParams) -> Option<RodFit> {
         rows: rows_used,
     };
     let default = CylinderParams::design();
-    if let Some((x, rms)) = least_squares(&rows_of(&[]), &sig.force) {
+    if let Some((x, rms)) = least_squares(&rows_of(&[]), &force) {
         if physical(&x) {
             let v_s = default.friction_velocity_scale_m_per_s;
             let v_st = default.stribeck_velocity_m_per_s;
@@ -296,15 +352,18 @@ pub fn fit_rod(rec: &Recording, nominal: &CylinderParams) -> Option<RodFit> {
     }
     for v_s in smoothing_grid_m_per_s() {
         let coulomb = sig.friction_regressor(v_s, None);
-        if let Some((x, rms)) = least_squares(&rows_of(&[&coulomb]), &sig.force) {
+        if let Some((x, rms)) = least_squares(&rows_of(&[&coulomb]), &force) {
             if physical(&x) {
                 let v_st = default.stribeck_velocity_m_per_s;
                 consider(1, fit_of(&x, FrictionLaw::Coulomb, v_s, v_st, rms));
             }
         }
-        for v_st in STRIBECK_GRID_M_PER_S {
+        for v_st in STRIBECK_GRID_M_PER_S
+            .into_iter()
+            .filter(|st| *st > settings.stribeck_min_ratio * v_s)
+        {
             let peak = sig.friction_regressor(v_s, Some(v_st));
-            if let Some((x, rms)) = least_squares(&rows_of(&[&coulomb, &peak]), &sig.force) {
+            if let Some((x, rms)) = least_squares(&rows_of(&[&coulomb, &peak]), &force) {
                 if physical(&x) {
                     consider(2, fit_of(&x, FrictionLaw::Stribeck, v_s, v_st, rms));
                 }
@@ -318,7 +377,7 @@ pub fn fit_rod(rec: &Recording, nominal: &CylinderParams) -> Option<RodFit> {
         .fold(f64::INFINITY, f64::min);
     best.into_iter()
         .flatten()
-        .find(|f| f.residual_rms_n <= SIMPLER_LAW_MARGIN * lowest)
+        .find(|f| f.residual_rms_n <= settings.simpler_law_margin * lowest)
 }
 
 #[cfg(test)]
@@ -327,11 +386,12 @@ mod tests {
 
     #[test]
     fn filters_keep_dc_and_zero_phase_has_no_lag() {
-        let y = low_pass(&[2.0; 500], 0.01, FILTER_RAD_PER_S);
+        let w = rad(8.0);
+        let y = low_pass(&[2.0; 500], 0.01, w);
         assert!((y[499] - 2.0).abs() < 1e-9);
         // A slow sine comes out of the zero-phase filter in phase.
         let x: Vec<f64> = (0..2000).map(|k| (0.01 * k as f64).sin()).collect();
-        let z = zero_phase(&x, 0.01, FILTER_RAD_PER_S);
+        let z = zero_phase(&x, 0.01, w);
         let peak_in = (500..1200).max_by(|&a, &b| x[a].total_cmp(&x[b])).unwrap();
         let peak_out = (500..1200).max_by(|&a, &b| z[a].total_cmp(&z[b])).unwrap();
         assert_eq!(peak_in, peak_out);

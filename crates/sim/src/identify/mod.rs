@@ -14,7 +14,7 @@ pub mod fit;
 pub mod record;
 pub mod validate;
 
-pub use fit::FrictionLaw;
+pub use fit::{FitSettings, FrictionLaw};
 pub use record::{Excitation, Recording};
 pub use validate::HeldOut;
 
@@ -134,9 +134,13 @@ impl Identified {
 
 /// Fits the nominal model to a recording. Sees only the recording (readings
 /// and valve commands) and the nominal model's areas and pressure limits.
-pub fn fit_recording(rec: &Recording, nominal: &CylinderParams) -> Identified {
-    let valve = fit::fit_valve(rec, nominal);
-    let rod = fit::fit_rod(rec, nominal);
+pub fn fit_recording(
+    rec: &Recording,
+    nominal: &CylinderParams,
+    settings: &FitSettings,
+) -> Identified {
+    let valve = fit::fit_valve(rec, nominal, settings);
+    let rod = fit::fit_rod(rec, nominal, settings);
     let nan = f64::NAN;
     Identified {
         mass_kg: rod.map_or(nan, |r| r.mass_kg),
@@ -157,7 +161,13 @@ pub fn fit_recording(rec: &Recording, nominal: &CylinderParams) -> Identified {
 /// Excites the scenario's plant and fits the nominal model from sensor data
 /// (the raw fit, not yet checked: see [`identify_checked`]).
 pub fn identify(scenario: &Scenario) -> Identified {
-    fit_recording(&record::record(scenario, Excitation::Training), &scenario.nominal)
+    identify_with(scenario, &FitSettings::default())
+}
+
+/// [`identify`] with other fit settings.
+pub fn identify_with(scenario: &Scenario, settings: &FitSettings) -> Identified {
+    let rec = record::record(scenario, Excitation::Training);
+    fit_recording(&rec, &scenario.nominal, settings)
 }
 
 /// What identification found and which parts of it are to be used.
@@ -233,8 +243,13 @@ impl Identification {
 /// Identifies the plant (training excitation), then checks the fit against
 /// the nominal model on the held-out excitation; see [`Identification::model`].
 pub fn identify_checked(scenario: &Scenario) -> Identification {
+    identify_checked_with(scenario, &FitSettings::default())
+}
+
+/// [`identify_checked`] with other fit settings.
+pub fn identify_checked_with(scenario: &Scenario, settings: &FitSettings) -> Identification {
     let nominal = &scenario.nominal;
-    let fit = identify(scenario);
+    let fit = identify_with(scenario, settings);
     let held_out = record::record(scenario, Excitation::HeldOut);
     check(fit, &held_out, nominal, &scenario.control)
 }
