@@ -399,9 +399,11 @@ fn gui_without_a_display_says_so_and_names_the_headless_commands() {
 }
 
 #[test]
-fn non_physical_identification_is_refused() {
-    // fig7-mismatch with a friction smoothing speed of 0.1 mm/s: the fit's
-    // viscosity comes out negative (about -16 N s/m).
+fn identification_of_a_near_sign_friction_reports_what_it_kept() {
+    // fig7-mismatch with a friction smoothing speed of 0.1 mm/s: the old fit
+    // (smoothing speed fixed at 0.5 mm/s) came out with a negative viscosity
+    // and was refused; now the friction law is fitted too, and the command
+    // says which model each part uses, with the held-out residuals.
     let dir = tempfile::tempdir().unwrap();
     let text = std::fs::read_to_string(
         Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenarios/fig7-mismatch.toml"),
@@ -412,26 +414,22 @@ fn non_physical_identification_is_refused() {
         "friction_velocity_scale_mm_per_s = 0.1",
         1,
     )
+    .replacen("plant_substeps = 20", "plant_substeps = 200", 1)
     .replacen("name = \"fig7-mismatch\"", "name = \"fv01\"", 1);
     let path = dir.path().join("fv01.toml");
     std::fs::write(&path, text).unwrap();
-    let p = path.to_str().unwrap();
-    fails_with(
-        &["identify", "--scenario", p],
-        &["not a physical model", "viscosity"],
-    );
-    let out = dir.path().join("out");
-    fails_with(
-        &[
-            "experiment",
-            p,
-            "--identified",
-            "--out",
-            out.to_str().unwrap(),
-        ],
-        &["--identified", "not a physical model"],
-    );
-    assert!(files_in(&out).is_empty(), "{:?}", files_in(&out));
+    let out = run(&["identify", "--scenario", path.to_str().unwrap()]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{stdout}{}", String::from_utf8_lossy(&out.stderr));
+    for needle in [
+        "rod (m, b, friction): fitted model used (held-out residual",
+        "valve (T_p, k_p, k_v): fitted model used (held-out residual",
+        "smoothing v_s [mm/s]",
+        "friction law: Coulomb",
+    ] {
+        assert!(stdout.contains(needle), "'{needle}' not in: {stdout}");
+    }
+    assert!(!stdout.contains("NaN"), "{stdout}");
 }
 
 /// SIGINT, SIGTERM or SIGHUP during a long experiment: a message, a non-zero

@@ -101,7 +101,8 @@ fn run_family() -> Result<()> {
     Ok(())
 }
 
-/// Fitted vs true parameters, then the experiment's errors before and after.
+/// Fitted vs true parameters, then the experiment's errors before and after
+/// (and, for reference, with the true cylinder as the model).
 fn print_family_tables(results: &[VariantResult]) {
     let params = parameters();
     let mut header = String::from("| variant |");
@@ -120,7 +121,7 @@ fn print_family_tables(results: &[VariantResult]) {
     }
     println!();
     println!(
-        "| variant | friction law | model used (rod / valve) | force estimate RMS, nominal -> identified | realised stiffness RMS, nominal -> identified |"
+        "| variant | friction law | model used (rod / valve) | force estimate RMS, nominal -> identified (true model) | realised stiffness RMS, nominal -> identified (true model) |"
     );
     println!("| --- | --- | --- | --- | --- |");
     for r in results {
@@ -128,14 +129,16 @@ fn print_family_tables(results: &[VariantResult]) {
         let used = |kept: bool| if kept { "fitted" } else { "nominal" };
         let law = i.fit.friction_law.map_or("-".into(), |l| format!("{l:?}"));
         println!(
-            "| {} | {law} | {} / {} | {} N -> **{} N** | {} % -> **{} %** |",
+            "| {} | {law} | {} / {} | {} N -> **{} N** ({} N) | {} % -> **{} %** ({} %) |",
             r.name,
             used(i.rod_kept()),
             used(i.valve_kept()),
             short(r.before.force_rms_error_n),
             short(r.after.force_rms_error_n),
+            short(r.true_model.force_rms_error_n),
             short(100.0 * r.before.stiffness_rms_rel_error),
             short(100.0 * r.after.stiffness_rms_rel_error),
+            short(100.0 * r.true_model.stiffness_rms_rel_error),
         );
     }
 }

@@ -235,6 +235,9 @@ pub struct VariantResult {
     pub before: Metrics,
     /// The experiment with the identified model (the parts kept).
     pub after: Metrics,
+    /// For reference only: the experiment with the true cylinder as the
+    /// model, the best any identification could do with this controller.
+    pub true_model: Metrics,
     /// Problems of either run (empty when both are valid).
     pub problems: Vec<String>,
 }
@@ -252,6 +255,9 @@ pub fn evaluate_with(variant: &Variant, settings: &FitSettings) -> VariantResult
     let mut identified = s.clone();
     identified.nominal = identification.model(&s.nominal);
     let after = experiment::run(&identified);
+    let mut reference = s.clone();
+    reference.nominal = s.plant;
+    let true_model = experiment::run(&reference).metrics;
     let problems = before
         .problems
         .iter()
@@ -264,6 +270,7 @@ pub fn evaluate_with(variant: &Variant, settings: &FitSettings) -> VariantResult
         identification,
         before: before.metrics,
         after: after.metrics,
+        true_model,
         problems,
     }
 }

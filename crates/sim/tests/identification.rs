@@ -53,3 +53,176 @@ fn common_rows(fit: &compliance_sim::identify::Identified, p: &CylinderParams, b
         ),
     ]
 }
+
+/// Valve, Coulomb friction and viscosity within a few per cent of the truth;
+/// the mass comes out 5-12 % high on every plant: the fit's m is the rod's
+/// effective mass, which includes the platform's inertia reflected onto the
+/// rod (measured 0.023-0.040 kg per rod).
+const CLEAN: [f64; 6] = [0.15, 0.10, 0.05, 0.02, 0.01, 0.02];
+
+#[test]
+fn fitted_parameters_match_the_truth_on_family_plants() {
+    // (variant, bands for m, b, F_c, T_p, k_p, k_v, band for v_s or None
+    // where it is below what 12-bit, 10 ms data resolve).
+    let cases: [(&str, [f64; 6], Option<f64>); 5] = [
+        ("slow-valve", CLEAN, Some(0.2)),
+        ("kp-minus-20", CLEAN, Some(0.2)),
+        ("heavy", CLEAN, Some(0.2)),
+        ("kp-plus-20", CLEAN, Some(0.2)),
+        ("smooth-0.1", CLEAN, None),
+    ];
+    for (name, bands, v_s_band) in cases {
+        let v = variant(name);
+        let fit = identify(&v.scenario);
+        let p = &v.scenario.plant;
+        let mut rows = common_rows(&fit, p, bands);
+        if let Some(band) = v_s_band {
+            rows.push((
+                "v_s",
+                fit.friction_velocity_scale_m_per_s,
+                p.friction_velocity_scale_m_per_s,
+                band,
+            ));
+        } else {
+            // A near-sign friction: the fit's smoothing speed is at most 1 mm/s.
+            assert!(fit.friction_velocity_scale_m_per_s < 1e-3, "{name}: {fit:?}");
+        }
+        // The mass is never below the rod's own.
+        assert!(fit.mass_kg > p.mass_kg, "{name}: {fit:?}");
+        check_rows(name, &rows);
+    }
+}
+
+#[test]
+fn stiction_is_found_on_the_stiction_plant() {
+    let v = variant("stiction");
+    let fit = identify(&v.scenario);
+    let p = &v.scenario.plant;
+    assert_eq!(fit.friction_law, Some(FrictionLaw::Stribeck), "{fit:?}");
+    let static_true = p.coulomb_friction_n + p.stiction_excess_n();
+    // Measured: F_s 1.71 N (true 1.30), F_c 0.798 N (0.80), m 0.509 kg (0.45).
+    check_rows(
+        "stiction",
+        &[
+            ("F_c", fit.coulomb_friction_n, p.coulomb_friction_n, 0.05),
+            ("F_s", fit.static_friction_n, static_true, 0.45),
+            ("m", fit.mass_kg, p.mass_kg, 0.2),
+            ("b", fit.viscous_n_s_per_m, p.viscous_n_s_per_m, 0.15),
+            ("k_p", fit.pressure_gain_pa_per_v, p.pressure_gain_pa_per_v, 0.01),
+        ],
+    );
+}
+
+#[test]
+fn identification_recovers_the_preset_plant() {
+    // fig7-mismatch is where the fit's settings were chosen; measured:
+    // m 0.478 (0.45), b 6.04 (6), F_c 0.799 (0.8), v_s 0.5 (0.5) mm/s,
+    // T_p 40.1 (40) ms, k_p 34.00 (34) kPa/V, k_v 400 (400) kPa s/m.
+    let s = Scenario::load("fig7-mismatch").unwrap();
+    let fit = identify(&s);
+    let p = &s.plant;
+    let mut rows = common_rows(&fit, p, [0.12, 0.05, 0.02, 0.01, 0.005, 0.01]);
+    rows.push((
+        "v_s",
+        fit.friction_velocity_scale_m_per_s,
+        p.friction_velocity_scale_m_per_s,
+        0.2,
+    ));
+    check_rows("fig7-mismatch", &rows);
+    assert_eq!(fit.friction_law, Some(FrictionLaw::Coulomb));
+}
+
+#[test]
+fn identification_finds_no_friction_where_there_is_none() {
+    let s = Scenario::load("fig7").unwrap();
+    let fit = identify(&s);
+    assert!(fit.coulomb_friction_n < 0.05, "{fit:?}");
+    assert!(fit.static_friction_n < 0.05, "{fit:?}");
+    assert!((fit.pressure_gain_pa_per_v / s.plant.pressure_gain_pa_per_v - 1.0).abs() < 0.02);
+}
+
+#[test]
+fn the_identifier_sees_only_readings_and_commands() {
+    // identify() must equal a fit on the recording alone, made with a
+    // scenario whose true plant has been replaced: nothing but the readings,
+    // the commands and the nominal model can reach the fit.
+    let v = variant("heavy");
+    let rec = record::record(&v.scenario, Excitation::Training);
+    let mut blind = v.scenario.clone();
+    blind.plant = CylinderParams::design();
+    let from_recording = fit_recording(&rec, &blind.nominal, &FitSettings::default());
+    let direct = identify(&v.scenario);
+    assert_eq!(format!("{from_recording:?}"), format!("{direct:?}"));
+    // And the fit does follow the data: another plant, another fit.
+    let other = identify(&variant("light").scenario);
+    assert!(other.mass_kg < 0.8 * direct.mass_kg, "{other:?} vs {direct:?}");
+}
+
+#[test]
+fn a_fit_worse_than_the_nominal_model_is_not_applied() {
+    let s = variant("kp-minus-20").scenario;
+    let held_out = record::record(&s, Excitation::HeldOut);
+    let good = identify(&s);
+    let ok = check(good, &held_out, &s.nominal, &s.control);
+    assert!(ok.rod_kept() && ok.valve_kept(), "{:?}", ok.verdict());
+    assert!(ok.rod_held_out_n.fitted < ok.rod_held_out_n.nominal / 3.0);
+    // Spoil each part: four times the mass, half the valve gain.
+    let mut bad = good;
+    bad.mass_kg *= 4.0;
+    bad.pressure_gain_pa_per_v *= 0.5;
+    let worse = check(bad, &held_out, &s.nominal, &s.control);
+    assert!(!worse.rod_kept() && !worse.valve_kept(), "{:?}", worse.verdict());
+    assert_eq!(worse.model(&s.nominal), s.nominal);
+    assert!(worse.verdict().iter().all(|l| l.contains("nominal model kept")));
+}
+
+#[test]
+fn a_non_physical_fit_is_rejected_and_reported() {
+    let s = variant("light").scenario;
+    let held_out = record::record(&s, Excitation::HeldOut);
+    let mut bad = identify(&s);
+    bad.viscous_n_s_per_m = -17.0;
+    let c = check(bad, &held_out, &s.nominal, &s.control);
+    let why = c.non_physical.clone().expect("rejected");
+    assert!(why.contains("viscosity"), "{why}");
+    assert!(!c.rod_kept() && !c.valve_kept());
+    assert_eq!(c.model(&s.nominal), s.nominal);
+    assert!(c.verdict()[0].contains("rejected"), "{:?}", c.verdict());
+}
+
+#[test]
+fn identified_model_cuts_the_errors_on_family_plants() {
+    // Measured (identified, nominal): slow-valve 0.066 N (0.77 N), 4.1 %
+    // (21.5 %); kp-minus-20 0.089 N (0.97 N), 5.2 % (23.4 %).
+    for name in ["slow-valve", "kp-minus-20"] {
+        let r = evaluate(&variant(name));
+        eprintln!(
+            "{name}: force {:.3} -> {:.3} N, stiffness {:.2} -> {:.2} %",
+            r.before.force_rms_error_n,
+            r.after.force_rms_error_n,
+            100.0 * r.before.stiffness_rms_rel_error,
+            100.0 * r.after.stiffness_rms_rel_error
+        );
+        assert!(r.problems.is_empty(), "{name}: {:?}", r.problems);
+        assert!(r.identification.rod_kept() && r.identification.valve_kept());
+        assert!(r.after.force_rms_error_n < 0.11, "{name}");
+        assert!(r.after.force_rms_error_n < r.before.force_rms_error_n / 5.0);
+        assert!(r.after.stiffness_rms_rel_error < r.before.stiffness_rms_rel_error / 3.0);
+    }
+}
+
+#[test]
+fn identified_model_cuts_the_preset_error() {
+    let mut s = Scenario::load("fig7-mismatch").unwrap();
+    let before = run(&s).metrics;
+    let ident = identify_checked(&s);
+    s.nominal = ident.model(&s.nominal);
+    let after = run(&s).metrics;
+    eprintln!(
+        "force RMS error {:.3} N -> {:.3} N",
+        before.force_rms_error_n, after.force_rms_error_n
+    );
+    assert!(before.force_rms_error_n > 0.5);
+    assert!(after.force_rms_error_n < 0.1, "after {}", after.force_rms_error_n);
+    assert!(after.stiffness_rms_rel_error < before.stiffness_rms_rel_error / 3.0);
+}
