@@ -830,8 +830,11 @@ fn nominal_params(
         mass_kg: n.mass_kg.unwrap_or(p.mass_kg),
         viscous_n_s_per_m: n.viscous_n_s_per_m.unwrap_or(p.viscous_n_s_per_m),
         coulomb_friction_n: n.coulomb_friction_n.unwrap_or(0.0),
-        // The model has no stiction unless identified.
+        // The model's friction law is its own (the design default), never the
+        // plant's: no stiction, and the default smoothing speed.
         static_friction_n: 0.0,
+        friction_velocity_scale_mm_per_s: PlantSection::default().friction_velocity_scale_mm_per_s,
+        stribeck_velocity_mm_per_s: PlantSection::default().stribeck_velocity_mm_per_s,
         pressure_time_constant_ms: n
             .pressure_time_constant_ms
             .unwrap_or(p.pressure_time_constant_ms),
