@@ -420,7 +420,11 @@ fn identification_of_a_near_sign_friction_reports_what_it_kept() {
     std::fs::write(&path, text).unwrap();
     let out = run(&["identify", "--scenario", path.to_str().unwrap()]);
     let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(out.status.success(), "{stdout}{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{stdout}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     for needle in [
         "rod (m, b, friction): fitted model used (held-out residual",
         "valve (T_p, k_p, k_v): fitted model used (held-out residual",

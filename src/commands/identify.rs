@@ -41,11 +41,18 @@ fn print_parameters(ident: &Identification, p: &CylinderParams, n: &CylinderPara
         "parameter", "fitted", "true plant", "old nominal"
     );
     for (name, get) in parameters() {
+        let cell = |x: f64| {
+            if x.is_finite() {
+                format!("{x:>12.4}")
+            } else {
+                format!("{:>12}", "-")
+            }
+        };
         println!(
-            "{name:<30} {:>12.4} {:>12.4} {:>12.4}",
-            get(&fit),
-            get(p),
-            get(n)
+            "{name:<30} {} {} {}",
+            cell(get(&fit)),
+            cell(get(p)),
+            cell(get(n))
         );
     }
     let law = ident
@@ -56,7 +63,8 @@ fn print_parameters(ident: &Identification, p: &CylinderParams, n: &CylinderPara
     println!("force-fit residual RMS: {:.4} N", ident.fit.force_fit_rms_n);
 }
 
-/// A parameter's name with its unit, and how to read it (in that unit).
+/// A parameter's name with its unit, and how to read it (in that unit; NaN,
+/// printed `-`, where the law has no such term).
 type Parameter = (&'static str, fn(&CylinderParams) -> f64);
 
 /// The parameters identification fits.
@@ -69,12 +77,24 @@ fn parameters() -> [Parameter; 9] {
             c.coulomb_friction_n + c.stiction_excess_n()
         }),
         ("smoothing v_s [mm/s]", |c| {
-            c.friction_velocity_scale_m_per_s * 1e3
+            if c.coulomb_friction_n > 0.0 || c.stiction_excess_n() > 0.0 {
+                c.friction_velocity_scale_m_per_s * 1e3
+            } else {
+                f64::NAN
+            }
         }),
-        ("Stribeck v_st [mm/s]", |c| c.stribeck_velocity_m_per_s * 1e3),
+        ("Stribeck v_st [mm/s]", |c| {
+            if c.stiction_excess_n() > 0.0 {
+                c.stribeck_velocity_m_per_s * 1e3
+            } else {
+                f64::NAN
+            }
+        }),
         ("T_p [ms]", |c| c.pressure_time_constant_s * 1e3),
         ("k_p [kPa/V]", |c| c.pressure_gain_pa_per_v * 1e-3),
-        ("k_v [kPa s/m]", |c| c.velocity_coefficient_pa_s_per_m * 1e-3),
+        ("k_v [kPa s/m]", |c| {
+            c.velocity_coefficient_pa_s_per_m * 1e-3
+        }),
     ]
 }
 
@@ -115,7 +135,11 @@ fn print_family_tables(results: &[VariantResult]) {
         let fit = r.identification.fit.as_nominal(&r.truth);
         let mut line = format!("| {} |", r.name);
         for (_, get) in &params {
-            line.push_str(&format!(" {} / {} |", short(get(&fit)), short(get(&r.truth))));
+            line.push_str(&format!(
+                " {} / {} |",
+                short(get(&fit)),
+                short(get(&r.truth))
+            ));
         }
         println!("{line}");
     }

@@ -188,7 +188,9 @@ impl Truth {
     /// RK4 substeps that keep the friction's slope resolved: the step stays
     /// below the time constant `m / (dF/dv)` of the sharpest friction.
     fn substeps(&self, period_s: f64) -> u32 {
-        let peak_n = self.stiction.map_or(self.coulomb_n, |(s, _)| s.max(self.coulomb_n));
+        let peak_n = self
+            .stiction
+            .map_or(self.coulomb_n, |(s, _)| s.max(self.coulomb_n));
         let slope_n_s_per_m = peak_n / (self.smoothing_mm_per_s * 1e-3);
         let tau_s = self.mass_kg / slope_n_s_per_m.max(1e-9);
         ((period_s / tau_s).ceil() as u32).clamp(20, 400)
@@ -262,7 +264,12 @@ pub fn evaluate_with(variant: &Variant, settings: &FitSettings) -> VariantResult
         .problems
         .iter()
         .map(|p| format!("nominal run: {p}"))
-        .chain(after.problems.iter().map(|p| format!("identified run: {p}")))
+        .chain(
+            after
+                .problems
+                .iter()
+                .map(|p| format!("identified run: {p}")),
+        )
         .collect();
     VariantResult {
         name: variant.name,

@@ -30,7 +30,7 @@ fn check_rows(variant: &str, rows: &[Row]) {
             100.0 * off,
             100.0 * allowed
         );
-        if !(off.abs() <= allowed) {
+        if off.is_nan() || off.abs() > allowed {
             failed.push(format!("{name}: fitted {got}, true {truth}"));
         }
     }
@@ -38,13 +38,32 @@ fn check_rows(variant: &str, rows: &[Row]) {
 }
 
 /// The rows every plant has, with the bands `bands` = (m, b, F_c, T_p, k_p, k_v).
-fn common_rows(fit: &compliance_sim::identify::Identified, p: &CylinderParams, bands: [f64; 6]) -> Vec<Row> {
+fn common_rows(
+    fit: &compliance_sim::identify::Identified,
+    p: &CylinderParams,
+    bands: [f64; 6],
+) -> Vec<Row> {
     vec![
         ("m", fit.mass_kg, p.mass_kg, bands[0]),
         ("b", fit.viscous_n_s_per_m, p.viscous_n_s_per_m, bands[1]),
-        ("F_c", fit.coulomb_friction_n, p.coulomb_friction_n, bands[2]),
-        ("T_p", fit.pressure_time_constant_s, p.pressure_time_constant_s, bands[3]),
-        ("k_p", fit.pressure_gain_pa_per_v, p.pressure_gain_pa_per_v, bands[4]),
+        (
+            "F_c",
+            fit.coulomb_friction_n,
+            p.coulomb_friction_n,
+            bands[2],
+        ),
+        (
+            "T_p",
+            fit.pressure_time_constant_s,
+            p.pressure_time_constant_s,
+            bands[3],
+        ),
+        (
+            "k_p",
+            fit.pressure_gain_pa_per_v,
+            p.pressure_gain_pa_per_v,
+            bands[4],
+        ),
         (
             "k_v",
             fit.velocity_coefficient_pa_s_per_m,
@@ -85,7 +104,10 @@ fn fitted_parameters_match_the_truth_on_family_plants() {
             ));
         } else {
             // A near-sign friction: the fit's smoothing speed is at most 1 mm/s.
-            assert!(fit.friction_velocity_scale_m_per_s < 1e-3, "{name}: {fit:?}");
+            assert!(
+                fit.friction_velocity_scale_m_per_s < 1e-3,
+                "{name}: {fit:?}"
+            );
         }
         // The mass is never below the rod's own.
         assert!(fit.mass_kg > p.mass_kg, "{name}: {fit:?}");
@@ -108,7 +130,12 @@ fn stiction_is_found_on_the_stiction_plant() {
             ("F_s", fit.static_friction_n, static_true, 0.45),
             ("m", fit.mass_kg, p.mass_kg, 0.2),
             ("b", fit.viscous_n_s_per_m, p.viscous_n_s_per_m, 0.15),
-            ("k_p", fit.pressure_gain_pa_per_v, p.pressure_gain_pa_per_v, 0.01),
+            (
+                "k_p",
+                fit.pressure_gain_pa_per_v,
+                p.pressure_gain_pa_per_v,
+                0.01,
+            ),
         ],
     );
 }
@@ -157,7 +184,10 @@ fn the_identifier_sees_only_readings_and_commands() {
     assert_eq!(format!("{from_recording:?}"), format!("{direct:?}"));
     // And the fit does follow the data: another plant, another fit.
     let other = identify(&variant("light").scenario);
-    assert!(other.mass_kg < 0.8 * direct.mass_kg, "{other:?} vs {direct:?}");
+    assert!(
+        other.mass_kg < 0.8 * direct.mass_kg,
+        "{other:?} vs {direct:?}"
+    );
 }
 
 #[test]
@@ -177,9 +207,18 @@ fn a_fit_worse_than_the_nominal_model_is_not_applied() {
     bad.static_friction_n *= 3.0;
     bad.pressure_gain_pa_per_v *= 3.0;
     let worse = check(bad, &held_out, &s.nominal, &s.control);
-    assert!(!worse.rod_kept() && !worse.valve_kept(), "{:?}", worse.verdict());
+    assert!(
+        !worse.rod_kept() && !worse.valve_kept(),
+        "{:?}",
+        worse.verdict()
+    );
     assert_eq!(worse.model(&s.nominal), s.nominal);
-    assert!(worse.verdict().iter().all(|l| l.contains("nominal model kept")));
+    assert!(
+        worse
+            .verdict()
+            .iter()
+            .all(|l| l.contains("nominal model kept"))
+    );
 }
 
 #[test]
@@ -229,6 +268,10 @@ fn identified_model_cuts_the_preset_error() {
         before.force_rms_error_n, after.force_rms_error_n
     );
     assert!(before.force_rms_error_n > 0.5);
-    assert!(after.force_rms_error_n < 0.1, "after {}", after.force_rms_error_n);
+    assert!(
+        after.force_rms_error_n < 0.1,
+        "after {}",
+        after.force_rms_error_n
+    );
     assert!(after.stiffness_rms_rel_error < before.stiffness_rms_rel_error / 3.0);
 }

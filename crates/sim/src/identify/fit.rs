@@ -267,12 +267,11 @@ impl RodSignals {
             let l_s = zero_phase(&l, ts, rad(settings.sign_cutoff_hz));
             let f_f = zero_phase(&f_c, ts, w);
             let start = s.acc.len();
-            for k in rec.skip.max(1)..n.saturating_sub(TAIL_TICKS) {
-                s.acc.push(second(&l_f, k));
-                s.vel.push(central(&l_f, k));
-                s.force.push(f_f[k]);
-                s.sign_velocity.push(central(&l_s, k));
-            }
+            let rows = rec.skip.max(1)..n.saturating_sub(TAIL_TICKS);
+            s.acc.extend(rows.clone().map(|k| second(&l_f, k)));
+            s.vel.extend(rows.clone().map(|k| central(&l_f, k)));
+            s.force.extend(f_f[rows.clone()].iter().copied());
+            s.sign_velocity.extend(rows.map(|k| central(&l_s, k)));
             let len = s.acc.len() - start;
             s.legs.push((start, len));
             let slow: Vec<bool> = s.sign_velocity[start..]
@@ -280,9 +279,9 @@ impl RodSignals {
                 .map(|v| v.abs() < settings.low_speed_exclusion_m_per_s)
                 .collect();
             let r = LOW_SPEED_REACH_TICKS;
-            s.keep.extend((0..len).map(|k| {
-                !slow[k.saturating_sub(r)..(k + r + 1).min(len)].contains(&true)
-            }));
+            s.keep.extend(
+                (0..len).map(|k| !slow[k.saturating_sub(r)..(k + r + 1).min(len)].contains(&true)),
+            );
         }
         s
     }
@@ -343,30 +342,30 @@ pub fn fit_rod(
         rows: rows_used,
     };
     let default = CylinderParams::design();
-    if let Some((x, rms)) = least_squares(&rows_of(&[]), &force) {
-        if physical(&x) {
-            let v_s = default.friction_velocity_scale_m_per_s;
-            let v_st = default.stribeck_velocity_m_per_s;
-            consider(0, fit_of(&x, FrictionLaw::None, v_s, v_st, rms));
-        }
+    if let Some((x, rms)) = least_squares(&rows_of(&[]), &force)
+        && physical(&x)
+    {
+        let v_s = default.friction_velocity_scale_m_per_s;
+        let v_st = default.stribeck_velocity_m_per_s;
+        consider(0, fit_of(&x, FrictionLaw::None, v_s, v_st, rms));
     }
     for v_s in smoothing_grid_m_per_s() {
         let coulomb = sig.friction_regressor(v_s, None);
-        if let Some((x, rms)) = least_squares(&rows_of(&[&coulomb]), &force) {
-            if physical(&x) {
-                let v_st = default.stribeck_velocity_m_per_s;
-                consider(1, fit_of(&x, FrictionLaw::Coulomb, v_s, v_st, rms));
-            }
+        if let Some((x, rms)) = least_squares(&rows_of(&[&coulomb]), &force)
+            && physical(&x)
+        {
+            let v_st = default.stribeck_velocity_m_per_s;
+            consider(1, fit_of(&x, FrictionLaw::Coulomb, v_s, v_st, rms));
         }
         for v_st in STRIBECK_GRID_M_PER_S
             .into_iter()
             .filter(|st| *st > settings.stribeck_min_ratio * v_s)
         {
             let peak = sig.friction_regressor(v_s, Some(v_st));
-            if let Some((x, rms)) = least_squares(&rows_of(&[&coulomb, &peak]), &force) {
-                if physical(&x) {
-                    consider(2, fit_of(&x, FrictionLaw::Stribeck, v_s, v_st, rms));
-                }
+            if let Some((x, rms)) = least_squares(&rows_of(&[&coulomb, &peak]), &force)
+                && physical(&x)
+            {
+                consider(2, fit_of(&x, FrictionLaw::Stribeck, v_s, v_st, rms));
             }
         }
     }
@@ -402,7 +401,10 @@ mod tests {
         let rows: Vec<Vec<f64>> = (0..50).map(|k| vec![k as f64, 1e-3]).collect();
         let b: Vec<f64> = (0..50).map(|k| 3.0 * k as f64 + 2.0).collect();
         let (x, rms) = least_squares(&rows, &b).unwrap();
-        assert!((x[0] - 3.0).abs() < 1e-9 && (x[1] - 2000.0).abs() < 1e-6, "{x:?}");
+        assert!(
+            (x[0] - 3.0).abs() < 1e-9 && (x[1] - 2000.0).abs() < 1e-6,
+            "{x:?}"
+        );
         assert!(rms < 1e-9);
     }
 }

@@ -63,7 +63,10 @@ impl Identified {
             ("viscosity", self.viscous_n_s_per_m),
             ("friction", self.coulomb_friction_n),
             ("static friction", self.static_friction_n),
-            ("friction smoothing speed", self.friction_velocity_scale_m_per_s),
+            (
+                "friction smoothing speed",
+                self.friction_velocity_scale_m_per_s,
+            ),
             ("Stribeck speed", self.stribeck_velocity_m_per_s),
             ("T_p", self.pressure_time_constant_s),
             ("k_p", self.pressure_gain_pa_per_v),
@@ -217,18 +220,35 @@ impl Identification {
     /// One line per part: kept or not, and the held-out numbers behind it.
     pub fn verdict(&self) -> Vec<String> {
         let part = |name: &str, kept: bool, h: &HeldOut, unit: &str, scale: f64| {
+            let num = |x: f64| {
+                if x.is_finite() {
+                    format!("{:.4} {unit}", x * scale)
+                } else {
+                    "-".to_string()
+                }
+            };
             format!(
-                "{name}: {} (held-out residual {:.4} {unit} nominal, {:.4} {unit} fitted)",
-                if kept { "fitted model used" } else { "nominal model kept" },
-                h.nominal * scale,
-                h.fitted * scale
+                "{name}: {} (held-out residual {} nominal, {} fitted)",
+                if kept {
+                    "fitted model used"
+                } else {
+                    "nominal model kept"
+                },
+                num(h.nominal),
+                num(h.fitted)
             )
         };
         let mut lines = Vec::new();
         if let Some(why) = &self.non_physical {
             lines.push(format!("fit rejected, nominal model kept: {why}"));
         }
-        lines.push(part("rod (m, b, friction)", self.rod_kept(), &self.rod_held_out_n, "N", 1.0));
+        lines.push(part(
+            "rod (m, b, friction)",
+            self.rod_kept(),
+            &self.rod_held_out_n,
+            "N",
+            1.0,
+        ));
         lines.push(part(
             "valve (T_p, k_p, k_v)",
             self.valve_kept(),
@@ -276,7 +296,10 @@ pub fn check(
         fit,
         rod_held_out_n: HeldOut {
             nominal: validate::observer_residual_rms_n(held_out, nominal, control),
-            fitted: nan_if(bad, validate::observer_residual_rms_n(held_out, &rod_fitted, control)),
+            fitted: nan_if(
+                bad,
+                validate::observer_residual_rms_n(held_out, &rod_fitted, control),
+            ),
         },
         valve_held_out_pa: HeldOut {
             nominal: validate::pressure_residual_rms_pa(held_out, nominal),
