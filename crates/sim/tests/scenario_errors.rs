@@ -280,3 +280,26 @@ fn list_tables_and_missing_fields_name_the_right_key() {
     // `[[stiffness.bump]]` stays a list.
     Scenario::from_toml_str(fig7_text(), "test.toml").expect("fig7 has a bump list");
 }
+
+#[test]
+fn stiction_keys_load_and_are_checked() {
+    // fig7's [plant] friction line, replaced.
+    let with = |lines: &str| edited("coulomb_friction_n = 0.0", lines);
+    let s = Scenario::from_toml_str(
+        &with(
+            "coulomb_friction_n = 0.8\nstatic_friction_n = 1.3\nstribeck_velocity_mm_per_s = 2.0",
+        ),
+        "test.toml",
+    )
+    .expect("stiction plant loads");
+    assert_eq!(s.plant.static_friction_n, 1.3);
+    assert!((s.plant.stribeck_velocity_m_per_s - 2e-3).abs() < 1e-12);
+    // The controller's model never inherits the plant's stiction.
+    assert_eq!(s.nominal.static_friction_n, 0.0);
+    let e = err_of(&with("coulomb_friction_n = 0.8\nstatic_friction_n = 0.5"));
+    assert_eq!(e.key, "plant.static_friction_n", "{e}");
+    let e = err_of(&with(
+        "coulomb_friction_n = 0.0\nstatic_friction_n = 1.0\nstribeck_velocity_mm_per_s = 0.0",
+    ));
+    assert_eq!(e.key, "plant.stribeck_velocity_mm_per_s", "{e}");
+}
