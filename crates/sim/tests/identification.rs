@@ -1,92 +1,162 @@
-//! Identification cures the paper's force-estimate error.
+//! Identification from sensor data: fitted parameters against the truth on
+//! plants the identifier was not tuned on, the held-out check, and that the
+//! identifier sees nothing but the readings and commands.
 
 use compliance_sim::Scenario;
 use compliance_sim::experiment::run;
-use compliance_sim::identify::identify;
+use compliance_sim::identify::{
+    Excitation, FitSettings, FrictionLaw, check, fit_recording, identify, identify_checked, record,
+};
+use compliance_sim::plant_family::{Variant, evaluate, plant_family};
+use compliance_sim::pneumatics::CylinderParams;
 
-#[test]
-fn identification_recovers_the_valve_and_friction() {
-    let s = Scenario::load("fig7-mismatch").unwrap();
-    let fit = identify(&s);
-    eprintln!("{fit:?}");
-    let p = &s.plant;
-    // (name, fitted, true plant, measured now, allowed relative deviation from
-    // the measured value). Identification is deterministic here (no sensor
-    // noise), so the bands only need room for floating-point and solver
-    // changes; they are two-sided so a regression either way fails.
-    let rows = [
-        // T_p: 43.65 ms against the true 40 ms (+9 %).
+fn variant(name: &str) -> Variant {
+    plant_family()
+        .unwrap()
+        .into_iter()
+        .find(|v| v.name == name)
+        .unwrap_or_else(|| panic!("no variant {name}"))
+}
+
+/// (name, fitted, true, allowed relative error).
+type Row = (&'static str, f64, f64, f64);
+
+fn check_rows(variant: &str, rows: &[Row]) {
+    let mut failed = Vec::new();
+    for &(name, got, truth, allowed) in rows {
+        let off = got / truth - 1.0;
+        eprintln!(
+            "{variant} {name}: fitted {got:.5}, true {truth:.5} ({:+.1} %, allowed {:.0} %)",
+            100.0 * off,
+            100.0 * allowed
+        );
+        if off.is_nan() || off.abs() > allowed {
+            failed.push(format!("{name}: fitted {got}, true {truth}"));
+        }
+    }
+    assert!(failed.is_empty(), "{variant}: {failed:?}");
+}
+
+/// The rows every plant has, with the bands `bands` = (m, b, F_c, T_p, k_p, k_v).
+fn common_rows(
+    fit: &compliance_sim::identify::Identified,
+    p: &CylinderParams,
+    bands: [f64; 6],
+) -> Vec<Row> {
+    vec![
+        ("m", fit.mass_kg, p.mass_kg, bands[0]),
+        ("b", fit.viscous_n_s_per_m, p.viscous_n_s_per_m, bands[1]),
         (
-            "T_p (s)",
-            fit.pressure_time_constant_s,
-            p.pressure_time_constant_s,
-            0.04365,
-            0.03,
-        ),
-        // k_p: 33.76 kPa/V against the true 34 kPa/V (-0.7 %).
-        (
-            "k_p (Pa/V)",
-            fit.pressure_gain_pa_per_v,
-            p.pressure_gain_pa_per_v,
-            33_762.0,
-            0.01,
-        ),
-        // k_v: 388.1 kPa s/m against the true 400 kPa s/m (-3 %).
-        (
-            "k_v (Pa s/m)",
-            fit.velocity_coefficient_pa_s_per_m,
-            p.velocity_coefficient_pa_s_per_m,
-            388_099.0,
-            0.02,
-        ),
-        // Coulomb friction: 0.772 N against the true 0.8 N (-3.5 %).
-        (
-            "F (N)",
+            "F_c",
             fit.coulomb_friction_n,
             p.coulomb_friction_n,
-            0.7723,
-            0.03,
+            bands[2],
         ),
-        // Mass and viscosity are biased (documented here, not endorsed):
-        // 0.711 kg against the true 0.45 kg (+58 %) and 9.88 N s/m against the
-        // true 6 N s/m (+65 %). The bands catch the bias growing or shrinking.
-        // (Measured: with the friction regressor in identify.rs low-passed
-        // once, like acc/vel/f_c, instead of twice, m comes out 0.442 kg and
-        // b 9.45 N s/m, so most of the mass bias is that extra lag.)
-        ("m (kg)", fit.mass_kg, p.mass_kg, 0.7114, 0.05),
         (
-            "b (N s/m)",
-            fit.viscous_n_s_per_m,
-            p.viscous_n_s_per_m,
-            9.884,
-            0.05,
+            "T_p",
+            fit.pressure_time_constant_s,
+            p.pressure_time_constant_s,
+            bands[3],
         ),
-    ];
-    for (name, got, truth, measured, margin) in rows {
-        let off = got / measured - 1.0;
-        eprintln!(
-            "{name}: fitted {got:.5e}, true {truth:.5e} ({:+.1} %), {:+.2} % from the measured {measured:.5e}",
-            100.0 * (got / truth - 1.0),
-            100.0 * off
-        );
-        assert!(
-            off.abs() < margin,
-            "{name}: fitted {got}, {:.1} % from the measured {measured} (allowed {:.0} %; true plant {truth})",
-            100.0 * off,
-            100.0 * margin
-        );
-    }
-    // What the fit is for: the valve and friction are close to the plant.
-    let rel = |a: f64, b: f64| (a - b).abs() / b.abs();
-    assert!(rel(fit.pressure_gain_pa_per_v, p.pressure_gain_pa_per_v) < 0.02);
-    assert!(rel(fit.coulomb_friction_n, p.coulomb_friction_n) < 0.07);
-    assert!(
-        rel(
+        (
+            "k_p",
+            fit.pressure_gain_pa_per_v,
+            p.pressure_gain_pa_per_v,
+            bands[4],
+        ),
+        (
+            "k_v",
             fit.velocity_coefficient_pa_s_per_m,
-            p.velocity_coefficient_pa_s_per_m
-        ) < 0.06
+            p.velocity_coefficient_pa_s_per_m,
+            bands[5],
+        ),
+    ]
+}
+
+/// Valve, Coulomb friction and viscosity within a few per cent of the truth;
+/// the mass comes out 5-12 % high on every plant: the fit's m is the rod's
+/// effective mass, which includes the platform's inertia reflected onto the
+/// rod (measured 0.023-0.040 kg per rod).
+const CLEAN: [f64; 6] = [0.15, 0.10, 0.05, 0.02, 0.01, 0.02];
+
+#[test]
+fn fitted_parameters_match_the_truth_on_family_plants() {
+    // (variant, bands for m, b, F_c, T_p, k_p, k_v, band for v_s or None
+    // where it is below what 12-bit, 10 ms data resolve).
+    let cases: [(&str, [f64; 6], Option<f64>); 5] = [
+        ("slow-valve", CLEAN, Some(0.2)),
+        ("kp-minus-20", CLEAN, Some(0.2)),
+        ("heavy", CLEAN, Some(0.2)),
+        ("kp-plus-20", CLEAN, Some(0.2)),
+        ("smooth-0.1", CLEAN, None),
+    ];
+    for (name, bands, v_s_band) in cases {
+        let v = variant(name);
+        let fit = identify(&v.scenario);
+        let p = &v.scenario.plant;
+        let mut rows = common_rows(&fit, p, bands);
+        if let Some(band) = v_s_band {
+            rows.push((
+                "v_s",
+                fit.friction_velocity_scale_m_per_s,
+                p.friction_velocity_scale_m_per_s,
+                band,
+            ));
+        } else {
+            // A near-sign friction: the fit's smoothing speed is at most 1 mm/s.
+            assert!(
+                fit.friction_velocity_scale_m_per_s < 1e-3,
+                "{name}: {fit:?}"
+            );
+        }
+        // The mass is never below the rod's own.
+        assert!(fit.mass_kg > p.mass_kg, "{name}: {fit:?}");
+        check_rows(name, &rows);
+    }
+}
+
+#[test]
+fn stiction_is_found_on_the_stiction_plant() {
+    let v = variant("stiction");
+    let fit = identify(&v.scenario);
+    let p = &v.scenario.plant;
+    assert_eq!(fit.friction_law, Some(FrictionLaw::Stribeck), "{fit:?}");
+    let static_true = p.coulomb_friction_n + p.stiction_excess_n();
+    // Measured: F_s 1.71 N (true 1.30), F_c 0.798 N (0.80), m 0.509 kg (0.45).
+    check_rows(
+        "stiction",
+        &[
+            ("F_c", fit.coulomb_friction_n, p.coulomb_friction_n, 0.05),
+            ("F_s", fit.static_friction_n, static_true, 0.45),
+            ("m", fit.mass_kg, p.mass_kg, 0.2),
+            ("b", fit.viscous_n_s_per_m, p.viscous_n_s_per_m, 0.15),
+            (
+                "k_p",
+                fit.pressure_gain_pa_per_v,
+                p.pressure_gain_pa_per_v,
+                0.01,
+            ),
+        ],
     );
-    assert!(rel(fit.pressure_time_constant_s, p.pressure_time_constant_s) < 0.12);
+}
+
+#[test]
+fn identification_recovers_the_preset_plant() {
+    // fig7-mismatch is where the fit's settings were chosen; measured:
+    // m 0.478 (0.45), b 6.04 (6), F_c 0.799 (0.8), v_s 0.5 (0.5) mm/s,
+    // T_p 40.1 (40) ms, k_p 34.00 (34) kPa/V, k_v 400 (400) kPa s/m.
+    let s = Scenario::load("fig7-mismatch").unwrap();
+    let fit = identify(&s);
+    let p = &s.plant;
+    let mut rows = common_rows(&fit, p, [0.12, 0.05, 0.02, 0.01, 0.005, 0.01]);
+    rows.push((
+        "v_s",
+        fit.friction_velocity_scale_m_per_s,
+        p.friction_velocity_scale_m_per_s,
+        0.2,
+    ));
+    check_rows("fig7-mismatch", &rows);
+    assert_eq!(fit.friction_law, Some(FrictionLaw::Coulomb));
 }
 
 #[test]
@@ -94,14 +164,104 @@ fn identification_finds_no_friction_where_there_is_none() {
     let s = Scenario::load("fig7").unwrap();
     let fit = identify(&s);
     assert!(fit.coulomb_friction_n < 0.05, "{fit:?}");
+    assert!(fit.static_friction_n < 0.05, "{fit:?}");
+    // Measured: k_p 38.67 kPa/V (40), T_p 29.4 ms (30), m 0.316 kg (0.3).
     assert!((fit.pressure_gain_pa_per_v / s.plant.pressure_gain_pa_per_v - 1.0).abs() < 0.05);
+    assert!((fit.mass_kg / s.plant.mass_kg - 1.0).abs() < 0.1, "{fit:?}");
 }
 
 #[test]
-fn identified_model_cuts_the_force_estimate_error() {
+fn the_identifier_sees_only_readings_and_commands() {
+    // identify() must equal a fit on the recording alone, made with a
+    // scenario whose true plant has been replaced: nothing but the readings,
+    // the commands and the nominal model can reach the fit.
+    let v = variant("heavy");
+    let rec = record::record(&v.scenario, Excitation::Training);
+    let mut blind = v.scenario.clone();
+    blind.plant = CylinderParams::design();
+    let from_recording = fit_recording(&rec, &blind.nominal, &FitSettings::default());
+    let direct = identify(&v.scenario);
+    assert_eq!(format!("{from_recording:?}"), format!("{direct:?}"));
+    // And the fit does follow the data: another plant, another fit.
+    let other = identify(&variant("light").scenario);
+    assert!(
+        other.mass_kg < 0.8 * direct.mass_kg,
+        "{other:?} vs {direct:?}"
+    );
+}
+
+#[test]
+fn a_fit_worse_than_the_nominal_model_is_not_applied() {
+    let s = variant("kp-minus-20").scenario;
+    let held_out = record::record(&s, Excitation::HeldOut);
+    let good = identify(&s);
+    let ok = check(good, &held_out, &s.nominal, &s.control);
+    assert!(ok.rod_kept() && ok.valve_kept(), "{:?}", ok.verdict());
+    assert!(ok.rod_held_out_n.fitted < ok.rod_held_out_n.nominal / 3.0);
+    // Spoil each part: three times the friction and the valve gain. (Four
+    // times the mass, or a third of the gain with three times the lag, still
+    // beat the nominal model here: the held-out accelerations are small and
+    // the one-period prediction forgives a slow valve.)
+    let mut bad = good;
+    bad.coulomb_friction_n *= 3.0;
+    bad.static_friction_n *= 3.0;
+    bad.pressure_gain_pa_per_v *= 3.0;
+    let worse = check(bad, &held_out, &s.nominal, &s.control);
+    assert!(
+        !worse.rod_kept() && !worse.valve_kept(),
+        "{:?}",
+        worse.verdict()
+    );
+    assert_eq!(worse.model(&s.nominal), s.nominal);
+    assert!(
+        worse
+            .verdict()
+            .iter()
+            .all(|l| l.contains("nominal model kept"))
+    );
+}
+
+#[test]
+fn a_non_physical_fit_is_rejected_and_reported() {
+    let s = variant("light").scenario;
+    let held_out = record::record(&s, Excitation::HeldOut);
+    let mut bad = identify(&s);
+    bad.viscous_n_s_per_m = -17.0;
+    let c = check(bad, &held_out, &s.nominal, &s.control);
+    let why = c.non_physical.clone().expect("rejected");
+    assert!(why.contains("viscosity"), "{why}");
+    assert!(!c.rod_kept() && !c.valve_kept());
+    assert_eq!(c.model(&s.nominal), s.nominal);
+    assert!(c.verdict()[0].contains("rejected"), "{:?}", c.verdict());
+}
+
+#[test]
+fn identified_model_cuts_the_errors_on_family_plants() {
+    // Measured (identified, nominal): slow-valve 0.066 N (0.77 N), 4.1 %
+    // (21.5 %); kp-minus-20 0.089 N (0.97 N), 5.2 % (23.4 %).
+    for name in ["slow-valve", "kp-minus-20"] {
+        let r = evaluate(&variant(name));
+        eprintln!(
+            "{name}: force {:.3} -> {:.3} N, stiffness {:.2} -> {:.2} %",
+            r.before.force_rms_error_n,
+            r.after.force_rms_error_n,
+            100.0 * r.before.stiffness_rms_rel_error,
+            100.0 * r.after.stiffness_rms_rel_error
+        );
+        assert!(r.problems.is_empty(), "{name}: {:?}", r.problems);
+        assert!(r.identification.rod_kept() && r.identification.valve_kept());
+        assert!(r.after.force_rms_error_n < 0.11, "{name}");
+        assert!(r.after.force_rms_error_n < r.before.force_rms_error_n / 5.0);
+        assert!(r.after.stiffness_rms_rel_error < r.before.stiffness_rms_rel_error / 3.0);
+    }
+}
+
+#[test]
+fn identified_model_cuts_the_preset_error() {
     let mut s = Scenario::load("fig7-mismatch").unwrap();
     let before = run(&s).metrics;
-    s.nominal = identify(&s).as_nominal(&s.nominal);
+    let ident = identify_checked(&s);
+    s.nominal = ident.model(&s.nominal);
     let after = run(&s).metrics;
     eprintln!(
         "force RMS error {:.3} N -> {:.3} N",
@@ -109,10 +269,9 @@ fn identified_model_cuts_the_force_estimate_error() {
     );
     assert!(before.force_rms_error_n > 0.5);
     assert!(
-        after.force_rms_error_n < 0.15,
+        after.force_rms_error_n < 0.1,
         "after {}",
         after.force_rms_error_n
     );
-    assert!(after.force_rms_error_n < before.force_rms_error_n / 5.0);
-    assert!(after.stiffness_rms_rel_error < before.stiffness_rms_rel_error / 2.0);
+    assert!(after.stiffness_rms_rel_error < before.stiffness_rms_rel_error / 3.0);
 }
