@@ -155,7 +155,7 @@ fn experiment_writes_csv_and_png_and_is_bit_identical() {
     let header = text.lines().next().unwrap();
     assert_eq!(
         header,
-        "t_s,x_mm,y_mm,z_mm,phi_rad,theta_rad,psi_rad,fx_true_n,fy_true_n,fz_true_n,fx_est_n,fy_est_n,fz_est_n,k_model_n_per_mm,k_realized_true_n_per_mm,k_realized_est_n_per_mm"
+        "t_s,x_mm,y_mm,z_mm,phi_rad,theta_rad,psi_rad,fx_true_n,fy_true_n,fz_true_n,fx_est_n,fy_est_n,fz_est_n,k_model_n_per_mm,k_realized_true_n_per_mm,k_realized_est_n_per_mm,tx_true_n_m,ty_true_n_m,tz_true_n_m,tx_est_n_m,ty_est_n_m,tz_est_n_m"
     );
     assert_eq!(
         text.lines().count(),

@@ -675,6 +675,8 @@ fn history_hash(history: &std::collections::VecDeque<compliance_sim::Sample>) ->
             .chain(s.pose)
             .chain(s.force_true_n)
             .chain(s.force_est_n)
+            .chain(s.torque_true_n_m)
+            .chain(s.torque_est_n_m)
             .chain([
                 s.k_model_n_per_mm,
                 s.k_realized_true_n_per_mm,

@@ -185,7 +185,7 @@ fn readouts_panel(ui: &mut Ui, model: &mut Model, s: &Snapshot) {
     ui.heading(format!("Field map, plane {}", s.field.plane.name()));
     super::field_map::show(ui, s, ui.available_width());
     ui.add_space(4.0);
-    ui.heading("Fingertip force (N)");
+    ui.heading("Fingertip wrench");
     egui::Grid::new("forces")
         .num_columns(4)
         .striped(true)
@@ -200,8 +200,14 @@ fn readouts_panel(ui: &mut Ui, model: &mut Model, s: &Snapshot) {
             );
             ui.label("error");
             ui.end_row();
-            for (k, name) in ["x", "y", "z"].into_iter().enumerate() {
-                let (t, e) = (f64::from(s.force_true_n[k]), f64::from(s.force_est_n[k]));
+            let names = ["F_x (N)", "F_y (N)", "F_z (N)", "T_x (N m)", "T_y (N m)", "T_z (N m)"];
+            for (k, name) in names.into_iter().enumerate() {
+                let (t, e) = if k < 3 {
+                    (s.force_true_n[k], s.force_est_n[k])
+                } else {
+                    (s.torque_true_n_m[k - 3], s.torque_est_n_m[k - 3])
+                };
+                let (t, e) = (f64::from(t), f64::from(e));
                 ui.label(name);
                 ui.monospace(fmt(t, 3));
                 ui.monospace(fmt(e, 3));

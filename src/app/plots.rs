@@ -182,12 +182,13 @@ pub fn show(ui: &mut Ui, history: &VecDeque<Sample>, axis: Axis, k_range: [f32; 
     let bucket_s = WINDOW_S * f64::from(BUCKET_PX / plot_px);
     let t_end = history.back().map_or(0.0, |s| s.t_s);
     let t_start = (t_end - WINDOW_S).max(0.0).min(t_end);
-    let fa = if axis.is_translation() {
-        axis.index()
+    // The wrench component of the displayed axis: a force or a torque.
+    let fa = axis.index();
+    let force_label = if axis.is_translation() {
+        format!("F_{} (N)", axis.name())
     } else {
-        2
+        format!("T_{} (N m)", axis.name())
     };
-    let fname = ["x", "y", "z"][fa];
     let kunit = if axis.is_translation() {
         "N/mm"
     } else {
@@ -231,10 +232,10 @@ pub fn show(ui: &mut Ui, history: &VecDeque<Sample>, axis: Axis, k_range: [f32; 
     ui.columns(3, |cols| {
         // The estimate's noise band first, the true force on top of it.
         let force = vec![
-            line("estimated", est_colour(), 1.6, &|s| s.force_est_n[fa]),
-            line("true", true_colour(), 1.6, &|s| s.force_true_n[fa]),
+            line("estimated", est_colour(), 1.6, &|s| s.wrench_est()[fa]),
+            line("true", true_colour(), 1.6, &|s| s.wrench_true()[fa]),
         ];
-        plot(ids[0], format!("F_{fname} (N)")).show(&mut cols[0], |p| {
+        plot(ids[0], force_label).show(&mut cols[0], |p| {
             add_lines(p, force, plot_size_px, None, &hidden[0]);
         });
         let pose = vec![
@@ -313,6 +314,8 @@ mod tests {
             pose: [0.0; 6],
             force_true_n: [0.0; 3],
             force_est_n: [0.0; 3],
+            torque_true_n_m: [0.0; 3],
+            torque_est_n_m: [0.0; 3],
             k_model_n_per_mm: 1.0,
             k_realized_true_n_per_mm: f64::NAN,
             k_realized_est_n_per_mm: 1.0,

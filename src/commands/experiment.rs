@@ -179,10 +179,15 @@ fn print_summary(
     let no_samples = "no samples after the settling time";
     let undefined = "no sample with a displacement large enough to tell";
     let non_finite = "the run's values are not finite";
+    let (k_unit, w_unit) = if scenario.displayed_axis.is_translation() {
+        (" N/mm", " N")
+    } else {
+        (" N m/rad", " N m")
+    };
     println!(
         "K_{axis} model range    {} .. {}",
         num(m.k_model_min, 3, "", no_samples),
-        num(m.k_model_max, 3, " N/mm", no_samples)
+        num(m.k_model_max, 3, k_unit, no_samples)
     );
     println!(
         "stiffness RMS error {} (true force), {} (estimated force)",
@@ -192,18 +197,40 @@ fn print_summary(
     println!(
         "force estimate RMS  {} (|f_est - f_true|), {} along {axis}",
         num(m.force_rms_error_n, 4, " N", non_finite),
-        num(m.force_axis_rms_error_n, 4, " N", non_finite)
+        num(m.force_axis_rms_error_n, 4, w_unit, non_finite)
     );
-    let (lo, hi) = scenario.field.axis_range(scenario.displayed_axis);
+    println!(
+        "torque estimate RMS {} (|tau_est - tau_true|)",
+        num(m.torque_rms_error_n_m, 5, " N m", non_finite)
+    );
+    let too_small = "no sample with a model displacement large enough to tell";
+    println!(
+        "compliance          {} magnitude, {} direction (translation vs K^-1 f, {} samples)",
+        num(100.0 * m.compliance_magnitude_rms_rel_error, 2, " %", too_small),
+        num(m.compliance_direction_rms_deg, 2, " deg", too_small),
+        m.compliance_samples
+    );
+    println!(
+        "rotation            {} magnitude, {} direction (rotation vs K^-1 f, {} samples)",
+        num(100.0 * m.rotation_magnitude_rms_rel_error, 2, " %", too_small),
+        num(m.rotation_direction_rms_deg, 2, " deg", too_small),
+        m.rotation_samples
+    );
+    let (lo, hi) = scenario.field.felt_range(scenario.displayed_axis);
     let levels = compliance_sim::perception::distinguishable_levels(
         lo,
         hi,
         compliance_sim::perception::STIFFNESS_WEBER_FRACTION,
     );
+    let scale = if scenario.displayed_axis.is_translation() {
+        1e-3
+    } else {
+        1.0
+    };
     println!(
-        "perceivable levels  {levels} (field {:.2} .. {:.2} N/mm, JND {:.0} %)",
-        lo * 1e-3,
-        hi * 1e-3,
+        "perceivable levels  {levels} (field {:.2} .. {:.2}{k_unit}, JND {:.0} %)",
+        lo * scale,
+        hi * scale,
         100.0 * compliance_sim::perception::STIFFNESS_WEBER_FRACTION
     );
     println!(

@@ -55,8 +55,14 @@ fn range(values: impl Iterator<Item = f64>, pad: f64) -> (f64, f64) {
 fn draw(root: &Area, run: &Run) -> Result<(), Box<dyn std::error::Error>> {
     let s = &run.scenario;
     let axis = s.displayed_axis;
-    let a = axis.index().min(2);
+    let a = axis.index();
     let an = axis.name();
+    // A force along x, y, z; a torque about phi, theta, psi.
+    let (what, unit) = if axis.is_translation() {
+        ("Contact force along", "N")
+    } else {
+        ("Contact torque about", "N m")
+    };
     let t_end = run.samples.last().map(|x| x.t_s).unwrap_or(1.0).max(1e-3);
     let title = format!("{} - {}", s.name, s.description);
     let root = root.titled(&title, ("sans-serif", 20))?;
@@ -67,11 +73,11 @@ fn draw(root: &Area, run: &Run) -> Result<(), Box<dyn std::error::Error>> {
     let (f_lo, f_hi) = range(
         samples
             .iter()
-            .flat_map(|x| [x.force_true_n[a], x.force_est_n[a]]),
+            .flat_map(|x| [x.wrench_true()[a], x.wrench_est()[a]]),
         0.1,
     );
     let mut chart = ChartBuilder::on(&panels[0])
-        .caption(format!("Contact force along {an}"), ("sans-serif", 16))
+        .caption(format!("{what} {an}"), ("sans-serif", 16))
         .margin(8)
         .x_label_area_size(30)
         .y_label_area_size(60)
@@ -79,19 +85,19 @@ fn draw(root: &Area, run: &Run) -> Result<(), Box<dyn std::error::Error>> {
     chart
         .configure_mesh()
         .x_desc("time [s]")
-        .y_desc(format!("f_{an} [N]"))
+        .y_desc(format!("f_{an} [{unit}]"))
         .label_style(("sans-serif", 12))
         .draw()?;
     chart
         .draw_series(LineSeries::new(
-            samples.iter().map(|x| (x.t_s, x.force_true_n[a])),
+            samples.iter().map(|x| (x.t_s, x.wrench_true()[a])),
             BLACK.stroke_width(2),
         ))?
         .label("true (force sensor)")
         .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], BLACK.stroke_width(2)));
     chart
         .draw_series(LineSeries::new(
-            samples.iter().map(|x| (x.t_s, x.force_est_n[a])),
+            samples.iter().map(|x| (x.t_s, x.wrench_est()[a])),
             RED.stroke_width(1),
         ))?
         .label("estimated (disturbance observer)")

@@ -8,7 +8,7 @@
 use crate::simulation::Sample;
 
 /// Column names, in order.
-pub const COLUMNS: [&str; 16] = [
+pub const COLUMNS: [&str; 22] = [
     "t_s",
     "x_mm",
     "y_mm",
@@ -25,17 +25,27 @@ pub const COLUMNS: [&str; 16] = [
     "k_model_n_per_mm",
     "k_realized_true_n_per_mm",
     "k_realized_est_n_per_mm",
+    "tx_true_n_m",
+    "ty_true_n_m",
+    "tz_true_n_m",
+    "tx_est_n_m",
+    "ty_est_n_m",
+    "tz_est_n_m",
 ];
 
 /// Decimal places each column is written with (time to the ms, position to
-/// the nm, angles to 10 nrad, forces to the uN, stiffness to 1e-6 N/mm).
-pub const DECIMALS: [usize; COLUMNS.len()] = [3, 6, 6, 6, 8, 8, 8, 6, 6, 6, 6, 6, 6, 6, 6, 6];
+/// the nm, angles to 10 nrad, forces to the uN, stiffness to 1e-6 N/mm,
+/// torques to 10 nN m).
+pub const DECIMALS: [usize; COLUMNS.len()] = [
+    3, 6, 6, 6, 8, 8, 8, 6, 6, 6, 6, 6, 6, 6, 6, 6, 8, 8, 8, 8, 8, 8,
+];
 
 /// One sample's values in the columns' units (mm for positions; an undefined
 /// realised stiffness stays NaN).
 pub fn values(s: &Sample) -> [f64; COLUMNS.len()] {
     let p = &s.pose;
     let (ft, fe) = (&s.force_true_n, &s.force_est_n);
+    let (tt, te) = (&s.torque_true_n_m, &s.torque_est_n_m);
     [
         s.t_s,
         p[0] * 1e3,
@@ -53,6 +63,12 @@ pub fn values(s: &Sample) -> [f64; COLUMNS.len()] {
         s.k_model_n_per_mm,
         s.k_realized_true_n_per_mm,
         s.k_realized_est_n_per_mm,
+        tt[0],
+        tt[1],
+        tt[2],
+        te[0],
+        te[1],
+        te[2],
     ]
 }
 
@@ -79,6 +95,8 @@ mod tests {
             pose: [0.001, -0.002, 0.0005, 0.1, -0.2, 0.3],
             force_true_n: [0.5, -1.0, 2.0],
             force_est_n: [0.4, -0.9, 1.9],
+            torque_true_n_m: [0.01, -0.02, 0.125],
+            torque_est_n_m: [0.011, -0.019, 0.12],
             k_model_n_per_mm: 1.5,
             k_realized_true_n_per_mm: f64::NAN,
             k_realized_est_n_per_mm: 1.4,
@@ -97,13 +115,26 @@ mod tests {
         assert_eq!(cell("psi_rad"), "0.30000000");
         assert_eq!(cell("fz_est_n"), "1.900000");
         assert_eq!(cell("k_realized_true_n_per_mm"), "NaN");
+        assert_eq!(cell("tz_true_n_m"), "0.12500000");
+        assert_eq!(cell("tx_est_n_m"), "0.01100000");
+    }
+
+    #[test]
+    fn the_first_sixteen_columns_keep_their_order_and_torques_follow() {
+        // Tools read the 16 columns of before the torques by position too.
+        assert_eq!(COLUMNS[12], "fz_est_n");
+        assert_eq!(COLUMNS[15], "k_realized_est_n_per_mm");
+        assert_eq!(
+            &COLUMNS[16..22],
+            &["tx_true_n_m", "ty_true_n_m", "tz_true_n_m", "tx_est_n_m", "ty_est_n_m", "tz_est_n_m"]
+        );
     }
 
     #[test]
     fn names_carry_units_and_are_unique() {
         for (i, c) in COLUMNS.iter().enumerate() {
             assert!(
-                ["_s", "_mm", "_rad", "_n", "_n_per_mm"]
+                ["_s", "_mm", "_rad", "_n", "_n_per_mm", "_n_m"]
                     .iter()
                     .any(|u| c.ends_with(u)),
                 "{c} has no unit"

@@ -182,6 +182,47 @@ impl StiffnessField {
         k
     }
 
+    /// Whether the base matrix couples `axis` to another axis (an
+    /// off-diagonal entry in its row). Bumps only add to the diagonal.
+    pub fn is_coupled(&self, axis: Axis) -> bool {
+        let i = axis.index();
+        (0..6).any(|k| k != i && self.base_si[(i, k)] != 0.0)
+    }
+
+    /// The stiffness felt pushing along `axis` at hand position `p` with
+    /// the other five axes free (SI): `1 / (K^-1)_aa`, the ratio of a force
+    /// along the axis alone to the displacement along it. Exactly the
+    /// diagonal entry ([`Self::axis_value_at`]) where K does not couple the
+    /// axis; below it where it does.
+    pub fn felt_at(&self, axis: Axis, p: &Vector3<f64>) -> f64 {
+        if !self.is_coupled(axis) {
+            return self.axis_value_at(axis, p);
+        }
+        let h = Hand::new(p.x, p.y, p.z, 0.0, 0.0, 0.0);
+        felt(&self.matrix_at(&h), axis)
+    }
+
+    /// Smallest and largest value [`Self::felt_at`] can take (SI): the
+    /// felt stiffness grows with every diagonal entry (a Schur complement),
+    /// so the bounds are those with the negative bumps, or the positive
+    /// ones, all at their peaks. [`Self::axis_range`] where K does not
+    /// couple the axis.
+    pub fn felt_range(&self, axis: Axis) -> (f64, f64) {
+        if !self.is_coupled(axis) {
+            return self.axis_range(axis);
+        }
+        let (mut lo, mut hi) = (self.base_si, self.base_si);
+        for b in &self.bumps {
+            let i = b.axis.index();
+            if b.amplitude_si >= 0.0 {
+                hi[(i, i)] += b.amplitude_si;
+            } else {
+                lo[(i, i)] += b.amplitude_si;
+            }
+        }
+        (felt(&lo, axis), felt(&hi, axis))
+    }
+
     /// Diagonal entry for `axis` at hand position `p` (SI).
     pub fn axis_value_at(&self, axis: Axis, p: &Vector3<f64>) -> f64 {
         let i = axis.index();
@@ -231,6 +272,17 @@ impl StiffnessField {
     }
 }
 
+/// `1 / (K^-1)_aa`, NaN where K cannot be inverted.
+fn felt(k: &Matrix6<f64>, axis: Axis) -> f64 {
+    let i = axis.index();
+    let c = k
+        .clone()
+        .cholesky()
+        .map(|ch| ch.inverse())
+        .or_else(|| k.try_inverse());
+    c.map_or(f64::NAN, |c| 1.0 / c[(i, i)])
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -254,6 +306,38 @@ mod tests {
         let peak = f.axis_value_at(Axis::X, &Vector3::new(0.005, 0.0, -0.010));
         assert!((peak - 2000.0).abs() < 1e-9);
         assert!(f.validate().is_ok());
+    }
+
+    #[test]
+    fn felt_stiffness_of_a_rotated_matrix_is_the_schur_complement() {
+        // Principal stiffnesses 100 and 500 N/m rotated 30 deg in x-z.
+        let (c, s) = (30f64.to_radians().cos(), 30f64.to_radians().sin());
+        let mut f = StiffnessField::diagonal([0.0, 100.0, 0.0, 50.0, 50.0, 50.0]);
+        f.base_si[(0, 0)] = 100.0 * c * c + 500.0 * s * s;
+        f.base_si[(2, 2)] = 100.0 * s * s + 500.0 * c * c;
+        f.base_si[(0, 2)] = 400.0 * s * c;
+        f.base_si[(2, 0)] = 400.0 * s * c;
+        assert!(f.validate().is_ok());
+        assert!(f.is_coupled(Axis::Z) && !f.is_coupled(Axis::Y));
+        let p = Vector3::zeros();
+        // (K^-1)_zz = s^2 / 100 + c^2 / 500.
+        let expected = 1.0 / (s * s / 100.0 + c * c / 500.0);
+        assert!((f.felt_at(Axis::Z, &p) - expected).abs() < 1e-9);
+        assert!(f.felt_at(Axis::Z, &p) < f.axis_value_at(Axis::Z, &p));
+        assert_eq!(f.felt_at(Axis::Y, &p), 100.0);
+        let (lo, hi) = f.felt_range(Axis::Z);
+        assert!((lo - expected).abs() < 1e-9 && (hi - expected).abs() < 1e-9);
+        // A bump on K_zz raises the felt stiffness, and the range bounds it.
+        f.bumps.push(Bump {
+            axis: Axis::Z,
+            amplitude_si: 300.0,
+            centre_m: Vector3::zeros(),
+            width_m2: 10e-6,
+            plane: Plane::Xy,
+        });
+        let (lo, hi) = f.felt_range(Axis::Z);
+        let at = f.felt_at(Axis::Z, &p);
+        assert!(at > expected + 1.0 && (at - hi).abs() < 1e-9 && (lo - expected).abs() < 1e-9);
     }
 
     #[test]

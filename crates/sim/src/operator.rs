@@ -1,6 +1,7 @@
 //! The operator: a virtual fingertip on the platform centre.
 //!
-//! It pushes with a constant pressing force (ramped in smoothly) and, on the
+//! It pushes with a constant pressing force and twists with a constant torque
+//! (both ramped in smoothly) and, on the
 //! coupled axes, through a spring-damper towards a target point. The target is
 //! held, follows a script (reciprocation, a raster sweep, a seeded random walk),
 //! or is set from outside (the app's mouse drag).
@@ -84,6 +85,9 @@ impl Motion {
 pub struct OperatorParams {
     /// Constant pressing force in hand coordinates (N).
     pub press_force_n: Vector3<f64>,
+    /// Constant torque about the hand axes (roll, pitch, yaw) at the platform
+    /// centre (N m), ramped in with the force.
+    pub press_torque_n_m: Vector3<f64>,
     /// Time over which the pressing force ramps in (s); 0 applies it at once.
     pub ramp_s: f64,
     /// Spring constant of the coupling to the target (N/m).
@@ -102,6 +106,7 @@ impl Default for OperatorParams {
     fn default() -> Self {
         Self {
             press_force_n: Vector3::zeros(),
+            press_torque_n_m: Vector3::zeros(),
             ramp_s: 0.0,
             coupling_stiffness_n_per_m: 0.0,
             coupling_damping_n_s_per_m: 0.0,
@@ -121,6 +126,8 @@ pub struct Operator {
     pub external_target_m: Option<Vector3<f64>>,
     /// Extra pressing force set from outside (the app's press control) (N).
     pub extra_force_n: Vector3<f64>,
+    /// Extra torque set from outside (the app's twist control) (N m).
+    pub extra_torque_n_m: Vector3<f64>,
     random_state: Option<(SensorRng, f64, Vector3<f64>)>,
 }
 
@@ -137,6 +144,7 @@ impl Operator {
             params,
             external_target_m: None,
             extra_force_n: Vector3::zeros(),
+            extra_torque_n_m: Vector3::zeros(),
             random_state,
         }
     }
@@ -249,10 +257,28 @@ impl Operator {
             Vector3::zeros()
         }
     }
+
+    /// Torque the fingertip applies to the platform about the hand axes at
+    /// its centre (N m): the ramped press torque plus the extra one, at most
+    /// [`MAX_TORQUE_N_M`] in norm.
+    pub fn torque_n_m(&self, t_s: f64) -> Vector3<f64> {
+        let tau = self.params.press_torque_n_m * self.ramp(t_s) + self.extra_torque_n_m;
+        let norm = tau.norm();
+        if norm > MAX_TORQUE_N_M {
+            tau * (MAX_TORQUE_N_M / norm)
+        } else if norm.is_finite() {
+            tau
+        } else {
+            Vector3::zeros()
+        }
+    }
 }
 
 /// The largest force a fingertip applies (N): a hard human push.
 pub const MAX_FORCE_N: f64 = 100.0;
+/// The largest torque a fingertip applies (N m): a hard twist of a knob
+/// between finger and thumb (25 N on each side of a 10 mm lever).
+pub const MAX_TORQUE_N_M: f64 = 0.5;
 
 #[cfg(test)]
 mod tests {
@@ -269,6 +295,22 @@ mod tests {
         assert_eq!(op.force_n(0.0, &z, &z).z, 0.0);
         assert!((op.force_n(0.5, &z, &z).z + 1.0).abs() < 1e-12);
         assert_eq!(op.force_n(2.0, &z, &z).z, -2.0);
+    }
+
+    #[test]
+    fn press_torque_ramps_in_and_is_limited() {
+        let mut op = Operator::new(OperatorParams {
+            press_torque_n_m: Vector3::new(0.0, 0.04, 0.0),
+            ramp_s: 1.0,
+            ..Default::default()
+        });
+        assert_eq!(op.torque_n_m(0.0), Vector3::zeros());
+        assert!((op.torque_n_m(0.5).y - 0.02).abs() < 1e-12);
+        assert_eq!(op.torque_n_m(3.0), Vector3::new(0.0, 0.04, 0.0));
+        op.extra_torque_n_m = Vector3::new(0.0, 0.0, 10.0 * MAX_TORQUE_N_M);
+        assert!((op.torque_n_m(3.0).norm() - MAX_TORQUE_N_M).abs() < 1e-12);
+        op.extra_torque_n_m = Vector3::new(f64::NAN, 0.0, 0.0);
+        assert_eq!(op.torque_n_m(3.0), Vector3::zeros());
     }
 
     #[test]

@@ -98,6 +98,11 @@ pub const BUILT_INS: &[(&str, &str)] = &[
         include_str!("../../../assets/scenarios/explore.toml"),
     ),
     ("free", include_str!("../../../assets/scenarios/free.toml")),
+    (
+        "fig7-rotated",
+        include_str!("../../../assets/scenarios/fig7-rotated.toml"),
+    ),
+    ("twist", include_str!("../../../assets/scenarios/twist.toml")),
 ];
 
 /// A scenario could not be loaded.
@@ -337,6 +342,8 @@ pub enum MotionSection {
 #[allow(missing_docs)]
 pub struct OperatorSection {
     pub press_force_n: [f64; 3],
+    /// Torque about the hand's x, y, z axes at the platform centre (N m).
+    pub press_torque_n_m: [f64; 3],
     pub ramp_s: f64,
     pub coupling_stiffness_n_per_mm: f64,
     pub coupling_damping_n_s_per_m: f64,
@@ -349,6 +356,7 @@ impl Default for OperatorSection {
     fn default() -> Self {
         Self {
             press_force_n: [0.0; 3],
+            press_torque_n_m: [0.0; 3],
             ramp_s: 1.0,
             coupling_stiffness_n_per_mm: 0.0,
             coupling_damping_n_s_per_m: 0.0,
@@ -906,6 +914,19 @@ fn operator_from(v: &Validator, o: &OperatorSection) -> Result<OperatorParams, S
             ));
         }
     }
+    for (k, x) in o.press_torque_n_m.iter().enumerate() {
+        let key = format!("operator.press_torque_n_m[{k}]");
+        v.finite(&key, *x)?;
+        if x.abs() > crate::operator::MAX_TORQUE_N_M {
+            return Err(v.err(
+                &key,
+                &format!(
+                    "more than a fingertip's {} N m",
+                    crate::operator::MAX_TORQUE_N_M
+                ),
+            ));
+        }
+    }
     v.nonneg("operator.ramp_s", o.ramp_s)?;
     v.nonneg(
         "operator.coupling_stiffness_n_per_mm",
@@ -998,6 +1019,7 @@ fn operator_from(v: &Validator, o: &OperatorSection) -> Result<OperatorParams, S
     };
     Ok(OperatorParams {
         press_force_n: Vector3::from(o.press_force_n),
+        press_torque_n_m: Vector3::from(o.press_torque_n_m),
         ramp_s: o.ramp_s,
         coupling_stiffness_n_per_m: o.coupling_stiffness_n_per_mm * 1e3,
         coupling_damping_n_s_per_m: o.coupling_damping_n_s_per_m,

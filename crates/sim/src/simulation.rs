@@ -56,12 +56,30 @@ pub struct Sample {
     pub force_true_n: [f64; 3],
     /// Estimated fingertip force (N).
     pub force_est_n: [f64; 3],
+    /// True fingertip torque about the hand axes (roll, pitch, yaw) (N m).
+    pub torque_true_n_m: [f64; 3],
+    /// Estimated fingertip torque (the rotational half of `-J^T f_e_hat`) (N m).
+    pub torque_est_n_m: [f64; 3],
     /// Model stiffness along the displayed axis (N/mm).
     pub k_model_n_per_mm: f64,
     /// Realised stiffness from the true force (N/mm), NaN when undefined.
     pub k_realized_true_n_per_mm: f64,
     /// Realised stiffness from the estimated force (N/mm), NaN when undefined.
     pub k_realized_est_n_per_mm: f64,
+}
+
+impl Sample {
+    /// The true wrench `[fx, fy, fz, tx, ty, tz]` (N, N m), indexed like the hand axes.
+    pub fn wrench_true(&self) -> [f64; 6] {
+        let (f, t) = (self.force_true_n, self.torque_true_n_m);
+        [f[0], f[1], f[2], t[0], t[1], t[2]]
+    }
+
+    /// The estimated wrench `[fx, fy, fz, tx, ty, tz]` (N, N m).
+    pub fn wrench_est(&self) -> [f64; 6] {
+        let (f, t) = (self.force_est_n, self.torque_est_n_m);
+        [f[0], f[1], f[2], t[0], t[1], t[2]]
+    }
 }
 
 /// The simulated compliance display.
@@ -304,12 +322,16 @@ impl Simulation {
         self.wrench_true = self.operator_wrench(self.time_s, &h, &self.velocity_true);
     }
 
-    /// The fingertip's wrench for pose `h` and velocity `h_dot` (force at the centre).
+    /// The fingertip's wrench for pose `h` and velocity `h_dot` (force and
+    /// torque at the centre, the torque as the generalised force of the
+    /// roll-pitch-yaw angles, which near the standard posture is the torque
+    /// about the hand axes).
     fn operator_wrench(&self, t_s: f64, h: &Hand, h_dot: &Hand) -> Hand {
         let p = Vector3::new(h[0], h[1], h[2]);
         let v = Vector3::new(h_dot[0], h_dot[1], h_dot[2]);
         let f = self.operator.force_n(t_s, &p, &v);
-        Hand::new(f.x, f.y, f.z, 0.0, 0.0, 0.0)
+        let tau = self.operator.torque_n_m(t_s);
+        Hand::new(f.x, f.y, f.z, tau.x, tau.y, tau.z)
     }
 
     /// Integrates the plant over `period_s` with the valve voltages held.
@@ -334,7 +356,8 @@ impl Simulation {
     }
 
     /// Realised stiffness along `axis`: force / displacement from `h_0` (N/mm),
-    /// NaN where the displacement is below the scenario's threshold.
+    /// or torque / rotation (N m/rad) on a rotation axis, NaN where the
+    /// displacement is below the scenario's threshold (m, or rad).
     pub fn realized_stiffness(&self, axis: Axis, force_n: f64) -> f64 {
         let i = axis.index();
         let d = self.pose_true[i] - self.controller.home[i];
@@ -347,10 +370,27 @@ impl Simulation {
         }
     }
 
-    /// Model stiffness along `axis` at the current true pose (N/mm or N m/rad).
+    /// Model stiffness along `axis` at the current true pose (N/mm or N m/rad):
+    /// the stiffness felt along it with the other axes free
+    /// ([`StiffnessField::felt_at`]), the diagonal entry of an uncoupled K.
     pub fn model_stiffness(&self, axis: Axis) -> f64 {
-        let k = self.field.matrix_at(&self.pose_true)[(axis.index(), axis.index())];
+        let h = &self.pose_true;
+        let k = self.field.felt_at(axis, &Vector3::new(h[0], h[1], h[2]));
         if axis.is_translation() { k * 1e-3 } else { k }
+    }
+
+    /// The translational block of `K(h)^-1` at the current true pose, row
+    /// by row (m/N): the displacement a unit force at the fingertip asks for
+    /// (coupled through the rotations where `K` couples them). Zeros where K
+    /// cannot be inverted.
+    pub fn translational_compliance_m_per_n(&self) -> [[f32; 3]; 3] {
+        let k = self.field.matrix_at(&self.pose_true);
+        let c = k
+            .cholesky()
+            .map(|ch| ch.inverse())
+            .or_else(|| k.try_inverse())
+            .unwrap_or_else(nalgebra::Matrix6::zeros);
+        std::array::from_fn(|r| std::array::from_fn(|col| c[(r, col)] as f32))
     }
 
     /// The sample row of the current state.
@@ -367,6 +407,12 @@ impl Simulation {
                 self.wrench_true[2],
             ],
             force_est_n: [est[0], est[1], est[2]],
+            torque_true_n_m: [
+                self.wrench_true[3],
+                self.wrench_true[4],
+                self.wrench_true[5],
+            ],
+            torque_est_n_m: [est[3], est[4], est[5]],
             k_model_n_per_mm: self.model_stiffness(axis),
             k_realized_true_n_per_mm: self.realized_stiffness(axis, self.wrench_true[a]),
             k_realized_est_n_per_mm: self.realized_stiffness(axis, est[a]),
@@ -474,10 +520,10 @@ impl Simulation {
                 p[ua.index()] = u0 + (u1 - u0) * iu as f64 / (n - 1) as f64;
                 p[va.index()] = v0 + (v1 - v0) * iv as f64 / (n - 1) as f64;
                 p[out_axis] = offset;
-                values.push((self.field.axis_value_at(axis, &p) * scale) as f32);
+                values.push((self.field.felt_at(axis, &p) * scale) as f32);
             }
         }
-        let (lo, hi) = self.field.axis_range(axis);
+        let (lo, hi) = self.field.felt_range(axis);
         let grid = FieldGrid {
             axis,
             plane,
@@ -546,6 +592,9 @@ impl Simulation {
             valve_limit_v: self.plant.valve_limit_v as f32,
             force_true_n: sample.force_true_n.map(|v| v as f32),
             force_est_n: sample.force_est_n.map(|v| v as f32),
+            torque_true_n_m: sample.torque_true_n_m.map(|v| v as f32),
+            torque_est_n_m: sample.torque_est_n_m.map(|v| v as f32),
+            compliance_m_per_n: self.translational_compliance_m_per_n(),
             fingertip_world_m: to32(c),
             target_world_m: target,
             stiffness_model: sample.k_model_n_per_mm as f32,

@@ -135,6 +135,14 @@ pub struct Snapshot {
     pub force_true_n: [f32; 3],
     /// Estimated fingertip force (disturbance observer) in hand axes (N).
     pub force_est_n: [f32; 3],
+    /// True fingertip torque about the hand axes (N m).
+    pub torque_true_n_m: [f32; 3],
+    /// Estimated fingertip torque about the hand axes (N m).
+    pub torque_est_n_m: [f32; 3],
+    /// Translational block of the displayed compliance `K(h)^-1` at the
+    /// current pose, row by row (m/N): its ellipsoid shows where a force
+    /// moves the fingertip, off the force's direction when K is coupled.
+    pub compliance_m_per_n: [[f32; 3]; 3],
     /// Fingertip contact point in the world frame (m).
     pub fingertip_world_m: [f32; 3],
     /// The operator's target point in the world frame, when coupled (m).
@@ -157,6 +165,15 @@ pub struct Snapshot {
 }
 
 impl Snapshot {
+    /// Whether the displayed compliance couples the translation axes (an
+    /// off-diagonal entry above 0.1 % of the largest diagonal one): a force
+    /// then moves the fingertip off its own direction.
+    pub fn compliance_is_coupled(&self) -> bool {
+        let c = &self.compliance_m_per_n;
+        let diag = (0..3).map(|k| c[k][k].abs()).fold(0.0f32, f32::max);
+        (0..3).any(|r| (0..3).any(|k| r != k && c[r][k].abs() > 1e-3 * diag))
+    }
+
     /// Maps a hand-frame point (m) to the world frame, ignoring rotation: the
     /// field's plane is drawn in hand coordinates around the standard posture.
     pub fn hand_to_world(&self, p: [f32; 3]) -> [f32; 3] {

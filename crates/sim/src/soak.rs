@@ -47,6 +47,7 @@ pub fn soak_scenario(seed: u64) -> Scenario {
     s.seed = seed;
     s.operator = OperatorParams {
         press_force_n: Vector3::new(0.0, 0.0, -2.0),
+        press_torque_n_m: Vector3::zeros(),
         ramp_s: 1.0,
         coupling_stiffness_n_per_m: 500.0,
         coupling_damping_n_s_per_m: 5.0,

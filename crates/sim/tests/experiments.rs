@@ -83,6 +83,8 @@ fn same_scenario_and_seed_give_bit_identical_samples() {
                     .iter()
                     .chain(&s.force_true_n)
                     .chain(&s.force_est_n)
+                    .chain(&s.torque_true_n_m)
+                    .chain(&s.torque_est_n_m)
                     .map(|f| f.to_bits()),
             );
             v.extend(
