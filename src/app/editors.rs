@@ -3,6 +3,7 @@
 //! and refuses bad values with a message instead of touching the simulation.
 
 use compliance_sim::field::Bump;
+use compliance_sim::principal::PrincipalTranslation;
 use compliance_sim::{Axis, Plane, Scenario, StiffnessField};
 use egui::Ui;
 
@@ -21,11 +22,16 @@ pub struct BumpForm {
     pub plane: Plane,
 }
 
-/// The field as edited: base diagonal and bumps, in display units.
+/// The field as edited: base principal stiffnesses and the rotation of
+/// their axes (a coupled K), rotational stiffnesses and bumps, in display
+/// units.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FieldForm {
-    /// Base stiffness x, y, z (N/mm).
+    /// Base stiffness along the principal axes, x, y, z when not rotated (N/mm).
     pub base_n_per_mm: [f64; 3],
+    /// Roll, pitch, yaw of the principal axes (deg): non-zero couples the
+    /// translations (fig7-rotated: pitch 30).
+    pub axes_rotation_deg: [f64; 3],
     /// Base rotational stiffness phi, theta, psi (N m/rad).
     pub base_rot_n_m_per_rad: [f64; 3],
     /// Bumps.
@@ -38,8 +44,10 @@ impl FieldForm {
     /// A form showing `field`.
     pub fn from_field(field: &StiffnessField) -> Self {
         let d = |i: usize| field.base_si[(i, i)];
+        let p = PrincipalTranslation::of(&field.base_si);
         Self {
-            base_n_per_mm: [d(0) * 1e-3, d(1) * 1e-3, d(2) * 1e-3],
+            base_n_per_mm: p.stiffness_n_per_m.map(|k| k * 1e-3),
+            axes_rotation_deg: p.rpy_rad.map(f64::to_degrees),
             base_rot_n_m_per_rad: [d(3), d(4), d(5)],
             bumps: field
                 .bumps
@@ -60,10 +68,19 @@ impl FieldForm {
         }
     }
 
-    /// Whether the base matrix has off-diagonal terms (kept as they are).
+    /// Whether the base matrix has off-diagonal terms outside the
+    /// translational block (kept as they are; the form edits that block).
     pub fn has_off_diagonal(&self) -> bool {
         let m = &self.original.base_si;
-        (0..6).any(|r| (0..6).any(|c| r != c && m[(r, c)] != 0.0))
+        (0..6).any(|r| (0..6).any(|c| r != c && (r >= 3 || c >= 3) && m[(r, c)] != 0.0))
+    }
+
+    /// The translational block the form describes (N/m).
+    fn principal(&self) -> PrincipalTranslation {
+        PrincipalTranslation {
+            stiffness_n_per_m: self.base_n_per_mm.map(|k| k * 1e3),
+            rpy_rad: self.axes_rotation_deg.map(f64::to_radians),
+        }
     }
 
     /// The field the form describes, or why it is refused.
@@ -77,8 +94,16 @@ impl FieldForm {
                     names[k]
                 ));
             }
-            base[(k, k)] = v * 1e3;
         }
+        for (k, v) in self.axes_rotation_deg.iter().enumerate() {
+            if !v.is_finite() || v.abs() > 360.0 {
+                return Err(format!(
+                    "principal axes' {} must be within +/-360 deg, got {v}",
+                    ["roll", "pitch", "yaw"][k]
+                ));
+            }
+        }
+        base = self.principal().apply_to(&base);
         for (k, v) in self.base_rot_n_m_per_rad.iter().enumerate() {
             if !v.is_finite() || *v <= 0.0 {
                 return Err(format!(
@@ -127,6 +152,30 @@ impl FieldForm {
         Ok(field)
     }
 
+    /// The translational K the form describes, when its axes are rotated:
+    /// the 3x3 block (N/mm) and what is felt pushing along x, y, z alone.
+    fn coupled_ui(&self, ui: &mut Ui) {
+        if self.axes_rotation_deg.iter().all(|a| *a == 0.0) {
+            return;
+        }
+        let kt = self.principal().matrix() * 1e-3;
+        let felt = kt.try_inverse().map(|c| [0, 1, 2].map(|i| 1.0 / c[(i, i)]));
+        ui.small("coupled K (N/mm), and felt along one axis alone:");
+        egui::Grid::new("field_coupled")
+            .num_columns(4)
+            .spacing([8.0, 2.0])
+            .show(ui, |ui| {
+                for (r, name) in ["x", "y", "z"].into_iter().enumerate() {
+                    ui.small(name);
+                    for c in 0..3 {
+                        ui.monospace(format!("{:+.3}", kt[(r, c)]));
+                    }
+                    ui.monospace(felt.map_or("-".into(), |f| format!("{:.3}", f[r])));
+                    ui.end_row();
+                }
+            });
+    }
+
     /// Draws the form; returns true when "Apply" was clicked.
     pub fn ui(&mut self, ui: &mut Ui) -> bool {
         egui::Grid::new("field_base")
@@ -143,14 +192,22 @@ impl FieldForm {
                     ui.add(egui::DragValue::new(v).speed(0.01).max_decimals(3));
                 }
                 ui.end_row();
+                ui.label("axes (deg)").on_hover_text(
+                    "roll, pitch, yaw of the principal axes: non-zero couples x, y, z",
+                );
+                for v in &mut self.axes_rotation_deg {
+                    ui.add(egui::DragValue::new(v).speed(0.5).max_decimals(1));
+                }
+                ui.end_row();
                 ui.label("N m/rad");
                 for v in &mut self.base_rot_n_m_per_rad {
                     ui.add(egui::DragValue::new(v).speed(0.5).max_decimals(2));
                 }
                 ui.end_row();
             });
+        self.coupled_ui(ui);
         if self.has_off_diagonal() {
-            ui.small("The base matrix has off-diagonal terms; they are kept.");
+            ui.small("The base matrix couples rotations; those terms are kept.");
         }
         let mut remove = None;
         for (i, b) in self.bumps.iter_mut().enumerate() {
@@ -385,6 +442,29 @@ mod tests {
         assert!((back.base_si - s.field.base_si).amax() < 1e-9);
         assert_eq!(back.bumps.len(), s.field.bumps.len());
         assert!((back.bumps[0].amplitude_si - s.field.bumps[0].amplitude_si).abs() < 1e-9);
+    }
+
+    #[test]
+    fn a_coupled_field_shows_its_principal_axes_and_round_trips() {
+        let s = Scenario::load("fig7-rotated").expect("built-in");
+        let mut form = FieldForm::from_field(&s.field);
+        for (got, want) in form.base_n_per_mm.iter().zip([0.1, 0.1, 0.5]) {
+            assert!((got - want).abs() < 1e-9, "{:?}", form.base_n_per_mm);
+        }
+        assert!(
+            (form.axes_rotation_deg[1].abs() - 30.0).abs() < 1e-6,
+            "{:?}",
+            form.axes_rotation_deg
+        );
+        let back = form.to_field().expect("valid");
+        assert!((back.base_si - s.field.base_si).amax() < 1e-6);
+        // Turning the axes back to 0 uncouples it.
+        form.axes_rotation_deg = [0.0; 3];
+        let plain = form.to_field().expect("valid");
+        assert_eq!(plain.base_si[(0, 2)], 0.0);
+        assert!((plain.base_si[(2, 2)] - 500.0).abs() < 1e-9);
+        form.axes_rotation_deg[0] = f64::NAN;
+        assert!(form.to_field().is_err());
     }
 
     #[test]

@@ -14,6 +14,9 @@ pub const REACH_M: f64 = 0.015;
 pub const REACH_Z_M: f64 = 0.025;
 /// Range of the pressing force (N).
 pub const PRESS_RANGE_N: (f64, f64) = (0.0, 5.0);
+/// Range of the twisting torque about z (N m): +/-0.1 turns a 2 N m/rad yaw
+/// stiffness by 0.05 rad (2.9 deg).
+pub const TWIST_RANGE_N_M: (f64, f64) = (-0.1, 0.1);
 /// Pressing force change per wheel line with Ctrl or Shift (N).
 const PRESS_PER_LINE_N: f64 = 0.1;
 /// Orbit per point of mouse motion (rad).
@@ -42,6 +45,8 @@ pub struct Interaction {
     pub target_m: Option<[f64; 3]>,
     /// Pressing force (N, 0..5).
     pub press_n: f64,
+    /// Twisting torque about z (N m, within [`TWIST_RANGE_N_M`]).
+    pub twist_n_m: f64,
     /// Drop the target (back to the scenario's) when the drag ends.
     pub release_on_mouse_up: bool,
     left: Option<LeftDrag>,
@@ -52,6 +57,7 @@ impl Default for Interaction {
         Self {
             target_m: None,
             press_n: 0.0,
+            twist_n_m: 0.0,
             release_on_mouse_up: false,
             left: None,
         }
@@ -83,6 +89,15 @@ pub fn world_to_hand_clamped(p: Vec3, standard_height_m: f32) -> [f64; 3] {
             0.0
         }
     })
+}
+
+/// Clamps a twisting torque to [`TWIST_RANGE_N_M`] (non-finite becomes 0).
+pub fn clamp_twist(n_m: f64) -> f64 {
+    if n_m.is_finite() {
+        n_m.clamp(TWIST_RANGE_N_M.0, TWIST_RANGE_N_M.1)
+    } else {
+        0.0
+    }
 }
 
 /// Clamps a pressing force to [`PRESS_RANGE_N`] (non-finite becomes 0).

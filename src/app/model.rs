@@ -179,6 +179,7 @@ impl Model {
         OperatorInput {
             target_m: self.interaction.target_m,
             press_n: self.interaction.press_n,
+            twist_n_m: self.interaction.twist_n_m,
         }
     }
 

@@ -200,7 +200,14 @@ fn readouts_panel(ui: &mut Ui, model: &mut Model, s: &Snapshot) {
             );
             ui.label("error");
             ui.end_row();
-            let names = ["F_x (N)", "F_y (N)", "F_z (N)", "T_x (N m)", "T_y (N m)", "T_z (N m)"];
+            let names = [
+                "F_x (N)",
+                "F_y (N)",
+                "F_z (N)",
+                "T_x (N m)",
+                "T_y (N m)",
+                "T_z (N m)",
+            ];
             for (k, name) in names.into_iter().enumerate() {
                 let (t, e) = if k < 3 {
                     (s.force_true_n[k], s.force_est_n[k])
@@ -208,10 +215,12 @@ fn readouts_panel(ui: &mut Ui, model: &mut Model, s: &Snapshot) {
                     (s.torque_true_n_m[k - 3], s.torque_est_n_m[k - 3])
                 };
                 let (t, e) = (f64::from(t), f64::from(e));
+                // Torques are a hundredth of the forces: one more decimal.
+                let d = if k < 3 { 3 } else { 4 };
                 ui.label(name);
-                ui.monospace(fmt(t, 3));
-                ui.monospace(fmt(e, 3));
-                ui.monospace(fmt(e - t, 3));
+                ui.monospace(fmt(t, d));
+                ui.monospace(fmt(e, d));
+                ui.monospace(fmt(e - t, d));
                 ui.end_row();
             }
         });
@@ -265,6 +274,18 @@ fn readouts_panel(ui: &mut Ui, model: &mut Model, s: &Snapshot) {
         .changed()
     {
         model.interaction.press_n = super::interaction::clamp_press(press);
+    }
+    let mut twist = model.interaction.twist_n_m;
+    let range = super::interaction::TWIST_RANGE_N_M;
+    let slider = egui::Slider::new(&mut twist, range.0..=range.1)
+        .text("twist T_z (N m)")
+        .max_decimals(3);
+    if ui
+        .add(slider)
+        .on_hover_text("a torque about z at the fingertip: the platform yaws by T_z / K_psi")
+        .changed()
+    {
+        model.interaction.twist_n_m = super::interaction::clamp_twist(twist);
     }
     ui.horizontal(|ui| {
         if ui.button("Centre target").clicked() {

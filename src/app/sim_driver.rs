@@ -32,6 +32,9 @@ pub struct OperatorInput {
     pub target_m: Option<[f64; 3]>,
     /// Pressing force (N, positive pushes down).
     pub press_n: f64,
+    /// Twisting torque about the hand's z axis (N m, positive turns
+    /// counter-clockwise seen from above).
+    pub twist_n_m: f64,
 }
 
 /// Rates measured over the last window.
@@ -136,6 +139,8 @@ impl SimDriver {
             0.0
         };
         op.extra_force_n = [0.0, 0.0, -press].into();
+        let twist = super::interaction::clamp_twist(input.twist_n_m);
+        op.extra_torque_n_m = [0.0, 0.0, twist].into();
     }
 
     /// Advances by `frame_dt_s` of real time. `deterministic` drops the wall-clock
@@ -289,6 +294,7 @@ mod tests {
                 d.apply_input(&OperatorInput {
                     target_m: Some([0.008 * a.cos(), 0.008 * a.sin(), 0.0]),
                     press_n: 2.0,
+                    twist_n_m: 0.01 * a.sin(),
                 });
                 d.advance(1.0 / 60.0, true);
             }

@@ -206,13 +206,23 @@ fn print_summary(
     let too_small = "no sample with a model displacement large enough to tell";
     println!(
         "compliance          {} magnitude, {} direction (translation vs K^-1 f, {} samples)",
-        num(100.0 * m.compliance_magnitude_rms_rel_error, 2, " %", too_small),
+        num(
+            100.0 * m.compliance_magnitude_rms_rel_error,
+            2,
+            " %",
+            too_small
+        ),
         num(m.compliance_direction_rms_deg, 2, " deg", too_small),
         m.compliance_samples
     );
     println!(
         "rotation            {} magnitude, {} direction (rotation vs K^-1 f, {} samples)",
-        num(100.0 * m.rotation_magnitude_rms_rel_error, 2, " %", too_small),
+        num(
+            100.0 * m.rotation_magnitude_rms_rel_error,
+            2,
+            " %",
+            too_small
+        ),
         num(m.rotation_direction_rms_deg, 2, " deg", too_small),
         m.rotation_samples
     );

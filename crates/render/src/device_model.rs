@@ -32,6 +32,14 @@ pub const FINGER_RADIUS_M: f32 = 0.0065;
 pub const FINGER_OPACITY: f32 = 0.25;
 /// Radius (m) of the contact marker's dark ring on the relief.
 pub const CONTACT_RING_RADIUS_M: f32 = 0.0011;
+/// Largest semi-axis of the compliance ellipsoid (m): it shows the shape
+/// and orientation of `K^-1`, scaled to stay readable next to the fingertip.
+pub const ELLIPSOID_MAX_SEMI_AXIS_M: f32 = 0.009;
+/// Smallest semi-axis drawn (m), so a very stiff direction stays visible.
+const ELLIPSOID_MIN_SEMI_AXIS_M: f32 = 0.0006;
+/// Compliance ellipsoid colour (sRGB hex) and opacity.
+pub const ELLIPSOID_COLOUR: u32 = 0x6fe0c0;
+const ELLIPSOID_OPACITY: f32 = 0.28;
 /// How far above the relief the operator's target hovers (m).
 const TARGET_HOVER_M: f32 = 0.004;
 /// How far above the relief the trail's tube runs (m).
@@ -438,6 +446,23 @@ pub fn build(snapshot: &Snapshot, camera: &OrbitCamera) -> Vec<Part> {
         );
     }
 
+    // A coupled K: the compliance ellipsoid around the contact point, its
+    // axes the principal directions of K^-1, their lengths in proportion to
+    // the compliance along each (the longest ELLIPSOID_MAX_SEMI_AXIS_M).
+    // A push moves the fingertip towards the long axes, off its direction.
+    if s.compliance_is_coupled()
+        && finite(contact)
+        && let Some(m) = compliance_ellipsoid(s, contact)
+    {
+        p.add(
+            Shape::Sphere,
+            Some(m),
+            srgb_hex(ELLIPSOID_COLOUR, ELLIPSOID_OPACITY),
+            Material::MATTE,
+            true,
+        );
+    }
+
     // Fingertip: a translucent capsule resting on the contact point, coming
     // from the side the relief faces, tilted as a finger from the operator's
     // side.
@@ -465,6 +490,32 @@ pub fn build(snapshot: &Snapshot, camera: &OrbitCamera) -> Vec<Part> {
         );
     }
     p.list
+}
+
+/// `world_from_model` of the unit sphere stretched into the compliance
+/// ellipsoid of `s` at `centre` (hand axes are world axes; see
+/// [`Snapshot::hand_to_world`]).
+pub fn compliance_ellipsoid(s: &Snapshot, centre: Vec3) -> Option<Mat4> {
+    let axes = s.compliance_axes()?;
+    let largest = axes[0].1;
+    if !(largest.is_finite() && largest > 0.0) {
+        return None;
+    }
+    let scale = ELLIPSOID_MAX_SEMI_AXIS_M / largest;
+    let mut cols = axes.map(|(dir, c)| v3(dir) * (c * scale).max(ELLIPSOID_MIN_SEMI_AXIS_M));
+    // Right-handed, so the sphere's triangles keep their winding.
+    if cols[0].cross(cols[1]).dot(cols[2]) < 0.0 {
+        cols[2] = -cols[2];
+    }
+    // Columns: each principal direction times its semi-axis (a rotation
+    // times a scale; the eigenvectors are orthonormal).
+    let m = Mat4::from_cols(
+        cols[0].extend(0.0),
+        cols[1].extend(0.0),
+        cols[2].extend(0.0),
+        centre.extend(1.0),
+    );
+    m.is_finite().then_some(m)
 }
 
 #[cfg(test)]
@@ -649,6 +700,49 @@ mod tests {
                 "{p} {d}"
             );
         }
+    }
+
+    #[test]
+    fn a_coupled_k_draws_its_compliance_ellipsoid_along_its_principal_axes() {
+        let ellipsoids = |name: &str| -> Vec<Part> {
+            let mut sim = compliance_sim::Simulation::new(
+                compliance_sim::Scenario::load(name).expect("built-in"),
+            );
+            sim.run_until(3.0);
+            let s = sim.snapshot();
+            build(&s, &OrbitCamera::default())
+                .into_iter()
+                .filter(|p| {
+                    p.shape == Shape::Sphere
+                        && p.translucent
+                        && p.instance.colour[..3] == srgb_hex(ELLIPSOID_COLOUR, 1.0)[..3]
+                })
+                .collect()
+        };
+        assert!(ellipsoids("fig7").is_empty(), "fig7's K is diagonal");
+        let e = ellipsoids("fig7-rotated");
+        assert_eq!(e.len(), 1);
+        let m = Mat4::from_cols_array_2d(&e[0].instance.world_from_model);
+        // fig7-rotated: principal compliances 10, 10, 2 mm/N; the stiff axis
+        // is z rotated 30 deg about y, (sin 30, 0, cos 30).
+        let stiff = Vec3::new(0.5, 0.0, 3f32.sqrt() / 2.0);
+        let cols = [
+            m.x_axis.truncate(),
+            m.y_axis.truncate(),
+            m.z_axis.truncate(),
+        ];
+        let shortest = cols
+            .iter()
+            .min_by(|a, b| a.length().total_cmp(&b.length()))
+            .unwrap();
+        assert!(
+            shortest.normalize().dot(stiff).abs() > 0.9999,
+            "{shortest} vs {stiff}"
+        );
+        assert!((shortest.length() - ELLIPSOID_MAX_SEMI_AXIS_M * 0.2).abs() < 1e-5);
+        let longest = cols.iter().map(|c| c.length()).fold(0.0, f32::max);
+        assert!((longest - ELLIPSOID_MAX_SEMI_AXIS_M).abs() < 1e-6);
+        assert!(m.determinant() > 0.0, "right-handed");
     }
 
     #[test]

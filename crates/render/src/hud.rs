@@ -58,7 +58,21 @@ fn vector(f: [f32; 3]) -> String {
     format!("({}, {}, {})", c(f[0]), c(f[1]), c(f[2]))
 }
 
-/// The lines of the status block with their sRGB colours.
+fn torque(t: [f32; 3]) -> String {
+    let c = |v: f32| {
+        if v.is_finite() {
+            format!("{:.3}", if v.abs() < 0.0005 { 0.0 } else { v })
+        } else {
+            "-".into()
+        }
+    };
+    format!("({}, {}, {})", c(t[0]), c(t[1]), c(t[2]))
+}
+
+/// The lines of the status block with their sRGB colours: time and model
+/// stiffness, then the true and estimated force with the realised stiffness,
+/// then (where the fingertip twists or a rotation is displayed) the true and
+/// estimated torque.
 pub fn status_lines(s: &Snapshot) -> Vec<(String, u32)> {
     let axis = s.field.axis;
     let k = |v: f32| {
@@ -68,7 +82,7 @@ pub fn status_lines(s: &Snapshot) -> Vec<(String, u32)> {
             "-".into()
         }
     };
-    vec![
+    let mut lines = vec![
         (
             format!(
                 "t = {:.2} s    K_{} model {} {}",
@@ -95,7 +109,19 @@ pub fn status_lines(s: &Snapshot) -> Vec<(String, u32)> {
             ),
             FORCE_EST_COLOUR,
         ),
-    ]
+    ];
+    let twisted = s.torque_true_n_m.iter().any(|t| t.abs() > 1e-6);
+    if twisted || !axis.is_translation() {
+        lines.push((
+            format!("T true {} N m", torque(s.torque_true_n_m)),
+            FORCE_TRUE_COLOUR,
+        ));
+        lines.push((
+            format!("T est  {} N m", torque(s.torque_est_n_m)),
+            FORCE_EST_COLOUR,
+        ));
+    }
+    lines
 }
 
 /// Where the status block (time, forces, stiffness) lies on a frame

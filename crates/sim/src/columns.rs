@@ -126,7 +126,14 @@ mod tests {
         assert_eq!(COLUMNS[15], "k_realized_est_n_per_mm");
         assert_eq!(
             &COLUMNS[16..22],
-            &["tx_true_n_m", "ty_true_n_m", "tz_true_n_m", "tx_est_n_m", "ty_est_n_m", "tz_est_n_m"]
+            &[
+                "tx_true_n_m",
+                "ty_true_n_m",
+                "tz_true_n_m",
+                "tx_est_n_m",
+                "ty_est_n_m",
+                "tz_est_n_m"
+            ]
         );
     }
 

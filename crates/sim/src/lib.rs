@@ -22,6 +22,7 @@ pub mod operator;
 pub mod perception;
 pub mod plant;
 pub mod pneumatics;
+pub mod principal;
 pub mod scenario;
 pub mod sensors;
 pub mod simulation;

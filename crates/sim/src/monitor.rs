@@ -22,6 +22,9 @@ pub const WINDOW_S: f64 = 5.0;
 /// The hand moving less than this (m) over the whole run, while it is
 /// pressed or dragged, means the plant is frozen.
 pub const FROZEN_M: f64 = 1e-6;
+/// The hand turning less than this (rad) over the whole run, while it is
+/// twisted and moves less than [`FROZEN_M`], means the plant is frozen.
+pub const FROZEN_RAD: f64 = 1e-5;
 
 /// What went wrong.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize)]
@@ -82,8 +85,8 @@ pub struct RunMonitor {
     pressure_since: Option<f64>,
     speeds_sq: std::collections::VecDeque<f64>,
     speeds_sum: f64,
-    pose_min: [f64; 3],
-    pose_max: [f64; 3],
+    pose_min: [f64; 6],
+    pose_max: [f64; 6],
     seen: bool,
     driven_since: Option<f64>,
 }
@@ -175,10 +178,11 @@ impl RunMonitor {
         // Frozen: track the pose's extent while the operator drives it.
         let params = &sim.scenario.operator;
         let driven = params.press_force_n.norm() > 1e-3
+            || params.press_torque_n_m.norm() > 1e-4
             || params.motion.reach_m().is_some_and(|r| r.norm() > 0.0);
         if driven {
             self.driven_since.get_or_insert(t);
-            for k in 0..3 {
+            for k in 0..6 {
                 if !self.seen {
                     self.pose_min[k] = pose[k];
                     self.pose_max[k] = pose[k];
@@ -193,10 +197,11 @@ impl RunMonitor {
     /// Ends the run: adds the checks that need all of it (a frozen plant).
     pub fn finish(&mut self) {
         if self.seen {
-            let moved = (0..3)
-                .map(|k| self.pose_max[k] - self.pose_min[k])
-                .fold(0.0, f64::max);
-            if moved < FROZEN_M {
+            let range = |ks: std::ops::Range<usize>| {
+                ks.map(|k| self.pose_max[k] - self.pose_min[k])
+                    .fold(0.0, f64::max)
+            };
+            if range(0..3) < FROZEN_M && range(3..6) < FROZEN_RAD {
                 let since = self.driven_since.unwrap_or(0.0);
                 self.report(ProblemKind::Frozen, since);
             }

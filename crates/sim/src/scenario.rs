@@ -102,7 +102,10 @@ pub const BUILT_INS: &[(&str, &str)] = &[
         "fig7-rotated",
         include_str!("../../../assets/scenarios/fig7-rotated.toml"),
     ),
-    ("twist", include_str!("../../../assets/scenarios/twist.toml")),
+    (
+        "twist",
+        include_str!("../../../assets/scenarios/twist.toml"),
+    ),
 ];
 
 /// A scenario could not be loaded.

@@ -165,6 +165,27 @@ pub struct Snapshot {
 }
 
 impl Snapshot {
+    /// The principal axes of [`Self::compliance_m_per_n`]: three unit
+    /// directions (hand axes) with the compliance along each (m/N), the
+    /// most compliant first; `None` when the matrix is not finite.
+    pub fn compliance_axes(&self) -> Option<[([f32; 3], f32); 3]> {
+        let c = nalgebra::Matrix3::from_fn(|r, k| f64::from(self.compliance_m_per_n[r][k]));
+        if !c.iter().all(|v| v.is_finite()) {
+            return None;
+        }
+        // Symmetric in theory; symmetrised against rounding.
+        let e = nalgebra::SymmetricEigen::new((c + c.transpose()) * 0.5);
+        let mut order = [0usize, 1, 2];
+        order.sort_by(|a, b| e.eigenvalues[*b].total_cmp(&e.eigenvalues[*a]));
+        Some(order.map(|i| {
+            let v = e.eigenvectors.column(i);
+            (
+                [v[0] as f32, v[1] as f32, v[2] as f32],
+                e.eigenvalues[i] as f32,
+            )
+        }))
+    }
+
     /// Whether the displayed compliance couples the translation axes (an
     /// off-diagonal entry above 0.1 % of the largest diagonal one): a force
     /// then moves the fingertip off its own direction.

@@ -125,7 +125,13 @@ fn streamed_runs_measure_what_kept_runs_do_and_thin_only_the_figure() {
     })
     .expect("no sink error");
     assert_eq!(streamed_rows, kept.samples.len());
-    assert_eq!(streamed.metrics, kept.metrics, "same bits either way");
+    // Compared as text: a figure with no sample to take it over is NaN
+    // (fig7 never rotates the platform by 1 mrad), and NaN != NaN.
+    assert_eq!(
+        format!("{:?}", streamed.metrics),
+        format!("{:?}", kept.metrics),
+        "same bits either way"
+    );
     assert_eq!(streamed.problems, kept.problems);
     assert!(streamed.plot.samples.len() <= MAX_PLOT_SAMPLES);
     assert_eq!(streamed.plot.samples.len(), kept.samples.len().div_ceil(2));

@@ -154,8 +154,8 @@ fn a_torque_rotates_the_platform_by_tau_over_k() {
         // (measured for theta, K 5, 0.15 N m: -3.0 % at 12 bits, +0.03 % at
         // 16 bits, +5.2 % at 10 bits).
         let g = &sim.scenario.geometry;
-        let step_rad = g.stroke_m / f64::from(1u32 << sim.scenario.sensors.adc_bits)
-            / g.platform_radius_m;
+        let step_rad =
+            g.stroke_m / f64::from(1u32 << sim.scenario.sensors.adc_bits) / g.platform_radius_m;
         let tol = 0.03 * expected.abs() + step_rad;
         assert!(
             (got - expected).abs() < tol,
@@ -164,7 +164,12 @@ fn a_torque_rotates_the_platform_by_tau_over_k() {
             100.0 * rel,
             got - expected
         );
-        assert!(cross < 0.05, "{}: cross rotation {:.2} %", axis.name(), 100.0 * cross);
+        assert!(
+            cross < 0.05,
+            "{}: cross rotation {:.2} %",
+            axis.name(),
+            100.0 * cross
+        );
         worst = (worst.0.max(rel.abs()), worst.1.max(cross));
     }
     eprintln!(
@@ -231,4 +236,3 @@ fn fig7_rotated_and_twist_display_their_compliance() {
         assert!(m.stiffness_rms_rel_error < max_mag, "{name}");
     }
 }
-
