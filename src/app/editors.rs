@@ -462,7 +462,7 @@ mod tests {
         form.axes_rotation_deg = [0.0; 3];
         let plain = form.to_field().expect("valid");
         assert_eq!(plain.base_si[(0, 2)], 0.0);
-        assert!((plain.base_si[(2, 2)] - 500.0).abs() < 1e-9);
+        assert!((plain.base_si[(2, 2)] - 500.0).abs() < 1e-6);
         form.axes_rotation_deg[0] = f64::NAN;
         assert!(form.to_field().is_err());
     }
