@@ -195,9 +195,14 @@ fn print_summary(
         num(100.0 * m.stiffness_est_rms_rel_error, 2, " %", undefined)
     );
     println!(
-        "force estimate RMS  {} (|f_est - f_true|), {} along {axis}",
+        "force estimate RMS  {} (|f_est - f_true|), {} {} {axis}",
         num(m.force_rms_error_n, 4, " N", non_finite),
-        num(m.force_axis_rms_error_n, 4, w_unit, non_finite)
+        num(m.force_axis_rms_error_n, 4, w_unit, non_finite),
+        if scenario.displayed_axis.is_translation() {
+            "along"
+        } else {
+            "about"
+        }
     );
     println!(
         "torque estimate RMS {} (|tau_est - tau_true|)",
@@ -215,17 +220,21 @@ fn print_summary(
         num(m.compliance_direction_rms_deg, 2, " deg", too_small),
         m.compliance_samples
     );
-    println!(
-        "rotation            {} magnitude, {} direction (rotation vs K^-1 f, {} samples)",
-        num(
-            100.0 * m.rotation_magnitude_rms_rel_error,
-            2,
-            " %",
-            too_small
-        ),
-        num(m.rotation_direction_rms_deg, 2, " deg", too_small),
-        m.rotation_samples
-    );
+    if m.rotation_samples == 0 {
+        println!("rotation            - (the model never turns the platform by 1 mrad)");
+    } else {
+        println!(
+            "rotation            {} magnitude, {} direction (rotation vs K^-1 f, {} samples)",
+            num(
+                100.0 * m.rotation_magnitude_rms_rel_error,
+                2,
+                " %",
+                too_small
+            ),
+            num(m.rotation_direction_rms_deg, 2, " deg", too_small),
+            m.rotation_samples
+        );
+    }
     let (lo, hi) = scenario.field.felt_range(scenario.displayed_axis);
     let levels = compliance_sim::perception::distinguishable_levels(
         lo,

@@ -85,7 +85,10 @@ fn draw(root: &Area, run: &Run) -> Result<(), Box<dyn std::error::Error>> {
     chart
         .configure_mesh()
         .x_desc("time [s]")
-        .y_desc(format!("f_{an} [{unit}]"))
+        .y_desc(format!(
+            "{}_{an} [{unit}]",
+            if axis.is_translation() { "f" } else { "t" }
+        ))
         .label_style(("sans-serif", 12))
         .draw()?;
     chart
@@ -109,11 +112,21 @@ fn draw(root: &Area, run: &Run) -> Result<(), Box<dyn std::error::Error>> {
         .label_font(("sans-serif", 12))
         .draw()?;
 
-    // (c) displacements.
+    // (c) displacements, and where a rotation is the subject (displayed,
+    // or the fingertip twists) the rotations (mrad) that reach 1 mrad.
+    let twisted = s.operator.press_torque_n_m.norm() > 0.0;
+    let turned: Vec<usize> = (3..6)
+        .filter(|k| {
+            (twisted || !axis.is_translation()) && samples.iter().any(|x| x.pose[*k].abs() > 1e-3)
+        })
+        .collect();
+    let shown = |x: &compliance_sim::Sample, k: usize| x.pose[k] * 1e3;
     let (d_lo, d_hi) = range(
-        samples
-            .iter()
-            .flat_map(|x| [x.pose[0] * 1e3, x.pose[1] * 1e3, x.pose[2] * 1e3]),
+        samples.iter().flat_map(|x| {
+            (0..3)
+                .chain(turned.iter().copied())
+                .map(move |k| shown(x, k))
+        }),
         0.05,
     );
     let mut chart = ChartBuilder::on(&panels[1])
@@ -125,22 +138,38 @@ fn draw(root: &Area, run: &Run) -> Result<(), Box<dyn std::error::Error>> {
     chart
         .configure_mesh()
         .x_desc("time [s]")
-        .y_desc("displacement [mm]")
+        .y_desc(if turned.is_empty() {
+            "displacement [mm]"
+        } else {
+            "displacement [mm], rotation [mrad]"
+        })
         .label_style(("sans-serif", 12))
         .draw()?;
-    let colours = [BLUE, RGBColor(0, 150, 60), MAGENTA];
-    for (k, name) in ["x", "y", "z"].iter().enumerate() {
-        let moved = samples.iter().any(|x| x.pose[k].abs() > 1e-4);
+    let colours = [
+        BLUE,
+        RGBColor(0, 150, 60),
+        MAGENTA,
+        RGBColor(230, 120, 0),
+        RGBColor(120, 60, 200),
+        RGBColor(200, 30, 30),
+    ];
+    let names = ["x", "y", "z", "phi (mrad)", "theta (mrad)", "psi (mrad)"];
+    for k in 0..6 {
+        let moved = if k < 3 {
+            samples.iter().any(|x| x.pose[k].abs() > 1e-4)
+        } else {
+            turned.contains(&k)
+        };
         if !moved {
             continue;
         }
         let c: RGBAColor = colours[k].to_rgba();
         chart
             .draw_series(LineSeries::new(
-                samples.iter().map(|x| (x.t_s, x.pose[k] * 1e3)),
+                samples.iter().map(|x| (x.t_s, shown(x, k))),
                 c.stroke_width(2),
             ))?
-            .label(*name)
+            .label(names[k])
             .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], c.stroke_width(2)));
     }
     chart
@@ -175,7 +204,14 @@ fn draw(root: &Area, run: &Run) -> Result<(), Box<dyn std::error::Error>> {
     chart
         .configure_mesh()
         .x_desc("time [s]")
-        .y_desc(format!("K_{an} [N/mm]"))
+        .y_desc(format!(
+            "K_{an} [{}]",
+            if axis.is_translation() {
+                "N/mm"
+            } else {
+                "N m/rad"
+            }
+        ))
         .label_style(("sans-serif", 12))
         .draw()?;
     let band = RGBColor(200, 200, 200).mix(0.5);
