@@ -276,7 +276,6 @@ impl StiffnessField {
 fn felt(k: &Matrix6<f64>, axis: Axis) -> f64 {
     let i = axis.index();
     let c = k
-        .clone()
         .cholesky()
         .map(|ch| ch.inverse())
         .or_else(|| k.try_inverse());
