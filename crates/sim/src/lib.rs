@@ -23,6 +23,7 @@ pub mod perception;
 pub mod plant;
 pub mod plant_family;
 pub mod pneumatics;
+pub mod principal;
 pub mod replay;
 pub mod scenario;
 pub mod sensors;
