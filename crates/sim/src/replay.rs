@@ -133,7 +133,7 @@ impl LoggedRun {
                 Err(e) => return Err(bad(line, format!("not a readable CSV row ({e})"))),
             }
             let line = record.position().map_or(line, |p| p.line());
-            let sample = parse_row(&record).map_err(|reason| bad(line, reason))?;
+            let sample = parse_row(&header, &record).map_err(|reason| bad(line, reason))?;
             if !(sample.t_s > last_t) {
                 return Err(bad(
                     line,
@@ -188,9 +188,15 @@ impl LoggedRun {
     }
 }
 
-/// Checks that the header starts with [`COLUMNS`] in order.
+/// Columns a run CSV must start with, in order: the 16 every version of the
+/// program wrote. Columns appended later (the torques) are read by name
+/// where the file has them.
+const REQUIRED_COLUMNS: usize = 16;
+
+/// Checks that the header starts with the first [`REQUIRED_COLUMNS`] of
+/// [`COLUMNS`] in order.
 fn check_header(header: &csv::StringRecord) -> Result<(), String> {
-    for (k, want) in COLUMNS.iter().enumerate() {
+    for (k, want) in COLUMNS.iter().take(REQUIRED_COLUMNS).enumerate() {
         match header.get(k) {
             Some(got) if got.trim() == *want => {}
             Some(got) => {
@@ -205,8 +211,8 @@ fn check_header(header: &csv::StringRecord) -> Result<(), String> {
                 return Err(format!(
                     "not a compliance-display run CSV: {} columns, expected at least {} ({})",
                     header.len(),
-                    COLUMNS.len(),
-                    COLUMNS.join(",")
+                    REQUIRED_COLUMNS,
+                    COLUMNS[..REQUIRED_COLUMNS].join(",")
                 ));
             }
         }
@@ -215,19 +221,17 @@ fn check_header(header: &csv::StringRecord) -> Result<(), String> {
 }
 
 /// One row's sample, its values read by column name.
-fn parse_row(record: &csv::StringRecord) -> Result<Sample, String> {
-    if record.len() < COLUMNS.len() {
+fn parse_row(header: &csv::StringRecord, record: &csv::StringRecord) -> Result<Sample, String> {
+    if record.len() < header.len() {
         return Err(format!(
-            "{} values, expected at least {} (truncated?)",
+            "{} values, expected {} (truncated?)",
             record.len(),
-            COLUMNS.len()
+            header.len()
         ));
     }
+    let position = |name: &str| header.iter().position(|c| c.trim() == name);
     let get = |name: &str| -> Result<f64, String> {
-        let k = COLUMNS
-            .iter()
-            .position(|c| *c == name)
-            .ok_or_else(|| format!("no column {name}"))?;
+        let k = position(name).ok_or_else(|| format!("no column {name}"))?;
         let text = record.get(k).unwrap_or("").trim();
         let v: f64 = text
             .parse()
@@ -239,6 +243,16 @@ fn parse_row(record: &csv::StringRecord) -> Result<Sample, String> {
         Ok(v)
     };
     let mm = |name: &str| get(name).map(|v| v * 1e-3);
+    // Torques: zero in a CSV written before they were logged.
+    let optional = |names: [&str; 3]| -> Result<[f64; 3], String> {
+        let mut out = [0.0; 3];
+        for (o, name) in out.iter_mut().zip(names) {
+            if position(name).is_some() {
+                *o = get(name)?;
+            }
+        }
+        Ok(out)
+    };
     Ok(Sample {
         t_s: get("t_s")?,
         pose: [
@@ -254,6 +268,8 @@ fn parse_row(record: &csv::StringRecord) -> Result<Sample, String> {
         k_model_n_per_mm: get("k_model_n_per_mm")?,
         k_realized_true_n_per_mm: get("k_realized_true_n_per_mm")?,
         k_realized_est_n_per_mm: get("k_realized_est_n_per_mm")?,
+        torque_true_n_m: optional(["tx_true_n_m", "ty_true_n_m", "tz_true_n_m"])?,
+        torque_est_n_m: optional(["tx_est_n_m", "ty_est_n_m", "tz_est_n_m"])?,
     })
 }
 

@@ -384,13 +384,7 @@ impl Simulation {
     /// (coupled through the rotations where `K` couples them). Zeros where K
     /// cannot be inverted.
     pub fn translational_compliance_m_per_n(&self) -> [[f32; 3]; 3] {
-        let k = self.field.matrix_at(&self.pose_true);
-        let c = k
-            .cholesky()
-            .map(|ch| ch.inverse())
-            .or_else(|| k.try_inverse())
-            .unwrap_or_else(nalgebra::Matrix6::zeros);
-        std::array::from_fn(|r| std::array::from_fn(|col| c[(r, col)] as f32))
+        translational_compliance_m_per_n(&self.field, &self.pose_true)
     }
 
     /// The sample row of the current state.
@@ -640,4 +634,16 @@ pub fn target_world_m(geometry: &Geometry, operator: &Operator, t_s: f64) -> Opt
 /// The 0.5 mm bucket of an out-of-plane offset (m) the field grid is cached by.
 pub fn grid_offset_bucket(offset_m: f64) -> i64 {
     (offset_m * 2000.0).round() as i64
+}
+
+/// The translational block of `field`'s `K(h)^-1` at pose `h`, row by row
+/// (m/N); zeros where K cannot be inverted.
+pub fn translational_compliance_m_per_n(field: &StiffnessField, h: &Hand) -> [[f32; 3]; 3] {
+    let k = field.matrix_at(h);
+    let c = k
+        .cholesky()
+        .map(|ch| ch.inverse())
+        .or_else(|| k.try_inverse())
+        .unwrap_or_else(nalgebra::Matrix6::zeros);
+    std::array::from_fn(|r| std::array::from_fn(|col| c[(r, col)] as f32))
 }

@@ -39,6 +39,7 @@ pub const DEFAULT_CAPACITY_TICKS: usize = 400_000;
 #[derive(Debug, Clone)]
 struct Frame {
     geometry: Geometry,
+    field: crate::field::StiffnessField,
     valve_limit_v: f32,
     period_s: f64,
 }
@@ -71,6 +72,7 @@ impl Timeline {
             truncated: false,
             frame: Frame {
                 geometry: sim.geometry.clone(),
+                field: sim.field().clone(),
                 valve_limit_v: sim.plant.valve_limit_v as f32,
                 period_s: sim.sample_period_s(),
             },
@@ -289,6 +291,12 @@ impl Timeline {
             valve_limit_v: self.frame.valve_limit_v,
             force_true_n: s.force_true_n.map(|v| v as f32),
             force_est_n: s.force_est_n.map(|v| v as f32),
+            torque_true_n_m: s.torque_true_n_m.map(|v| v as f32),
+            torque_est_n_m: s.torque_est_n_m.map(|v| v as f32),
+            compliance_m_per_n: crate::simulation::translational_compliance_m_per_n(
+                &self.frame.field,
+                &h,
+            ),
             fingertip_world_m: to32(c),
             target_world_m: x.target_world_m,
             stiffness_model: s.k_model_n_per_mm as f32,
