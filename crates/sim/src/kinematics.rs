@@ -515,6 +515,50 @@ mod tests {
     }
 
     #[test]
+    fn stroke_ends_are_inside_and_beyond_them_is_reported() {
+        let g = geometry();
+        let at = |d: f64| {
+            let mut l = Links::zeros();
+            l[2] = d;
+            g.check_stroke(&l)
+        };
+        assert!(at(g.stroke_min_m).is_ok() && at(g.stroke_max_m).is_ok());
+        for (d, want_mm) in [
+            (g.stroke_min_m - 1e-6, -25.001),
+            (g.stroke_max_m + 1e-6, 25.001),
+        ] {
+            match at(d) {
+                Err(KinematicsError::OutOfStroke {
+                    leg,
+                    displacement_mm,
+                    min_mm,
+                    max_mm,
+                }) => {
+                    assert_eq!(leg, 2);
+                    assert!(
+                        (displacement_mm - want_mm).abs() < 1e-9,
+                        "{displacement_mm}"
+                    );
+                    assert!((min_mm + 25.0).abs() < 1e-9 && (max_mm - 25.0).abs() < 1e-9);
+                }
+                other => panic!("{d}: {other:?}"),
+            }
+        }
+    }
+
+    #[test]
+    fn link_velocity_is_the_jacobian_times_the_hand_velocity() {
+        let g = geometry();
+        let h = Hand::new(0.002, -0.001, 0.003, 0.02, -0.01, 0.03);
+        let h_dot = Hand::new(0.01, 0.02, -0.03, 0.1, 0.2, -0.1);
+        let dt = 1e-7;
+        let fd = (g.inverse_unchecked(&(h + h_dot * dt)) - g.inverse_unchecked(&h)) / dt;
+        let v = g.link_velocity(&h, &h_dot);
+        assert!((v - fd).amax() < 1e-6 * fd.amax(), "{v} vs {fd}");
+        assert!(v.amax() > 1e-3);
+    }
+
+    #[test]
     fn singular_jacobian_is_reported() {
         let a = Matrix6::<f64>::zeros();
         assert!(matches!(

@@ -89,3 +89,50 @@ fn one_volt_with_the_rods_held_gives_k_p() {
         half.p1_pa[0]
     );
 }
+
+/// A non-finite substep (here a NaN wrench from the operator side) is
+/// discarded and counted; the state stays finite and at rest.
+#[test]
+fn a_non_finite_substep_never_enters_the_state() {
+    let scenario = Scenario::load("fig7").unwrap();
+    let geometry = Simulation::new(scenario.clone()).geometry.clone();
+    let mut state = PlantState::rest();
+    let nan_push = |_: f64, _: &Hand, _: &Hand| Hand::from_element(f64::NAN);
+    let report = step(
+        &geometry,
+        &scenario.plant,
+        &PlatformInertia::default(),
+        &mut state,
+        &Links::zeros(),
+        1.0,
+        0.0,
+        0.01,
+        10,
+        &nan_push,
+    );
+    assert_eq!(report.numerical_resets, 10);
+    let all = state
+        .pose
+        .iter()
+        .chain(state.velocity.iter())
+        .chain(state.p1_pa.iter())
+        .chain(state.p2_pa.iter());
+    assert!(all.clone().all(|v| v.is_finite()), "{state:?}");
+    assert!(state.velocity.iter().all(|v| *v == 0.0));
+    // A healthy step counts none.
+    let no_push = |_: f64, _: &Hand, _: &Hand| Hand::zeros();
+    let mut state = PlantState::rest();
+    let report = step(
+        &geometry,
+        &scenario.plant,
+        &PlatformInertia::default(),
+        &mut state,
+        &Links::from_element(0.5),
+        1.0,
+        0.0,
+        0.01,
+        10,
+        &no_push,
+    );
+    assert_eq!(report.numerical_resets, 0);
+}
