@@ -567,15 +567,8 @@ impl Simulation {
     pub fn snapshot(&mut self) -> Snapshot {
         let h = self.pose_true;
         let g = &self.geometry;
-        let r = crate::kinematics::rotation_from_rpy(h[3], h[4], h[5]);
         let c = g.platform_centre_world(&h);
-        let mut m = [[0.0f32; 4]; 4];
-        for col in 0..3 {
-            for row in 0..3 {
-                m[col][row] = r[(row, col)] as f32;
-            }
-        }
-        m[3] = [c.x as f32, c.y as f32, c.z as f32, 1.0];
+        let m = world_from_platform(g, &h);
         let to32 = |v: Vector3<f64>| [v.x as f32, v.y as f32, v.z as f32];
         let sample = self.sample();
         let target = self.target_world_m();
@@ -646,4 +639,19 @@ pub fn translational_compliance_m_per_n(field: &StiffnessField, h: &Hand) -> [[f
         .or_else(|| k.try_inverse())
         .unwrap_or_else(nalgebra::Matrix6::zeros);
     std::array::from_fn(|r| std::array::from_fn(|col| c[(r, col)] as f32))
+}
+
+/// The platform frame in the world for hand pose `h`: a column-major 4x4
+/// (rotation columns, then the platform centre), as [`Snapshot`] carries it.
+pub fn world_from_platform(geometry: &Geometry, h: &Hand) -> [[f32; 4]; 4] {
+    let r = crate::kinematics::rotation_from_rpy(h[3], h[4], h[5]);
+    let c = geometry.platform_centre_world(h);
+    let mut m = [[0.0f32; 4]; 4];
+    for col in 0..3 {
+        for row in 0..3 {
+            m[col][row] = r[(row, col)] as f32;
+        }
+    }
+    m[3] = [c.x as f32, c.y as f32, c.z as f32, 1.0];
+    m
 }

@@ -262,15 +262,8 @@ impl Timeline {
         let x = self.extras.get(i)?;
         let g = &self.frame.geometry;
         let h = Hand::from_row_slice(&s.pose);
-        let r = crate::kinematics::rotation_from_rpy(h[3], h[4], h[5]);
         let c = g.platform_centre_world(&h);
-        let mut m = [[0.0f32; 4]; 4];
-        for col in 0..3 {
-            for row in 0..3 {
-                m[col][row] = r[(row, col)] as f32;
-            }
-        }
-        m[3] = [c.x as f32, c.y as f32, c.z as f32, 1.0];
+        let m = crate::simulation::world_from_platform(g, &h);
         let to32 = |v: nalgebra::Vector3<f64>| [v.x as f32, v.y as f32, v.z as f32];
         let l = g.inverse_unchecked(&h);
         let (trail_world_m, trail_stiffness_error) = self.trail(i);
