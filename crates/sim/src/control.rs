@@ -369,6 +369,44 @@ pub fn compliance_solve(k: &Matrix6<f64>, w: &Hand) -> Hand {
 mod tests {
     use super::*;
 
+    /// `set_nominal` is how an identified model reaches a running
+    /// controller: afterwards it must act exactly like one built with that
+    /// model, and differently from the old one.
+    #[test]
+    fn set_nominal_acts_like_a_controller_built_with_the_model() {
+        let design = CylinderParams::design();
+        let mut heavy = design;
+        heavy.mass_kg *= 2.0;
+        heavy.viscous_n_s_per_m *= 3.0;
+        heavy.pressure_time_constant_s *= 1.5;
+        let params = ControlParams::default();
+        let mut old = Controller::new(params, design, 12);
+        let mut switched = Controller::new(params, design, 12);
+        switched.set_nominal(heavy);
+        let mut built = Controller::new(params, heavy, 12);
+        assert_eq!(switched.gains, built.gains);
+        assert_ne!(switched.gains, old.gains);
+        let g = Geometry::new(&crate::kinematics::GeometryParams::default());
+        let field = StiffnessField::eq6(1.0);
+        let mut differs = false;
+        for k in 0..50 {
+            let d = 1e-3 * (0.1 * k as f64).sin();
+            let meas = Measurement {
+                displacement_m: Links::from_element(d),
+                p1_pa: Links::from_element(2e3 * (0.2 * k as f64).cos()),
+                p2_pa: Links::from_element(-1e3),
+            };
+            let (a, b, c) = (
+                switched.tick(&g, &field, &meas),
+                built.tick(&g, &field, &meas),
+                old.tick(&g, &field, &meas),
+            );
+            assert_eq!(a, b, "tick {k}");
+            differs |= (a - c).amax() > 1e-6;
+        }
+        assert!(differs, "the model made no difference to the commands");
+    }
+
     #[test]
     fn design_gains_match_design_md() {
         let c = ControlParams {
