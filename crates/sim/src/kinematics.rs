@@ -523,6 +523,8 @@ mod tests {
             g.check_stroke(&l)
         };
         assert!(at(g.stroke_min_m).is_ok() && at(g.stroke_max_m).is_ok());
+        // The 1e-12 m allowance for round-off, up to and including its edge.
+        assert!(at(g.stroke_min_m - 1e-12).is_ok() && at(g.stroke_max_m + 1e-12).is_ok());
         for (d, want_mm) in [
             (g.stroke_min_m - 1e-6, -25.001),
             (g.stroke_max_m + 1e-6, 25.001),
