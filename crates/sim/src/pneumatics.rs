@@ -121,69 +121,6 @@ pub struct CylinderState {
     pub p2_pa: f64,
 }
 
-/// Time derivative of the cylinder state for valve voltage `u_v`, supply-pressure
-/// scale `supply_scale` (1 = nominal supply) and link load `load_n` (f_e).
-pub fn derivative(
-    p: &CylinderParams,
-    s: &CylinderState,
-    u_v: f64,
-    supply_scale: f64,
-    load_n: f64,
-) -> CylinderState {
-    let v = s.velocity_m_per_s;
-    let drive = p.pressure_gain_pa_per_v * u_v * supply_scale;
-    let kv = p.velocity_coefficient_pa_s_per_m * v;
-    let dp1 = (-s.p1_pa + drive - kv) / p.pressure_time_constant_s;
-    let dp2 = (-s.p2_pa - drive + kv) / p.pressure_time_constant_s;
-    let f_c = p.generated_force(s.p1_pa, s.p2_pa);
-    let acc = (f_c - p.viscous_n_s_per_m * v - p.friction(v) - load_n) / p.mass_kg;
-    CylinderState {
-        displacement_m: v,
-        velocity_m_per_s: acc,
-        p1_pa: dp1,
-        p2_pa: dp2,
-    }
-}
-
-impl CylinderState {
-    /// `self + k * d`.
-    pub fn add_scaled(&self, d: &CylinderState, k: f64) -> CylinderState {
-        CylinderState {
-            displacement_m: self.displacement_m + k * d.displacement_m,
-            velocity_m_per_s: self.velocity_m_per_s + k * d.velocity_m_per_s,
-            p1_pa: self.p1_pa + k * d.p1_pa,
-            p2_pa: self.p2_pa + k * d.p2_pa,
-        }
-    }
-
-    /// Keeps the state physical: absolute pressures in `[0, supply]` and the rod
-    /// inside its stroke (an inelastic end stop). Returns true when the rod sits
-    /// on an end stop.
-    pub fn enforce_limits(
-        &mut self,
-        p: &CylinderParams,
-        supply_scale: f64,
-        stroke_min_m: f64,
-        stroke_max_m: f64,
-    ) -> bool {
-        let lo = -p.operating_pressure_pa;
-        let hi = p.supply_pressure_pa * supply_scale - p.operating_pressure_pa;
-        self.p1_pa = self.p1_pa.clamp(lo, hi.max(lo));
-        self.p2_pa = self.p2_pa.clamp(lo, hi.max(lo));
-        let mut at_stop = false;
-        if self.displacement_m <= stroke_min_m {
-            self.displacement_m = stroke_min_m;
-            self.velocity_m_per_s = self.velocity_m_per_s.max(0.0);
-            at_stop = true;
-        } else if self.displacement_m >= stroke_max_m {
-            self.displacement_m = stroke_max_m;
-            self.velocity_m_per_s = self.velocity_m_per_s.min(0.0);
-            at_stop = true;
-        }
-        at_stop
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -194,21 +131,6 @@ mod tests {
         assert!((p.area_head_m2 * 1e6 - 78.54).abs() < 0.01);
         assert!((p.area_rod_m2 * 1e6 - 71.47).abs() < 0.01);
         assert!((p.velocity_coefficient_pa_s_per_m - 3e5).abs() < 1e-6);
-    }
-
-    #[test]
-    fn steady_pressure_follows_gain() {
-        let p = CylinderParams::design();
-        let mut s = CylinderState::default();
-        let dt = 1e-4;
-        for _ in 0..5000 {
-            let d = derivative(&p, &s, 1.0, 1.0, 0.0);
-            s = s.add_scaled(&d, dt);
-            s.velocity_m_per_s = 0.0; // hold the rod
-            s.displacement_m = 0.0;
-        }
-        assert!((s.p1_pa - 40e3).abs() < 50.0, "p1 {}", s.p1_pa);
-        assert!((s.p2_pa + 40e3).abs() < 50.0, "p2 {}", s.p2_pa);
     }
 
     #[test]
@@ -233,18 +155,93 @@ mod tests {
     }
 
     #[test]
-    fn limits_clamp_pressure_and_stroke() {
+    fn design_values_by_hand() {
         let p = CylinderParams::design();
-        let mut s = CylinderState {
-            displacement_m: 0.03,
-            velocity_m_per_s: 0.1,
-            p1_pa: 1e6,
-            p2_pa: -1e6,
+        // A1 = pi (10 mm)^2 / 4, A2 = A1 - pi (3 mm)^2 / 4.
+        assert!((p.area_head_m2 - 7.853_981_6e-5).abs() < 1e-12);
+        assert!((p.area_rod_m2 - 7.147_123_3e-5).abs() < 1e-12);
+        assert_eq!(p.mass_kg, 0.3);
+        assert_eq!(p.viscous_n_s_per_m, 3.0);
+        assert_eq!(p.coulomb_friction_n, 0.0);
+        assert_eq!(p.static_friction_n, 0.0);
+        assert_eq!(p.pressure_time_constant_s, 0.030);
+        assert_eq!(p.pressure_gain_pa_per_v, 40e3);
+        // k_v = T_p p_0 / L_c = 0.03 s * 200 kPa / 20 mm.
+        assert!((p.velocity_coefficient_pa_s_per_m - 3.0e5).abs() < 1e-6);
+        assert_eq!(p.supply_pressure_pa, 400e3);
+        assert_eq!(p.operating_pressure_pa, 200e3);
+        assert_eq!(p.valve_limit_v, 10.0);
+    }
+
+    #[test]
+    fn generated_force_is_p1_a1_minus_p2_a2() {
+        let p = CylinderParams::design();
+        let (a1, a2) = (p.area_head_m2, p.area_rod_m2);
+        assert!((p.generated_force(100e3, 0.0) - 100e3 * a1).abs() < 1e-12);
+        assert!((p.generated_force(0.0, 100e3) + 100e3 * a2).abs() < 1e-12);
+        // 30 kPa and -20 kPa: 2.3562 N + 1.4294 N.
+        let f = p.generated_force(30e3, -20e3);
+        assert!((f - (30e3 * a1 + 20e3 * a2)).abs() < 1e-12, "{f}");
+        assert!((f - 3.785_619).abs() < 1e-5, "{f}");
+    }
+
+    #[test]
+    fn pressure_bounds_and_force_limits_by_hand() {
+        let p = CylinderParams {
+            supply_pressure_pa: 500e3,
+            operating_pressure_pa: 150e3,
+            ..CylinderParams::design()
         };
-        assert!(s.enforce_limits(&p, 1.0, -0.025, 0.025));
-        assert_eq!(s.displacement_m, 0.025);
-        assert_eq!(s.velocity_m_per_s, 0.0);
-        assert_eq!(s.p1_pa, 200e3);
-        assert_eq!(s.p2_pa, -200e3);
+        assert_eq!(p.pressure_bounds(), (-150e3, 350e3));
+        let (push, pull) = p.force_limits();
+        let (a1, a2) = (p.area_head_m2, p.area_rod_m2);
+        // Head side empty, rod side full, and the other way round.
+        assert!((push - (-150e3 * a1 - 350e3 * a2)).abs() < 1e-9, "{push}");
+        assert!((pull - (350e3 * a1 + 150e3 * a2)).abs() < 1e-9, "{pull}");
+    }
+
+    #[test]
+    fn stiction_excess_is_static_minus_coulomb_never_negative() {
+        let base = CylinderParams::design();
+        let p = |fc: f64, fs: f64| CylinderParams {
+            coulomb_friction_n: fc,
+            static_friction_n: fs,
+            ..base
+        };
+        assert!((p(0.8, 1.2).stiction_excess_n() - 0.4).abs() < 1e-12);
+        assert_eq!(p(0.8, 0.5).stiction_excess_n(), 0.0);
+        assert_eq!(p(0.0, 0.0).stiction_excess_n(), 0.0);
+        assert!((p(0.0, 0.3).stiction_excess_n() - 0.3).abs() < 1e-12);
+    }
+
+    #[test]
+    fn coulomb_friction_is_a_smoothed_sign_by_hand() {
+        let p = CylinderParams {
+            coulomb_friction_n: 0.5,
+            friction_velocity_scale_m_per_s: 0.002,
+            ..CylinderParams::design()
+        };
+        // F_c tanh(v / v_s): odd, 0.5 tanh(0.5) at v = v_s / 2.
+        let half = 0.5 * 0.5f64.tanh();
+        assert!((p.friction(0.001) - half).abs() < 1e-12);
+        assert!((p.friction(-0.001) + half).abs() < 1e-12);
+        assert!((p.friction(0.004) - 0.5 * 2.0f64.tanh()).abs() < 1e-12);
+        assert_eq!(p.friction(0.0), 0.0);
+        // Stiction alone (no Coulomb part) still gives a peak.
+        let stick = CylinderParams {
+            coulomb_friction_n: 0.0,
+            static_friction_n: 0.3,
+            stribeck_velocity_m_per_s: 0.001,
+            ..p
+        };
+        let v = 0.0005;
+        let want = 0.3 * (-(0.5f64).powi(2)).exp() * (v / 0.002f64).tanh();
+        assert!(
+            (stick.friction(v) - want).abs() < 1e-12,
+            "{}",
+            stick.friction(v)
+        );
+        // No friction configured: exactly zero at any speed.
+        assert_eq!(CylinderParams::design().friction(0.1), 0.0);
     }
 }
