@@ -320,9 +320,10 @@ impl Controller {
             if !l_r[i].is_finite() {
                 l_r[i] = l[i];
                 flags.reference_clamped[i] = true;
-            } else if l_r[i] < lo || l_r[i] > hi {
-                l_r[i] = l_r[i].clamp(lo, hi);
-                flags.reference_clamped[i] = true;
+            } else {
+                let clamped = l_r[i].clamp(lo, hi);
+                flags.reference_clamped[i] = clamped != l_r[i];
+                l_r[i] = clamped;
             }
         }
         self.displacement_reference_m = l_r;
@@ -436,5 +437,92 @@ mod tests {
         }
         assert!((at_tq - (1.0 - (-1.0f64).exp())).abs() < 0.02, "{at_tq}");
         assert!((obs.estimate_n - 1.0).abs() < 1e-4);
+    }
+
+    /// One tick at rest with the home pose `home`: the reference the
+    /// controller keeps (no load, so `h_r = h_0` before the clamps).
+    fn reference_for_home(home: Hand) -> Controller {
+        let g = Geometry::new(&crate::kinematics::GeometryParams::default());
+        let mut c = Controller::new(ControlParams::default(), CylinderParams::design(), 12);
+        c.home = home;
+        let rest = Measurement {
+            displacement_m: Links::zeros(),
+            p1_pa: Links::zeros(),
+            p2_pa: Links::zeros(),
+        };
+        c.tick(&g, &StiffnessField::eq6(1.0), &rest);
+        c
+    }
+
+    /// The pose reference is clamped to +/- half the stroke in translation and
+    /// 0.35 rad in rotation, each axis with its own limit.
+    #[test]
+    fn pose_reference_is_clamped_per_axis() {
+        // 50 mm stroke: +/- 25 mm; rotations +/- 0.35 rad.
+        let inside = Hand::from_column_slice(&[0.004, -0.003, 0.002, 0.1, -0.12, 0.08]);
+        let c = reference_for_home(inside);
+        for k in 0..6 {
+            assert!(
+                (c.pose_reference[k] - inside[k]).abs() < 1e-12,
+                "axis {k}: {} for {} (inside every limit)",
+                c.pose_reference[k],
+                inside[k]
+            );
+        }
+        let beyond = Hand::from_column_slice(&[0.03, -0.04, 0.1, 0.5, -0.4, 1.0]);
+        let c = reference_for_home(beyond);
+        let want = [0.025, -0.025, 0.025, 0.35, -0.35, 0.35];
+        for k in 0..6 {
+            assert!(
+                (c.pose_reference[k] - want[k]).abs() < 1e-12,
+                "axis {k}: {} (want {})",
+                c.pose_reference[k],
+                want[k]
+            );
+        }
+    }
+
+    /// A reference pose whose legs leave the stroke is clamped leg by leg to
+    /// 98 % of the stroke ends and flagged; legs inside keep IK exactly.
+    #[test]
+    fn leg_references_are_clamped_to_98_percent_of_the_stroke() {
+        let g = Geometry::new(&crate::kinematics::GeometryParams::default());
+        let (lo, hi) = (g.stroke_min_m * 0.98, g.stroke_max_m * 0.98);
+        // Two poses inside the pose limits whose legs leave the stroke, one
+        // at each end (checked, so the test cannot pass vacuously).
+        let beyond_top = Hand::from_column_slice(&[0.025, 0.025, 0.0, 0.35, 0.35, 0.0]);
+        let beyond_bottom = Hand::from_column_slice(&[-0.025, -0.025, -0.025, -0.35, -0.35, -0.35]);
+        for (home, top) in [(beyond_top, true), (beyond_bottom, false)] {
+            let ik = g.inverse_unchecked(&home);
+            if top {
+                assert!(ik.iter().any(|&l| l > g.stroke_max_m), "{ik:?}");
+            } else {
+                assert!(ik.iter().any(|&l| l < g.stroke_min_m), "{ik:?}");
+            }
+            let c = reference_for_home(home);
+            let mut inside = 0;
+            for i in 0..6 {
+                let l_r = c.displacement_reference_m[i];
+                if ik[i] > hi {
+                    assert_eq!(l_r, hi, "leg {i}");
+                    assert!(c.flags.reference_clamped[i], "leg {i} not flagged");
+                } else if ik[i] < lo {
+                    assert_eq!(l_r, lo, "leg {i}");
+                    assert!(c.flags.reference_clamped[i], "leg {i} not flagged");
+                } else {
+                    inside += 1;
+                    assert!(
+                        (l_r - ik[i]).abs() < 1e-12,
+                        "leg {i}: {l_r} vs IK {}",
+                        ik[i]
+                    );
+                    assert!(!c.flags.reference_clamped[i], "leg {i} flagged inside");
+                }
+            }
+            assert!(inside > 0, "every leg clamped: {ik:?}");
+        }
+        // A pose well inside: nothing clamped, nothing flagged.
+        let c = reference_for_home(Hand::from_column_slice(&[0.0, 0.0, 0.005, 0.0, 0.0, 0.0]));
+        assert_eq!(c.flags.reference_clamped, [false; 6]);
     }
 }

@@ -568,4 +568,42 @@ mod tests {
             Err(KinematicsError::Singular { .. })
         ));
     }
+
+    /// A zero matrix is infinitely ill-conditioned (not 0/0 = NaN, which
+    /// every comparison would let through).
+    #[test]
+    fn zero_matrix_condition_is_infinite() {
+        let a = Matrix6::<f64>::zeros();
+        assert_eq!(jacobian_condition(&a), f64::INFINITY);
+        match solve6(&a, &Vector6::zeros()) {
+            Err(KinematicsError::Singular { condition }) => {
+                assert_eq!(condition, f64::INFINITY)
+            }
+            other => panic!("{other:?}"),
+        }
+        let mut nan = Matrix6::<f64>::identity();
+        nan[(2, 3)] = f64::NAN;
+        assert_eq!(jacobian_condition(&nan), f64::INFINITY);
+    }
+
+    /// `solve6` accepts a matrix with pivot ratio 1e9 and solves it exactly,
+    /// refuses one at 1e11 and reports that ratio; the condition number is
+    /// the ratio of the extreme singular values.
+    #[test]
+    fn solve6_refuses_pivot_ratios_beyond_1e10() {
+        let b = Vector6::new(1.0, 2.0, 3.0, 4.0, 5.0, 6.0);
+        let diag = |small: f64| {
+            Matrix6::from_diagonal(&Vector6::new(2.0, 1.0, 1.0, 1.0, 1.0, 2.0 * small))
+        };
+        let x = solve6(&diag(1e-9), &b).expect("pivot ratio 1e9 is accepted");
+        assert!((x[5] - 3e9).abs() < 1e-3, "{x}");
+        assert!((x[0] - 0.5).abs() < 1e-15);
+        match solve6(&diag(1e-11), &b) {
+            Err(KinematicsError::Singular { condition }) => {
+                assert!((condition / 1e11 - 1.0).abs() < 1e-9, "{condition}")
+            }
+            other => panic!("{other:?}"),
+        }
+        assert!((jacobian_condition(&diag(1e-3)) - 1e3).abs() < 1e-6);
+    }
 }
