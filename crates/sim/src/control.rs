@@ -472,12 +472,11 @@ mod tests {
         let beyond = Hand::from_column_slice(&[0.03, -0.04, 0.1, 0.5, -0.4, 1.0]);
         let c = reference_for_home(beyond);
         let want = [0.025, -0.025, 0.025, 0.35, -0.35, 0.35];
-        for k in 0..6 {
+        for (k, want) in want.iter().enumerate() {
             assert!(
-                (c.pose_reference[k] - want[k]).abs() < 1e-12,
-                "axis {k}: {} (want {})",
+                (c.pose_reference[k] - want).abs() < 1e-12,
+                "axis {k}: {} (want {want})",
                 c.pose_reference[k],
-                want[k]
             );
         }
     }
