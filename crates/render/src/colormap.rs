@@ -79,14 +79,25 @@ pub fn lut_rgba8() -> Vec<u8> {
         .collect()
 }
 
-/// Where `value` lies in `min..max`, clamped to 0..1 (0 for an empty or
-/// invalid range, or a non-finite value).
+/// Where `value` lies in `min..max`, clamped to 0..1 (0 for an invalid range
+/// or a non-finite value). A uniform field (`min == max`, see
+/// [`is_uniform`]) maps to the middle of the map, 0.5: its one colour is then
+/// a clearly visible teal, not the near-black low end.
 pub fn normalise(value: f32, min: f32, max: f32) -> f32 {
     let span = max - min;
-    if !(span.is_finite() && span > 0.0 && value.is_finite()) {
+    if !value.is_finite() || !span.is_finite() || span < 0.0 {
         return 0.0;
     }
+    if is_uniform(min, max) {
+        return 0.5;
+    }
     ((value - min) / span).clamp(0.0, 1.0)
+}
+
+/// True when the range `min..max` is one value (to 1e-6 of its size): the
+/// field is uniform along the shown axis and has one colour.
+pub fn is_uniform(min: f32, max: f32) -> bool {
+    min.is_finite() && max.is_finite() && (max - min).abs() <= 1e-6 * max.abs().max(min.abs())
 }
 
 #[cfg(test)]
@@ -132,6 +143,13 @@ mod tests {
         assert_eq!(normalise(0.2, 0.5, 1.5), 0.0);
         assert_eq!(normalise(9.0, 0.5, 1.5), 1.0);
         assert_eq!(normalise(f32::NAN, 0.5, 1.5), 0.0);
-        assert_eq!(normalise(1.0, 1.0, 1.0), 0.0);
+        // A uniform field: the middle of the map, whatever the value.
+        assert_eq!(normalise(1.0, 1.0, 1.0), 0.5);
+        assert_eq!(normalise(0.25, 0.25, 0.25 * (1.0 + 1e-7)), 0.5);
+        assert!(is_uniform(0.25, 0.25) && !is_uniform(0.25, 0.2501));
+        assert!(!is_uniform(0.0, f32::NAN));
+        // An inverted or invalid range: the low end.
+        assert_eq!(normalise(1.0, 2.0, 1.0), 0.0);
+        assert_eq!(normalise(1.0, 0.0, f32::INFINITY), 0.0);
     }
 }

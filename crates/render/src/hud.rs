@@ -201,11 +201,22 @@ pub fn build(
     let g = &s.field;
     let title = bar_title(g.axis);
     let span = g.max - g.min;
-    let labels: Vec<String> = [g.max, 0.5 * (g.min + g.max), g.min]
+    // A uniform field has one value: one label, at the bar's middle, and
+    // one colour instead of the gradient.
+    let uniform = crate::colormap::is_uniform(g.min, g.max);
+    let labels: Vec<(f32, String)> = if uniform {
+        vec![(0.5, format_value(g.max, span))]
+    } else {
+        [g.max, 0.5 * (g.min + g.max), g.min]
+            .iter()
+            .enumerate()
+            .map(|(i, v)| (i as f32 * 0.5, format_value(*v, span)))
+            .collect()
+    };
+    let label_w = labels
         .iter()
-        .map(|v| format_value(*v, span))
-        .collect();
-    let label_w = labels.iter().map(|l| atlas.measure(l)).fold(0.0, f32::max);
+        .map(|(_, l)| atlas.measure(l))
+        .fold(0.0, f32::max);
     let bar_w = (line * 0.8).round();
     let bar_right = w - margin - pad;
     let bar_left = bar_right - bar_w;
@@ -225,7 +236,9 @@ pub fn build(
     } else {
         Vec::new()
     };
-    let caption = if jnd.len() > 1 {
+    let caption = if uniform {
+        format!("plane {}, uniform", g.plane.name())
+    } else if jnd.len() > 1 {
         format!("plane {}, {} JND levels", g.plane.name(), jnd.len())
     } else {
         format!("plane {}", g.plane.name())
@@ -248,9 +261,13 @@ pub fn build(
             [bar_right + 1.0, bar_bottom + 1.0],
             srgb_hex(0xdfe3e8, 0.9),
         );
-        b.colour_bar([bar_left, bar_top], [bar_right, bar_bottom]);
-        for (i, label) in labels.iter().enumerate() {
-            let y = bar_top + (bar_bottom - bar_top) * i as f32 * 0.5;
+        if uniform {
+            b.colour_swatch([bar_left, bar_top], [bar_right, bar_bottom], 0.5);
+        } else {
+            b.colour_bar([bar_left, bar_top], [bar_right, bar_bottom]);
+        }
+        for (at, label) in &labels {
+            let y = bar_top + (bar_bottom - bar_top) * at;
             b.rect(
                 [bar_left - tick, y.round() - 1.0],
                 [bar_left, y.round() + 1.0],

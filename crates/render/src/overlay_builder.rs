@@ -53,6 +53,20 @@ impl Builder<'_> {
         self.out.extend([a, b, c, a, c, d]);
     }
 
+    /// One colour of the map (`t` in 0..1) over a rectangle: the colour bar
+    /// of a uniform field, sampled from the same look-up texture.
+    pub fn colour_swatch(&mut self, min: [f32; 2], max: [f32; 2], t: f32) {
+        let v = |x: f32, y: f32| OverlayVertex {
+            pos_px: [x, y],
+            uv: [t, 0.5],
+            colour: [1.0; 4],
+            mode: QuadMode::ColourMap as u32 as f32,
+        };
+        let (a, b) = (v(min[0], min[1]), v(max[0], min[1]));
+        let (c, d) = (v(max[0], max[1]), v(min[0], max[1]));
+        self.out.extend([a, b, c, a, c, d]);
+    }
+
     /// A solid rectangle.
     pub fn rect(&mut self, min: [f32; 2], max: [f32; 2], colour: [f32; 4]) {
         self.quad(min, max, [0.0; 2], [0.0; 2], colour, QuadMode::Solid);
