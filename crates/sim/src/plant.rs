@@ -17,11 +17,11 @@ use crate::kinematics::{Geometry, Hand, Links};
 use crate::pneumatics::CylinderParams;
 
 /// Stiffness of the end-stop cushion (N/m).
-const STOP_STIFFNESS_N_PER_M: f64 = 5.0e4;
+pub const STOP_STIFFNESS_N_PER_M: f64 = 5.0e4;
 /// Damping of the end-stop cushion (N s/m).
-const STOP_DAMPING_N_S_PER_M: f64 = 100.0;
+pub const STOP_DAMPING_N_S_PER_M: f64 = 100.0;
 /// Depth of the cushion inside each stroke end (m).
-const STOP_CUSHION_M: f64 = 0.001;
+pub const STOP_CUSHION_M: f64 = 0.001;
 
 /// Tilt or twist at which the spherical joints bind (rad).
 const JOINT_LIMIT_RAD: f64 = 0.3;

@@ -136,3 +136,73 @@ fn a_non_finite_substep_never_enters_the_state() {
     );
     assert_eq!(report.numerical_resets, 0);
 }
+
+/// Runs the plant with no valve drive under a constant vertical push (N)
+/// until it settles, and returns the final state.
+fn settle_under_vertical_force(f_z_n: f64) -> (compliance_sim::kinematics::Geometry, PlantState) {
+    let scenario = Scenario::load("fig7").unwrap();
+    let geometry = Simulation::new(scenario.clone()).geometry.clone();
+    let mut state = PlantState::rest();
+    let push = move |_: f64, _: &Hand, _: &Hand| Hand::new(0.0, 0.0, f_z_n, 0.0, 0.0, 0.0);
+    for k in 0..400 {
+        let report = step(
+            &geometry,
+            &scenario.plant,
+            &PlatformInertia::default(),
+            &mut state,
+            &Links::zeros(),
+            1.0,
+            0.01 * k as f64,
+            0.01,
+            20,
+            &push,
+        );
+        assert_eq!(report.numerical_resets, 0, "period {k}");
+    }
+    (geometry, state)
+}
+
+/// A steady push drives every rod into its end-stop cushion (1 mm inside
+/// the stroke end), where the cushion's spring alone holds the push:
+/// each rod sits `f / k_stop` deep, with `f = -J^-T w` the link load, and
+/// the step reports the end stop. Both ends, pushed down and pulled up.
+#[test]
+fn the_end_stop_cushion_holds_a_steady_push_by_its_spring() {
+    use compliance_sim::plant::{STOP_CUSHION_M, STOP_STIFFNESS_N_PER_M, link_loads};
+    for f_z_n in [-20.0, 20.0] {
+        let (geometry, state) = settle_under_vertical_force(f_z_n);
+        assert!(
+            state.velocity.amax() < 1e-6,
+            "not settled: {:?}",
+            state.velocity
+        );
+        let w = Hand::new(0.0, 0.0, f_z_n, 0.0, 0.0, 0.0);
+        let loads = link_loads(&geometry, &state.pose, &w).unwrap();
+        let l = geometry.inverse_unchecked(&state.pose);
+        for i in 0..6 {
+            // The cushion's spring force on the rod is -loads (it balances
+            // the push); its depth below the cushion edge follows.
+            let (edge, want) = if f_z_n < 0.0 {
+                let edge = geometry.stroke_min_m + STOP_CUSHION_M;
+                (edge, edge - loads[i] / STOP_STIFFNESS_N_PER_M)
+            } else {
+                let edge = geometry.stroke_max_m - STOP_CUSHION_M;
+                (edge, edge - loads[i] / STOP_STIFFNESS_N_PER_M)
+            };
+            let depth_um = (l[i] - edge).abs() * 1e6;
+            assert!(
+                depth_um > 20.0,
+                "leg {i}: only {depth_um} um into the cushion"
+            );
+            assert!(
+                (l[i] - want).abs() < 1e-7,
+                "f_z {f_z_n} N, leg {i}: l {} mm, want {} mm (load {} N)",
+                l[i] * 1e3,
+                want * 1e3,
+                loads[i]
+            );
+        }
+        // The pressures decay back to zero once the rods stop (Eq. 3).
+        assert!(state.p1_pa.amax() < 1.0 && state.p2_pa.amax() < 1.0);
+    }
+}
