@@ -24,11 +24,11 @@ pub const STOP_DAMPING_N_S_PER_M: f64 = 100.0;
 pub const STOP_CUSHION_M: f64 = 0.001;
 
 /// Tilt or twist at which the spherical joints bind (rad).
-const JOINT_LIMIT_RAD: f64 = 0.3;
+pub const JOINT_LIMIT_RAD: f64 = 0.3;
 /// Stiffness of the joints' binding (N m/rad).
-const JOINT_LIMIT_STIFFNESS_N_M_PER_RAD: f64 = 20.0;
+pub const JOINT_LIMIT_STIFFNESS_N_M_PER_RAD: f64 = 20.0;
 /// Damping of the joints' binding (N m s/rad).
-const JOINT_LIMIT_DAMPING_N_M_S_PER_RAD: f64 = 0.2;
+pub const JOINT_LIMIT_DAMPING_N_M_S_PER_RAD: f64 = 0.2;
 
 /// Lowest height of the platform centre above the base plane (m): the plate.
 const PLATFORM_CLEARANCE_M: f64 = 0.015;
@@ -171,8 +171,16 @@ pub fn step(
         .min(p.supply_pressure_pa * supply_scale - p.operating_pressure_pa)
         .max(lo);
     let mut s = *state;
-    let Some(mut lin) = Linearization::at(geometry, cylinder, platform, &s.pose) else {
-        report.numerical_resets += 1;
+    // A pose where the mass matrix is not positive definite cannot be
+    // integrated: counted as a numerical reset.
+    let linearise = |pose: &Hand, report: &mut StepReport| {
+        let lin = Linearization::at(geometry, cylinder, platform, pose);
+        if lin.is_none() {
+            report.numerical_resets += 1;
+        }
+        lin
+    };
+    let Some(mut lin) = linearise(&s.pose, &mut report) else {
         return report;
     };
     let mut t = 0.0;
@@ -182,12 +190,9 @@ pub fn step(
         // finer steps from there; in normal runs the platform moves micrometres
         // per period and this never fires.
         if lin.is_stale(&s.pose) {
-            match Linearization::at(geometry, cylinder, platform, &s.pose) {
+            match linearise(&s.pose, &mut report) {
                 Some(l) => lin = l,
-                None => {
-                    report.numerical_resets += 1;
-                    break;
-                }
+                None => break,
             }
             fine_steps_left = 10;
         }

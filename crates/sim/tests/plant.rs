@@ -206,3 +206,125 @@ fn the_end_stop_cushion_holds_a_steady_push_by_its_spring() {
         assert!(state.p1_pa.amax() < 1.0 && state.p2_pa.amax() < 1.0);
     }
 }
+
+/// The spherical joints bind beyond `JOINT_LIMIT_RAD`: with the rods free
+/// (no valve drive), a steady torque about any rotation axis turns the
+/// platform until the binding spring holds it, at `limit + tau / k_joint`.
+#[test]
+fn the_joints_bind_beyond_their_limit_with_their_stiffness() {
+    use compliance_sim::plant::{JOINT_LIMIT_RAD, JOINT_LIMIT_STIFFNESS_N_M_PER_RAD};
+    let scenario = Scenario::load("fig7").unwrap();
+    let geometry = Simulation::new(scenario.clone()).geometry.clone();
+    for axis in 3..6 {
+        for tau_n_m in [0.6, -0.6] {
+            let mut state = PlantState::rest();
+            let push = move |_: f64, _: &Hand, _: &Hand| {
+                let mut w = Hand::zeros();
+                w[axis] = tau_n_m;
+                w
+            };
+            for k in 0..600 {
+                let r = step(
+                    &geometry,
+                    &scenario.plant,
+                    &PlatformInertia::default(),
+                    &mut state,
+                    &Links::zeros(),
+                    1.0,
+                    0.01 * k as f64,
+                    0.01,
+                    20,
+                    &push,
+                );
+                assert_eq!(r.numerical_resets, 0);
+            }
+            let want =
+                tau_n_m.signum() * JOINT_LIMIT_RAD + tau_n_m / JOINT_LIMIT_STIFFNESS_N_M_PER_RAD;
+            assert!(
+                state.velocity.amax() < 1e-6,
+                "axis {axis}: not settled {:?}",
+                state.velocity
+            );
+            assert!(
+                (state.pose[axis] - want).abs() < 1e-6,
+                "axis {axis}, torque {tau_n_m} N m: {} rad, want {want}",
+                state.pose[axis]
+            );
+        }
+    }
+}
+
+/// The chamber pressures stay inside `[0, p_s * supply scale]` absolute:
+/// a 10 V command saturates them at the (reduced) supply and at vacuum.
+#[test]
+fn a_saturating_command_clamps_the_pressures_at_the_supply_and_at_vacuum() {
+    let scenario = Scenario::load("fig7").unwrap();
+    let geometry = Simulation::new(scenario.clone()).geometry.clone();
+    let mut cylinder = scenario.plant;
+    cylinder.mass_kg = 1e6;
+    let platform = PlatformInertia {
+        mass_kg: 1e6,
+        inertia_kg_m2: 1e6,
+    };
+    let no_push = |_: f64, _: &Hand, _: &Hand| Hand::zeros();
+    let p0 = cylinder.operating_pressure_pa;
+    for (scale, u_v) in [(1.0, 10.0), (0.6, 10.0), (0.6, -10.0)] {
+        let mut state = PlantState::rest();
+        let t_p = cylinder.pressure_time_constant_s;
+        step(
+            &geometry,
+            &cylinder,
+            &platform,
+            &mut state,
+            &Links::from_element(u_v),
+            scale,
+            0.0,
+            10.0 * t_p,
+            100,
+            &no_push,
+        );
+        let top = cylinder.supply_pressure_pa * scale - p0;
+        let (want_p1, want_p2) = if u_v > 0.0 { (top, -p0) } else { (-p0, top) };
+        for i in 0..6 {
+            assert!(
+                (state.p1_pa[i] - want_p1).abs() < 1e-6 && (state.p2_pa[i] - want_p2).abs() < 1e-6,
+                "supply x{scale}, {u_v} V, leg {i}: p1 {} p2 {} Pa, want {want_p1} {want_p2}",
+                state.p1_pa[i],
+                state.p2_pa[i]
+            );
+        }
+    }
+}
+
+/// A plant whose mass matrix is not positive definite (no mass anywhere)
+/// cannot be integrated: the period is refused, counted, and the state is
+/// left as it was.
+#[test]
+fn a_plant_without_mass_refuses_the_period_and_counts_it() {
+    let scenario = Scenario::load("fig7").unwrap();
+    let geometry = Simulation::new(scenario.clone()).geometry.clone();
+    let mut cylinder = scenario.plant;
+    cylinder.mass_kg = 0.0;
+    let platform = PlatformInertia {
+        mass_kg: 0.0,
+        inertia_kg_m2: 0.0,
+    };
+    let mut state = PlantState::rest();
+    state.p1_pa = Links::from_element(1e3);
+    let before = state;
+    let push = |_: f64, _: &Hand, _: &Hand| Hand::new(0.0, 0.0, -1.0, 0.0, 0.0, 0.0);
+    let r = step(
+        &geometry,
+        &cylinder,
+        &platform,
+        &mut state,
+        &Links::from_element(1.0),
+        1.0,
+        0.0,
+        0.01,
+        10,
+        &push,
+    );
+    assert_eq!(r.numerical_resets, 1);
+    assert_eq!(state, before);
+}
