@@ -328,3 +328,62 @@ fn a_plant_without_mass_refuses_the_period_and_counts_it() {
     assert_eq!(r.numerical_resets, 1);
     assert_eq!(state, before);
 }
+
+/// Runs `geometry`'s plant with no valve drive under a constant wrench for
+/// `periods` control periods and returns the final state.
+fn run_pushed(
+    geometry: &compliance_sim::kinematics::Geometry,
+    push: &dyn Fn(f64, &Hand, &Hand) -> Hand,
+    periods: u32,
+) -> PlantState {
+    let scenario = Scenario::load("fig7").unwrap();
+    let mut state = PlantState::rest();
+    for k in 0..periods {
+        let r = step(
+            geometry,
+            &scenario.plant,
+            &PlatformInertia::default(),
+            &mut state,
+            &Links::zeros(),
+            1.0,
+            0.01 * k as f64,
+            0.01,
+            20,
+            push,
+        );
+        assert_eq!(r.numerical_resets, 0, "period {k}");
+    }
+    state
+}
+
+/// A push far beyond what the 1 mm cushion can hold (600 N against about
+/// 50 N per rod) ends on the hard stops: every rod a nanometre inside its
+/// stroke end, at rest, never outside, at both ends.
+#[test]
+fn a_push_beyond_the_cushion_ends_on_the_hard_stops() {
+    let scenario = Scenario::load("fig7").unwrap();
+    let geometry = Simulation::new(scenario).geometry.clone();
+    for f_z_n in [-600.0, 600.0] {
+        let push = move |_: f64, _: &Hand, _: &Hand| Hand::new(0.0, 0.0, f_z_n, 0.0, 0.0, 0.0);
+        let state = run_pushed(&geometry, &push, 100);
+        let l = geometry.inverse_unchecked(&state.pose);
+        for i in 0..6 {
+            let (end, inside) = if f_z_n < 0.0 {
+                (geometry.stroke_min_m, l[i] - geometry.stroke_min_m)
+            } else {
+                (geometry.stroke_max_m, geometry.stroke_max_m - l[i])
+            };
+            assert!(
+                (0.0..2e-8).contains(&inside),
+                "f_z {f_z_n} N, leg {i}: {} mm, end {} mm",
+                l[i] * 1e3,
+                end * 1e3
+            );
+        }
+        assert!(
+            (geometry.jacobian(&state.pose) * state.velocity).amax() < 1e-6,
+            "rods still moving: {:?}",
+            state.velocity
+        );
+    }
+}
