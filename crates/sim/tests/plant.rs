@@ -387,3 +387,45 @@ fn a_push_beyond_the_cushion_ends_on_the_hard_stops() {
         );
     }
 }
+
+/// A violent push moves the platform millimetres within one period; the
+/// plant then re-linearises and takes finer steps. Integrated with the
+/// simulation's 10 substeps it must agree with 1000 substeps (where the
+/// refinement barely matters) to 1 % of the distance travelled.
+#[test]
+fn a_violent_push_is_integrated_as_accurately_as_with_fine_steps() {
+    let scenario = Scenario::load("fig7").unwrap();
+    let geometry = Simulation::new(scenario.clone()).geometry.clone();
+    let push = |t: f64, _: &Hand, _: &Hand| {
+        let f = if t < 0.01 { 60.0 } else { 0.0 };
+        Hand::new(0.6 * f, -0.3 * f, -f, 0.0, 0.0, 0.0)
+    };
+    let run = |substeps: u32| {
+        let mut state = PlantState::rest();
+        for k in 0..4 {
+            step(
+                &geometry,
+                &scenario.plant,
+                &PlatformInertia::default(),
+                &mut state,
+                &Links::from_element(0.3),
+                1.0,
+                0.01 * k as f64,
+                0.01,
+                substeps,
+                &push,
+            );
+        }
+        state
+    };
+    let (coarse, fine) = (run(10), run(1000));
+    let travel = fine.pose.fixed_rows::<3>(0).norm();
+    assert!(travel > 2e-3, "the push moved the platform only {travel} m");
+    let err = (coarse.pose - fine.pose).fixed_rows::<3>(0).norm();
+    assert!(
+        err < 0.01 * travel,
+        "10 substeps off by {:.1} um over {:.2} mm",
+        err * 1e6,
+        travel * 1e3
+    );
+}
