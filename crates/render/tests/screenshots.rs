@@ -841,3 +841,35 @@ fn map_inset_shows_the_field_and_the_fingertip() {
         shows_map(&without)
     );
 }
+
+/// A uniform field (fig7-rotated: the same K everywhere) is one colour,
+/// the map's middle (teal), on the relief, in the map inset and in the
+/// colour bar: visible, and never the near-black low end it used to be.
+#[test]
+fn a_uniform_field_shows_in_the_maps_middle_colour() {
+    let Some(gpu) = gpu() else { return };
+    let s = snapshot("fig7-rotated", 30.0);
+    assert!(
+        colormap::is_uniform(s.field.min, s.field.max),
+        "fig7-rotated's shown axis is no longer uniform: {}..{}",
+        s.field.min,
+        s.field.max
+    );
+    let img = render(gpu, &s, &camera());
+    let count = |c: [u8; 3], tol: f32| img.pixels().filter(|p| colour_distance(p, c) < tol).count();
+    let n = (WIDTH * HEIGHT) as f64;
+    let mid = count(viridis_u8(0.5), 12.0) as f64 / n;
+    let low = count(viridis_u8(0.0), 12.0) as f64 / n;
+    // Measured on lavapipe (640x360): 7.3 % teal (relief, inset, bar), 0 %
+    // low end; before uniform fields had their own colour: the reverse.
+    assert!(
+        mid > 0.04,
+        "only {:.2} % of the frame in the middle colour",
+        100.0 * mid
+    );
+    assert!(
+        low < 0.001,
+        "{:.2} % of the frame in the low-end colour",
+        100.0 * low
+    );
+}
