@@ -4,7 +4,7 @@
 use anyhow::{Result, bail};
 
 use super::GuiOptions;
-use crate::output::record::Format;
+use compliance_record::Format;
 
 /// Largest window accepted (px per side): beyond it X servers and GPUs
 /// refuse the surface with errors of their own.

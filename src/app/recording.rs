@@ -8,7 +8,7 @@ use std::thread::JoinHandle;
 
 use anyhow::{Result, anyhow, bail};
 
-use crate::output::record::{Finished, Recorder};
+use compliance_record::{Finished, Recorder};
 
 /// Frame rate of in-app recordings: each frame advances the simulation 1/30 s.
 pub const APP_RECORD_FPS: u32 = 30;
@@ -30,11 +30,11 @@ impl AppRecording {
         let (sender, frames) = sync_channel::<Vec<u8>>(4);
         let worker = std::thread::Builder::new()
             .name("app-recorder".into())
-            .spawn(move || {
+            .spawn(move || -> Result<Finished> {
                 for frame in frames {
                     recorder.push(&frame)?;
                 }
-                recorder.finish()
+                Ok(recorder.finish()?)
             })?;
         Ok(Self {
             sender: Some(sender),

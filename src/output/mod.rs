@@ -1,5 +1,6 @@
 //! Output helpers shared by the commands and the app: files that are never
-//! left half-written, the experiment CSV, the figures, the recorders.
+//! left half-written, the experiment CSV, the figures (the recorders are the
+//! `compliance-record` crate).
 //!
 //! Nothing here knows about a subcommand or the window; commands and the app
 //! depend on this module, never the other way round.
@@ -7,6 +8,5 @@
 pub mod atomic;
 pub mod csv;
 pub mod plot;
-pub mod record;
 
 pub use atomic::{AtomicFile, ensure_dir, refuse_overwriting_input, write_atomic};

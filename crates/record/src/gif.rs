@@ -25,9 +25,8 @@ use std::borrow::Cow;
 use std::fs::File;
 use std::io::{BufWriter, Write};
 
-use anyhow::{Context, Result};
-
-use super::changed_box;
+use crate::EncodeError;
+use crate::changed::changed_box;
 
 /// Palette index of "unchanged" pixels.
 const TRANSPARENT: u8 = 255;
@@ -103,7 +102,7 @@ impl Palette {
     }
 }
 
-/// The GIF encoder of a [`super::Recorder`].
+/// The GIF encoder of a [`crate::Recorder`].
 pub struct GifSink {
     /// Until the palette is known (the GIF header holds it).
     writer: Option<BufWriter<File>>,
@@ -126,10 +125,12 @@ pub fn delay_cs(k: u64, fps: u32) -> u16 {
 }
 
 impl GifSink {
-    pub fn new(file: &mut File, width: u32, height: u32, fps: u32) -> Result<Self> {
-        let file = file
-            .try_clone()
-            .context("cannot open the temporary file for writing")?;
+    /// Starts a GIF in `file` (the recorder's temporary file).
+    pub fn new(file: &mut File, width: u32, height: u32, fps: u32) -> Result<Self, EncodeError> {
+        let file = file.try_clone().map_err(|source| EncodeError::IoDoing {
+            what: "cannot open the temporary file for writing",
+            source,
+        })?;
         if fps > 50 {
             log::warn!(
                 "GIF frame times are whole 1/100 s and browsers slow frames under 2/100 s down: {fps} fps may play slower"
@@ -156,13 +157,17 @@ impl GifSink {
         }
     }
 
-    pub fn push(&mut self, rgba: &[u8], index: u64) -> Result<()> {
+    /// Adds frame `index` (RGBA).
+    pub fn push(&mut self, rgba: &[u8], index: u64) -> Result<(), EncodeError> {
         let palette = self.palette.get_or_insert_with(|| Palette::train(&[rgba]));
         palette.map(rgba, &mut self.current);
         let (w, h) = (self.width as usize, self.height as usize);
         let delay = delay_cs(index, self.fps);
         let frame = if self.encoder.is_none() {
-            let writer = self.writer.take().context("GIF writer already used")?;
+            let writer = self
+                .writer
+                .take()
+                .ok_or_else(|| EncodeError::Other("GIF writer already used".into()))?;
             let mut encoder = gif::Encoder::new(writer, w as u16, h as u16, &palette.rgb)?;
             encoder.set_repeat(gif::Repeat::Infinite)?;
             self.encoder = Some(encoder);
@@ -203,14 +208,18 @@ impl GifSink {
         };
         self.encoder
             .as_mut()
-            .context("GIF encoder missing")?
+            .ok_or_else(|| EncodeError::Other("GIF encoder missing".into()))?
             .write_frame(&frame)?;
         std::mem::swap(&mut self.shown, &mut self.current);
         Ok(())
     }
 
-    pub fn finish(mut self) -> Result<()> {
-        let encoder = self.encoder.take().context("no frames")?;
+    /// Writes the trailer and syncs the file.
+    pub fn finish(mut self) -> Result<(), EncodeError> {
+        let encoder = self
+            .encoder
+            .take()
+            .ok_or_else(|| EncodeError::Other("no frames".into()))?;
         let mut writer = encoder.into_inner()?;
         writer.flush()?;
         writer

@@ -6,12 +6,12 @@ use std::path::Path;
 use std::process::{Child, ChildStdin, Command, Stdio};
 use std::thread::JoinHandle;
 
-use anyhow::{Context, Result, bail};
+use crate::{EncodeError, RecordError};
 
 /// The program run (looked up on `PATH`).
 const FFMPEG: &str = "ffmpeg";
 
-/// The MP4 encoder of a [`super::Recorder`]: a running `ffmpeg`.
+/// The MP4 encoder of a [`crate::Recorder`]: a running `ffmpeg`.
 pub struct Mp4Sink {
     out: std::path::PathBuf,
     child: Option<Child>,
@@ -19,17 +19,10 @@ pub struct Mp4Sink {
     stderr: Option<JoinHandle<String>>,
 }
 
-/// The message when `ffmpeg` cannot be started.
-pub fn missing_ffmpeg_message(e: &std::io::Error) -> String {
-    format!(
-        "MP4 recording needs ffmpeg, which could not be started ({e}): install it (Debian/Ubuntu: `apt-get install ffmpeg`) \
-         or record to .gif or .png (APNG) instead"
-    )
-}
-
 impl Mp4Sink {
     /// Starts `ffmpeg` writing an MP4 to `out` (an existing temporary file).
-    pub fn spawn(out: &Path, width: u32, height: u32, fps: u32) -> Result<Self> {
+    /// ([`RecordError::FfmpegMissing`] when it cannot be started).
+    pub fn spawn(out: &Path, width: u32, height: u32, fps: u32) -> Result<Self, RecordError> {
         let mut cmd = Command::new(FFMPEG);
         cmd.args(["-hide_banner", "-loglevel", "error", "-y"])
             .args([
@@ -66,9 +59,7 @@ impl Mp4Sink {
         // remove its output ourselves.
         #[cfg(unix)]
         std::os::unix::process::CommandExt::process_group(&mut cmd, 0);
-        let mut child = cmd
-            .spawn()
-            .map_err(|e| anyhow::anyhow!(missing_ffmpeg_message(&e)))?;
+        let mut child = cmd.spawn().map_err(RecordError::FfmpegMissing)?;
         let stdin = child.stdin.take();
         let stderr = child.stderr.take().map(|mut s| {
             std::thread::spawn(move || {
@@ -85,11 +76,17 @@ impl Mp4Sink {
         })
     }
 
-    pub fn push(&mut self, rgba: &[u8]) -> Result<()> {
-        let stdin = self.stdin.as_mut().context("ffmpeg's input is closed")?;
+    /// Writes the next frame (RGBA) to ffmpeg.
+    pub fn push(&mut self, rgba: &[u8]) -> Result<(), EncodeError> {
+        let stdin = self
+            .stdin
+            .as_mut()
+            .ok_or_else(|| EncodeError::Other("ffmpeg's input is closed".into()))?;
         if let Err(e) = stdin.write_all(rgba) {
             let why = self.stop_and_explain();
-            bail!("writing to ffmpeg failed ({e}){why}");
+            return Err(EncodeError::Other(format!(
+                "writing to ffmpeg failed ({e}){why}"
+            )));
         }
         Ok(())
     }
@@ -126,19 +123,26 @@ impl Mp4Sink {
         }
     }
 
-    pub fn finish(mut self) -> Result<()> {
+    /// Ends ffmpeg's input and waits for it to write the file.
+    pub fn finish(mut self) -> Result<(), EncodeError> {
         drop(self.stdin.take()); // end of input
-        let mut child = self.child.take().context("ffmpeg is not running")?;
-        let status = child.wait().context("waiting for ffmpeg")?;
+        let mut child = self
+            .child
+            .take()
+            .ok_or_else(|| EncodeError::Other("ffmpeg is not running".into()))?;
+        let status = child.wait().map_err(|source| EncodeError::IoDoing {
+            what: "waiting for ffmpeg",
+            source,
+        })?;
         if !status.success() {
             let why = self.stderr_text();
-            bail!("ffmpeg failed ({status}){why}");
+            return Err(EncodeError::Other(format!("ffmpeg failed ({status}){why}")));
         }
         if std::fs::metadata(&self.out).map(|m| m.len()).unwrap_or(0) == 0 {
-            bail!(
+            return Err(EncodeError::Other(format!(
                 "ffmpeg exited without writing the MP4{}",
                 self.stderr_text()
-            );
+            )));
         }
         Ok(())
     }

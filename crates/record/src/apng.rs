@@ -13,14 +13,13 @@
 use std::fs::File;
 use std::io::{BufWriter, Read, Seek, SeekFrom, Write};
 
-use anyhow::{Context, Result, bail};
-
-use super::changed_box;
+use crate::EncodeError;
+use crate::changed::changed_box;
 
 /// Frame count announced until the real one is known (PNG integers are < 2^31).
 const PLACEHOLDER_FRAMES: u32 = (1 << 31) - 1;
 
-/// The APNG encoder of a [`super::Recorder`].
+/// The APNG encoder of a [`crate::Recorder`].
 pub struct ApngSink {
     writer: png::Writer<BufWriter<File>>,
     width: u32,
@@ -30,10 +29,12 @@ pub struct ApngSink {
 }
 
 impl ApngSink {
-    pub fn new(file: &mut File, width: u32, height: u32, fps: u32) -> Result<Self> {
-        let file = file
-            .try_clone()
-            .context("cannot open the temporary file for writing")?;
+    /// Starts an APNG in `file` (the recorder's temporary file).
+    pub fn new(file: &mut File, width: u32, height: u32, fps: u32) -> Result<Self, EncodeError> {
+        let file = file.try_clone().map_err(|source| EncodeError::IoDoing {
+            what: "cannot open the temporary file for writing",
+            source,
+        })?;
         let mut encoder = png::Encoder::new(BufWriter::with_capacity(1 << 16, file), width, height);
         encoder.set_color(png::ColorType::Rgba);
         encoder.set_depth(png::BitDepth::Eight);
@@ -53,7 +54,8 @@ impl ApngSink {
         })
     }
 
-    pub fn push(&mut self, rgba: &[u8]) -> Result<()> {
+    /// Adds the next frame (RGBA).
+    pub fn push(&mut self, rgba: &[u8]) -> Result<(), EncodeError> {
         let w = &mut self.writer;
         if self.frames == 0 {
             w.write_image_data(rgba)?;
@@ -78,9 +80,12 @@ impl ApngSink {
     }
 
     /// Writes the end and the real frame count into `file` (the same file).
-    pub fn finish(self, file: &mut File, frames: u64) -> Result<()> {
+    pub fn finish(self, file: &mut File, frames: u64) -> Result<(), EncodeError> {
         if frames != self.frames || frames > PLACEHOLDER_FRAMES as u64 {
-            bail!("{frames} frames for an APNG of {}", self.frames);
+            return Err(EncodeError::Other(format!(
+                "{frames} frames for an APNG of {}",
+                self.frames
+            )));
         }
         self.writer.finish()?;
         patch_frame_count(file, frames as u32)?;
@@ -90,7 +95,7 @@ impl ApngSink {
 }
 
 /// Rewrites the `num_frames` of the `acTL` chunk near the start of `file`.
-fn patch_frame_count(file: &mut File, frames: u32) -> Result<()> {
+fn patch_frame_count(file: &mut File, frames: u32) -> Result<(), EncodeError> {
     let mut head = vec![0u8; 4096];
     file.seek(SeekFrom::Start(0))?;
     let n = read_up_to(file, &mut head)?;
@@ -98,9 +103,9 @@ fn patch_frame_count(file: &mut File, frames: u32) -> Result<()> {
     let at = head
         .windows(4)
         .position(|w| w == b"acTL")
-        .context("APNG without an acTL chunk")?;
+        .ok_or_else(|| EncodeError::Other("APNG without an acTL chunk".into()))?;
     if at < 4 || at + 4 + 8 + 4 > head.len() || head[at - 4..at] != 8u32.to_be_bytes() {
-        bail!("malformed acTL chunk");
+        return Err(EncodeError::Other("malformed acTL chunk".into()));
     }
     let mut chunk = head[at..at + 12].to_vec(); // type + num_frames + num_plays
     chunk[4..8].copy_from_slice(&frames.to_be_bytes());
@@ -113,7 +118,7 @@ fn patch_frame_count(file: &mut File, frames: u32) -> Result<()> {
     Ok(())
 }
 
-fn read_up_to(file: &mut File, buf: &mut [u8]) -> Result<usize> {
+fn read_up_to(file: &mut File, buf: &mut [u8]) -> std::io::Result<usize> {
     let mut n = 0;
     while n < buf.len() {
         match file.read(&mut buf[n..])? {
