@@ -1,14 +1,16 @@
 //! The Python module `compliance_display`: the simulator, the renderer and
 //! the analyses of compliance-display, driven from Python.
 //!
-//! A thin layer over `compliance-sim` and `compliance-render`: the scenario
-//! loader's checks, the CSV's columns (`compliance_sim::columns`) and the
-//! CLI's renderer set-up are theirs, not copies. Long calls release the GIL.
+//! A thin layer over `compliance-sim`, `compliance-render` and
+//! `compliance-record`: the scenario loader's checks, the CSV's columns
+//! (`compliance_sim::columns`), the CLI's renderer set-up and its recorders
+//! are theirs, not copies. Long calls release the GIL.
 #![warn(missing_docs)]
 
 mod analyses;
 mod convert;
 mod errors;
+mod record;
 mod render;
 mod scenario;
 mod simulation;
@@ -25,13 +27,14 @@ use pyo3::prelude::*;
 /// columns, steer the fingertip), `Snapshot` (one instant, what a frame shows).
 ///
 /// Functions: `render` (a frame as an (h, w, 4) uint8 array, headless GPU),
+/// `record` (a GIF, APNG or MP4 as the CLI's `record` writes it),
 /// `experiment`, `identify`, `stability` (the CLI's analyses), `sweep` (many
 /// scenarios on a thread pool), `metric_names`.
 ///
 /// Constants: `COLUMNS` (the per-tick log's column names, units in the
 /// names) and `COLUMN_DECIMALS` (the decimals the CSV writes each with).
 ///
-/// Long calls (`Simulation.run`, `render`, the analyses, `sweep`) release
+/// Long calls (`Simulation.run`, `render`, `record`, the analyses, `sweep`) release
 /// the GIL, so Python threads run scenarios in parallel.
 ///
 /// Example::
@@ -49,6 +52,7 @@ fn compliance_display(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<simulation::PySnapshot>()?;
     m.add_function(wrap_pyfunction!(render::render, m)?)?;
     m.add_function(wrap_pyfunction!(render::adapter, m)?)?;
+    m.add_function(wrap_pyfunction!(record::record, m)?)?;
     m.add_function(wrap_pyfunction!(analyses::experiment, m)?)?;
     m.add_function(wrap_pyfunction!(analyses::identify, m)?)?;
     m.add_function(wrap_pyfunction!(analyses::stability, m)?)?;

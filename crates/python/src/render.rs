@@ -33,9 +33,20 @@ fn open(slot: &mut Option<Headless>) -> Result<&mut Headless, String> {
     slot.as_mut().ok_or_else(|| "GPU slot empty".to_string())
 }
 
+/// Runs `f` with the process's headless GPU and renderer (opened on first
+/// use), holding their lock: an `Err` with the message when there is no
+/// adapter. Call it with the GIL released.
+pub(crate) fn with_headless<R>(f: impl FnOnce(&Gpu, &mut Renderer) -> R) -> Result<R, String> {
+    let mut slot = HEADLESS
+        .lock()
+        .map_err(|_| "the GPU lock is poisoned".to_string())?;
+    let hl = open(&mut slot)?;
+    Ok(f(&hl.gpu, &mut hl.renderer))
+}
+
 /// The camera of `view` (`iso`, `top`, `side`, `contact`) or of an orbit
 /// (azimuth deg, elevation deg, distance mm) around the iso target.
-fn camera_choice(view: &str, orbit: Option<(f32, f32, f32)>) -> PyResult<CameraChoice> {
+pub(crate) fn camera_choice(view: &str, orbit: Option<(f32, f32, f32)>) -> PyResult<CameraChoice> {
     Ok(match orbit {
         Some((a, e, d)) => CameraChoice::parse_orbit(&format!("{a},{e},{d}"))
             .map_err(|e| bad_argument("camera", e))?,

@@ -56,6 +56,11 @@ impl PySimulation {
     pub(crate) fn snapshot_now(&mut self) -> compliance_sim::Snapshot {
         self.sim.snapshot()
     }
+
+    /// A copy of the simulation in its current state.
+    pub(crate) fn clone_sim(&self) -> Simulation {
+        self.sim.clone()
+    }
 }
 
 #[pymethods]
