@@ -1,7 +1,8 @@
 """Type stubs of compliance_display (the Rust module built from crates/python)."""
 
+import os
 from collections.abc import Iterator, Mapping, Sequence
-from typing import Any
+from typing import Any, Literal, TypedDict
 
 import numpy as np
 import numpy.typing as npt
@@ -147,6 +148,37 @@ def render(
 
 def adapter() -> str:
     """The headless adapter `render` uses."""
+
+class Recording(TypedDict):
+    """What `record` wrote."""
+
+    path: str
+    format: Literal["gif", "apng", "mp4"]
+    frames: int
+    bytes: int
+    fps: int
+    size: tuple[int, int]
+    duration_s: float
+
+def record(
+    source: Simulation | Scenario | str | None,
+    path: str | os.PathLike[str],
+    duration_s: float | None = None,
+    fps: int = 30,
+    size: tuple[int, int] = (640, 360),
+    view: str = "iso",
+    camera: tuple[float, float, float] | None = None,
+    map: bool = True,
+    frames_dir: str | os.PathLike[str] | None = None,
+    replay: str | os.PathLike[str] | None = None,
+) -> Recording:
+    """Records a GIF (.gif), APNG (.png) or MP4 (.mp4, ffmpeg) as the CLI's `record` does.
+
+    Frame k shows t = k / fps (from a Simulation's current time; the
+    simulation is not moved). The file appears only when complete. ValueError
+    names a bad argument; RuntimeError without a GPU adapter or, for .mp4,
+    without ffmpeg; KeyboardInterrupt on Ctrl-C (nothing written).
+    """
 
 def experiment(scenario: Scenario, check: bool = True) -> dict[str, Any]:
     """Runs the scenario to its end: columns, metrics, validity (InvalidRunError when not valid)."""
