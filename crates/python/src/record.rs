@@ -102,14 +102,15 @@ pub fn record<'py>(
         {
             dir.remove(plan.frames);
         }
-        result.map_err(|e| (e, watch.raised))
+        // Exceptions are made lazily: no GIL needed here. A signal's own
+        // exception (KeyboardInterrupt) goes before the error it caused.
+        result.map_err(|e| match (watch.raised, e) {
+            (Some(raised), _) => raised,
+            (None, Failure::Gpu(why)) => PyRuntimeError::new_err(why),
+            (None, Failure::Record(e)) => record_error(&e),
+        })
     });
-    let done = match outcome {
-        Ok(done) => done,
-        Err((_, Some(raised))) => return Err(raised),
-        Err((Failure::Gpu(why), None)) => return Err(PyRuntimeError::new_err(why)),
-        Err((Failure::Record(e), None)) => return Err(record_error(&e)),
-    };
+    let done = outcome?;
     let d = PyDict::new(py);
     d.set_item("path", done.finished.path.display().to_string())?;
     d.set_item("format", format.id())?;
@@ -193,7 +194,12 @@ fn frames_source(
         ));
     };
     if let Ok(sim) = source.cast::<PySimulation>() {
-        let sim = sim.borrow().clone_sim();
+        let sim = sim
+            .try_borrow()
+            .map_err(|_| {
+                PyRuntimeError::new_err("record: the Simulation is being stepped by another thread")
+            })?
+            .clone_sim();
         let default_s = sim.scenario.duration_s.min(DEFAULT_MAX_DURATION_S);
         let start_s = sim.time_s();
         return Ok((Source::Live(Box::new(sim)), start_s, default_s));
