@@ -7,8 +7,11 @@
 
 use crate::simulation::Sample;
 
+/// Columns holding numbers (the first ones); the rest hold text.
+pub const NUMERIC_COLUMNS: usize = 16;
+
 /// Column names, in order.
-pub const COLUMNS: [&str; 16] = [
+pub const COLUMNS: [&str; 17] = [
     "t_s",
     "x_mm",
     "y_mm",
@@ -25,15 +28,18 @@ pub const COLUMNS: [&str; 16] = [
     "k_model_n_per_mm",
     "k_realized_true_n_per_mm",
     "k_realized_est_n_per_mm",
+    // Text: empty, or the fault the controller detected from its readings
+    // and reacts to, as `kind:leg` (legs 1..6), e.g. `position_stuck:3`.
+    "fault_detected",
 ];
 
 /// Decimal places each column is written with (time to the ms, position to
 /// the nm, angles to 10 nrad, forces to the uN, stiffness to 1e-6 N/mm).
-pub const DECIMALS: [usize; COLUMNS.len()] = [3, 6, 6, 6, 8, 8, 8, 6, 6, 6, 6, 6, 6, 6, 6, 6];
+pub const DECIMALS: [usize; NUMERIC_COLUMNS] = [3, 6, 6, 6, 8, 8, 8, 6, 6, 6, 6, 6, 6, 6, 6, 6];
 
-/// One sample's values in the columns' units (mm for positions; an undefined
-/// realised stiffness stays NaN).
-pub fn values(s: &Sample) -> [f64; COLUMNS.len()] {
+/// One sample's numeric values in the columns' units (mm for positions; an
+/// undefined realised stiffness stays NaN).
+pub fn values(s: &Sample) -> [f64; NUMERIC_COLUMNS] {
     let p = &s.pose;
     let (ft, fe) = (&s.force_true_n, &s.force_est_n);
     [
@@ -67,6 +73,7 @@ pub fn format_row(s: &Sample, row: &mut Vec<String>) {
             "NaN".into()
         });
     }
+    row.push(s.fault_detected.map(|f| f.code()).unwrap_or_default());
 }
 
 #[cfg(test)]
@@ -82,6 +89,7 @@ mod tests {
             k_model_n_per_mm: 1.5,
             k_realized_true_n_per_mm: f64::NAN,
             k_realized_est_n_per_mm: 1.4,
+            fault_detected: Some(crate::Fault::PositionStuck { leg: 2 }),
         }
     }
 
@@ -97,12 +105,18 @@ mod tests {
         assert_eq!(cell("psi_rad"), "0.30000000");
         assert_eq!(cell("fz_est_n"), "1.900000");
         assert_eq!(cell("k_realized_true_n_per_mm"), "NaN");
+        assert_eq!(cell("fault_detected"), "position_stuck:3");
+        let mut healthy = sample();
+        healthy.fault_detected = None;
+        format_row(&healthy, &mut row);
+        assert_eq!(row.last().map(String::as_str), Some(""));
     }
 
     #[test]
     fn names_carry_units_and_are_unique() {
         for (i, c) in COLUMNS.iter().enumerate() {
             assert!(
+                i >= NUMERIC_COLUMNS ||
                 ["_s", "_mm", "_rad", "_n", "_n_per_mm"]
                     .iter()
                     .any(|u| c.ends_with(u)),

@@ -4,10 +4,18 @@
 
 use nalgebra::Matrix6;
 
+use crate::detect::{DetectorConfig, FaultDetector};
 use crate::field::StiffnessField;
 use crate::kinematics::{Geometry, Hand, Links};
 use crate::pneumatics::CylinderParams;
 use crate::sensors::Quantizer;
+use crate::snapshot::{Fault, Reaction};
+
+/// Time over which the displayed compliance ramps to rigid after a fault,
+/// and back once it has cleared (s).
+const RIGID_RAMP_S: f64 = 0.5;
+/// Smallest supply fraction the valve command is compensated for.
+const MIN_SUPPLY_COMPENSATION: f64 = 0.2;
 
 /// Time constant of each of the two velocity filters that feed the friction
 /// model (s); 25 ms measured best on fig7-mismatch (15 ms: 0.108 N, 35 ms: 0.114 N).
@@ -123,6 +131,8 @@ pub struct Measurement {
     pub p1_pa: Links,
     /// Rod-chamber pressures (Pa).
     pub p2_pa: Links,
+    /// Absolute supply pressure (Pa), from the supply's own sensor.
+    pub supply_pa: f64,
 }
 
 /// Faults the controller noticed this tick.
@@ -130,8 +140,6 @@ pub struct Measurement {
 pub struct ControlFlags {
     /// Per leg: the valve command hit its limit.
     pub valve_saturated: [bool; 6],
-    /// Per leg: a sensor reading was invalid and the last valid one was held.
-    pub sensor_invalid: [bool; 6],
     /// Per leg: the reference displacement was clamped to the stroke.
     pub reference_clamped: [bool; 6],
     /// Forward kinematics failed; the last valid pose was held.
@@ -175,6 +183,15 @@ pub struct Controller {
     /// Faults noticed on the latest tick.
     pub flags: ControlFlags,
     dac: Quantizer,
+    detector: Option<FaultDetector>,
+    /// Faults the detector reports now (empty without a detector).
+    pub faults: Vec<Fault>,
+    /// The reaction in force now.
+    pub reaction: Reaction,
+    vented: bool,
+    /// Fraction of the displayed compliance in force (1 normal, 0 rigid).
+    pub compliance_fraction: f64,
+    hold_pose: Option<Hand>,
 }
 
 impl Controller {
@@ -185,6 +202,7 @@ impl Controller {
             displacement_m: Links::zeros(),
             p1_pa: Links::zeros(),
             p2_pa: Links::zeros(),
+            supply_pa: nominal.supply_pressure_pa,
         };
         Self {
             params,
@@ -211,7 +229,32 @@ impl Controller {
                 max: nominal.valve_limit_v,
                 bits: dac_bits,
             },
+            detector: None,
+            faults: Vec::new(),
+            reaction: Reaction::None,
+            vented: false,
+            compliance_fraction: 1.0,
+            hold_pose: None,
         }
+    }
+
+    /// Turns fault detection (and the safe reactions) on, with what the
+    /// detector knows of the converters; the valve D/A is the controller's.
+    pub fn enable_detection(&mut self, mut config: DetectorConfig) {
+        config.dac = self.dac;
+        config.sample_period_s = self.params.sample_period_s;
+        self.detector = Some(FaultDetector::new(config));
+    }
+
+    /// What the detector knows, when detection is on.
+    pub fn detector_config(&self) -> Option<&DetectorConfig> {
+        self.detector.as_ref().map(|d| d.config())
+    }
+
+    /// Clears a latched vent (the operator's acknowledgement); faults whose
+    /// evidence remains are raised again.
+    pub fn reset_faults(&mut self) {
+        self.vented = false;
     }
 
     /// Replaces the nominal model (and re-designs the gains).
@@ -231,20 +274,55 @@ impl Controller {
         let n = self.nominal;
         let mut flags = ControlFlags::default();
 
-        // Hold the last valid reading of any channel that reads NaN.
-        let mut m = *meas;
+        // Detection from the readings; distrusted channels come back
+        // replaced by their model estimates.
+        let (mut m, supply_fraction) = match &mut self.detector {
+            Some(d) => {
+                let c = d.update(
+                    meas,
+                    &self.valve_command_v,
+                    &self.link_load_estimate_n,
+                    &n,
+                );
+                self.faults = c.faults;
+                (c.measurement, c.supply_fraction)
+            }
+            None => (*meas, 1.0),
+        };
+        // Whatever is still unreadable holds its last value.
         for i in 0..6 {
-            let ok =
-                m.displacement_m[i].is_finite() && m.p1_pa[i].is_finite() && m.p2_pa[i].is_finite();
-            if ok {
-                self.last_valid.displacement_m[i] = m.displacement_m[i];
-                self.last_valid.p1_pa[i] = m.p1_pa[i];
-                self.last_valid.p2_pa[i] = m.p2_pa[i];
-            } else {
-                flags.sensor_invalid[i] = true;
-                m.displacement_m[i] = self.last_valid.displacement_m[i];
-                m.p1_pa[i] = self.last_valid.p1_pa[i];
-                m.p2_pa[i] = self.last_valid.p2_pa[i];
+            for (x, last) in [
+                (&mut m.displacement_m[i], &mut self.last_valid.displacement_m[i]),
+                (&mut m.p1_pa[i], &mut self.last_valid.p1_pa[i]),
+                (&mut m.p2_pa[i], &mut self.last_valid.p2_pa[i]),
+            ] {
+                if x.is_finite() {
+                    *last = *x;
+                } else {
+                    *x = *last;
+                }
+            }
+        }
+        let hold = self
+            .faults
+            .iter()
+            .any(|f| f.reaction() == Reaction::HoldRigid);
+        self.vented |= self.faults.iter().any(|f| f.reaction() == Reaction::Vent);
+        self.reaction = if self.vented {
+            Reaction::Vent
+        } else if hold {
+            Reaction::HoldRigid
+        } else {
+            Reaction::None
+        };
+        let ramp = ts / RIGID_RAMP_S;
+        if hold {
+            self.hold_pose.get_or_insert(self.pose_reference);
+            self.compliance_fraction = (self.compliance_fraction - ramp).max(0.0);
+        } else {
+            self.compliance_fraction = (self.compliance_fraction + ramp).min(1.0);
+            if self.compliance_fraction >= 1.0 {
+                self.hold_pose = None;
             }
         }
         let l = m.displacement_m;
@@ -276,18 +354,14 @@ impl Controller {
         let alpha = (-ts / self.params.observer_time_constant_s).exp();
         let f_c = Links::from_fn(|i, _| n.generated_force(m.p1_pa[i], m.p2_pa[i]));
         for i in 0..6 {
-            // A leg whose sensors are invalid keeps its last estimate (the held
-            // readings would otherwise look like a load the leg cannot move).
-            if !flags.sensor_invalid[i] {
-                self.link_load_estimate_n[i] = self.observers[i].update(
-                    f_c[i],
-                    v[i],
-                    friction[i],
-                    &n,
-                    self.params.observer_time_constant_s,
-                    alpha,
-                );
-            }
+            self.link_load_estimate_n[i] = self.observers[i].update(
+                f_c[i],
+                v[i],
+                friction[i],
+                &n,
+                self.params.observer_time_constant_s,
+                alpha,
+            );
         }
         // Eq. (1) with the sign of the paper's D = -F_e: the fingertip wrench.
         self.wrench_estimate = -(j.transpose() * self.link_load_estimate_n);
@@ -299,6 +373,10 @@ impl Controller {
         } else {
             self.home
         };
+        // Safe reaction: blend towards the pose held when the fault came.
+        if let Some(held) = self.hold_pose {
+            self.pose_reference = held + (self.pose_reference - held) * self.compliance_fraction;
+        }
         // Keep the reference inside a sane workspace whatever the estimate says.
         for k in 0..6 {
             let limit = if k < 3 {
@@ -336,21 +414,29 @@ impl Controller {
             } else {
                 0.0
             };
-            // Degraded leg: hold the last estimated load, no feedback on stale data.
-            let f_ref = if flags.sensor_invalid[i] {
-                self.link_load_estimate_n[i]
-            } else {
-                g.k1_n_per_m * (l_r[i] - l[i]) - g.k2_n_s_per_m * v[i] - g.k3 * (f_c[i] - ff) + ff
-            };
+            let f_ref =
+                g.k1_n_per_m * (l_r[i] - l[i]) - g.k2_n_s_per_m * v[i] - g.k3 * (f_c[i] - ff) + ff;
             self.force_reference_n[i] = f_ref;
             let u = ((n.pressure_time_constant_s / self.params.force_time_constant_s)
                 * (f_ref - f_c[i])
                 + f_c[i]
                 + n.velocity_coefficient_pa_s_per_m * area * v[i])
                 / (n.pressure_gain_pa_per_v * area);
+            // A low supply (measured) weakens the valve's pressure gain.
+            let u = if supply_fraction < 0.9 {
+                u / supply_fraction.max(MIN_SUPPLY_COMPENSATION)
+            } else {
+                u
+            };
             let u = if u.is_finite() { u } else { 0.0 };
             flags.valve_saturated[i] = self.dac.saturates(u);
-            self.valve_command_v[i] = self.dac.quantize(u);
+            // Vented: the valve drivers are switched off (0 V exactly, which
+            // the 12-bit D/A itself cannot give).
+            self.valve_command_v[i] = if self.vented {
+                0.0
+            } else {
+                self.dac.quantize(u)
+            };
         }
         self.flags = flags;
         self.valve_command_v

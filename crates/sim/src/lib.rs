@@ -13,9 +13,12 @@
 
 pub mod columns;
 pub mod control;
+pub mod detect;
 pub mod experiment;
+pub mod fault_script;
 pub mod field;
 pub mod identify;
+pub mod injection;
 pub mod kinematics;
 pub mod monitor;
 pub mod operator;
@@ -33,4 +36,4 @@ pub use field::{Axis, Plane, StiffnessField};
 pub use kinematics::{Geometry, Hand, Links};
 pub use scenario::{Scenario, ScenarioError};
 pub use simulation::{Sample, Simulation};
-pub use snapshot::{Fault, FieldGrid, Snapshot};
+pub use snapshot::{Fault, FieldGrid, Reaction, Snapshot};

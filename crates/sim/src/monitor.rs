@@ -6,7 +6,6 @@
 //! once, with the time it began.
 
 use crate::simulation::Simulation;
-use crate::snapshot::Fault;
 
 /// How long (s) a leg may sit on an end stop, or a pressure at its limit,
 /// before the run counts as stuck there.
@@ -127,9 +126,7 @@ impl RunMonitor {
             self.report(ProblemKind::NonFinite, t);
             return;
         }
-        let faults = sim.faults();
-        let has = |f: &dyn Fn(&Fault) -> bool| faults.iter().any(f);
-        if has(&|f| matches!(f, Fault::ForwardKinematicsFailed)) {
+        if sim.controller.flags.fk_failed {
             self.report(ProblemKind::KinematicsFailed, t);
         }
         let stuck = |since: &mut Option<f64>, now: bool| -> Option<f64> {
@@ -148,13 +145,13 @@ impl RunMonitor {
         };
         if let Some(s) = stuck(
             &mut self.end_stop_since,
-            has(&|f| matches!(f, Fault::EndStop { .. })),
+            sim.plant_at_end_stop().iter().any(|b| *b),
         ) {
             self.report(ProblemKind::AtEndStop, s);
         }
         if let Some(s) = stuck(
             &mut self.pressure_since,
-            has(&|f| matches!(f, Fault::PressureAtLimit { .. })),
+            sim.plant_pressure_at_limit().iter().any(|b| *b),
         ) {
             self.report(ProblemKind::PressureAtLimit, s);
         }

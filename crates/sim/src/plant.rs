@@ -142,7 +142,9 @@ pub fn step(
                 0.0
             };
             f_rod[i] = f_c - p.viscous_n_s_per_m * v - p.friction(v) + stop;
-            let drive = p.pressure_gain_pa_per_v * u_v[i] * supply_scale;
+            // The valve saturates at its own limit whatever it is told.
+            let u = u_v[i].clamp(-p.valve_limit_v, p.valve_limit_v);
+            let drive = p.pressure_gain_pa_per_v * u * supply_scale;
             let kv = p.velocity_coefficient_pa_s_per_m * v;
             dp1[i] = (-s.p1_pa[i] + drive - kv) / p.pressure_time_constant_s;
             dp2[i] = (-s.p2_pa[i] - drive + kv) / p.pressure_time_constant_s;

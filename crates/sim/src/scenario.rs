@@ -386,6 +386,9 @@ pub struct ScenarioFile {
     pub stiffness: StiffnessSection,
     #[serde(default)]
     pub operator: OperatorSection,
+    /// `[[fault]]`: scripted faults (ground truth of the simulation).
+    #[serde(default)]
+    pub fault: Vec<crate::fault_script::FaultSection>,
 }
 
 /// Sensor settings in SI.
@@ -436,6 +439,8 @@ pub struct Scenario {
     pub field: StiffnessField,
     /// Operator.
     pub operator: OperatorParams,
+    /// Scripted faults, in the file's order.
+    pub faults: Vec<crate::fault_script::ScriptedFault>,
 }
 
 impl Scenario {
@@ -623,6 +628,13 @@ impl Scenario {
 
         let field = field_from(&v, &f.stiffness)?;
         let operator = operator_from(&v, &f.operator)?;
+        let faults = f
+            .fault
+            .iter()
+            .enumerate()
+            .map(|(i, t)| crate::fault_script::validate(i, t, f.duration_s))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(|(key, reason)| v.err(&key, &reason))?;
 
         let scenario = Scenario {
             name: f.name.clone(),
@@ -646,6 +658,7 @@ impl Scenario {
             plant_substeps: c.plant_substeps,
             field,
             operator,
+            faults,
         };
         scenario.check_reachable(&v)?;
         Ok(scenario)

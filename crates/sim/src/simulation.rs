@@ -16,19 +16,14 @@ use crate::operator::Operator;
 use crate::plant::{self, PlantState, PlatformInertia};
 use crate::pneumatics::{CylinderParams, CylinderState};
 use crate::scenario::Scenario;
+use crate::detect::DetectorConfig;
+use crate::injection::Injections;
+pub use crate::injection::SensorKind;
 use crate::sensors::{Quantizer, SensorChannel, SensorFault, SensorRng};
-use crate::snapshot::{Fault, FieldGrid, Snapshot};
+use crate::snapshot::{Fault, FieldGrid, Reaction, Snapshot};
 
-/// Which sensor of a leg a fault is injected into.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum SensorKind {
-    /// The rod potentiometer.
-    Position,
-    /// Head-chamber pressure.
-    PressureHead,
-    /// Rod-chamber pressure.
-    PressureRod,
-}
+/// Range of the supply pressure sensor over the nominal supply.
+const SUPPLY_SENSOR_RANGE: f64 = 1.25;
 
 /// Number of contact points kept in the trail.
 const TRAIL_CAPACITY: usize = 2400;
@@ -62,6 +57,8 @@ pub struct Sample {
     pub k_realized_true_n_per_mm: f64,
     /// Realised stiffness from the estimated force (N/mm), NaN when undefined.
     pub k_realized_est_n_per_mm: f64,
+    /// The first fault the controller detected and reacts to, if any.
+    pub fault_detected: Option<Fault>,
 }
 
 /// The simulated compliance display.
@@ -96,6 +93,9 @@ pub struct Simulation {
     position_sensors: [SensorChannel; 6],
     head_sensors: [SensorChannel; 6],
     rod_sensors: [SensorChannel; 6],
+    supply_sensor: SensorChannel,
+    injections: Injections,
+    valve_limit_v: Links,
     rng: SensorRng,
     trail: VecDeque<[f32; 3]>,
     /// Realised-vs-model stiffness error at each trail point (fraction, NaN where undefined).
@@ -121,7 +121,22 @@ impl Simulation {
             bits: s.adc_bits,
         };
         let channel = |q: Quantizer, std: f64| std::array::from_fn(|_| SensorChannel::new(q, std));
-        let controller = Controller::new(scenario.control, scenario.nominal, s.dac_bits);
+        let mut controller = Controller::new(scenario.control, scenario.nominal, s.dac_bits);
+        // The controller knows its converters' ranges and the sensors' datasheet noise.
+        let supply_adc = Quantizer {
+            min: 0.0,
+            max: SUPPLY_SENSOR_RANGE * scenario.nominal.supply_pressure_pa,
+            bits: s.adc_bits,
+        };
+        controller.enable_detection(DetectorConfig {
+            sample_period_s: scenario.control.sample_period_s,
+            position_adc: pos_adc,
+            pressure_adc: p_adc,
+            supply_adc,
+            dac: pos_adc,
+            position_noise_m: s.position_noise_m,
+            pressure_noise_pa: s.pressure_noise_pa,
+        });
         let operator = Operator::new(scenario.operator.clone());
         let mut sim = Self {
             geometry,
@@ -143,6 +158,7 @@ impl Simulation {
                 displacement_m: Links::zeros(),
                 p1_pa: Links::zeros(),
                 p2_pa: Links::zeros(),
+                supply_pa: plant.supply_pressure_pa,
             },
             platform: PlatformInertia::default(),
             numerical_resets: 0,
@@ -150,6 +166,9 @@ impl Simulation {
             position_sensors: channel(pos_adc, s.position_noise_m),
             head_sensors: channel(p_adc, s.pressure_noise_pa),
             rod_sensors: channel(p_adc, s.pressure_noise_pa),
+            supply_sensor: SensorChannel::new(supply_adc, s.pressure_noise_pa),
+            injections: Injections::new(scenario.faults.clone()),
+            valve_limit_v: Links::repeat(plant.valve_limit_v),
             rng: SensorRng::new(scenario.seed),
             trail: VecDeque::new(),
             trail_error: VecDeque::new(),
@@ -229,22 +248,32 @@ impl Simulation {
 
     /// Scales the supply pressure (1 = nominal; 0.5 = a 50 % drop).
     pub fn set_supply_scale(&mut self, scale: f64) {
-        self.supply_scale = if scale.is_finite() {
-            scale.clamp(0.0, 1.0)
-        } else {
-            1.0
-        };
+        self.injections.set_manual_supply_scale(scale);
+        self.apply_injections();
     }
 
     /// Injects (or clears, with [`SensorFault::None`]) a sensor fault.
     pub fn inject_sensor_fault(&mut self, leg: usize, kind: SensorKind, fault: SensorFault) {
-        let leg = leg.min(5);
-        let ch = match kind {
-            SensorKind::Position => &mut self.position_sensors[leg],
-            SensorKind::PressureHead => &mut self.head_sensors[leg],
-            SensorKind::PressureRod => &mut self.rod_sensors[leg],
-        };
-        ch.fault = fault;
+        self.injections.set_manual(leg, kind, fault);
+        self.apply_injections();
+    }
+
+    /// Ground truth for display: what is injected now (`kind:leg`, legs 1..6).
+    pub fn injected_faults(&self) -> Vec<String> {
+        self.injections.codes(self.time_s)
+    }
+
+    /// Sets the sensor channels, supply and valve limits from the injections now.
+    fn apply_injections(&mut self) {
+        let t = self.time_s;
+        let inj = &self.injections;
+        for leg in 0..6 {
+            self.position_sensors[leg].fault = inj.channel_fault(t, leg, SensorKind::Position);
+            self.head_sensors[leg].fault = inj.channel_fault(t, leg, SensorKind::PressureHead);
+            self.rod_sensors[leg].fault = inj.channel_fault(t, leg, SensorKind::PressureRod);
+            self.valve_limit_v[leg] = inj.valve_limit_v(t, leg, self.plant.valve_limit_v);
+        }
+        self.supply_scale = inj.supply_scale(t);
     }
 
     /// Runs ticks until `t_s` is reached.
@@ -256,6 +285,8 @@ impl Simulation {
 
     /// One control period.
     pub fn tick(&mut self) {
+        self.apply_injections();
+        let supply_abs_pa = self.plant.supply_pressure_pa * self.supply_scale;
         let meas = crate::control::Measurement {
             displacement_m: Links::from_fn(|i, _| {
                 self.position_sensors[i].read(self.cylinders[i].displacement_m, &mut self.rng)
@@ -266,8 +297,14 @@ impl Simulation {
             p2_pa: Links::from_fn(|i, _| {
                 self.rod_sensors[i].read(self.cylinders[i].p2_pa, &mut self.rng)
             }),
+            supply_pa: self.supply_sensor.read(supply_abs_pa, &mut self.rng),
         };
-        self.valve_v = self.controller.tick(&self.geometry, &self.field, &meas);
+        let command = self.controller.tick(&self.geometry, &self.field, &meas);
+        // The valves deliver at most their own limit (a faulty one less).
+        self.valve_v = Links::from_fn(|i, _| {
+            let lim = self.valve_limit_v[i];
+            command[i].clamp(-lim, lim)
+        });
         self.last_measurement = meas;
         self.integrate_plant(self.sample_period_s());
         self.ticks += 1;
@@ -370,63 +407,46 @@ impl Simulation {
             k_model_n_per_mm: self.model_stiffness(axis),
             k_realized_true_n_per_mm: self.realized_stiffness(axis, self.wrench_true[a]),
             k_realized_est_n_per_mm: self.realized_stiffness(axis, est[a]),
+            fault_detected: self
+                .controller
+                .faults
+                .iter()
+                .find(|f| f.reaction() != Reaction::None)
+                .copied(),
         }
     }
 
-    /// Faults active now.
+    /// Faults the controller reports now: what its detector found in the
+    /// readings, then what its own loop noticed (a reference clamped to the
+    /// stroke, forward kinematics failing). Nothing here reads the plant.
     pub fn faults(&self) -> Vec<Fault> {
-        let mut out = Vec::new();
+        let mut out = self.controller.faults.clone();
         let flags = &self.controller.flags;
         for leg in 0..6 {
-            if flags.sensor_invalid[leg] {
-                out.push(Fault::SensorInvalid { leg });
-            }
-            let injected = [
-                &self.position_sensors[leg],
-                &self.head_sensors[leg],
-                &self.rod_sensors[leg],
-            ]
-            .iter()
-            .any(|c| c.fault != SensorFault::None);
-            if injected {
-                out.push(Fault::SensorFaultInjected { leg });
-            }
-            if flags.valve_saturated[leg] {
-                out.push(Fault::ValveSaturated { leg });
-            }
-            let c = &self.cylinders[leg];
-            let (p_lo, p_hi) = self.plant.pressure_bounds();
-            let p_hi = p_hi.min(
-                self.plant.supply_pressure_pa * self.supply_scale
-                    - self.plant.operating_pressure_pa,
-            );
-            let near = |p: f64| p <= p_lo + 1.0 || p >= p_hi - 1.0;
-            if near(c.p1_pa) || near(c.p2_pa) {
-                out.push(Fault::PressureAtLimit { leg });
-            }
-            if self.end_stop[leg] {
-                out.push(Fault::EndStop { leg });
-            }
             if flags.reference_clamped[leg] {
                 out.push(Fault::ReferenceClamped { leg });
             }
         }
-        if self.supply_scale < 0.999 {
-            out.push(Fault::SupplyLow);
-        }
         if flags.fk_failed {
             out.push(Fault::ForwardKinematicsFailed);
         }
-        let (retract, extend) = self.plant.force_limits();
-        let (lo, hi) = (extend.min(retract), extend.max(retract));
-        if self
-            .link_load_true_n()
-            .iter()
-            .any(|f| *f < lo * self.supply_scale || *f > hi * self.supply_scale)
-        {
-            out.push(Fault::ForceBeyondCapacity);
-        }
         out
+    }
+
+    /// Ground truth, for the run monitor: rods in their end-stop cushion.
+    pub fn plant_at_end_stop(&self) -> [bool; 6] {
+        self.end_stop
+    }
+
+    /// Ground truth, for the run monitor: legs with a chamber pressure at 0
+    /// (absolute) or at the supply.
+    pub fn plant_pressure_at_limit(&self) -> [bool; 6] {
+        let (p_lo, p_hi) = self.plant.pressure_bounds();
+        let p_hi = p_hi.min(
+            self.plant.supply_pressure_pa * self.supply_scale - self.plant.operating_pressure_pa,
+        );
+        let near = |p: f64| p <= p_lo + 1.0 || p >= p_hi - 1.0;
+        std::array::from_fn(|i| near(self.cylinders[i].p1_pa) || near(self.cylinders[i].p2_pa))
     }
 
     /// Realised (true force) minus model stiffness along the displayed axis,
@@ -555,6 +575,8 @@ impl Simulation {
             trail_world_m: self.trail.iter().copied().collect(),
             trail_stiffness_error: self.trail_error.iter().copied().collect(),
             faults: self.faults(),
+            reaction: self.controller.reaction,
+            faults_injected: self.injected_faults(),
         }
     }
 }

@@ -205,6 +205,7 @@ fn fk_failure_holds_last_pose() {
         displacement_m: Links::new(-0.025, -0.025, -0.025, -0.025, -0.025, 0.025),
         p1_pa: Links::zeros(),
         p2_pa: Links::zeros(),
+        supply_pa: 400e3,
     };
     let u = sim.controller.tick(&geometry, &field, &bad);
     assert!(sim.controller.flags.fk_failed);

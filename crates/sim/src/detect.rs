@@ -1,0 +1,436 @@
+//! Fault detection from what a real controller sees: the quantised readings,
+//! its own valve commands and the nominal model. Nothing here can read the
+//! plant's state or the injection flags: [`FaultDetector::update`] takes a
+//! [`Measurement`] and the previous command, and nothing else.
+//!
+//! Two model redundancies do the work, both exact for the nominal model of
+//! Eq. (3): each chamber obeys `T_p p' = -p +/- k_p s u -/+ k_v l'` (s the
+//! measured supply fraction), so
+//! - the chamber sum `p1 + p2` decays to zero whatever the valve does: a
+//!   pressure channel that disagrees with its partner is stuck or noisy;
+//! - the half difference `d = (p1 - p2) / 2` gives the rod velocity,
+//!   `l' = ((1-a) k_p s u + a d[k-1] - d[k]) / ((1-a) k_v)` with
+//!   `a = exp(-T_s/T_p)`: a rod position that does not move as the pressures
+//!   say is stuck, and a leg whose pressures lag their command has a valve
+//!   that does not deliver it.
+//!
+//! Thresholds and the latencies they give (measured, see
+//! docs/FAULTS.md): a missing or out-of-range reading is caught on the
+//! tick it arrives; the others need their evidence to build up.
+
+use std::collections::VecDeque;
+
+use crate::control::Measurement;
+use crate::kinematics::Links;
+use crate::pneumatics::CylinderParams;
+use crate::sensors::Quantizer;
+use crate::snapshot::Fault;
+
+/// Ticks of the window over which the pressure-implied rod travel is
+/// compared with the measured one (0.5 s at 10 ms).
+const TRAVEL_WINDOW_TICKS: usize = 50;
+/// Unexplained rod travel over that window that raises a fault (m): 25
+/// steps of a 12-bit 50 mm stroke, 40 times the sum's quantisation noise.
+const TRAVEL_THRESHOLD_M: f64 = 0.3e-3;
+/// A position reading unchanged this many ticks counts as frozen.
+const FROZEN_TICKS: u32 = 3;
+/// Rod travel the pressures imply while the position reading is frozen that
+/// makes it stuck, in position converter steps (a healthy frozen reading
+/// hides less than one; the implied travel is good to ~2 um).
+const STUCK_TRAVEL_STEPS: f64 = 4.0;
+/// Ticks over which the median third difference of a position is taken.
+const NOISE_WINDOW_TICKS: usize = 20;
+/// Smallest median |third difference| of a position reading that is noise
+/// (m): 8 converter steps; white noise of std s gives 0.674 sqrt(20) s.
+const NOISE_MIN_THRESHOLD_M: f64 = 0.1e-3;
+/// Smallest chamber-sum disagreement that counts, in pressure converter
+/// steps (a healthy sum is within one: the converter is symmetric about 0).
+const SUM_THRESHOLD_STEPS: f64 = 3.5;
+/// A chamber-sum disagreement above this many steps suspends the inferences
+/// that rely on the pressures (rod travel, valve delivery).
+const SUM_SUSPECT_STEPS: f64 = 1.5;
+/// Consecutive ticks of disagreement, or of a limit, before a fault is raised.
+const CONFIRM_TICKS: u32 = 3;
+/// A pressure this close to its bound (in converter steps) is at the limit.
+const LIMIT_STEPS: f64 = 2.0;
+/// Supply fraction below which the supply is low.
+const SUPPLY_LOW_FRACTION: f64 = 0.9;
+/// Fraction of a leg's capacity beyond which its estimated load is too much.
+const CAPACITY_FRACTION: f64 = 0.9;
+/// Ticks a D/A command may sit at its limit before the valve counts as saturated.
+const DAC_SATURATION_TICKS: u32 = 10;
+/// Ticks a fault stays reported after its evidence is gone (0.5 s).
+const CLEAR_TICKS: u32 = 50;
+/// Correction towards the reading of the model estimates of a trusted channel.
+const TRACK_GAIN: f64 = 0.3;
+/// Correction towards the reading of a trusted pressure's model estimate.
+const PRESSURE_TRACK_GAIN: f64 = 0.5;
+/// Correction of a noisy position's estimate towards its reading.
+const NOISY_TRACK_GAIN: f64 = 0.02;
+/// Distance of the last stroke millimetre (m): a reading there is at an end stop.
+const END_STOP_M: f64 = 1e-3;
+
+/// What the detector knows: the converters and the nominal model.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DetectorConfig {
+    /// Control period (s).
+    pub sample_period_s: f64,
+    /// The rod position A/D (its range is the stroke).
+    pub position_adc: Quantizer,
+    /// The chamber pressure A/D.
+    pub pressure_adc: Quantizer,
+    /// The supply pressure A/D (absolute Pa).
+    pub supply_adc: Quantizer,
+    /// The valve D/A.
+    pub dac: Quantizer,
+    /// Datasheet noise of a position sensor (m, std).
+    pub position_noise_m: f64,
+    /// Datasheet noise of a pressure sensor (Pa, std).
+    pub pressure_noise_pa: f64,
+}
+
+/// Per-leg detector state.
+#[derive(Debug, Clone, Default)]
+struct Leg {
+    prev: Option<(f64, f64, f64)>,
+    positions: VecDeque<f64>,
+    third_diffs: VecDeque<f64>,
+    travel_residuals: VecDeque<f64>,
+    position_same: u32,
+    p1_same: u32,
+    p2_same: u32,
+    moved_since_change_m: f64,
+    sum_model_pa: f64,
+    sum_bad: u32,
+    at_limit: u32,
+    over_capacity: u32,
+    dac_saturated: u32,
+    position_hat_m: f64,
+    p1_hat_pa: f64,
+    p2_hat_pa: f64,
+    /// The fault reported for this leg and the ticks since its evidence.
+    reported: Option<(Fault, u32)>,
+    /// The fault reported on the previous tick.
+    last_reported: Option<Fault>,
+}
+
+/// What the controller may use this tick: the readings with every
+/// distrusted channel replaced by its model estimate, and the faults.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Cleaned {
+    /// Readings (substituted where distrusted).
+    pub measurement: Measurement,
+    /// Measured supply as a fraction of nominal (1 when unreadable).
+    pub supply_fraction: f64,
+    /// Faults reported now, leg faults first.
+    pub faults: Vec<Fault>,
+}
+
+/// The fault detector (one per controller).
+#[derive(Debug, Clone)]
+pub struct FaultDetector {
+    config: DetectorConfig,
+    legs: [Leg; 6],
+    supply_low: u32,
+    supply_reported: u32,
+    supply_fraction: f64,
+}
+
+impl FaultDetector {
+    /// A detector with no history.
+    pub fn new(config: DetectorConfig) -> Self {
+        Self {
+            config,
+            legs: Default::default(),
+            supply_low: 0,
+            supply_reported: 0,
+            supply_fraction: 1.0,
+        }
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &DetectorConfig {
+        &self.config
+    }
+
+    /// Looks at one tick's readings. `command_v` is the valve command held
+    /// since the previous tick, `load_estimate_n` the observer's link loads
+    /// of the previous tick, `nominal` the model.
+    pub fn update(
+        &mut self,
+        meas: &Measurement,
+        command_v: &Links,
+        load_estimate_n: &Links,
+        nominal: &CylinderParams,
+    ) -> Cleaned {
+        let c = self.config;
+        let ts = c.sample_period_s;
+        let a = (-ts / nominal.pressure_time_constant_s).exp();
+        // Supply: its own sensor; unreadable keeps the last value.
+        if meas.supply_pa.is_finite() && !c.supply_adc.saturates(meas.supply_pa) {
+            self.supply_fraction = meas.supply_pa / nominal.supply_pressure_pa;
+        }
+        let s = self.supply_fraction.clamp(0.0, 1.5);
+        if s < SUPPLY_LOW_FRACTION {
+            self.supply_low += 1;
+        } else {
+            self.supply_low = 0;
+        }
+        if self.supply_low >= CONFIRM_TICKS {
+            self.supply_reported = CLEAR_TICKS;
+        } else {
+            self.supply_reported = self.supply_reported.saturating_sub(1);
+        }
+        let (p_lo, p_hi) = nominal.pressure_bounds();
+        let p_hi = (nominal.supply_pressure_pa * s - nominal.operating_pressure_pa).clamp(p_lo, p_hi);
+        let (retract, extend) = nominal.force_limits();
+        let capacity = extend.abs().min(retract.abs()) * s.min(1.0);
+        let (pq, lq) = (c.pressure_adc.step(), c.position_adc.step());
+        let sum_noise = 6.0 * 2f64.sqrt() * c.pressure_noise_pa;
+        let sum_threshold = (SUM_THRESHOLD_STEPS * pq).max(sum_noise);
+        let sum_suspect = (SUM_SUSPECT_STEPS * pq).max(sum_noise);
+        let noise_threshold =
+            NOISE_MIN_THRESHOLD_M.max(4.0 * 0.674 * 20f64.sqrt() * c.position_noise_m);
+
+        let mut out = *meas;
+        let mut faults = Vec::new();
+        let mut shown = Vec::new();
+        for (i, leg) in self.legs.iter_mut().enumerate() {
+            let (l, p1, p2) = (meas.displacement_m[i], meas.p1_pa[i], meas.p2_pa[i]);
+            let valid = |x: f64, q: &Quantizer| x.is_finite() && !q.saturates(x);
+            let pos_ok = valid(l, &c.position_adc);
+            let press_ok = valid(p1, &c.pressure_adc) && valid(p2, &c.pressure_adc);
+            let u = command_v[i];
+            // Model step of both chambers from the previous estimate.
+            let v_meas = match (leg.prev, pos_ok) {
+                (Some((l0, _, _)), true) if l0.is_finite() => (l - l0) / ts,
+                _ => 0.0,
+            };
+            let drive = nominal.pressure_gain_pa_per_v * s * u;
+            let kv = nominal.velocity_coefficient_pa_s_per_m;
+            let p1_model = a * leg.p1_hat_pa + (1.0 - a) * (drive - kv * v_meas);
+            let p2_model = a * leg.p2_hat_pa + (1.0 - a) * (-drive + kv * v_meas);
+            let limit = |p: f64| p <= p_lo + LIMIT_STEPS * pq || p >= p_hi - LIMIT_STEPS * pq;
+            let at_limit = press_ok && (limit(p1) || limit(p2));
+            leg.at_limit = if at_limit { leg.at_limit + 1 } else { 0 };
+
+            // Evidence, strongest first.
+            let mut evidence: Option<Fault> = None;
+            if !pos_ok {
+                evidence = Some(Fault::PositionDropout { leg: i });
+            } else if !press_ok {
+                evidence = Some(Fault::PressureDropout { leg: i });
+            }
+            // Chamber sum: decays to zero unless a chamber is clamped.
+            let mut pressures_consistent = press_ok;
+            if press_ok {
+                let sum = p1 + p2;
+                if at_limit || leg.prev.is_none() {
+                    leg.sum_model_pa = sum;
+                    leg.sum_bad = 0;
+                } else {
+                    leg.sum_model_pa *= a;
+                    let off = (sum - leg.sum_model_pa).abs();
+                    pressures_consistent = off <= sum_suspect;
+                    if off > sum_threshold {
+                        leg.sum_bad += 1;
+                    } else {
+                        leg.sum_bad = 0;
+                    }
+                }
+            }
+            // Frozen readings.
+            if let Some((l0, q1, q2)) = leg.prev {
+                leg.position_same = if pos_ok && l == l0 { leg.position_same + 1 } else { 0 };
+                leg.p1_same = if press_ok && p1 == q1 { leg.p1_same + 1 } else { 0 };
+                leg.p2_same = if press_ok && p2 == q2 { leg.p2_same + 1 } else { 0 };
+            }
+            if evidence.is_none() && leg.sum_bad >= CONFIRM_TICKS {
+                evidence = Some(if leg.p1_same >= 5 || leg.p2_same >= 5 {
+                    Fault::PressureStuck { leg: i }
+                } else {
+                    Fault::PressureNoise { leg: i }
+                });
+            }
+            // Position noise: median |third difference| over a window.
+            if pos_ok {
+                leg.positions.push_back(l);
+                if leg.positions.len() > 4 {
+                    leg.positions.pop_front();
+                }
+                if leg.positions.len() == 4 {
+                    let q = &leg.positions;
+                    leg.third_diffs
+                        .push_back((q[3] - 3.0 * q[2] + 3.0 * q[1] - q[0]).abs());
+                    if leg.third_diffs.len() > NOISE_WINDOW_TICKS {
+                        leg.third_diffs.pop_front();
+                    }
+                }
+            } else {
+                leg.positions.clear();
+                leg.third_diffs.clear();
+            }
+            let noisy = leg.third_diffs.len() == NOISE_WINDOW_TICKS && {
+                let mut v: Vec<f64> = leg.third_diffs.iter().copied().collect();
+                v.sort_by(f64::total_cmp);
+                v[NOISE_WINDOW_TICKS / 2] > noise_threshold
+            };
+            if evidence.is_none() && noisy {
+                evidence = Some(Fault::PositionNoise { leg: i });
+            }
+            // Travel the pressures imply against the travel measured.
+            let d = 0.5 * (p1 - p2);
+            let implied_v = match leg.prev {
+                Some((_, q1, q2)) if pressures_consistent && q1.is_finite() && q2.is_finite() => {
+                    let d0 = 0.5 * (q1 - q2);
+                    Some(((1.0 - a) * nominal.pressure_gain_pa_per_v * s * u + a * d0 - d)
+                        / ((1.0 - a) * kv))
+                }
+                _ => None,
+            };
+            match (implied_v, leg.prev) {
+                (Some(vp), Some((l0, _, _))) if pos_ok && l0.is_finite() && !at_limit => {
+                    leg.travel_residuals.push_back((l - l0) - ts * vp);
+                    if leg.travel_residuals.len() > TRAVEL_WINDOW_TICKS {
+                        leg.travel_residuals.pop_front();
+                    }
+                }
+                _ => leg.travel_residuals.clear(),
+            }
+            leg.moved_since_change_m = if leg.position_same == 0 {
+                0.0
+            } else {
+                leg.moved_since_change_m + implied_v.unwrap_or(0.0) * ts
+            };
+            let stuck_travel = STUCK_TRAVEL_STEPS * lq
+                + 6.0 * 2f64.sqrt() * c.pressure_noise_pa * ts / ((1.0 - a) * kv);
+            if evidence.is_none()
+                && leg.position_same >= FROZEN_TICKS
+                && leg.moved_since_change_m.abs() > stuck_travel
+            {
+                evidence = Some(Fault::PositionStuck { leg: i });
+            }
+            let unexplained: f64 = leg.travel_residuals.iter().sum();
+            if evidence.is_none()
+                && leg.travel_residuals.len() == TRAVEL_WINDOW_TICKS
+                && unexplained.abs() > TRAVEL_THRESHOLD_M
+            {
+                evidence = Some(if leg.position_same >= FROZEN_TICKS {
+                    Fault::PositionStuck { leg: i }
+                } else {
+                    Fault::ValveSaturated { leg: i }
+                });
+            }
+            leg.dac_saturated = if c.dac.saturates(u) || u.abs() >= c.dac.max.abs() {
+                leg.dac_saturated + 1
+            } else {
+                0
+            };
+            if evidence.is_none() && leg.dac_saturated >= DAC_SATURATION_TICKS {
+                evidence = Some(Fault::ValveSaturated { leg: i });
+            }
+            if evidence.is_none() && leg.at_limit >= CONFIRM_TICKS {
+                evidence = Some(Fault::PressureAtLimit { leg: i });
+            }
+            let load = load_estimate_n[i];
+            leg.over_capacity = if load.abs() > CAPACITY_FRACTION * capacity {
+                leg.over_capacity + 1
+            } else {
+                0
+            };
+            if evidence.is_none() && leg.over_capacity >= CONFIRM_TICKS {
+                evidence = Some(Fault::ForceBeyondCapacity { leg: i });
+            }
+
+            // Report: a new fault replaces a weaker one; a fault stays
+            // CLEAR_TICKS after its evidence is gone (a recovered stuck
+            // position must also agree with its estimate again).
+            leg.reported = match (leg.reported, evidence) {
+                (_, Some(f)) => Some((f, 0)),
+                (Some((f, n)), None) => {
+                    let disagrees = matches!(f, Fault::PositionStuck { .. })
+                        && (leg.position_same > 0 || (l - leg.position_hat_m).abs() > 0.5e-3);
+                    if disagrees {
+                        Some((f, 0))
+                    } else if n + 1 >= CLEAR_TICKS {
+                        None
+                    } else {
+                        Some((f, n + 1))
+                    }
+                }
+                (None, None) => None,
+            };
+            let reported = leg.reported.map(|(f, _)| f);
+
+            // Model estimates of the channels; substitute the distrusted ones.
+            let position_distrusted = matches!(
+                reported,
+                Some(Fault::PositionDropout { .. } | Fault::PositionStuck { .. })
+            );
+            let noisy_position = matches!(reported, Some(Fault::PositionNoise { .. }));
+            let pressure_distrusted = matches!(
+                reported,
+                Some(
+                    Fault::PressureDropout { .. }
+                        | Fault::PressureStuck { .. }
+                        | Fault::PressureNoise { .. }
+                )
+            );
+            let step_m = implied_v.unwrap_or(0.0) * ts;
+            let newly_stuck = matches!(evidence, Some(Fault::PositionStuck { .. }))
+                && !matches!(leg.last_reported, Some(Fault::PositionStuck { .. }));
+            leg.position_hat_m = if leg.prev.is_none() && pos_ok {
+                l
+            } else if newly_stuck {
+                l + leg.moved_since_change_m
+            } else if position_distrusted || !pos_ok {
+                leg.position_hat_m + step_m
+            } else {
+                let g = if noisy_position { NOISY_TRACK_GAIN } else { TRACK_GAIN };
+                let predicted = leg.position_hat_m + step_m;
+                predicted + g * (l - predicted)
+            };
+            leg.position_hat_m = leg
+                .position_hat_m
+                .clamp(c.position_adc.min, c.position_adc.max);
+            if pressure_distrusted || !press_ok {
+                leg.p1_hat_pa = p1_model.clamp(p_lo, p_hi);
+                leg.p2_hat_pa = p2_model.clamp(p_lo, p_hi);
+            } else {
+                leg.p1_hat_pa = p1_model + PRESSURE_TRACK_GAIN * (p1 - p1_model);
+                leg.p2_hat_pa = p2_model + PRESSURE_TRACK_GAIN * (p2 - p2_model);
+                if leg.prev.is_none() || at_limit {
+                    (leg.p1_hat_pa, leg.p2_hat_pa) = (p1, p2);
+                }
+            }
+            if position_distrusted || noisy_position {
+                out.displacement_m[i] = leg.position_hat_m;
+            }
+            if pressure_distrusted {
+                out.p1_pa[i] = leg.p1_hat_pa;
+                out.p2_pa[i] = leg.p2_hat_pa;
+            }
+            leg.last_reported = reported;
+            // Remember the readings (NaN stays NaN: the next tick knows).
+            leg.prev = Some((
+                if pos_ok { l } else { f64::NAN },
+                if press_ok { p1 } else { f64::NAN },
+                if press_ok { p2 } else { f64::NAN },
+            ));
+            let end = END_STOP_M.max(lq);
+            if pos_ok && (l <= c.position_adc.min + end || l >= c.position_adc.max - end) {
+                shown.push(Fault::EndStop { leg: i });
+            }
+            faults.extend(reported);
+        }
+        if self.supply_reported > 0 {
+            faults.push(Fault::SupplyLow);
+        }
+        faults.extend(shown);
+        Cleaned {
+            measurement: out,
+            supply_fraction: s,
+            faults,
+        }
+    }
+}
