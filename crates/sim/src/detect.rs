@@ -66,7 +66,7 @@ const TRACK_GAIN: f64 = 0.3;
 /// Correction towards the reading of a trusted pressure's model estimate.
 const PRESSURE_TRACK_GAIN: f64 = 0.5;
 /// Correction of a noisy position's estimate towards its reading.
-const NOISY_TRACK_GAIN: f64 = 0.02;
+const NOISY_TRACK_GAIN: f64 = 0.005;
 /// Distance of the last stroke millimetre (m): a reading there is at an end stop.
 const END_STOP_M: f64 = 1e-3;
 
@@ -102,9 +102,13 @@ struct Leg {
     moved_since_change_m: f64,
     sum_model_pa: f64,
     sum_bad: u32,
+    sum_off_pa: f64,
+    sum_jump_ticks: u32,
     at_limit: u32,
     over_capacity: u32,
     dac_saturated: u32,
+    undelivered: u32,
+    onset_tick: u64,
     position_hat_m: f64,
     p1_hat_pa: f64,
     p2_hat_pa: f64,
@@ -134,6 +138,8 @@ pub struct FaultDetector {
     supply_low: u32,
     supply_reported: u32,
     supply_fraction: f64,
+    supply_onset: u64,
+    ticks: u64,
 }
 
 impl FaultDetector {
@@ -145,6 +151,8 @@ impl FaultDetector {
             supply_low: 0,
             supply_reported: 0,
             supply_fraction: 1.0,
+            supply_onset: 0,
+            ticks: 0,
         }
     }
 
@@ -166,12 +174,15 @@ impl FaultDetector {
         let c = self.config;
         let ts = c.sample_period_s;
         let a = (-ts / nominal.pressure_time_constant_s).exp();
-        // Supply: its own sensor; unreadable keeps the last value.
+        // The supply during the step that just ended is the one read at its
+        // start; then read it again (its own sensor; unreadable keeps the last).
+        let s = self.supply_fraction.clamp(0.0, 1.5);
+        self.ticks += 1;
         if meas.supply_pa.is_finite() && !c.supply_adc.saturates(meas.supply_pa) {
             self.supply_fraction = meas.supply_pa / nominal.supply_pressure_pa;
         }
-        let s = self.supply_fraction.clamp(0.0, 1.5);
-        if s < SUPPLY_LOW_FRACTION {
+        let s_now = self.supply_fraction.clamp(0.0, 1.5);
+        if s_now < SUPPLY_LOW_FRACTION {
             self.supply_low += 1;
         } else {
             self.supply_low = 0;
@@ -182,9 +193,10 @@ impl FaultDetector {
             self.supply_reported = self.supply_reported.saturating_sub(1);
         }
         let (p_lo, p_hi) = nominal.pressure_bounds();
-        let p_hi = (nominal.supply_pressure_pa * s - nominal.operating_pressure_pa).clamp(p_lo, p_hi);
+        let p_hi =
+            (nominal.supply_pressure_pa * s_now - nominal.operating_pressure_pa).clamp(p_lo, p_hi);
         let (retract, extend) = nominal.force_limits();
-        let capacity = extend.abs().min(retract.abs()) * s.min(1.0);
+        let capacity = extend.abs().min(retract.abs()) * s_now.min(1.0);
         let (pq, lq) = (c.pressure_adc.step(), c.position_adc.step());
         let sum_noise = 6.0 * 2f64.sqrt() * c.pressure_noise_pa;
         let sum_threshold = (SUM_THRESHOLD_STEPS * pq).max(sum_noise);
@@ -195,6 +207,7 @@ impl FaultDetector {
         let mut out = *meas;
         let mut faults = Vec::new();
         let mut shown = Vec::new();
+        let mut onsets = Vec::new();
         for (i, leg) in self.legs.iter_mut().enumerate() {
             let (l, p1, p2) = (meas.displacement_m[i], meas.p1_pa[i], meas.p2_pa[i]);
             let valid = |x: f64, q: &Quantizer| x.is_finite() && !q.saturates(x);
@@ -230,7 +243,16 @@ impl FaultDetector {
                     leg.sum_bad = 0;
                 } else {
                     leg.sum_model_pa *= a;
-                    let off = (sum - leg.sum_model_pa).abs();
+                    let off = sum - leg.sum_model_pa;
+                    // A disagreement that jumps by more than the threshold
+                    // from one tick to the next is noise, not a frozen channel.
+                    leg.sum_jump_ticks = if (off - leg.sum_off_pa).abs() > sum_threshold {
+                        0
+                    } else {
+                        leg.sum_jump_ticks.saturating_add(1)
+                    };
+                    leg.sum_off_pa = off;
+                    let off = off.abs();
                     pressures_consistent = off <= sum_suspect;
                     if off > sum_threshold {
                         leg.sum_bad += 1;
@@ -246,7 +268,8 @@ impl FaultDetector {
                 leg.p2_same = if press_ok && p2 == q2 { leg.p2_same + 1 } else { 0 };
             }
             if evidence.is_none() && leg.sum_bad >= CONFIRM_TICKS {
-                evidence = Some(if leg.p1_same >= 5 || leg.p2_same >= 5 {
+                let frozen = leg.p1_same >= 5 || leg.p2_same >= 5;
+                evidence = Some(if frozen && leg.sum_jump_ticks >= 10 {
                     Fault::PressureStuck { leg: i }
                 } else {
                     Fault::PressureNoise { leg: i }
@@ -270,11 +293,12 @@ impl FaultDetector {
                 leg.positions.clear();
                 leg.third_diffs.clear();
             }
-            let noisy = leg.third_diffs.len() == NOISE_WINDOW_TICKS && {
+            let noisy = leg.third_diffs.len() >= NOISE_WINDOW_TICKS / 2 && {
                 let mut v: Vec<f64> = leg.third_diffs.iter().copied().collect();
                 v.sort_by(f64::total_cmp);
-                v[NOISE_WINDOW_TICKS / 2] > noise_threshold
+                v[v.len() / 2] > noise_threshold
             };
+            let jump = leg.third_diffs.back().is_some_and(|d| *d > noise_threshold);
             if evidence.is_none() && noisy {
                 evidence = Some(Fault::PositionNoise { leg: i });
             }
@@ -289,7 +313,7 @@ impl FaultDetector {
                 _ => None,
             };
             match (implied_v, leg.prev) {
-                (Some(vp), Some((l0, _, _))) if pos_ok && l0.is_finite() && !at_limit => {
+                (Some(vp), Some((l0, _, _))) if pos_ok && l0.is_finite() && !at_limit && !jump => {
                     leg.travel_residuals.push_back((l - l0) - ts * vp);
                     if leg.travel_residuals.len() > TRAVEL_WINDOW_TICKS {
                         leg.travel_residuals.pop_front();
@@ -302,8 +326,12 @@ impl FaultDetector {
             } else {
                 leg.moved_since_change_m + implied_v.unwrap_or(0.0) * ts
             };
+            // At rest the half difference's rounding (up to half a step) is
+            // a steady bias of the implied velocity: allow for it.
+            let frozen_s = leg.position_same as f64 * ts;
             let stuck_travel = STUCK_TRAVEL_STEPS * lq
-                + 6.0 * 2f64.sqrt() * c.pressure_noise_pa * ts / ((1.0 - a) * kv);
+                + 6.0 * 2f64.sqrt() * c.pressure_noise_pa * ts / ((1.0 - a) * kv)
+                + (0.5 * pq + c.pressure_noise_pa) / kv * frozen_s;
             if evidence.is_none()
                 && leg.position_same >= FROZEN_TICKS
                 && leg.moved_since_change_m.abs() > stuck_travel
@@ -311,15 +339,14 @@ impl FaultDetector {
                 evidence = Some(Fault::PositionStuck { leg: i });
             }
             let unexplained: f64 = leg.travel_residuals.iter().sum();
-            if evidence.is_none()
-                && leg.travel_residuals.len() == TRAVEL_WINDOW_TICKS
-                && unexplained.abs() > TRAVEL_THRESHOLD_M
-            {
-                evidence = Some(if leg.position_same >= FROZEN_TICKS {
-                    Fault::PositionStuck { leg: i }
-                } else {
-                    Fault::ValveSaturated { leg: i }
-                });
+            // The valve delivers less than told: the rod moves less in the
+            // command's direction than the commanded drive implies, for a while.
+            let undelivered = leg.travel_residuals.len() == TRAVEL_WINDOW_TICKS
+                && unexplained * u.signum() < -TRAVEL_THRESHOLD_M
+                && leg.position_same < FROZEN_TICKS;
+            leg.undelivered = if undelivered { leg.undelivered + 1 } else { 0 };
+            if evidence.is_none() && leg.undelivered >= 5 {
+                evidence = Some(Fault::ValveSaturated { leg: i });
             }
             leg.dac_saturated = if c.dac.saturates(u) || u.abs() >= c.dac.max.abs() {
                 leg.dac_saturated + 1
@@ -346,7 +373,12 @@ impl FaultDetector {
             // CLEAR_TICKS after its evidence is gone (a recovered stuck
             // position must also agree with its estimate again).
             leg.reported = match (leg.reported, evidence) {
-                (_, Some(f)) => Some((f, 0)),
+                (prev, Some(f)) => {
+                    if prev.is_none_or(|(p, _)| p != f) {
+                        leg.onset_tick = self.ticks;
+                    }
+                    Some((f, 0))
+                }
                 (Some((f, n)), None) => {
                     let disagrees = matches!(f, Fault::PositionStuck { .. })
                         && (leg.position_same > 0 || (l - leg.position_hat_m).abs() > 0.5e-3);
@@ -421,15 +453,23 @@ impl FaultDetector {
             if pos_ok && (l <= c.position_adc.min + end || l >= c.position_adc.max - end) {
                 shown.push(Fault::EndStop { leg: i });
             }
-            faults.extend(reported);
+            if let Some(f) = reported {
+                onsets.push((leg.onset_tick, f));
+            }
         }
         if self.supply_reported > 0 {
-            faults.push(Fault::SupplyLow);
+            if self.supply_low == CONFIRM_TICKS {
+                self.supply_onset = self.ticks;
+            }
+            onsets.push((self.supply_onset, Fault::SupplyLow));
         }
+        // Oldest first: the first is the one the reaction answers.
+        onsets.sort_by_key(|(t, _)| *t);
+        faults.extend(onsets.into_iter().map(|(_, f)| f));
         faults.extend(shown);
         Cleaned {
             measurement: out,
-            supply_fraction: s,
+            supply_fraction: s_now,
             faults,
         }
     }

@@ -26,63 +26,95 @@ fn scripted(base: &str, kind: FaultKind, leg: u32, magnitude: Option<f64>) -> Si
     Simulation::new(Scenario::from_toml_str(&toml, "test").unwrap())
 }
 
-/// Runs until the detected fault's code is `code` or `limit_s` passes;
-/// returns the latency (s) and the largest true pose change (mm) from the
-/// pose at the fault's start over the following `hold_s`.
-fn latency(sim: &mut Simulation, code: &str, limit_s: f64, hold_s: f64) -> (Option<f64>, f64) {
+/// What one faulty run showed.
+struct Outcome {
+    /// Time from the fault's start to its detection (s).
+    latency_s: Option<f64>,
+    /// Largest distance from the fault-free twin before the detection (mm).
+    before_mm: f64,
+    /// Largest distance from the pose at detection over the next `hold_s` (mm).
+    after_mm: f64,
+}
+
+/// Runs `sim` from [`START_S`] until its detected fault's code is `code`
+/// (at most `limit_s`), then `hold_s` more, against a fault-free twin.
+fn run_fault(base: &str, sim: &mut Simulation, code: &str, limit_s: f64, hold_s: f64) -> Outcome {
+    let mut twin = Simulation::new(Scenario::load(base).unwrap());
     sim.run_until(START_S);
-    let before = sim.pose();
-    let mut detected = None;
-    let mut drift_mm: f64 = 0.0;
-    while sim.time_s() < START_S + limit_s.max(hold_s) {
+    twin.run_until(START_S);
+    let dist = |a: &compliance_sim::Hand, b: &compliance_sim::Hand| {
+        (0..3).map(|k| (a[k] - b[k]).abs() * 1e3).fold(0.0, f64::max)
+    };
+    let mut out = Outcome {
+        latency_s: None,
+        before_mm: 0.0,
+        after_mm: 0.0,
+    };
+    let mut held = None;
+    while sim.time_s() < START_S + limit_s {
         sim.tick();
-        if let Some(f) = sim.sample().fault_detected
-            && std::env::var("DEBUG_FAULTS").is_ok()
-        {
-            eprintln!("{:.2} {}", sim.time_s(), f.code());
-        }
-        if detected.is_none()
-            && sim.sample().fault_detected.map(|f| f.code()).as_deref() == Some(code)
-        {
-            detected = Some(sim.time_s() - START_S);
-        }
-        let d = (0..3)
-            .map(|k| (sim.pose()[k] - before[k]).abs() * 1e3)
-            .fold(0.0, f64::max);
-        drift_mm = drift_mm.max(d);
+        twin.tick();
         assert!(sim.pose().iter().all(|v| v.is_finite()));
+        out.before_mm = out.before_mm.max(dist(&sim.pose(), &twin.pose()));
+        if sim.sample().fault_detected.map(|f| f.code()).as_deref() == Some(code) {
+            out.latency_s = Some(sim.time_s() - START_S);
+            held = Some(sim.pose());
+            break;
+        }
     }
-    (detected.filter(|t| *t <= limit_s), drift_mm)
+    if let Some(h) = held {
+        let end = sim.time_s() + hold_s;
+        while sim.time_s() < end {
+            sim.tick();
+            out.after_mm = out.after_mm.max(dist(&sim.pose(), &h));
+        }
+    }
+    out
 }
 
 #[test]
 fn each_scripted_fault_is_detected_within_its_latency() {
-    // (kind, leg, magnitude, code expected, stated latency s, drift bound mm)
-    let cases: [(FaultKind, u32, Option<f64>, &str, f64, f64); 8] = [
-        (FaultKind::PositionDropout, 3, None, "position_dropout:3", 0.011, 3.0),
-        (FaultKind::PressureDropout, 1, None, "pressure_dropout:1", 0.011, 3.0),
-        (FaultKind::PositionStuck, 5, None, "position_stuck:5", 1.0, 3.0),
-        (FaultKind::PressureStuck, 4, None, "pressure_stuck:4", 1.0, 3.0),
-        (FaultKind::PositionNoise, 2, None, "position_noise:2", 0.25, 3.0),
-        (FaultKind::PressureNoise, 6, None, "pressure_noise:6", 0.1, 3.0),
-        (FaultKind::SupplyDrop, 1, None, "supply_drop", 0.05, 30.0),
-        (FaultKind::ValveSaturation, 2, None, "valve_saturation:2", 1.0, 30.0),
+    // (kind, leg, code expected, stated latency s). The stuck faults are
+    // found once the true value has moved away from the frozen one (see
+    // docs/FAULTS.md), so their latency depends on the motion.
+    let cases: [(FaultKind, u32, &str, f64); 8] = [
+        (FaultKind::PositionDropout, 3, "position_dropout:3", 0.011),
+        (FaultKind::PressureDropout, 1, "pressure_dropout:1", 0.011),
+        (FaultKind::PositionStuck, 5, "position_stuck:5", 1.5),
+        (FaultKind::PressureStuck, 4, "pressure_stuck:4", 4.5),
+        (FaultKind::PositionNoise, 2, "position_noise:2", 0.15),
+        (FaultKind::PressureNoise, 6, "pressure_noise:6", 0.05),
+        (FaultKind::SupplyDrop, 1, "supply_drop", 0.035),
+        (FaultKind::ValveSaturation, 2, "valve_saturation:2", 0.1),
     ];
     let mut failures = Vec::new();
     for base in ["fig7", "fig8"] {
-        for (kind, leg, mag, code, limit_s, drift_bound_mm) in cases {
-            let mut sim = scripted(base, kind, leg, mag);
-            let (t, drift_mm) = latency(&mut sim, code, limit_s, 5.0);
+        for (kind, leg, code, limit_s) in cases {
+            let mut sim = scripted(base, kind, leg, None);
+            let o = run_fault(base, &mut sim, code, limit_s, 5.0);
+            let reaction = sim.controller.reaction;
             eprintln!(
-                "{base} {code}: detected after {:?} s, drift {drift_mm:.2} mm in 5 s, reaction {:?}",
-                t,
-                sim.controller.reaction
+                "{base} {code}: detected after {:?} s, {:.2} mm from the twin before, \
+                 {:.2} mm from the detected pose in the 5 s after, {reaction:?}",
+                o.latency_s.map(|t| (t * 1e3).round() / 1e3),
+                o.before_mm,
+                o.after_mm,
             );
-            if t.is_none() {
+            if o.latency_s.is_none() {
                 failures.push(format!("{base} {code}: not detected within {limit_s} s"));
             }
-            if drift_mm >= drift_bound_mm {
-                failures.push(format!("{base} {code}: drifted {drift_mm:.2} mm"));
+            match reaction {
+                // Held: within 4 mm of where it was caught (measured 0.9 to
+                // 3.3 mm: the ramp to rigid takes 0.5 s, and a noisy channel's
+                // model estimate drifts) and, before that, within 1 mm of the
+                // twin (measured at most 0.2 mm).
+                Reaction::HoldRigid if o.after_mm < 4.0 && o.before_mm < 1.0 => {}
+                // Vented: the valves are off (the platform yields, by design).
+                Reaction::Vent if sim.valve_v().iter().all(|u| *u == 0.0) => {}
+                r => failures.push(format!(
+                    "{base} {code}: {r:?}, {:.2} mm before, {:.2} mm after",
+                    o.before_mm, o.after_mm
+                )),
             }
         }
     }
@@ -146,10 +178,20 @@ fn the_controller_sees_only_its_measurements() {
 
 #[test]
 fn vent_latches_until_reset() {
-    let mut sim = scripted("fig7", FaultKind::ValveSaturation, 2, None);
-    sim.run_until(START_S + 3.0);
+    let text = compliance_sim::scenario::BUILT_INS[0].1;
+    let toml = format!(
+        "{text}\n[[fault]]\nkind = \"valve_saturation\"\nleg = 2\nstart_s = 10.0\nend_s = 12.0\n"
+    );
+    let mut sim = Simulation::new(Scenario::from_toml_str(&toml, "test").unwrap());
+    sim.run_until(11.0);
     assert_eq!(sim.controller.reaction, Reaction::Vent);
     assert!(sim.valve_v().iter().all(|u| *u == 0.0));
+    // The valve is repaired at 12 s; the vent holds until reset.
+    sim.run_until(13.0);
+    assert_eq!(sim.controller.reaction, Reaction::Vent);
+    assert!(sim.sample().fault_detected.is_none(), "the evidence is gone");
     sim.controller.reset_faults();
-    assert!(sim.faults().iter().any(|f| matches!(f, Fault::ValveSaturated { .. })));
+    sim.run_until(14.0);
+    assert_eq!(sim.controller.reaction, Reaction::None, "{:?}", sim.faults());
+    assert!(sim.valve_v().iter().any(|u| *u != 0.0));
 }
