@@ -43,6 +43,8 @@ const NOISE_WINDOW_TICKS: usize = 20;
 /// Smallest median |third difference| of a position reading that is noise
 /// (m): 8 converter steps; white noise of std s gives 0.674 sqrt(20) s.
 const NOISE_MIN_THRESHOLD_M: f64 = 0.1e-3;
+/// Second differences correlated below minus this are noise.
+const NOISE_CORRELATION: f64 = 0.3;
 /// Smallest chamber-sum disagreement that counts, in pressure converter
 /// steps (a healthy sum is within one: the converter is symmetric about 0).
 const SUM_THRESHOLD_STEPS: f64 = 3.5;
@@ -59,6 +61,16 @@ const SUPPLY_LOW_FRACTION: f64 = 0.9;
 const CAPACITY_FRACTION: f64 = 0.9;
 /// Ticks a D/A command may sit at its limit before the valve counts as saturated.
 const DAC_SATURATION_TICKS: u32 = 10;
+/// Time constant with which each leg learns the velocity its pressures
+/// imply while its rod reading says otherwise (s): the nominal model's valve
+/// gain and time constant errors (15 % and 33 % in fig7-mismatch) look like
+/// a slowly varying phantom velocity, a fault like a sudden one.
+const BIAS_TIME_CONSTANT_S: f64 = 2.0;
+/// Faster learning during the warm-up.
+const WARMUP_BIAS_TIME_CONSTANT_S: f64 = 0.2;
+/// Warm-up after start (s): the inferences from the pressures (stuck
+/// position, valve) wait for the bias to be learned.
+const WARMUP_S: f64 = 2.0;
 /// Ticks a fault stays reported after its evidence is gone (0.5 s).
 const CLEAR_TICKS: u32 = 50;
 /// Correction towards the reading of the model estimates of a trusted channel.
@@ -95,11 +107,16 @@ struct Leg {
     prev: Option<(f64, f64, f64)>,
     positions: VecDeque<f64>,
     third_diffs: VecDeque<f64>,
+    /// Products of successive second differences, and their squares.
+    second_diff_products: VecDeque<(f64, f64)>,
     travel_residuals: VecDeque<f64>,
     position_same: u32,
     p1_same: u32,
     p2_same: u32,
     moved_since_change_m: f64,
+    /// Learned errors of the nominal valve gain and time constant, as
+    /// weights of the phantom velocity's two regressors.
+    model_error: [f64; 2],
     sum_model_pa: f64,
     sum_bad: u32,
     sum_off_pa: f64,
@@ -206,6 +223,7 @@ impl FaultDetector {
 
         let mut out = *meas;
         let mut faults = Vec::new();
+        let warm = self.ticks as f64 * ts >= WARMUP_S;
         let mut shown = Vec::new();
         let mut onsets = Vec::new();
         for (i, leg) in self.legs.iter_mut().enumerate() {
@@ -285,18 +303,29 @@ impl FaultDetector {
                     let q = &leg.positions;
                     leg.third_diffs
                         .push_back((q[3] - 3.0 * q[2] + 3.0 * q[1] - q[0]).abs());
+                    let (d2a, d2b) = (q[3] - 2.0 * q[2] + q[1], q[2] - 2.0 * q[1] + q[0]);
+                    leg.second_diff_products.push_back((d2a * d2b, d2a * d2a));
                     if leg.third_diffs.len() > NOISE_WINDOW_TICKS {
                         leg.third_diffs.pop_front();
+                        leg.second_diff_products.pop_front();
                     }
                 }
             } else {
                 leg.positions.clear();
                 leg.third_diffs.clear();
+                leg.second_diff_products.clear();
             }
+            // Noise, not motion: large third differences, and second
+            // differences that alternate (white noise: correlation -2/3;
+            // a real acceleration: near +1).
             let noisy = leg.third_diffs.len() >= NOISE_WINDOW_TICKS / 2 && {
                 let mut v: Vec<f64> = leg.third_diffs.iter().copied().collect();
                 v.sort_by(f64::total_cmp);
-                v[v.len() / 2] > noise_threshold
+                let (cross, sq) = leg
+                    .second_diff_products
+                    .iter()
+                    .fold((0.0, 0.0), |(c, q), (a, b)| (c + a, q + b));
+                v[v.len() / 2] > noise_threshold && cross < -NOISE_CORRELATION * sq
             };
             let jump = leg.third_diffs.back().is_some_and(|d| *d > noise_threshold);
             if evidence.is_none() && noisy {
@@ -304,28 +333,60 @@ impl FaultDetector {
             }
             // Travel the pressures imply against the travel measured.
             let d = 0.5 * (p1 - p2);
+            // A wrong valve gain makes a phantom velocity in proportion to
+            // the drive, a wrong time constant in proportion to the pressure
+            // rate: regressors `g`, weights learned (normalised LMS).
+            let mut g = [0.0; 2];
             let implied_v = match leg.prev {
                 Some((_, q1, q2)) if pressures_consistent && q1.is_finite() && q2.is_finite() => {
                     let d0 = 0.5 * (q1 - q2);
-                    Some(((1.0 - a) * nominal.pressure_gain_pa_per_v * s * u + a * d0 - d)
-                        / ((1.0 - a) * kv))
+                    g = [
+                        nominal.pressure_gain_pa_per_v * s * u / kv,
+                        nominal.pressure_time_constant_s * (d - d0) / (ts * kv),
+                    ];
+                    let phantom = leg.model_error[0] * g[0] + leg.model_error[1] * g[1];
+                    Some(
+                        ((1.0 - a) * nominal.pressure_gain_pa_per_v * s * u + a * d0 - d)
+                            / ((1.0 - a) * kv)
+                            - phantom,
+                    )
                 }
                 _ => None,
             };
             match (implied_v, leg.prev) {
                 (Some(vp), Some((l0, _, _))) if pos_ok && l0.is_finite() && !at_limit && !jump => {
-                    leg.travel_residuals.push_back((l - l0) - ts * vp);
+                    let r = (l - l0) - ts * vp;
+                    // Learn the phantom velocity while nothing is reported (a
+                    // stuck reading is found well before it is learned away).
+                    if leg.reported.is_none() {
+                        let tau = if warm {
+                            BIAS_TIME_CONSTANT_S
+                        } else {
+                            WARMUP_BIAS_TIME_CONSTANT_S
+                        };
+                        // Regularised by the regressors of 0.01 V of drive.
+                        let floor = 0.01 * nominal.pressure_gain_pa_per_v / kv;
+                        let norm = g[0] * g[0] + g[1] * g[1] + floor * floor;
+                        let e = -r / ts;
+                        for (w, gk) in leg.model_error.iter_mut().zip(g) {
+                            *w = (*w + (ts / tau) * e * gk / norm).clamp(-0.5, 0.5);
+                        }
+                    }
+                    leg.travel_residuals.push_back(r);
                     if leg.travel_residuals.len() > TRAVEL_WINDOW_TICKS {
                         leg.travel_residuals.pop_front();
                     }
                 }
                 _ => leg.travel_residuals.clear(),
             }
-            leg.moved_since_change_m = if leg.position_same == 0 {
-                0.0
+            if leg.position_same == 0 || !warm {
+                leg.moved_since_change_m = 0.0;
             } else {
-                leg.moved_since_change_m + implied_v.unwrap_or(0.0) * ts
-            };
+                leg.moved_since_change_m += implied_v.unwrap_or(0.0) * ts;
+            }
+            let at_end = pos_ok
+                && (l <= c.position_adc.min + END_STOP_M.max(lq)
+                    || l >= c.position_adc.max - END_STOP_M.max(lq));
             // At rest the half difference's rounding (up to half a step) is
             // a steady bias of the implied velocity: allow for it.
             let frozen_s = leg.position_same as f64 * ts;
@@ -333,6 +394,8 @@ impl FaultDetector {
                 + 6.0 * 2f64.sqrt() * c.pressure_noise_pa * ts / ((1.0 - a) * kv)
                 + (0.5 * pq + c.pressure_noise_pa) / kv * frozen_s;
             if evidence.is_none()
+                && warm
+                && !at_end
                 && leg.position_same >= FROZEN_TICKS
                 && leg.moved_since_change_m.abs() > stuck_travel
             {
@@ -342,10 +405,11 @@ impl FaultDetector {
             // The valve delivers less than told: the rod moves less in the
             // command's direction than the commanded drive implies, for a while.
             let undelivered = leg.travel_residuals.len() == TRAVEL_WINDOW_TICKS
+                && !at_end
                 && unexplained * u.signum() < -TRAVEL_THRESHOLD_M
                 && leg.position_same < FROZEN_TICKS;
             leg.undelivered = if undelivered { leg.undelivered + 1 } else { 0 };
-            if evidence.is_none() && leg.undelivered >= 5 {
+            if evidence.is_none() && warm && leg.undelivered >= 5 {
                 evidence = Some(Fault::ValveSaturated { leg: i });
             }
             leg.dac_saturated = if c.dac.saturates(u) || u.abs() >= c.dac.max.abs() {
@@ -449,8 +513,7 @@ impl FaultDetector {
                 if press_ok { p1 } else { f64::NAN },
                 if press_ok { p2 } else { f64::NAN },
             ));
-            let end = END_STOP_M.max(lq);
-            if pos_ok && (l <= c.position_adc.min + end || l >= c.position_adc.max - end) {
+            if at_end {
                 shown.push(Fault::EndStop { leg: i });
             }
             if let Some(f) = reported {

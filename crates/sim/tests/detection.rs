@@ -6,7 +6,7 @@ use compliance_sim::control::Controller;
 use compliance_sim::fault_script::FaultKind;
 use compliance_sim::sensors::SensorFault;
 use compliance_sim::simulation::SensorKind;
-use compliance_sim::{Fault, Reaction, Scenario, Simulation};
+use compliance_sim::{Reaction, Scenario, Simulation};
 
 /// Fault start in the latency runs (s): fig7 is mid-sweep there.
 const START_S: f64 = 10.0;
@@ -123,7 +123,7 @@ fn each_scripted_fault_is_detected_within_its_latency() {
 
 #[test]
 fn healthy_built_ins_raise_nothing() {
-    for name in ["fig7", "fig8"] {
+    for name in ["fig7", "fig8", "fig7-mismatch", "explore", "free"] {
         let mut sim = Simulation::new(Scenario::load(name).unwrap());
         let mut first = None;
         while sim.time_s() < sim.scenario.duration_s {
@@ -134,6 +134,7 @@ fn healthy_built_ins_raise_nothing() {
                 first = Some((sim.time_s(), *f));
             }
         }
+        eprintln!("{name}: first fault {first:?}");
         assert!(first.is_none(), "{name}: {first:?}");
     }
 }
@@ -189,7 +190,11 @@ fn vent_latches_until_reset() {
     // The valve is repaired at 12 s; the vent holds until reset.
     sim.run_until(13.0);
     assert_eq!(sim.controller.reaction, Reaction::Vent);
-    assert!(sim.sample().fault_detected.is_none(), "the evidence is gone");
+    assert!(
+        sim.sample().fault_detected.is_none(),
+        "the evidence is gone: {:?}",
+        sim.faults()
+    );
     sim.controller.reset_faults();
     sim.run_until(14.0);
     assert_eq!(sim.controller.reaction, Reaction::None, "{:?}", sim.faults());

@@ -1,10 +1,11 @@
-//! Injected faults: the controller degrades safely, reports the fault, and the
-//! state never becomes NaN.
+//! Injected faults: the controller detects them from its readings, reacts
+//! safely (holds the pose and goes rigid, or vents), and the state never
+//! becomes NaN. Runs are compared with fault-free twins.
 
 use compliance_sim::control::Measurement;
 use compliance_sim::sensors::SensorFault;
 use compliance_sim::simulation::SensorKind;
-use compliance_sim::{Fault, Links, Scenario, Simulation};
+use compliance_sim::{Fault, Links, Reaction, Scenario, Simulation};
 
 fn fig7() -> Simulation {
     Simulation::new(Scenario::load("fig7").unwrap())
@@ -45,16 +46,6 @@ fn run_bounded(sim: &mut Simulation, seconds: f64) -> Vec<Fault> {
     seen
 }
 
-/// Largest pose (mm) and force-estimate (N) difference between `a` and `b`.
-fn differences(a: &Simulation, b: &Simulation) -> (f64, f64) {
-    let pose_mm = (0..3)
-        .map(|k| (a.pose()[k] - b.pose()[k]).abs() * 1e3)
-        .fold(0.0, f64::max);
-    let force_n = (0..3)
-        .map(|k| (a.sample().force_est_n[k] - b.sample().force_est_n[k]).abs())
-        .fold(0.0, f64::max);
-    (pose_mm, force_n)
-}
 
 #[test]
 fn healthy_runs_raise_no_fault() {
@@ -65,32 +56,60 @@ fn healthy_runs_raise_no_fault() {
     }
 }
 
-#[test]
-fn position_sensor_dropout_is_held_and_reported() {
-    let mut sim = fig7();
-    sim.run_until(10.0);
-    let z_before = sim.pose()[2];
-    sim.inject_sensor_fault(2, SensorKind::Position, SensorFault::Dropout);
-    let seen = run_bounded(&mut sim, 3.0);
-    assert!(seen.contains(&Fault::SensorInvalid { leg: 2 }), "{seen:?}");
-    assert!(seen.contains(&Fault::SensorFaultInjected { leg: 2 }));
-    // Degraded, not runaway: the platform stays within a few mm of where it was.
-    assert!(
-        (sim.pose()[2] - z_before).abs() < 0.005,
-        "z moved {} mm",
-        (sim.pose()[2] - z_before) * 1e3
-    );
-    sim.inject_sensor_fault(2, SensorKind::Position, SensorFault::None);
-    run_bounded(&mut sim, 3.0);
-    assert!(
-        !sim.faults()
-            .iter()
-            .any(|f| matches!(f, Fault::SensorInvalid { .. }))
-    );
+/// Runs `sim` and its fault-free `twin` for `seconds`: returns the first
+/// detected fault, the largest pose distance from the twin before it (mm),
+/// and the largest from the pose where it was detected after it (mm).
+fn against_twin(
+    sim: &mut Simulation,
+    twin: &mut Simulation,
+    seconds: f64,
+) -> (Option<Fault>, f64, f64) {
+    let dist = |a: &compliance_sim::Hand, b: &compliance_sim::Hand| {
+        (0..3).map(|k| (a[k] - b[k]).abs() * 1e3).fold(0.0, f64::max)
+    };
+    let (mut first, mut held) = (None, None);
+    let (mut before_mm, mut after_mm) = (0.0f64, 0.0f64);
+    let end = sim.time_s() + seconds;
+    while sim.time_s() < end {
+        run_bounded(sim, sim.sample_period_s());
+        twin.tick();
+        match held {
+            None => {
+                before_mm = before_mm.max(dist(&sim.pose(), &twin.pose()));
+                if let Some(f) = sim.sample().fault_detected {
+                    first = Some(f);
+                    held = Some(sim.pose());
+                }
+            }
+            Some(h) => after_mm = after_mm.max(dist(&sim.pose(), &h)),
+        }
+    }
+    (first, before_mm, after_mm)
 }
 
 #[test]
-fn pressure_sensor_dropout_stuck_and_noise_stay_bounded() {
+fn position_sensor_dropout_is_detected_held_and_cleared() {
+    let mut sim = fig7();
+    sim.run_until(10.0);
+    let mut twin = sim.clone();
+    sim.inject_sensor_fault(2, SensorKind::Position, SensorFault::Dropout);
+    assert_eq!(sim.injected_faults(), vec!["position_dropout:3".to_string()]);
+    let (first, before_mm, after_mm) = against_twin(&mut sim, &mut twin, 3.0);
+    assert_eq!(first, Some(Fault::PositionDropout { leg: 2 }));
+    assert_eq!(sim.controller.reaction, Reaction::HoldRigid);
+    // Held: before the reaction this drifted away (the last value held,
+    // measured 24.6 mm for a pressure dropout); now 1.05 mm (measured).
+    eprintln!("dropout: {before_mm:.3} mm from the twin before, {after_mm:.3} mm after");
+    assert!(before_mm < 0.1 && after_mm < 2.0, "{before_mm} {after_mm}");
+    sim.inject_sensor_fault(2, SensorKind::Position, SensorFault::None);
+    run_bounded(&mut sim, 3.0);
+    assert!(sim.faults().is_empty(), "{:?}", sim.faults());
+    assert!(sim.injected_faults().is_empty());
+    assert!(sim.controller.compliance_fraction >= 1.0, "compliance back");
+}
+
+#[test]
+fn pressure_sensor_dropout_stuck_and_noise_are_detected_and_held() {
     for fault in [
         SensorFault::Dropout,
         SensorFault::Stuck,
@@ -101,51 +120,46 @@ fn pressure_sensor_dropout_stuck_and_noise_stay_bounded() {
         let mut twin = sim.clone();
         sim.inject_sensor_fault(0, SensorKind::PressureHead, fault);
         sim.inject_sensor_fault(3, SensorKind::PressureRod, fault);
-        let seen = run_bounded(&mut sim, 5.0);
-        twin.run_until(sim.time_s());
-        assert!(
-            seen.contains(&Fault::SensorFaultInjected { leg: 0 }),
-            "{fault:?}: {seen:?}"
-        );
-        let (pose_mm, force_n) = differences(&sim, &twin);
+        let (first, before_mm, after_mm) = against_twin(&mut sim, &mut twin, 5.0);
         eprintln!(
-            "{fault:?}: pose {pose_mm:.4} mm, estimate {force_n:.4} N from the fault-free twin"
+            "{fault:?}: first {first:?}, {before_mm:.3} mm from the twin before, \
+             {after_mm:.3} mm from the detected pose after"
         );
-        // Measured against the fault-free twin after 5 s (fig7 from 5 s):
-        // stuck 0.35 mm / 0.096 N, 20 kPa noise 1.26 mm / 0.26 N. A dropout
-        // (the last value held) drifts 24.6 mm / 0.78 N: the controller has
-        // no safe reaction to it yet (issue 14, faults detected from the
-        // sensors), so it is only bounded by the checks in run_bounded.
-        match fault {
-            SensorFault::Stuck => {
-                assert!(pose_mm < 0.5 && force_n < 0.15, "{pose_mm} mm {force_n} N")
-            }
-            SensorFault::Noisy(_) => {
-                assert!(pose_mm < 2.0 && force_n < 0.4, "{pose_mm} mm {force_n} N")
-            }
-            _ => {}
-        }
+        // Measured (fig7 from 5 s): dropout at once, 0.00 / 0.89 mm; noise
+        // after 30 ms, 0.01 / 1.14 mm. A stuck reading is caught once the
+        // true pressure moves 0.34 kPa from it; until then it is harmless
+        // (it read 0.35 mm from the twin after 5 s with no reaction at all).
+        let (leg_ok, kind_ok) = match (fault, first) {
+            (SensorFault::Dropout, Some(Fault::PressureDropout { leg })) => (leg == 0, true),
+            (SensorFault::Noisy(_), Some(Fault::PressureNoise { leg })) => (leg == 0, true),
+            (SensorFault::Stuck, Some(Fault::PressureStuck { leg })) => (leg == 0 || leg == 3, true),
+            (SensorFault::Stuck, None) => (true, before_mm < 0.5),
+            _ => (false, false),
+        };
+        assert!(leg_ok && kind_ok, "{fault:?}: {first:?}");
+        assert!(before_mm < 0.5 && after_mm < 3.0, "{fault:?}: {before_mm} {after_mm}");
     }
 }
 
 #[test]
-fn stuck_and_noisy_position_sensors_stay_bounded() {
+fn stuck_and_noisy_position_sensors_are_detected_and_held() {
     for fault in [SensorFault::Stuck, SensorFault::Noisy(0.5e-3)] {
         let mut sim = fig7();
         sim.run_until(5.0);
         let mut twin = sim.clone();
         sim.inject_sensor_fault(4, SensorKind::Position, fault);
-        run_bounded(&mut sim, 5.0);
-        twin.run_until(sim.time_s());
-        let (pose_mm, force_n) = differences(&sim, &twin);
+        let (first, before_mm, after_mm) = against_twin(&mut sim, &mut twin, 5.0);
         eprintln!(
-            "{fault:?}: pose {pose_mm:.4} mm, estimate {force_n:.4} N from the fault-free twin"
+            "{fault:?}: first {first:?}, {before_mm:.3} mm from the twin before, \
+             {after_mm:.3} mm from the detected pose after"
         );
-        // Measured: 0.5 mm of position noise 0.070 mm / 0.44 N. A stuck
-        // position sensor drifts 21.6 mm: no safe reaction yet (issue 14).
-        if let SensorFault::Noisy(_) = fault {
-            assert!(pose_mm < 0.15 && force_n < 0.6, "{pose_mm} mm {force_n} N");
-        }
+        // Before the reaction a stuck position sensor drifted 21.6 mm.
+        let expected = match fault {
+            SensorFault::Stuck => Fault::PositionStuck { leg: 4 },
+            _ => Fault::PositionNoise { leg: 4 },
+        };
+        assert_eq!(first, Some(expected));
+        assert!(before_mm < 0.5 && after_mm < 4.0, "{fault:?}: {before_mm} {after_mm}");
     }
 }
 
@@ -155,10 +169,12 @@ fn supply_drop_is_reported_and_bounded() {
     sim.run_until(5.0);
     sim.set_supply_scale(0.55);
     let seen = run_bounded(&mut sim, 5.0);
-    assert!(seen.contains(&Fault::SupplyLow));
+    assert!(seen.contains(&Fault::SupplyLow), "{seen:?}");
+    assert_eq!(sim.controller.reaction, Reaction::HoldRigid);
     // A supply of 55 % leaves the 2 N press well inside the capacity.
     assert!(sim.pose()[2] < -0.0005, "platform still displays the press");
     sim.set_supply_scale(f64::NAN);
+    run_bounded(&mut sim, 1.0);
     assert!(
         !sim.faults().contains(&Fault::SupplyLow),
         "NaN supply scale is ignored"
