@@ -173,6 +173,43 @@ fn setup_panel(ui: &mut Ui, model: &mut Model) {
     }
 }
 
+/// Detected faults (from the controller's readings) with the reaction in
+/// force, and, apart, what the simulation injected (ground truth).
+fn faults_section(ui: &mut Ui, model: &mut Model, s: &Snapshot) {
+    if s.faults.is_empty() {
+        ui.colored_label(INFO_GREEN, "none detected");
+    } else {
+        for f in &s.faults {
+            ui.colored_label(ERROR_RED, f.to_string())
+                .on_hover_text("detected by the controller from its sensors");
+        }
+    }
+    match s.reaction {
+        compliance_sim::Reaction::None => {}
+        compliance_sim::Reaction::HoldRigid => {
+            ui.colored_label(WARN_AMBER, "reaction: holding the pose, compliance ramped to rigid");
+        }
+        compliance_sim::Reaction::Vent => {
+            ui.horizontal(|ui| {
+                ui.colored_label(ERROR_RED, "reaction: vented (valves off)");
+                if ui
+                    .button("Reset faults")
+                    .on_hover_text("re-arm the valves; a fault still present vents again")
+                    .clicked()
+                {
+                    model.driver.sim.controller.reset_faults();
+                }
+            });
+        }
+    }
+    if !s.faults_injected.is_empty() {
+        ui.label(
+            RichText::new(format!("injected (ground truth): {}", s.faults_injected.join(", ")))
+                .weak(),
+        );
+    }
+}
+
 fn fmt(v: f64, decimals: usize) -> String {
     if v.is_finite() {
         format!("{v:.decimals$}")
@@ -279,13 +316,7 @@ fn readouts_panel(ui: &mut Ui, model: &mut Model, s: &Snapshot) {
 
     ui.add_space(4.0);
     ui.heading("Faults");
-    if s.faults.is_empty() {
-        ui.colored_label(INFO_GREEN, "none");
-    } else {
-        for f in &s.faults {
-            ui.colored_label(ERROR_RED, f.to_string());
-        }
-    }
+    faults_section(ui, model, s);
 
     ui.add_space(4.0);
     ui.heading("View & output");

@@ -72,6 +72,14 @@ pub fn run(hours: f64, seed: u64) -> Result<()> {
         if report.non_finite { "YES" } else { "none" }
     );
     println!("numerical resets {}", report.numerical_resets);
+    match report.first_fault {
+        None => println!("faults detected none"),
+        Some((t, f)) => println!(
+            "faults detected  {} ticks, first at {t:.2} s: {}",
+            report.fault_ticks,
+            f.code()
+        ),
+    }
     println!(
         "memory (RSS)     start {}, at 10 % {}, end {}",
         mib(rss_start),

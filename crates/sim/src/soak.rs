@@ -28,6 +28,11 @@ pub struct SoakReport {
     pub non_finite: bool,
     /// Non-finite plant states that had to be reset (0 when healthy).
     pub numerical_resets: u64,
+    /// Ticks on which the controller reported a fault (0 when healthy: the
+    /// device is healthy, so any is a false alarm).
+    pub fault_ticks: u64,
+    /// The first fault reported and when (s), as `kind:leg`.
+    pub first_fault: Option<(f64, crate::snapshot::Fault)>,
 }
 
 impl SoakReport {
@@ -35,6 +40,7 @@ impl SoakReport {
     pub fn healthy(&self) -> bool {
         !self.non_finite
             && self.numerical_resets == 0
+            && self.fault_ticks == 0
             && self.max_pressure_pa <= self.pressure_bound_pa + 1e-9
     }
 }
@@ -75,6 +81,8 @@ pub fn soak(seconds: f64, seed: u64, mut progress: impl FnMut(f64)) -> SoakRepor
         max_force_est_n: 0.0,
         non_finite: false,
         numerical_resets: 0,
+        fault_ticks: 0,
+        first_fault: None,
     };
     let ticks = (seconds / sim.sample_period_s()).round() as u64;
     let every = (ticks / 100).max(1);
@@ -97,6 +105,10 @@ pub fn soak(seconds: f64, seed: u64, mut progress: impl FnMut(f64)) -> SoakRepor
             .all(|v| v.is_finite()));
         r.max_force_true_n = r.max_force_true_n.max(w.fixed_rows::<3>(0).norm());
         r.max_force_est_n = r.max_force_est_n.max(e.fixed_rows::<3>(0).norm());
+        if let Some(f) = sim.faults().first() {
+            r.fault_ticks += 1;
+            r.first_fault.get_or_insert((sim.time_s(), *f));
+        }
         if k % every == 0 {
             progress(k as f64 / ticks as f64);
         }
