@@ -11,9 +11,11 @@ use crate::pneumatics::CylinderParams;
 use crate::sensors::Quantizer;
 use crate::snapshot::{Fault, Reaction};
 
-/// Time over which the displayed compliance ramps to rigid after a fault,
-/// and back once it has cleared (s).
+/// Time over which the displayed compliance ramps to rigid after a fault (s).
 const RIGID_RAMP_S: f64 = 0.5;
+/// Time over which it ramps back once the fault has cleared (s): slower, so
+/// the return to where the field puts the fingertip is gentle.
+const RELEASE_RAMP_S: f64 = 3.0;
 /// Smallest supply fraction the valve command is compensated for.
 const MIN_SUPPLY_COMPENSATION: f64 = 0.2;
 
@@ -320,7 +322,7 @@ impl Controller {
             self.hold_pose.get_or_insert(self.pose_reference);
             self.compliance_fraction = (self.compliance_fraction - ramp).max(0.0);
         } else {
-            self.compliance_fraction = (self.compliance_fraction + ramp).min(1.0);
+            self.compliance_fraction = (self.compliance_fraction + ts / RELEASE_RAMP_S).min(1.0);
             if self.compliance_fraction >= 1.0 {
                 self.hold_pose = None;
             }

@@ -71,6 +71,8 @@ const WARMUP_BIAS_TIME_CONSTANT_S: f64 = 0.2;
 /// Warm-up after start (s): the inferences from the pressures (stuck
 /// position, valve) wait for the bias to be learned.
 const WARMUP_S: f64 = 2.0;
+/// Changes of a stuck position reading that show it is alive again.
+const ALIVE_CHANGES: u32 = 5;
 /// Ticks a fault stays reported after its evidence is gone (0.5 s).
 const CLEAR_TICKS: u32 = 50;
 /// Correction towards the reading of the model estimates of a trusted channel.
@@ -125,6 +127,7 @@ struct Leg {
     over_capacity: u32,
     dac_saturated: u32,
     undelivered: u32,
+    changes_while_reported: u32,
     onset_tick: u64,
     position_hat_m: f64,
     p1_hat_pa: f64,
@@ -441,12 +444,17 @@ impl FaultDetector {
                     if prev.is_none_or(|(p, _)| p != f) {
                         leg.onset_tick = self.ticks;
                     }
+                    leg.changes_while_reported = 0;
                     Some((f, 0))
                 }
                 (Some((f, n)), None) => {
-                    let disagrees = matches!(f, Fault::PositionStuck { .. })
-                        && (leg.position_same > 0 || (l - leg.position_hat_m).abs() > 0.5e-3);
-                    if disagrees {
+                    // A stuck reading is back once it has changed a few times.
+                    if pos_ok && leg.position_same == 0 {
+                        leg.changes_while_reported += 1;
+                    }
+                    let still_stuck = matches!(f, Fault::PositionStuck { .. })
+                        && leg.changes_while_reported < ALIVE_CHANGES;
+                    if still_stuck {
                         Some((f, 0))
                     } else if n + 1 >= CLEAR_TICKS {
                         None
