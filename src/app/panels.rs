@@ -187,7 +187,10 @@ fn faults_section(ui: &mut Ui, model: &mut Model, s: &Snapshot) {
     match s.reaction {
         compliance_sim::Reaction::None => {}
         compliance_sim::Reaction::HoldRigid => {
-            ui.colored_label(WARN_AMBER, "reaction: holding the pose, compliance ramped to rigid");
+            ui.colored_label(
+                WARN_AMBER,
+                "reaction: holding the pose, compliance ramped to rigid",
+            );
         }
         compliance_sim::Reaction::Vent => {
             ui.horizontal(|ui| {
@@ -204,8 +207,11 @@ fn faults_section(ui: &mut Ui, model: &mut Model, s: &Snapshot) {
     }
     if !s.faults_injected.is_empty() {
         ui.label(
-            RichText::new(format!("injected (ground truth): {}", s.faults_injected.join(", ")))
-                .weak(),
+            RichText::new(format!(
+                "injected (ground truth): {}",
+                s.faults_injected.join(", ")
+            ))
+            .weak(),
         );
     }
 }

@@ -116,10 +116,10 @@ mod tests {
     fn names_carry_units_and_are_unique() {
         for (i, c) in COLUMNS.iter().enumerate() {
             assert!(
-                i >= NUMERIC_COLUMNS ||
-                ["_s", "_mm", "_rad", "_n", "_n_per_mm"]
-                    .iter()
-                    .any(|u| c.ends_with(u)),
+                i >= NUMERIC_COLUMNS
+                    || ["_s", "_mm", "_rad", "_n", "_n_per_mm"]
+                        .iter()
+                        .any(|u| c.ends_with(u)),
                 "{c} has no unit"
             );
             assert!(!COLUMNS[..i].contains(c), "{c} twice");

@@ -280,12 +280,7 @@ impl Controller {
         // replaced by their model estimates.
         let (mut m, supply_fraction) = match &mut self.detector {
             Some(d) => {
-                let c = d.update(
-                    meas,
-                    &self.valve_command_v,
-                    &self.link_load_estimate_n,
-                    &n,
-                );
+                let c = d.update(meas, &self.valve_command_v, &self.link_load_estimate_n, &n);
                 self.faults = c.faults;
                 (c.measurement, c.supply_fraction)
             }
@@ -294,7 +289,10 @@ impl Controller {
         // Whatever is still unreadable holds its last value.
         for i in 0..6 {
             for (x, last) in [
-                (&mut m.displacement_m[i], &mut self.last_valid.displacement_m[i]),
+                (
+                    &mut m.displacement_m[i],
+                    &mut self.last_valid.displacement_m[i],
+                ),
                 (&mut m.p1_pa[i], &mut self.last_valid.p1_pa[i]),
                 (&mut m.p2_pa[i], &mut self.last_valid.p2_pa[i]),
             ] {

@@ -65,7 +65,12 @@ const DAC_SATURATION_TICKS: u32 = 10;
 /// imply while its rod reading says otherwise (s): the nominal model's valve
 /// gain and time constant errors (15 % and 33 % in fig7-mismatch) look like
 /// a slowly varying phantom velocity, a fault like a sudden one.
-const BIAS_TIME_CONSTANT_S: f64 = 2.0;
+const BIAS_TIME_CONSTANT_S: f64 = 5.0;
+/// Largest learned relative model error.
+const MAX_MODEL_ERROR: f64 = 0.35;
+/// What remains uncertain of the phantom velocity once learned, relative to
+/// the drive's regressor: the stuck test allows for it.
+const RESIDUAL_MODEL_ERROR: f64 = 0.02;
 /// Faster learning during the warm-up.
 const WARMUP_BIAS_TIME_CONSTANT_S: f64 = 0.2;
 /// Warm-up after start (s): the inferences from the pressures (stuck
@@ -116,6 +121,7 @@ struct Leg {
     p1_same: u32,
     p2_same: u32,
     moved_since_change_m: f64,
+    frozen_drive_m: f64,
     /// Learned errors of the nominal valve gain and time constant, as
     /// weights of the phantom velocity's two regressors.
     model_error: [f64; 2],
@@ -284,9 +290,21 @@ impl FaultDetector {
             }
             // Frozen readings.
             if let Some((l0, q1, q2)) = leg.prev {
-                leg.position_same = if pos_ok && l == l0 { leg.position_same + 1 } else { 0 };
-                leg.p1_same = if press_ok && p1 == q1 { leg.p1_same + 1 } else { 0 };
-                leg.p2_same = if press_ok && p2 == q2 { leg.p2_same + 1 } else { 0 };
+                leg.position_same = if pos_ok && l == l0 {
+                    leg.position_same + 1
+                } else {
+                    0
+                };
+                leg.p1_same = if press_ok && p1 == q1 {
+                    leg.p1_same + 1
+                } else {
+                    0
+                };
+                leg.p2_same = if press_ok && p2 == q2 {
+                    leg.p2_same + 1
+                } else {
+                    0
+                };
             }
             if evidence.is_none() && leg.sum_bad >= CONFIRM_TICKS {
                 let frozen = leg.p1_same >= 5 || leg.p2_same >= 5;
@@ -372,7 +390,8 @@ impl FaultDetector {
                         let norm = g[0] * g[0] + g[1] * g[1] + floor * floor;
                         let e = -r / ts;
                         for (w, gk) in leg.model_error.iter_mut().zip(g) {
-                            *w = (*w + (ts / tau) * e * gk / norm).clamp(-0.5, 0.5);
+                            *w = (*w + (ts / tau) * e * gk / norm)
+                                .clamp(-MAX_MODEL_ERROR, MAX_MODEL_ERROR);
                         }
                     }
                     leg.travel_residuals.push_back(r);
@@ -384,8 +403,10 @@ impl FaultDetector {
             }
             if leg.position_same == 0 || !warm {
                 leg.moved_since_change_m = 0.0;
+                leg.frozen_drive_m = 0.0;
             } else {
                 leg.moved_since_change_m += implied_v.unwrap_or(0.0) * ts;
+                leg.frozen_drive_m += RESIDUAL_MODEL_ERROR * g[0].abs() * ts;
             }
             let at_end = pos_ok
                 && (l <= c.position_adc.min + END_STOP_M.max(lq)
@@ -395,7 +416,8 @@ impl FaultDetector {
             let frozen_s = leg.position_same as f64 * ts;
             let stuck_travel = STUCK_TRAVEL_STEPS * lq
                 + 6.0 * 2f64.sqrt() * c.pressure_noise_pa * ts / ((1.0 - a) * kv)
-                + (0.5 * pq + c.pressure_noise_pa) / kv * frozen_s;
+                + (0.5 * pq + c.pressure_noise_pa) / kv * frozen_s
+                + leg.frozen_drive_m;
             if evidence.is_none()
                 && warm
                 && !at_end
@@ -490,7 +512,11 @@ impl FaultDetector {
             } else if position_distrusted || !pos_ok {
                 leg.position_hat_m + step_m
             } else {
-                let g = if noisy_position { NOISY_TRACK_GAIN } else { TRACK_GAIN };
+                let g = if noisy_position {
+                    NOISY_TRACK_GAIN
+                } else {
+                    TRACK_GAIN
+                };
                 let predicted = leg.position_hat_m + step_m;
                 predicted + g * (l - predicted)
             };

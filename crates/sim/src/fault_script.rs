@@ -128,7 +128,10 @@ pub fn validate(
     if !f.start_s.is_finite() || f.start_s < 0.0 || f.start_s > duration_s {
         return Err((
             key("start_s"),
-            format!("must lie in [0, duration_s = {duration_s}], got {}", f.start_s),
+            format!(
+                "must lie in [0, duration_s = {duration_s}], got {}",
+                f.start_s
+            ),
         ));
     }
     if let Some(e) = f.end_s
@@ -136,7 +139,10 @@ pub fn validate(
     {
         return Err((
             key("end_s"),
-            format!("must be a finite time after start_s ({}), got {e}", f.start_s),
+            format!(
+                "must be a finite time after start_s ({}), got {e}",
+                f.start_s
+            ),
         ));
     }
     let m = f.magnitude.unwrap_or(f.kind.default_magnitude());

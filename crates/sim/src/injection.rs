@@ -67,21 +67,25 @@ impl Injections {
 
     /// The fault of one channel at `t_s`: a scripted one wins over one by hand.
     pub fn channel_fault(&self, t_s: f64, leg: usize, kind: SensorKind) -> SensorFault {
-        let scripted = self.active(t_s).filter(|f| f.leg == leg).find_map(|f| {
-            match (f.kind, kind) {
-                (FaultKind::PositionDropout, SensorKind::Position)
-                | (FaultKind::PressureDropout, SensorKind::PressureHead | SensorKind::PressureRod) => {
-                    Some(SensorFault::Dropout)
-                }
-                (FaultKind::PositionStuck, SensorKind::Position)
-                | (FaultKind::PressureStuck, SensorKind::PressureHead) => Some(SensorFault::Stuck),
-                (FaultKind::PositionNoise, SensorKind::Position)
-                | (FaultKind::PressureNoise, SensorKind::PressureHead) => {
-                    Some(SensorFault::Noisy(f.magnitude_si))
-                }
-                _ => None,
-            }
-        });
+        let scripted =
+            self.active(t_s)
+                .filter(|f| f.leg == leg)
+                .find_map(|f| match (f.kind, kind) {
+                    (FaultKind::PositionDropout, SensorKind::Position)
+                    | (
+                        FaultKind::PressureDropout,
+                        SensorKind::PressureHead | SensorKind::PressureRod,
+                    ) => Some(SensorFault::Dropout),
+                    (FaultKind::PositionStuck, SensorKind::Position)
+                    | (FaultKind::PressureStuck, SensorKind::PressureHead) => {
+                        Some(SensorFault::Stuck)
+                    }
+                    (FaultKind::PositionNoise, SensorKind::Position)
+                    | (FaultKind::PressureNoise, SensorKind::PressureHead) => {
+                        Some(SensorFault::Noisy(f.magnitude_si))
+                    }
+                    _ => None,
+                });
         scripted.unwrap_or(self.manual[leg.min(5)][kind.index()])
     }
 

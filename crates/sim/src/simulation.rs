@@ -10,15 +10,15 @@ use std::collections::VecDeque;
 use nalgebra::Vector3;
 
 use crate::control::Controller;
+use crate::detect::DetectorConfig;
 use crate::field::{Axis, StiffnessField};
+use crate::injection::Injections;
+pub use crate::injection::SensorKind;
 use crate::kinematics::{Geometry, Hand, Links};
 use crate::operator::Operator;
 use crate::plant::{self, PlantState, PlatformInertia};
 use crate::pneumatics::{CylinderParams, CylinderState};
 use crate::scenario::Scenario;
-use crate::detect::DetectorConfig;
-use crate::injection::Injections;
-pub use crate::injection::SensorKind;
 use crate::sensors::{Quantizer, SensorChannel, SensorFault, SensorRng};
 use crate::snapshot::{Fault, FieldGrid, Reaction, Snapshot};
 

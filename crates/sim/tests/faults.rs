@@ -46,7 +46,6 @@ fn run_bounded(sim: &mut Simulation, seconds: f64) -> Vec<Fault> {
     seen
 }
 
-
 #[test]
 fn healthy_runs_raise_no_fault() {
     for name in ["fig7", "fig8", "explore"] {
@@ -65,7 +64,9 @@ fn against_twin(
     seconds: f64,
 ) -> (Option<Fault>, f64, f64) {
     let dist = |a: &compliance_sim::Hand, b: &compliance_sim::Hand| {
-        (0..3).map(|k| (a[k] - b[k]).abs() * 1e3).fold(0.0, f64::max)
+        (0..3)
+            .map(|k| (a[k] - b[k]).abs() * 1e3)
+            .fold(0.0, f64::max)
     };
     let (mut first, mut held) = (None, None);
     let (mut before_mm, mut after_mm) = (0.0f64, 0.0f64);
@@ -93,7 +94,10 @@ fn position_sensor_dropout_is_detected_held_and_cleared() {
     sim.run_until(10.0);
     let mut twin = sim.clone();
     sim.inject_sensor_fault(2, SensorKind::Position, SensorFault::Dropout);
-    assert_eq!(sim.injected_faults(), vec!["position_dropout:3".to_string()]);
+    assert_eq!(
+        sim.injected_faults(),
+        vec!["position_dropout:3".to_string()]
+    );
     let (first, before_mm, after_mm) = against_twin(&mut sim, &mut twin, 3.0);
     assert_eq!(first, Some(Fault::PositionDropout { leg: 2 }));
     assert_eq!(sim.controller.reaction, Reaction::HoldRigid);
@@ -132,14 +136,19 @@ fn pressure_sensor_dropout_stuck_and_noise_are_detected_and_held() {
         let (leg_ok, kind_ok) = match (fault, first) {
             (SensorFault::Dropout, Some(Fault::PressureDropout { leg })) => (leg == 0, true),
             (SensorFault::Noisy(_), Some(Fault::PressureNoise { leg })) => (leg == 0, true),
-            (SensorFault::Stuck, Some(Fault::PressureStuck { leg })) => (leg == 0 || leg == 3, true),
+            (SensorFault::Stuck, Some(Fault::PressureStuck { leg })) => {
+                (leg == 0 || leg == 3, true)
+            }
             (SensorFault::Stuck, None) => (true, before_mm < 0.5),
             _ => (false, false),
         };
         assert!(leg_ok && kind_ok, "{fault:?}: {first:?}");
         // Measured after: dropout 0.84 mm, stuck 0.66 mm, noise 4.15 mm
         // (two legs on model pressures while the drag pulls).
-        assert!(before_mm < 0.5 && after_mm < 5.0, "{fault:?}: {before_mm} {after_mm}");
+        assert!(
+            before_mm < 0.5 && after_mm < 5.0,
+            "{fault:?}: {before_mm} {after_mm}"
+        );
     }
 }
 
@@ -161,7 +170,10 @@ fn stuck_and_noisy_position_sensors_are_detected_and_held() {
             _ => Fault::PositionNoise { leg: 4 },
         };
         assert_eq!(first, Some(expected));
-        assert!(before_mm < 0.5 && after_mm < 4.0, "{fault:?}: {before_mm} {after_mm}");
+        assert!(
+            before_mm < 0.5 && after_mm < 4.0,
+            "{fault:?}: {before_mm} {after_mm}"
+        );
     }
 }
 
