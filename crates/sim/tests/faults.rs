@@ -106,7 +106,8 @@ fn position_sensor_dropout_is_detected_held_and_cleared() {
     eprintln!("dropout: {before_mm:.3} mm from the twin before, {after_mm:.3} mm after");
     assert!(before_mm < 0.1 && after_mm < 2.0, "{before_mm} {after_mm}");
     sim.inject_sensor_fault(2, SensorKind::Position, SensorFault::None);
-    run_bounded(&mut sim, 3.0);
+    // Cleared 0.5 s after the reading is back, compliance back over 3 s.
+    run_bounded(&mut sim, 4.0);
     assert!(sim.faults().is_empty(), "{:?}", sim.faults());
     assert!(sim.injected_faults().is_empty());
     assert!(sim.controller.compliance_fraction >= 1.0, "compliance back");
