@@ -155,7 +155,7 @@ fn experiment_writes_csv_and_png_and_is_bit_identical() {
     let header = text.lines().next().unwrap();
     assert_eq!(
         header,
-        "t_s,x_mm,y_mm,z_mm,phi_rad,theta_rad,psi_rad,fx_true_n,fy_true_n,fz_true_n,fx_est_n,fy_est_n,fz_est_n,k_model_n_per_mm,k_realized_true_n_per_mm,k_realized_est_n_per_mm"
+        "t_s,x_mm,y_mm,z_mm,phi_rad,theta_rad,psi_rad,fx_true_n,fy_true_n,fz_true_n,fx_est_n,fy_est_n,fz_est_n,k_model_n_per_mm,k_realized_true_n_per_mm,k_realized_est_n_per_mm,fault_detected"
     );
     assert_eq!(
         text.lines().count(),
@@ -400,8 +400,9 @@ fn gui_without_a_display_says_so_and_names_the_headless_commands() {
 
 #[test]
 fn non_physical_identification_is_refused() {
-    // fig7-mismatch with a friction smoothing speed of 0.1 mm/s: the fit's
-    // viscosity comes out negative (about -16 N s/m).
+    // fig7-mismatch with a friction smoothing speed of 0.1 mm/s: the fit is
+    // not physical (viscosity about -16 N s/m before fault detection; with
+    // the detector's reactions during the excitation, mass -0.44 kg).
     let dir = tempfile::tempdir().unwrap();
     let text = std::fs::read_to_string(
         Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenarios/fig7-mismatch.toml"),
@@ -416,10 +417,7 @@ fn non_physical_identification_is_refused() {
     let path = dir.path().join("fv01.toml");
     std::fs::write(&path, text).unwrap();
     let p = path.to_str().unwrap();
-    fails_with(
-        &["identify", "--scenario", p],
-        &["not a physical model", "viscosity"],
-    );
+    fails_with(&["identify", "--scenario", p], &["not a physical model"]);
     let out = dir.path().join("out");
     fails_with(
         &[
@@ -489,4 +487,43 @@ fn soak_reports_flat_memory_and_its_bounds() {
     ] {
         assert!(stdout.contains(line), "{line}: {stdout}");
     }
+}
+
+#[test]
+fn scripted_faults_are_detected_in_the_csv_and_bad_fault_tables_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().to_str().unwrap();
+    let example = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/docs/examples/fig7-faults.toml"
+    );
+    let o = run(&["experiment", example, "--out", out]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let csv = std::fs::read_to_string(dir.path().join("fig7-faults.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert!(lines.next().unwrap().ends_with(",fault_detected"));
+    let codes: Vec<&str> = lines.map(|l| l.rsplit(',').next().unwrap()).collect();
+    // Stuck 20-30 s on leg 3, pressure dropout 50-55 s on leg 5: detected,
+    // and nothing before the first (rows are 10 ms apart from t = 0).
+    assert!(codes[..2000].iter().all(|c| c.is_empty()));
+    assert!(codes.contains(&"position_stuck:3"));
+    assert!(codes[5001..5010].iter().all(|c| *c == "pressure_dropout:5"));
+    assert!(codes.last().unwrap().is_empty(), "cleared at the end");
+
+    let text = std::fs::read_to_string(example).unwrap();
+    let bad = dir.path().join("bad.toml");
+    std::fs::write(&bad, text.replace("leg = 3", "leg = 7")).unwrap();
+    fails_with(
+        &["experiment", bad.to_str().unwrap(), "--out", out],
+        &["fault[0].leg", "1..6"],
+    );
+    std::fs::write(
+        &bad,
+        text.replace("\"position_stuck\"", "\"position_stuk\""),
+    )
+    .unwrap();
+    fails_with(
+        &["experiment", bad.to_str().unwrap(), "--out", out],
+        &["position_stuck"],
+    );
 }
