@@ -400,9 +400,8 @@ fn gui_without_a_display_says_so_and_names_the_headless_commands() {
 
 #[test]
 fn non_physical_identification_is_refused() {
-    // fig7-mismatch with a friction smoothing speed of 0.1 mm/s: the fit is
-    // not physical (viscosity about -16 N s/m before fault detection; with
-    // the detector's reactions during the excitation, mass -0.44 kg).
+    // fig7-mismatch with a friction smoothing speed of 0.1 mm/s: the fit's
+    // viscosity comes out negative (about -16 N s/m).
     let dir = tempfile::tempdir().unwrap();
     let text = std::fs::read_to_string(
         Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenarios/fig7-mismatch.toml"),

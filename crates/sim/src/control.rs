@@ -248,6 +248,14 @@ impl Controller {
         self.detector = Some(FaultDetector::new(config));
     }
 
+    /// Turns fault detection and its reactions off (the identification
+    /// experiment drives the valves hard on purpose, under supervision).
+    pub fn disable_detection(&mut self) {
+        self.detector = None;
+        self.faults.clear();
+        self.vented = false;
+    }
+
     /// What the detector knows, when detection is on.
     pub fn detector_config(&self) -> Option<&DetectorConfig> {
         self.detector.as_ref().map(|d| d.config())

@@ -159,6 +159,9 @@ pub fn identify(scenario: &Scenario) -> Identified {
     s.operator = OperatorParams::default();
     let mut sim = Simulation::new(s);
     sim.controller.params.compliance_enabled = false;
+    // Its multi-sine pushes the valves and pressures hard on purpose: with
+    // the fault reactions on, a vent would leave nothing to fit.
+    sim.controller.disable_detection();
     let ts = sim.sample_period_s();
     let n = (EXCITATION_S / ts) as usize;
     let nominal = scenario.nominal;
