@@ -68,7 +68,7 @@ impl FaultKind {
 }
 
 /// One `[[fault]]` table as written (units in the keys' docs).
-#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Deserialize, serde::Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 #[allow(missing_docs)]
 pub struct FaultSection {

@@ -495,6 +495,7 @@ mod tests {
                 displacement_m: l,
                 p1_pa: Links::zeros(),
                 p2_pa: Links::zeros(),
+                supply_pa: nominal.supply_pressure_pa,
             }
         };
         // Walk the readings towards the singular yaw in 1 deg steps.

@@ -270,6 +270,8 @@ fn parse_row(header: &csv::StringRecord, record: &csv::StringRecord) -> Result<S
         k_realized_est_n_per_mm: get("k_realized_est_n_per_mm")?,
         torque_true_n_m: optional(["tx_true_n_m", "ty_true_n_m", "tz_true_n_m"])?,
         torque_est_n_m: optional(["tx_est_n_m", "ty_est_n_m", "tz_est_n_m"])?,
+        // Detected faults are not replayed (the 3D view shows none).
+        fault_detected: None,
     })
 }
 

@@ -28,6 +28,8 @@ pub struct TickExtras {
     pub valve_v: [f32; 6],
     /// The operator's target in the world frame when it pulls (m).
     pub target_world_m: Option<[f32; 3]>,
+    /// The controller's fault reaction; none in a replayed CSV.
+    pub reaction: crate::snapshot::Reaction,
     faults: u32,
     grid: u32,
 }
@@ -97,6 +99,7 @@ impl Timeline {
             Some(i) => *i,
             None => self.intern_grid(sim.field_grid()),
         };
+        let reaction = sim.controller.reaction;
         self.push_indexed(
             sim.sample(),
             pressures_pa,
@@ -105,6 +108,9 @@ impl Timeline {
             faults,
             grid,
         );
+        if let Some(x) = self.extras.back_mut() {
+            x.reaction = reaction;
+        }
     }
 
     /// Appends one tick. Its field grid is the one stored under `grid_key`
@@ -149,6 +155,7 @@ impl Timeline {
             pressures_pa,
             valve_v,
             target_world_m,
+            reaction: crate::snapshot::Reaction::None,
             faults,
             grid,
         });
@@ -306,6 +313,9 @@ impl Timeline {
             trail_world_m,
             trail_stiffness_error,
             faults: self.fault_sets[x.faults as usize].clone(),
+            reaction: x.reaction,
+            // Ground truth of the injections is not stored per tick.
+            faults_injected: Vec::new(),
         })
     }
 
