@@ -29,9 +29,11 @@ use crate::snapshot::Fault;
 /// Ticks of the window over which the pressure-implied rod travel is
 /// compared with the measured one (0.5 s at 10 ms).
 const TRAVEL_WINDOW_TICKS: usize = 50;
-/// Unexplained rod travel over that window that raises a fault (m): 25
-/// steps of a 12-bit 50 mm stroke, 40 times the sum's quantisation noise.
-const TRAVEL_THRESHOLD_M: f64 = 0.3e-3;
+/// Unexplained rod travel over that window that raises a fault (m): 82
+/// steps of a 12-bit 50 mm stroke. 0.3 mm raised a false valve saturation
+/// with fig7-mismatch's identified model (tests/detection.rs); a saturated
+/// valve leaves millimetres unexplained within the window.
+const TRAVEL_THRESHOLD_M: f64 = 1.0e-3;
 /// A position reading unchanged this many ticks counts as frozen.
 const FROZEN_TICKS: u32 = 3;
 /// Rod travel the pressures imply while the position reading is frozen that

@@ -126,6 +126,25 @@ fn each_scripted_fault_is_detected_within_its_latency() {
     assert!(failures.is_empty(), "{failures:#?}");
 }
 
+/// A model the detector was not tuned on: fig7-mismatch's identified one
+/// (T_p, k_p, k_v close to the plant's, friction fed forward). With a
+/// 0.3 mm travel threshold this raised a false `valve_saturation:2` at
+/// 5.3 s and vented the run onto its end stops.
+#[test]
+fn identified_model_raises_nothing() {
+    let mut scenario = Scenario::load("fig7-mismatch").unwrap();
+    let ident = compliance_sim::identify::identify_checked(&scenario);
+    assert!(ident.non_physical.is_none());
+    scenario.nominal = ident.model(&scenario.nominal);
+    let mut sim = Simulation::new(scenario);
+    while sim.time_s() < sim.scenario.duration_s {
+        sim.tick();
+        if let Some(f) = sim.faults().first() {
+            panic!("t = {:.2} s: {f}", sim.time_s());
+        }
+    }
+}
+
 #[test]
 fn healthy_built_ins_raise_nothing() {
     for name in ["fig7", "fig8", "fig7-mismatch", "explore", "free"] {
