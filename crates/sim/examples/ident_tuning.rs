@@ -9,46 +9,7 @@
 use compliance_sim::Scenario;
 use compliance_sim::experiment::run;
 use compliance_sim::identify::FitSettings;
-use compliance_sim::plant_family::{Truth, Variant, evaluate_with, variant};
-
-fn tuning_plants(base: &Scenario) -> Vec<Variant> {
-    let t1 = Truth {
-        mass_kg: 0.5,
-        viscous_n_s_per_m: 5.0,
-        coulomb_n: 0.7,
-        smoothing_mm_per_s: 0.15,
-        stiction: None,
-        t_p_ms: 45.0,
-        k_p_kpa_per_v: 38.0,
-    };
-    let t2 = Truth {
-        mass_kg: 0.4,
-        viscous_n_s_per_m: 4.0,
-        coulomb_n: 0.7,
-        smoothing_mm_per_s: 0.3,
-        stiction: Some((1.2, 1.5)),
-        t_p_ms: 35.0,
-        k_p_kpa_per_v: 44.0,
-    };
-    let t3 = Truth {
-        mass_kg: 0.5,
-        viscous_n_s_per_m: 8.0,
-        coulomb_n: 0.9,
-        smoothing_mm_per_s: 3.0,
-        stiction: None,
-        t_p_ms: 50.0,
-        k_p_kpa_per_v: 35.0,
-    };
-    let mut v = vec![Variant {
-        name: "fig7-mismatch",
-        description: "the preset",
-        scenario: base.clone(),
-    }];
-    v.push(variant(base, "tune-sharp", "v_s 0.15 mm/s", &t1));
-    v.push(variant(base, "tune-stiction", "stiction 1.2/0.7 N", &t2));
-    v.push(variant(base, "tune-smooth", "v_s 3 mm/s", &t3));
-    v
-}
+use compliance_sim::plant_family::{evaluate_with, tuning_plants};
 
 fn main() {
     let mut s = FitSettings::default();

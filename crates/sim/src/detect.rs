@@ -63,18 +63,46 @@ const SUPPLY_LOW_FRACTION: f64 = 0.9;
 const CAPACITY_FRACTION: f64 = 0.9;
 /// Ticks a D/A command may sit at its limit before the valve counts as saturated.
 const DAC_SATURATION_TICKS: u32 = 10;
-/// Time constant with which each leg learns the velocity its pressures
-/// imply while its rod reading says otherwise (s): the nominal model's valve
-/// gain and time constant errors (15 % and 33 % in fig7-mismatch) look like
-/// a slowly varying phantom velocity, a fault like a sudden one.
-const BIAS_TIME_CONSTANT_S: f64 = 5.0;
-/// Largest learned relative model error.
-const MAX_MODEL_ERROR: f64 = 0.35;
-/// What remains uncertain of the phantom velocity once learned, relative to
-/// the drive's regressor: the stuck test allows for it.
+/// The stated model-uncertainty band the detector must stay quiet over,
+/// as bounds of the three velocity-model weights (see [`VelocityModel`]):
+/// valve gain k_p +-35 %, time constant T_p 0.65x to 2x nominal with k_v
+/// in proportion to it (k_v = T_p p_0 / L_c). With the nominal model the
+/// weights are [1, 1, 1]; the family's slow valve (T_p 2x) is
+/// [0.45, 0.5, 0.92].
+const WEIGHT_BOUNDS: [(f64, f64); 2] = [
+    (
+        VELOCITY_SCALE_BAND.0 * GAIN_RATIO_BAND.0,
+        VELOCITY_SCALE_BAND.1 * GAIN_RATIO_BAND.1,
+    ),
+    VELOCITY_SCALE_BAND,
+];
+/// The band of `k_v / k_v'` (T_p 0.65x to 2x nominal, 10 % margin).
+const VELOCITY_SCALE_BAND: (f64, f64) = (0.45, 1.6);
+/// The band of `k_p' / k_p` (+-35 %, 5 % margin).
+const GAIN_RATIO_BAND: (f64, f64) = (0.6, 1.4);
+/// Prior standard deviation of each learned weight (a third of the band).
+const WEIGHT_PRIOR_STD: [f64; 2] = [0.6, 0.38];
+/// Largest error of the fixed rate weight over the band: 1 - 0.923 at
+/// T_p 2x nominal, 1.088 - 1 at 0.65x (10 ms period, nominal T_p 30 ms;
+/// [`VelocityModel`]).
+const RATE_WEIGHT_ERROR: f64 = 0.09;
+/// Ticks summed into one learning sample: summing the model over 0.1 s
+/// cancels the pressure converter's rounding in the rate term (it
+/// telescopes to the window's ends) that biased a per-tick fit.
+const LEARN_WINDOW_TICKS: u32 = 10;
+/// Memory of the learning (s): recursive least squares with forgetting.
+const LEARN_MEMORY_S: f64 = 30.0;
+/// A learning sample this many predicted standard deviations off is not
+/// learned from (a fault beginning, or a jolt the model does not describe).
+const LEARN_OUTLIER_SIGMAS: f64 = 8.0;
+/// Smallest eigenvalue of the weights' covariance, relative to the prior's.
+const COVARIANCE_FLOOR: f64 = 1e-8;
+/// Standard deviations of the predicted travel the stuck and valve tests allow.
+const PREDICTION_SIGMAS: f64 = 4.0;
+/// Relative error of the drive term that remains whatever is learned
+/// (unmodelled effects: the valve's exponential averaging of the rod
+/// velocity, the supply read once a tick); the stuck test allows for it.
 const RESIDUAL_MODEL_ERROR: f64 = 0.02;
-/// Faster learning during the warm-up.
-const WARMUP_BIAS_TIME_CONSTANT_S: f64 = 0.2;
 /// Warm-up after start (s): the inferences from the pressures (stuck
 /// position, valve) wait for the bias to be learned.
 const WARMUP_S: f64 = 2.0;
@@ -118,15 +146,20 @@ struct Leg {
     third_diffs: VecDeque<f64>,
     /// Products of successive second differences, and their squares.
     second_diff_products: VecDeque<(f64, f64)>,
-    travel_residuals: VecDeque<f64>,
+    /// Per tick: the measured travel (m) and the regressors times the
+    /// period (m), over the last window.
+    travel_residuals: VecDeque<(f64, [f64; 3])>,
     position_same: u32,
     p1_same: u32,
     p2_same: u32,
     moved_since_change_m: f64,
     frozen_drive_m: f64,
-    /// Learned errors of the nominal valve gain and time constant, as
-    /// weights of the phantom velocity's two regressors.
-    model_error: [f64; 2],
+    /// Regressors times the period summed while the reading is frozen (m).
+    frozen_regressor: [f64; 3],
+    /// The leg's velocity model, learned from its readings.
+    model: VelocityModel,
+    /// The learning sample being summed.
+    learn: LearnWindow,
     sum_model_pa: f64,
     sum_bad: u32,
     sum_off_pa: f64,
@@ -156,6 +189,156 @@ pub struct Cleaned {
     pub supply_fraction: f64,
     /// Faults reported now, leg faults first.
     pub faults: Vec<Fault>,
+}
+
+/// One leg's velocity model, learned from its readings.
+///
+/// Each chamber obeys `T_p p' = -p +/- k_p s u -/+ k_v l'`; over one period
+/// the half difference `d = (p1 - p2) / 2` then gives the rod velocity
+/// `l' = k_p s u / k_v - d[k-1] / k_v - (d[k] - d[k-1]) / ((1 - a) k_v)`,
+/// `a = exp(-T_s / T_p)`. The three terms, computed with the nominal
+/// model, are the regressors; for a true valve (k_p', T_p', k_v') their
+/// weights are `(k_p'/k_p)(k_v/k_v')`, `k_v/k_v'` and
+/// `(1-a) k_v / ((1-a') k_v')` (all 1 for the nominal model).
+///
+/// The first two are learned (recursive least squares on 0.1 s sums, from
+/// the prior [`WEIGHT_PRIOR_STD`] around the nominal model, inside
+/// [`WEIGHT_BOUNDS`]); its covariance says how far a prediction can be
+/// trusted. The third is not: the rate term is mostly the pressure
+/// converter's rounding at fig7's speeds, and a fit of it was biased
+/// (0.63 on fig7, whose model is exact). With `k_v = T_p p_0 / L_c` it
+/// stays within [`RATE_WEIGHT_ERROR`] of 1 over the whole band of T_p.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct VelocityModel {
+    weights: [f64; 2],
+    /// Covariance of the weights.
+    covariance: [[f64; 2]; 2],
+}
+
+impl Default for VelocityModel {
+    fn default() -> Self {
+        Self {
+            weights: [1.0; 2],
+            covariance: [
+                [WEIGHT_PRIOR_STD[0].powi(2), 0.0],
+                [0.0, WEIGHT_PRIOR_STD[1].powi(2)],
+            ],
+        }
+    }
+}
+
+impl VelocityModel {
+    /// The regressors (m/s) of one period from the drive `s u` (V), the
+    /// previous and the current half difference (Pa).
+    fn regressors(nominal: &CylinderParams, a: f64, drive_v: f64, d0: f64, d: f64) -> [f64; 3] {
+        let kv = nominal.velocity_coefficient_pa_s_per_m;
+        [
+            nominal.pressure_gain_pa_per_v * drive_v / kv,
+            -d0 / kv,
+            -(d - d0) / ((1.0 - a) * kv),
+        ]
+    }
+
+    fn predict(&self, g: &[f64; 3]) -> f64 {
+        self.weights[0] * g[0] + self.weights[1] * g[1] + g[2]
+    }
+
+    /// The travel (m) that summed regressors `x` (m) may mean: within
+    /// [`PREDICTION_SIGMAS`] standard deviations of the learned weights and
+    /// inside the band (velocity scale [`VELOCITY_SCALE_BAND`], gain ratio
+    /// [`GAIN_RATIO_BAND`]), widened by the rate weight's bound.
+    fn travel_interval(&self, x: &[f64; 3]) -> (f64, f64) {
+        let c = &self.covariance;
+        let q = x[0] * x[0] * c[0][0] + 2.0 * x[0] * x[1] * c[0][1] + x[1] * x[1] * c[1][1];
+        let centre = self.weights[0] * x[0] + self.weights[1] * x[1];
+        let h = PREDICTION_SIGMAS * q.max(0.0).sqrt();
+        // The drive and level terms over the band: bilinear in the velocity
+        // scale and the gain ratio, so its extremes are at the corners.
+        let (mut blo, mut bhi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for scale in [VELOCITY_SCALE_BAND.0, VELOCITY_SCALE_BAND.1] {
+            for ratio in [GAIN_RATIO_BAND.0, GAIN_RATIO_BAND.1] {
+                let v = scale * (ratio * x[0] + x[1]);
+                blo = blo.min(v);
+                bhi = bhi.max(v);
+            }
+        }
+        let (lo, hi) = ((centre - h).max(blo), (centre + h).min(bhi));
+        let (lo, hi) = if lo <= hi { (lo, hi) } else { (blo, bhi) };
+        let rate = RATE_WEIGHT_ERROR * x[2].abs();
+        (lo + x[2] - rate, hi + x[2] + rate)
+    }
+
+    /// One learning sample: summed regressors `x` (m) and the measured
+    /// travel `y` (m) with noise variance `noise_m2`; forgetting `lambda`.
+    fn update(&mut self, x: &[f64; 3], y: f64, noise_m2: f64, lambda: f64) {
+        let c = self.covariance;
+        let px = [
+            c[0][0] * x[0] + c[0][1] * x[1],
+            c[1][0] * x[0] + c[1][1] * x[1],
+        ];
+        // The rate weight's bound and what no weights explain are noise to
+        // the fit (without the latter it grew overconfident and locked onto
+        // its first samples on tune-sharp).
+        let variance = noise_m2
+            + (RATE_WEIGHT_ERROR * x[2]).powi(2)
+            + (RESIDUAL_MODEL_ERROR * (x[0].abs() + x[1].abs())).powi(2)
+            + x[0] * px[0]
+            + x[1] * px[1];
+        let e = y - self.predict(x);
+        if !(variance > 0.0) || e.abs() > LEARN_OUTLIER_SIGMAS * variance.sqrt() {
+            return;
+        }
+        let mut p = nalgebra::Matrix2::from_fn(|i, j| c[i][j]);
+        for i in 0..2 {
+            let k = px[i] / variance;
+            self.weights[i] =
+                (self.weights[i] + k * e).clamp(WEIGHT_BOUNDS[i].0, WEIGHT_BOUNDS[i].1);
+            for j in 0..2 {
+                p[(i, j)] -= k * px[j];
+            }
+        }
+        // Forget, but never become less certain than the prior; keep the
+        // covariance symmetric positive definite (rounding in a direction the
+        // data never excites would otherwise grow without bound).
+        let p = (p + p.transpose()) * (0.5 / lambda);
+        let eig = p.symmetric_eigen();
+        let floor = COVARIANCE_FLOOR * WEIGHT_PRIOR_STD[1].powi(2);
+        let values = eig.eigenvalues.map(|x| x.max(floor));
+        let mut p =
+            eig.eigenvectors * nalgebra::Matrix2::from_diagonal(&values) * eig.eigenvectors.transpose();
+        let most = (0..2)
+            .map(|i| p[(i, i)] / WEIGHT_PRIOR_STD[i].powi(2))
+            .fold(0.0, f64::max);
+        if most > 1.0 {
+            p /= most;
+        }
+        for i in 0..2 {
+            for j in 0..2 {
+                self.covariance[i][j] = 0.5 * (p[(i, j)] + p[(j, i)]);
+            }
+        }
+    }
+}
+
+/// A learning sample being summed over [`LEARN_WINDOW_TICKS`].
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+struct LearnWindow {
+    regressor: [f64; 3],
+    travel_m: f64,
+    ticks: u32,
+    /// Ticks on which the reading changed.
+    changes: u32,
+}
+
+impl LearnWindow {
+    fn add(&mut self, g: &[f64; 3], travel_m: f64, ts: f64) {
+        for (acc, x) in self.regressor.iter_mut().zip(g) {
+            *acc += x * ts;
+        }
+        self.travel_m += travel_m;
+        self.ticks += 1;
+        self.changes += u32::from(travel_m != 0.0);
+    }
 }
 
 /// The fault detector (one per controller).
@@ -235,6 +418,15 @@ impl FaultDetector {
         let mut out = *meas;
         let mut faults = Vec::new();
         let warm = self.ticks as f64 * ts >= WARMUP_S;
+        // What a learning sample's travel scatters by with the right model:
+        // the position rounding and noise at its two ends, and the pressure
+        // rounding and noise at the ends of the summed rate term.
+        let kv = nominal.velocity_coefficient_pa_s_per_m;
+        let rate_scale = ts / ((1.0 - a) * kv);
+        let learn_noise_m2 = lq * lq / 6.0
+            + 2.0 * c.position_noise_m.powi(2)
+            + rate_scale.powi(2) * (pq * pq / 12.0 + c.pressure_noise_pa.powi(2));
+        let lambda = (-(LEARN_WINDOW_TICKS as f64) * ts / LEARN_MEMORY_S).exp();
         let mut shown = Vec::new();
         let mut onsets = Vec::new();
         for (i, leg) in self.legs.iter_mut().enumerate() {
@@ -359,56 +551,53 @@ impl FaultDetector {
             // A wrong valve gain makes a phantom velocity in proportion to
             // the drive, a wrong time constant in proportion to the pressure
             // rate: regressors `g`, weights learned (normalised LMS).
-            let mut g = [0.0; 2];
+            // The velocity the pressures imply, in the learned model's weights.
+            let mut g = [0.0; 3];
             let implied_v = match leg.prev {
                 Some((_, q1, q2)) if pressures_consistent && q1.is_finite() && q2.is_finite() => {
-                    let d0 = 0.5 * (q1 - q2);
-                    g = [
-                        nominal.pressure_gain_pa_per_v * s * u / kv,
-                        nominal.pressure_time_constant_s * (d - d0) / (ts * kv),
-                    ];
-                    let phantom = leg.model_error[0] * g[0] + leg.model_error[1] * g[1];
-                    Some(
-                        ((1.0 - a) * nominal.pressure_gain_pa_per_v * s * u + a * d0 - d)
-                            / ((1.0 - a) * kv)
-                            - phantom,
-                    )
+                    g = VelocityModel::regressors(nominal, a, s * u, 0.5 * (q1 - q2), d);
+                    Some(leg.model.predict(&g))
                 }
                 _ => None,
             };
-            match (implied_v, leg.prev) {
-                (Some(vp), Some((l0, _, _))) if pos_ok && l0.is_finite() && !at_limit && !jump => {
-                    let r = (l - l0) - ts * vp;
-                    // Learn the phantom velocity while nothing is reported (a
-                    // stuck reading is found well before it is learned away).
-                    if leg.reported.is_none() {
-                        let tau = if warm {
-                            BIAS_TIME_CONSTANT_S
-                        } else {
-                            WARMUP_BIAS_TIME_CONSTANT_S
-                        };
-                        // Regularised by the regressors of 0.01 V of drive.
-                        let floor = 0.01 * nominal.pressure_gain_pa_per_v / kv;
-                        let norm = g[0] * g[0] + g[1] * g[1] + floor * floor;
-                        let e = -r / ts;
-                        for (w, gk) in leg.model_error.iter_mut().zip(g) {
-                            *w = (*w + (ts / tau) * e * gk / norm)
-                                .clamp(-MAX_MODEL_ERROR, MAX_MODEL_ERROR);
+            let step_ok = matches!(
+                (implied_v, leg.prev),
+                (Some(_), Some((l0, _, _))) if pos_ok && l0.is_finite() && !at_limit && !jump
+            );
+            if step_ok {
+                let l0 = leg.prev.map_or(l, |p| p.0);
+                // Learn while nothing is reported, from samples in which the
+                // reading changed (a reading that never changes may be stuck:
+                // not learned from, nor is a rod at rest).
+                if leg.reported.is_none() {
+                    leg.learn.add(&g, l - l0, ts);
+                    if leg.learn.ticks >= LEARN_WINDOW_TICKS {
+                        let w = std::mem::take(&mut leg.learn);
+                        if w.changes > 0 {
+                            leg.model.update(&w.regressor, w.travel_m, learn_noise_m2, lambda);
                         }
                     }
-                    leg.travel_residuals.push_back(r);
-                    if leg.travel_residuals.len() > TRAVEL_WINDOW_TICKS {
-                        leg.travel_residuals.pop_front();
-                    }
+                } else {
+                    leg.learn = LearnWindow::default();
                 }
-                _ => leg.travel_residuals.clear(),
+                leg.travel_residuals.push_back((l - l0, g.map(|x| x * ts)));
+                if leg.travel_residuals.len() > TRAVEL_WINDOW_TICKS {
+                    leg.travel_residuals.pop_front();
+                }
+            } else {
+                leg.learn = LearnWindow::default();
+                leg.travel_residuals.clear();
             }
             if leg.position_same == 0 || !warm {
                 leg.moved_since_change_m = 0.0;
                 leg.frozen_drive_m = 0.0;
+                leg.frozen_regressor = [0.0; 3];
             } else {
                 leg.moved_since_change_m += implied_v.unwrap_or(0.0) * ts;
-                leg.frozen_drive_m += RESIDUAL_MODEL_ERROR * g[0].abs() * ts;
+                leg.frozen_drive_m += RESIDUAL_MODEL_ERROR * (leg.model.weights[0] * g[0]).abs() * ts;
+                for (acc, gk) in leg.frozen_regressor.iter_mut().zip(g) {
+                    *acc += gk * ts;
+                }
             }
             let at_end = pos_ok
                 && (l <= c.position_adc.min + END_STOP_M.max(lq)
@@ -420,15 +609,28 @@ impl FaultDetector {
                 + 6.0 * 2f64.sqrt() * c.pressure_noise_pa * ts / ((1.0 - a) * kv)
                 + (0.5 * pq + c.pressure_noise_pa) / kv * frozen_s
                 + leg.frozen_drive_m;
+            // The travel since the reading froze, as far as the model knows.
+            let (frozen_lo, frozen_hi) = leg.model.travel_interval(&leg.frozen_regressor);
             if evidence.is_none()
                 && warm
                 && !at_end
                 && leg.position_same >= FROZEN_TICKS
-                && leg.moved_since_change_m.abs() > stuck_travel
+                && (frozen_lo > stuck_travel || frozen_hi < -stuck_travel)
             {
                 evidence = Some(Fault::PositionStuck { leg: i });
             }
-            let unexplained: f64 = leg.travel_residuals.iter().sum();
+            let moved: f64 = leg.travel_residuals.iter().map(|(r, _)| r).sum();
+            let window_regressor = leg.travel_residuals.iter().fold([0.0; 3], |acc, (_, x)| {
+                [acc[0] + x[0], acc[1] + x[1], acc[2] + x[2]]
+            });
+            let (window_lo, window_hi) = leg.model.travel_interval(&window_regressor);
+            // Short of even the least travel the model allows in the
+            // command's direction.
+            let unexplained = if u >= 0.0 {
+                moved - window_lo
+            } else {
+                moved - window_hi
+            };
             // The valve delivers less than told: the rod moves less in the
             // command's direction than the commanded drive implies, for a while.
             let undelivered = leg.travel_residuals.len() == TRAVEL_WINDOW_TICKS

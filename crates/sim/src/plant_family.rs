@@ -224,6 +224,50 @@ pub fn variant(
     }
 }
 
+/// The plants the settings of the identifier and of the fault detector were
+/// chosen on: `base` (normally `fig7-mismatch`) and three true cylinders
+/// that are not in the family (`examples/ident_tuning.rs`,
+/// `examples/fault_eval.rs`).
+pub fn tuning_plants(base: &Scenario) -> Vec<Variant> {
+    let sharp = Truth {
+        mass_kg: 0.5,
+        viscous_n_s_per_m: 5.0,
+        coulomb_n: 0.7,
+        smoothing_mm_per_s: 0.15,
+        stiction: None,
+        t_p_ms: 45.0,
+        k_p_kpa_per_v: 38.0,
+    };
+    let stiction = Truth {
+        mass_kg: 0.4,
+        viscous_n_s_per_m: 4.0,
+        coulomb_n: 0.7,
+        smoothing_mm_per_s: 0.3,
+        stiction: Some((1.2, 1.5)),
+        t_p_ms: 35.0,
+        k_p_kpa_per_v: 44.0,
+    };
+    let smooth = Truth {
+        mass_kg: 0.5,
+        viscous_n_s_per_m: 8.0,
+        coulomb_n: 0.9,
+        smoothing_mm_per_s: 3.0,
+        stiction: None,
+        t_p_ms: 50.0,
+        k_p_kpa_per_v: 35.0,
+    };
+    vec![
+        Variant {
+            name: "fig7-mismatch",
+            description: "the preset",
+            scenario: base.clone(),
+        },
+        variant(base, "tune-sharp", "v_s 0.15 mm/s", &sharp),
+        variant(base, "tune-stiction", "stiction 1.2/0.7 N", &stiction),
+        variant(base, "tune-smooth", "v_s 3 mm/s", &smooth),
+    ]
+}
+
 /// Identification on one variant and the experiment before and after.
 #[derive(Debug, Clone)]
 pub struct VariantResult {
