@@ -71,6 +71,9 @@ struct Latency {
     latency_s: Option<f64>,
     /// A fault other than the expected one reported first (time, code).
     wrong_first: Option<(f64, String)>,
+    /// Largest distance of the platform from a fault-free twin until the
+    /// detection or the limit (mm).
+    drift_mm: f64,
 }
 
 fn expected_code(kind: FaultKind, leg: usize) -> String {
@@ -80,7 +83,7 @@ fn expected_code(kind: FaultKind, leg: usize) -> String {
     }
 }
 
-fn latency(scenario: &Scenario, kind: FaultKind, leg: usize) -> Latency {
+fn latency(scenario: &Scenario, kind: FaultKind, leg: usize, limit_s: f64) -> Latency {
     let mut s = scenario.clone();
     s.faults = vec![ScriptedFault {
         kind,
@@ -94,13 +97,19 @@ fn latency(scenario: &Scenario, kind: FaultKind, leg: usize) -> Latency {
         },
     }];
     let code = expected_code(kind, leg);
+    let mut twin = Simulation::new(scenario.clone());
     let mut sim = Simulation::new(s);
     let mut out = Latency {
         latency_s: None,
         wrong_first: None,
+        drift_mm: 0.0,
     };
-    while sim.time_s() < START_S + LIMIT_S {
+    while sim.time_s() < START_S + limit_s {
         sim.tick();
+        twin.tick();
+        let (a, b) = (sim.pose(), twin.pose());
+        let d = (0..3).map(|k| (a[k] - b[k]).abs()).fold(0.0, f64::max);
+        out.drift_mm = out.drift_mm.max(d * 1e3);
         let faults = sim.faults();
         if faults.iter().any(|f| f.code() == code) && sim.time_s() >= START_S {
             out.latency_s = Some(sim.time_s() - START_S);
@@ -176,6 +185,9 @@ fn main() {
     let mut models: Vec<String> = ["nominal", "identified", "true"].map(String::from).to_vec();
     let mut latency_motions = vec!["fig7".to_string()];
     let mut latency_models = vec!["nominal".to_string()];
+    let mut only: Option<Vec<String>> = None;
+    let mut kinds: Option<Vec<String>> = None;
+    let mut limit_s = LIMIT_S;
     let list = |v: &str| v.split(',').map(String::from).collect::<Vec<_>>();
     for arg in std::env::args().skip(1) {
         let Some((k, v)) = arg.split_once('=') else {
@@ -190,6 +202,9 @@ fn main() {
             "models" => models = list(v),
             "latency_motion" | "latency_motions" => latency_motions = list(v),
             "latency_models" => latency_models = list(v),
+            "plants" => only = Some(list(v)),
+            "kinds" => kinds = Some(list(v)),
+            "limit_s" => limit_s = v.parse().expect("seconds"),
             _ => {
                 eprintln!("unknown setting {k}");
                 std::process::exit(2);
@@ -197,7 +212,7 @@ fn main() {
         }
     }
     let base = Scenario::load("fig7-mismatch").expect("built-in scenario");
-    let plants = match set.as_str() {
+    let mut plants = match set.as_str() {
         "family" => plant_family().expect("the family builds"),
         "tuning" => tuning_plants(&base),
         s => {
@@ -205,6 +220,14 @@ fn main() {
             std::process::exit(2);
         }
     };
+    if let Some(only) = &only {
+        plants.retain(|v| only.iter().any(|n| n == v.name));
+    }
+    let injected: Vec<(FaultKind, usize)> = INJECTED
+        .iter()
+        .copied()
+        .filter(|(k, _)| kinds.as_ref().is_none_or(|ks| ks.iter().any(|n| n == k.name())))
+        .collect();
     let needs_identified = models.iter().any(|m| m == "identified")
         || latency_models.iter().any(|m| m == "identified");
     let identified: Vec<Option<CylinderParams>> = if needs_identified && !what.is_empty() {
@@ -295,25 +318,25 @@ fn main() {
                 for (k, v) in plants.iter().enumerate() {
                     let mut s = on_motion(v, motion);
                     s.nominal = model_of(k, model, &v.scenario);
-                    for (kind, leg) in INJECTED {
+                    for &(kind, leg) in &injected {
                         jobs.push((v.name, kind, leg, s.clone()));
                     }
                 }
                 let lat = parallel(threads, jobs.iter().collect(), |(_, kind, leg, s)| {
-                    latency(s, *kind, *leg)
+                    latency(s, *kind, *leg, limit_s)
                 });
                 println!("## {set}: detection latency (s), {motion} motion, {model} model");
                 print!("{:<14}", "plant");
-                for (kind, leg) in INJECTED {
+                for &(kind, leg) in &injected {
                     print!(" {:>20}", expected_code(kind, leg));
                 }
                 println!();
-                let mut per_kind: Vec<Vec<f64>> = vec![Vec::new(); INJECTED.len()];
+                let mut per_kind: Vec<Vec<f64>> = vec![Vec::new(); injected.len()];
                 let mut misses = 0;
                 for (p, v) in plants.iter().enumerate() {
                     print!("{:<14}", v.name);
-                    for (j, _) in INJECTED.iter().enumerate() {
-                        let r = &lat[p * INJECTED.len() + j];
+                    for (j, _) in injected.iter().enumerate() {
+                        let r = &lat[p * injected.len() + j];
                         let cell = match (r.latency_s, &r.wrong_first) {
                             (Some(t), None) => {
                                 per_kind[j].push(t);
@@ -354,6 +377,14 @@ fn main() {
                     println!();
                 }
                 println!("missed: {misses} of {}", lat.len());
+                print!("{:<14}", "max drift mm");
+                for j in 0..injected.len() {
+                    let m = (0..plants.len())
+                        .map(|p| lat[p * injected.len() + j].drift_mm)
+                        .fold(0.0, f64::max);
+                    print!(" {m:>20.2}");
+                }
+                println!();
             }
         }
     }

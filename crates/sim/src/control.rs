@@ -489,6 +489,7 @@ mod tests {
                 displacement_m: Links::from_element(d),
                 p1_pa: Links::from_element(2e3 * (0.2 * k as f64).cos()),
                 p2_pa: Links::from_element(-1e3),
+                supply_pa: design.supply_pressure_pa,
             };
             let (a, b, c) = (
                 switched.tick(&g, &field, &meas),

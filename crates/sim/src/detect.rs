@@ -153,7 +153,8 @@ struct Leg {
     p1_same: u32,
     p2_same: u32,
     moved_since_change_m: f64,
-    frozen_drive_m: f64,
+    /// Rounding bias and noise allowed for since the reading froze (m).
+    frozen_allowance_m: f64,
     /// Regressors times the period summed while the reading is frozen (m).
     frozen_regressor: [f64; 3],
     /// The leg's velocity model, learned from its readings.
@@ -243,27 +244,37 @@ impl VelocityModel {
         self.weights[0] * g[0] + self.weights[1] * g[1] + g[2]
     }
 
-    /// The travel (m) that summed regressors `x` (m) may mean: within
-    /// [`PREDICTION_SIGMAS`] standard deviations of the learned weights and
-    /// inside the band (velocity scale [`VELOCITY_SCALE_BAND`], gain ratio
-    /// [`GAIN_RATIO_BAND`]), widened by the rate weight's bound.
+    /// The travel (m) that summed regressors `x` (m) may mean. The drive
+    /// and level terms are `scale (ratio x0 + x1)` with the velocity scale
+    /// `k_v / k_v'` (the second weight) and the gain ratio `k_p' / k_p`
+    /// (the first weight over the second); each lies within
+    /// [`PREDICTION_SIGMAS`] standard deviations of what was learned (the
+    /// ratio widened by [`RESIDUAL_MODEL_ERROR`]) and inside its band
+    /// ([`VELOCITY_SCALE_BAND`], [`GAIN_RATIO_BAND`]). The expression is
+    /// bilinear, so its extremes are at the corners; the rate weight's bound
+    /// widens the result.
     fn travel_interval(&self, x: &[f64; 3]) -> (f64, f64) {
+        let [w0, w1] = self.weights;
         let c = &self.covariance;
-        let q = x[0] * x[0] * c[0][0] + 2.0 * x[0] * x[1] * c[0][1] + x[1] * x[1] * c[1][1];
-        let centre = self.weights[0] * x[0] + self.weights[1] * x[1];
-        let h = PREDICTION_SIGMAS * q.max(0.0).sqrt();
-        // The drive and level terms over the band: bilinear in the velocity
-        // scale and the gain ratio, so its extremes are at the corners.
-        let (mut blo, mut bhi) = (f64::INFINITY, f64::NEG_INFINITY);
-        for scale in [VELOCITY_SCALE_BAND.0, VELOCITY_SCALE_BAND.1] {
-            for ratio in [GAIN_RATIO_BAND.0, GAIN_RATIO_BAND.1] {
-                let v = scale * (ratio * x[0] + x[1]);
-                blo = blo.min(v);
-                bhi = bhi.max(v);
+        let ratio = w0 / w1;
+        // Delta method: the ratio's variance from the weights' covariance.
+        let ratio_var = (c[0][0] - 2.0 * ratio * c[0][1] + ratio * ratio * c[1][1]) / (w1 * w1);
+        let ratio_h = PREDICTION_SIGMAS * ratio_var.max(0.0).sqrt() + RESIDUAL_MODEL_ERROR * ratio;
+        let scale_h = PREDICTION_SIGMAS * c[1][1].max(0.0).sqrt();
+        let within = |centre: f64, h: f64, band: (f64, f64)| {
+            let (lo, hi) = ((centre - h).max(band.0), (centre + h).min(band.1));
+            if lo <= hi { (lo, hi) } else { band }
+        };
+        let ratios = within(ratio, ratio_h, GAIN_RATIO_BAND);
+        let scales = within(w1, scale_h, VELOCITY_SCALE_BAND);
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for scale in [scales.0, scales.1] {
+            for r in [ratios.0, ratios.1] {
+                let v = scale * (r * x[0] + x[1]);
+                lo = lo.min(v);
+                hi = hi.max(v);
             }
         }
-        let (lo, hi) = ((centre - h).max(blo), (centre + h).min(bhi));
-        let (lo, hi) = if lo <= hi { (lo, hi) } else { (blo, bhi) };
         let rate = RATE_WEIGHT_ERROR * x[2].abs();
         (lo + x[2] - rate, hi + x[2] + rate)
     }
@@ -590,11 +601,20 @@ impl FaultDetector {
             }
             if leg.position_same == 0 || !warm {
                 leg.moved_since_change_m = 0.0;
-                leg.frozen_drive_m = 0.0;
+                leg.frozen_allowance_m = 0.0;
                 leg.frozen_regressor = [0.0; 3];
             } else {
                 leg.moved_since_change_m += implied_v.unwrap_or(0.0) * ts;
-                leg.frozen_drive_m += RESIDUAL_MODEL_ERROR * (leg.model.weights[0] * g[0]).abs() * ts;
+                // While the half difference reads the same, its rounding (up
+                // to half a step) is a steady bias of the implied velocity;
+                // the sensors' noise is allowed for on every tick.
+                let d_unchanged = leg
+                    .prev
+                    .is_some_and(|(_, q1, q2)| 0.5 * (q1 - q2) == d);
+                let rounding = if d_unchanged { 0.5 * pq } else { 0.0 };
+                leg.frozen_allowance_m += (rounding + c.pressure_noise_pa) / kv
+                    * VELOCITY_SCALE_BAND.1
+                    * ts;
                 for (acc, gk) in leg.frozen_regressor.iter_mut().zip(g) {
                     *acc += gk * ts;
                 }
@@ -602,13 +622,9 @@ impl FaultDetector {
             let at_end = pos_ok
                 && (l <= c.position_adc.min + END_STOP_M.max(lq)
                     || l >= c.position_adc.max - END_STOP_M.max(lq));
-            // At rest the half difference's rounding (up to half a step) is
-            // a steady bias of the implied velocity: allow for it.
-            let frozen_s = leg.position_same as f64 * ts;
             let stuck_travel = STUCK_TRAVEL_STEPS * lq
                 + 6.0 * 2f64.sqrt() * c.pressure_noise_pa * ts / ((1.0 - a) * kv)
-                + (0.5 * pq + c.pressure_noise_pa) / kv * frozen_s
-                + leg.frozen_drive_m;
+                + leg.frozen_allowance_m;
             // The travel since the reading froze, as far as the model knows.
             let (frozen_lo, frozen_hi) = leg.model.travel_interval(&leg.frozen_regressor);
             if evidence.is_none()

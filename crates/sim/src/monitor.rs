@@ -40,6 +40,10 @@ pub enum ProblemKind {
     Oscillating,
     /// The hand never moved although it was pressed or dragged.
     Frozen,
+    /// The controller detected a fault and reacted (held rigid or vented)
+    /// in a run with no scripted fault: a false alarm, or a real problem
+    /// of the simulated device.
+    FaultReaction,
 }
 
 impl ProblemKind {
@@ -52,6 +56,9 @@ impl ProblemKind {
             ProblemKind::KinematicsFailed => "forward kinematics failed",
             ProblemKind::Oscillating => "the platform oscillates",
             ProblemKind::Frozen => "the platform never moved although pressed or dragged",
+            ProblemKind::FaultReaction => {
+                "the controller detected a fault and reacted, with no fault scripted"
+            }
         }
     }
 }
@@ -131,6 +138,9 @@ impl RunMonitor {
         }
         if sim.controller.flags.fk_failed {
             self.report(ProblemKind::KinematicsFailed, t);
+        }
+        if sim.scenario.faults.is_empty() && sim.controller.reaction != crate::Reaction::None {
+            self.report(ProblemKind::FaultReaction, t);
         }
         let stuck = |since: &mut Option<f64>, now: bool| -> Option<f64> {
             match (now, *since) {
@@ -227,6 +237,42 @@ mod tests {
 
     fn fig7() -> &'static str {
         BUILT_INS.iter().find(|(n, _)| *n == "fig7").unwrap().1
+    }
+
+    #[test]
+    fn a_fault_reaction_is_a_problem_only_where_no_fault_is_scripted() {
+        // A sensor lost by hand: the scenario expects a healthy device.
+        let scenario = Scenario::from_toml_str(fig7(), "fig7.toml").expect("valid");
+        let mut sim = Simulation::new(scenario);
+        let mut m = RunMonitor::new();
+        while sim.time_s() < 3.0 {
+            if sim.time_s() >= 2.0 {
+                sim.inject_sensor_fault(
+                    2,
+                    crate::simulation::SensorKind::Position,
+                    crate::sensors::SensorFault::Dropout,
+                );
+            }
+            sim.tick();
+            m.observe(&sim, &sim.sample());
+        }
+        m.finish();
+        let p = m.problems();
+        assert!(
+            p.iter()
+                .any(|p| p.kind == ProblemKind::FaultReaction && (p.since_s - 2.0).abs() < 0.05),
+            "{p:?}"
+        );
+        // The same fault scripted: the reaction is what the scenario asks for.
+        let text = format!(
+            "{}\n[[fault]]\nkind = \"position_dropout\"\nleg = 3\nstart_s = 2.0\n",
+            fig7()
+        );
+        let p = run(&text, 3.0);
+        assert!(
+            !p.iter().any(|p| p.kind == ProblemKind::FaultReaction),
+            "{p:?}"
+        );
     }
 
     #[test]

@@ -303,7 +303,7 @@ pub fn evaluate_with(variant: &Variant, settings: &FitSettings) -> VariantResult
     let after = experiment::run(&identified);
     let mut reference = s.clone();
     reference.nominal = s.plant;
-    let true_model = experiment::run(&reference).metrics;
+    let true_model = experiment::run(&reference);
     let problems = before
         .problems
         .iter()
@@ -314,6 +314,12 @@ pub fn evaluate_with(variant: &Variant, settings: &FitSettings) -> VariantResult
                 .iter()
                 .map(|p| format!("identified run: {p}")),
         )
+        .chain(
+            true_model
+                .problems
+                .iter()
+                .map(|p| format!("true-model run: {p}")),
+        )
         .collect();
     VariantResult {
         name: variant.name,
@@ -321,7 +327,7 @@ pub fn evaluate_with(variant: &Variant, settings: &FitSettings) -> VariantResult
         identification,
         before: before.metrics,
         after: after.metrics,
-        true_model,
+        true_model: true_model.metrics,
         problems,
     }
 }
