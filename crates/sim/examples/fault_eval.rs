@@ -53,7 +53,7 @@ fn first_fault(scenario: &Scenario, until_s: f64) -> Option<First> {
     let end = until_s.min(scenario.duration_s);
     while sim.time_s() < end - 1e-9 {
         sim.tick();
-        if let Some(f) = sim.faults().first() {
+        if let Some(f) = sim.faults().iter().find(|f| f.reaction() != Reaction::None) {
             return Some(First {
                 t_s: sim.time_s(),
                 code: f.code(),
@@ -226,7 +226,11 @@ fn main() {
     let injected: Vec<(FaultKind, usize)> = INJECTED
         .iter()
         .copied()
-        .filter(|(k, _)| kinds.as_ref().is_none_or(|ks| ks.iter().any(|n| n == k.name())))
+        .filter(|(k, _)| {
+            kinds
+                .as_ref()
+                .is_none_or(|ks| ks.iter().any(|n| n == k.name()))
+        })
         .collect();
     let needs_identified = models.iter().any(|m| m == "identified")
         || latency_models.iter().any(|m| m == "identified");
@@ -269,6 +273,18 @@ fn main() {
         for ((name, _), f) in jobs.iter().zip(&firsts) {
             println!("{name:<28} {}", show(f));
         }
+    }
+
+    if what.iter().any(|w| w == "soak") {
+        // `compliance-display soak --hours 1` (seed 1).
+        let r = compliance_sim::soak::soak(3600.0, 1, |_| {});
+        println!(
+            "## soak 1 h, seed 1: healthy {}, fault ticks {}, first fault {:?}",
+            r.healthy(),
+            r.fault_ticks,
+            r.first_fault
+                .map(|(t, f)| format!("{} at {t:.2} s", f.code()))
+        );
     }
 
     if what.iter().any(|w| w == "healthy") {

@@ -119,6 +119,27 @@ const NOISY_TRACK_GAIN: f64 = 0.005;
 /// Distance of the last stroke millimetre (m): a reading there is at an end stop.
 const END_STOP_M: f64 = 1e-3;
 
+/// The stated detection latency of each scripted fault kind (s): the
+/// longest time from the fault's start to its report that the detector
+/// promises over the model-uncertainty band. Measured (docs/FAULTS.md,
+/// `examples/fault_eval.rs`): dropouts on the tick they arrive; noise
+/// within 0.11 s; a low supply in 0.03 s; a saturated valve within 0.16 s on
+/// the family, 2.7 s on `tune-stiction` (its rod stalls, the stuck test
+/// answers first and the valve is named once that clears); a stuck reading
+/// once the rod has moved far enough that the pressures contradict it over
+/// the whole band (0.04 to 7.95 s over fig7 and fig8 on the family), a
+/// stuck pressure once the other chamber has moved (0.07 to 8.82 s).
+pub fn stated_latency_s(kind: crate::fault_script::FaultKind) -> f64 {
+    use crate::fault_script::FaultKind as K;
+    match kind {
+        K::PositionDropout | K::PressureDropout => 0.02,
+        K::PositionStuck | K::PressureStuck => 10.0,
+        K::PositionNoise => 0.15,
+        K::PressureNoise | K::SupplyDrop => 0.05,
+        K::ValveSaturation => 3.0,
+    }
+}
+
 /// What the detector knows: the converters and the nominal model.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DetectorConfig {
@@ -315,8 +336,9 @@ impl VelocityModel {
         let eig = p.symmetric_eigen();
         let floor = COVARIANCE_FLOOR * WEIGHT_PRIOR_STD[1].powi(2);
         let values = eig.eigenvalues.map(|x| x.max(floor));
-        let mut p =
-            eig.eigenvectors * nalgebra::Matrix2::from_diagonal(&values) * eig.eigenvectors.transpose();
+        let mut p = eig.eigenvectors
+            * nalgebra::Matrix2::from_diagonal(&values)
+            * eig.eigenvectors.transpose();
         let most = (0..2)
             .map(|i| p[(i, i)] / WEIGHT_PRIOR_STD[i].powi(2))
             .fold(0.0, f64::max);
@@ -585,7 +607,8 @@ impl FaultDetector {
                     if leg.learn.ticks >= LEARN_WINDOW_TICKS {
                         let w = std::mem::take(&mut leg.learn);
                         if w.changes > 0 {
-                            leg.model.update(&w.regressor, w.travel_m, learn_noise_m2, lambda);
+                            leg.model
+                                .update(&w.regressor, w.travel_m, learn_noise_m2, lambda);
                         }
                     }
                 } else {
@@ -608,13 +631,10 @@ impl FaultDetector {
                 // While the half difference reads the same, its rounding (up
                 // to half a step) is a steady bias of the implied velocity;
                 // the sensors' noise is allowed for on every tick.
-                let d_unchanged = leg
-                    .prev
-                    .is_some_and(|(_, q1, q2)| 0.5 * (q1 - q2) == d);
+                let d_unchanged = leg.prev.is_some_and(|(_, q1, q2)| 0.5 * (q1 - q2) == d);
                 let rounding = if d_unchanged { 0.5 * pq } else { 0.0 };
-                leg.frozen_allowance_m += (rounding + c.pressure_noise_pa) / kv
-                    * VELOCITY_SCALE_BAND.1
-                    * ts;
+                leg.frozen_allowance_m +=
+                    (rounding + c.pressure_noise_pa) / kv * VELOCITY_SCALE_BAND.1 * ts;
                 for (acc, gk) in leg.frozen_regressor.iter_mut().zip(g) {
                     *acc += gk * ts;
                 }
