@@ -12,11 +12,16 @@
 //!   `l' = ((1-a) k_p s u + a d[k-1] - d[k]) / ((1-a) k_v)` with
 //!   `a = exp(-T_s/T_p)`: a rod position that does not move as the pressures
 //!   say is stuck, and a leg whose pressures lag their command has a valve
-//!   that does not deliver it.
+//!   that does not deliver it. The true valve differs from the nominal one,
+//!   so each leg learns its velocity scale and gain ratio
+//!   ([`VelocityModel`]), and a reading is judged against everything the
+//!   pressures can mean over a stated model-uncertainty band (k_p +-35 %,
+//!   T_p 0.65x to 2x nominal with k_v in proportion), not against one plant.
 //!
 //! Thresholds and the latencies they give (measured, see
-//! docs/FAULTS.md): a missing or out-of-range reading is caught on the
-//! tick it arrives; the others need their evidence to build up.
+//! docs/FAULTS.md and [`stated_latency_s`]): a missing or out-of-range
+//! reading is caught on the tick it arrives; the others need their
+//! evidence to build up.
 
 use std::collections::VecDeque;
 
@@ -29,16 +34,17 @@ use crate::snapshot::Fault;
 /// Ticks of the window over which the pressure-implied rod travel is
 /// compared with the measured one (0.5 s at 10 ms).
 const TRAVEL_WINDOW_TICKS: usize = 50;
-/// Unexplained rod travel over that window that raises a fault (m): 82
-/// steps of a 12-bit 50 mm stroke. 0.3 mm raised a false valve saturation
-/// with fig7-mismatch's identified model (tests/detection.rs); a saturated
+/// Rod travel short of the least the band allows over that window that
+/// raises a fault (m): 82 steps of a 12-bit 50 mm stroke. 0.3 mm (against
+/// one plant's prediction) raised a false valve saturation with
+/// fig7-mismatch's identified model (tests/detection.rs); a saturated
 /// valve leaves millimetres unexplained within the window.
 const TRAVEL_THRESHOLD_M: f64 = 1.0e-3;
 /// A position reading unchanged this many ticks counts as frozen.
 const FROZEN_TICKS: u32 = 3;
-/// Rod travel the pressures imply while the position reading is frozen that
-/// makes it stuck, in position converter steps (a healthy frozen reading
-/// hides less than one; the implied travel is good to ~2 um).
+/// Least rod travel the pressures must imply (over the whole band) while the
+/// position reading is frozen to make it stuck, in position converter steps
+/// (a healthy frozen reading hides less than one).
 const STUCK_TRAVEL_STEPS: f64 = 4.0;
 /// Ticks over which the median third difference of a position is taken.
 const NOISE_WINDOW_TICKS: usize = 20;
@@ -581,9 +587,6 @@ impl FaultDetector {
             }
             // Travel the pressures imply against the travel measured.
             let d = 0.5 * (p1 - p2);
-            // A wrong valve gain makes a phantom velocity in proportion to
-            // the drive, a wrong time constant in proportion to the pressure
-            // rate: regressors `g`, weights learned (normalised LMS).
             // The velocity the pressures imply, in the learned model's weights.
             let mut g = [0.0; 3];
             let implied_v = match leg.prev {
