@@ -14,7 +14,7 @@
 //!   say is stuck, and a leg whose pressures lag their command has a valve
 //!   that does not deliver it. The true valve differs from the nominal one,
 //!   so each leg learns its velocity scale and gain ratio
-//!   ([`VelocityModel`]), and a reading is judged against everything the
+//!   (`VelocityModel`), and a reading is judged against everything the
 //!   pressures can mean over a stated model-uncertainty band (k_p +-35 %,
 //!   T_p 0.65x to 2x nominal with k_v in proportion), not against one plant.
 //!
