@@ -70,7 +70,7 @@ const CAPACITY_FRACTION: f64 = 0.9;
 /// Ticks a D/A command may sit at its limit before the valve counts as saturated.
 const DAC_SATURATION_TICKS: u32 = 10;
 /// The stated model-uncertainty band the detector must stay quiet over,
-/// as bounds of the three velocity-model weights (see [`VelocityModel`]):
+/// as bounds of the two learned velocity-model weights (see [`VelocityModel`]):
 /// valve gain k_p +-35 %, time constant T_p 0.65x to 2x nominal with k_v
 /// in proportion to it (k_v = T_p p_0 / L_c). With the nominal model the
 /// weights are [1, 1, 1]; the family's slow valve (T_p 2x) is
