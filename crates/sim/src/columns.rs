@@ -7,8 +7,11 @@
 
 use crate::simulation::Sample;
 
+/// Columns holding numbers (the first ones); the rest hold text.
+pub const NUMERIC_COLUMNS: usize = 22;
+
 /// Column names, in order.
-pub const COLUMNS: [&str; 22] = [
+pub const COLUMNS: [&str; 23] = [
     "t_s",
     "x_mm",
     "y_mm",
@@ -31,18 +34,21 @@ pub const COLUMNS: [&str; 22] = [
     "tx_est_n_m",
     "ty_est_n_m",
     "tz_est_n_m",
+    // Text: empty, or the fault the controller detected from its readings
+    // and reacts to, as `kind:leg` (legs 1..6), e.g. `position_stuck:3`.
+    "fault_detected",
 ];
 
 /// Decimal places each column is written with (time to the ms, position to
 /// the nm, angles to 10 nrad, forces to the uN, stiffness to 1e-6 N/mm,
 /// torques to 10 nN m).
-pub const DECIMALS: [usize; COLUMNS.len()] = [
+pub const DECIMALS: [usize; NUMERIC_COLUMNS] = [
     3, 6, 6, 6, 8, 8, 8, 6, 6, 6, 6, 6, 6, 6, 6, 6, 8, 8, 8, 8, 8, 8,
 ];
 
-/// One sample's values in the columns' units (mm for positions; an undefined
-/// realised stiffness stays NaN).
-pub fn values(s: &Sample) -> [f64; COLUMNS.len()] {
+/// One sample's numeric values in the columns' units (mm for positions; an
+/// undefined realised stiffness stays NaN).
+pub fn values(s: &Sample) -> [f64; NUMERIC_COLUMNS] {
     let p = &s.pose;
     let (ft, fe) = (&s.force_true_n, &s.force_est_n);
     let (tt, te) = (&s.torque_true_n_m, &s.torque_est_n_m);
@@ -83,6 +89,7 @@ pub fn format_row(s: &Sample, row: &mut Vec<String>) {
             "NaN".into()
         });
     }
+    row.push(s.fault_detected.map(|f| f.code()).unwrap_or_default());
 }
 
 #[cfg(test)]
@@ -100,6 +107,7 @@ mod tests {
             k_model_n_per_mm: 1.5,
             k_realized_true_n_per_mm: f64::NAN,
             k_realized_est_n_per_mm: 1.4,
+            fault_detected: Some(crate::Fault::PositionStuck { leg: 2 }),
         }
     }
 
@@ -117,6 +125,11 @@ mod tests {
         assert_eq!(cell("k_realized_true_n_per_mm"), "NaN");
         assert_eq!(cell("tz_true_n_m"), "0.12500000");
         assert_eq!(cell("tx_est_n_m"), "0.01100000");
+        assert_eq!(cell("fault_detected"), "position_stuck:3");
+        let mut healthy = sample();
+        healthy.fault_detected = None;
+        format_row(&healthy, &mut row);
+        assert_eq!(row.last().map(String::as_str), Some(""));
     }
 
     #[test]
@@ -141,9 +154,10 @@ mod tests {
     fn names_carry_units_and_are_unique() {
         for (i, c) in COLUMNS.iter().enumerate() {
             assert!(
-                ["_s", "_mm", "_rad", "_n", "_n_per_mm", "_n_m"]
-                    .iter()
-                    .any(|u| c.ends_with(u)),
+                i >= NUMERIC_COLUMNS
+                    || ["_s", "_mm", "_rad", "_n", "_n_per_mm", "_n_m"]
+                        .iter()
+                        .any(|u| c.ends_with(u)),
                 "{c} has no unit"
             );
             assert!(!COLUMNS[..i].contains(c), "{c} twice");

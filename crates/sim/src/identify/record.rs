@@ -88,6 +88,9 @@ pub fn record(scenario: &Scenario, excitation: Excitation) -> Recording {
     s.operator = OperatorParams::default();
     let mut sim = Simulation::new(s);
     sim.controller.params.compliance_enabled = false;
+    // Its multi-sine pushes the valves and pressures hard on purpose: with
+    // the fault reactions on, a vent would leave nothing to fit.
+    sim.controller.disable_detection();
     let ts = sim.sample_period_s();
     let n = (excitation.duration_s() / ts) as usize;
     let ramp = |t: f64| (t / 2.0).clamp(0.0, 1.0);

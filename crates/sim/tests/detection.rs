@@ -1,0 +1,325 @@
+//! Faults detected by the controller from its readings: each scripted fault
+//! within its stated latency, none in healthy runs, and the detector reads
+//! nothing but the measurements.
+
+use compliance_sim::control::Controller;
+use compliance_sim::detect::stated_latency_s;
+use compliance_sim::fault_script::FaultKind;
+use compliance_sim::fault_script::ScriptedFault;
+use compliance_sim::plant_family::plant_family;
+use compliance_sim::sensors::SensorFault;
+use compliance_sim::simulation::SensorKind;
+use compliance_sim::{Reaction, Scenario, Simulation};
+
+/// Fault start in the latency runs (s): fig7 is mid-sweep there.
+const START_S: f64 = 10.0;
+
+/// fig7 with one scripted fault from [`START_S`] on.
+fn scripted(base: &str, kind: FaultKind, leg: u32, magnitude: Option<f64>) -> Simulation {
+    let text = compliance_sim::scenario::BUILT_INS
+        .iter()
+        .find(|(n, _)| *n == base)
+        .map(|(_, t)| *t)
+        .unwrap();
+    let m = magnitude
+        .map(|m| format!("magnitude = {m}\n"))
+        .unwrap_or_default();
+    let toml = format!(
+        "{text}\n[[fault]]\nkind = \"{}\"\nleg = {leg}\nstart_s = {START_S}\n{m}",
+        kind.name()
+    );
+    Simulation::new(Scenario::from_toml_str(&toml, "test").unwrap())
+}
+
+/// What one faulty run showed.
+struct Outcome {
+    /// Time from the fault's start to its detection (s).
+    latency_s: Option<f64>,
+    /// Largest distance from the fault-free twin before the detection (mm).
+    before_mm: f64,
+    /// Largest distance from the pose at detection over the next `hold_s` (mm).
+    after_mm: f64,
+}
+
+/// Runs `sim` from [`START_S`] until its detected fault's code is `code`
+/// (at most `limit_s`), then `hold_s` more, against a fault-free twin.
+fn run_fault(base: &str, sim: &mut Simulation, code: &str, limit_s: f64, hold_s: f64) -> Outcome {
+    let mut twin = Simulation::new(Scenario::load(base).unwrap());
+    sim.run_until(START_S);
+    twin.run_until(START_S);
+    let dist = |a: &compliance_sim::Hand, b: &compliance_sim::Hand| {
+        (0..3)
+            .map(|k| (a[k] - b[k]).abs() * 1e3)
+            .fold(0.0, f64::max)
+    };
+    let mut out = Outcome {
+        latency_s: None,
+        before_mm: 0.0,
+        after_mm: 0.0,
+    };
+    let mut held = None;
+    while sim.time_s() < START_S + limit_s {
+        sim.tick();
+        twin.tick();
+        assert!(sim.pose().iter().all(|v| v.is_finite()));
+        out.before_mm = out.before_mm.max(dist(&sim.pose(), &twin.pose()));
+        if sim.faults().iter().any(|f| f.code() == code) {
+            out.latency_s = Some(sim.time_s() - START_S);
+            held = Some(sim.pose());
+            break;
+        }
+    }
+    if let Some(h) = held {
+        let end = sim.time_s() + hold_s;
+        while sim.time_s() < end {
+            sim.tick();
+            out.after_mm = out.after_mm.max(dist(&sim.pose(), &h));
+        }
+    }
+    out
+}
+
+/// (kind, leg, code expected) injected in the latency tests.
+const CASES: [(FaultKind, u32, &str); 8] = [
+    (FaultKind::PositionDropout, 3, "position_dropout:3"),
+    (FaultKind::PressureDropout, 1, "pressure_dropout:1"),
+    (FaultKind::PositionStuck, 5, "position_stuck:5"),
+    (FaultKind::PressureStuck, 4, "pressure_stuck:4"),
+    (FaultKind::PositionNoise, 2, "position_noise:2"),
+    (FaultKind::PressureNoise, 6, "pressure_noise:6"),
+    (FaultKind::SupplyDrop, 1, "supply_drop"),
+    (FaultKind::ValveSaturation, 2, "valve_saturation:2"),
+];
+
+#[test]
+fn each_scripted_fault_is_detected_within_its_latency() {
+    // The stated latencies (detect::stated_latency_s). The stuck faults are
+    // found once the true value has moved away from the frozen one (see
+    // docs/FAULTS.md), so their latency depends on the motion.
+    let mut failures = Vec::new();
+    for base in ["fig7", "fig8"] {
+        for (kind, leg, code) in CASES {
+            let limit_s = stated_latency_s(kind);
+            let mut sim = scripted(base, kind, leg, None);
+            let o = run_fault(base, &mut sim, code, limit_s, 5.0);
+            let reaction = sim.controller.reaction;
+            eprintln!(
+                "{base} {code}: detected after {:?} s, {:.2} mm from the twin before, \
+                 {:.2} mm from the detected pose in the 5 s after, {reaction:?}",
+                o.latency_s.map(|t| (t * 1e3).round() / 1e3),
+                o.before_mm,
+                o.after_mm,
+            );
+            if o.latency_s.is_none() {
+                failures.push(format!("{base} {code}: not detected within {limit_s} s"));
+            }
+            match reaction {
+                // Held: within 4 mm of where it was caught (measured 0.9 to
+                // 3.3 mm: the ramp to rigid takes 0.5 s, and a noisy channel's
+                // model estimate drifts) and, before that, within 3 mm of the
+                // twin (measured at most 1.70 mm: fig8's stuck position,
+                // caught after 2.47 s).
+                Reaction::HoldRigid if o.after_mm < 4.0 && o.before_mm < 3.0 => {}
+                // Vented: the valves are off (the platform yields, by design).
+                Reaction::Vent if sim.valve_v().iter().all(|u| *u == 0.0) => {}
+                r => failures.push(format!(
+                    "{base} {code}: {r:?}, {:.2} mm before, {:.2} mm after",
+                    o.before_mm, o.after_mm
+                )),
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
+}
+
+/// A model the detector was not tuned on: fig7-mismatch's identified one
+/// (T_p, k_p, k_v close to the plant's, friction fed forward). With a
+/// 0.3 mm travel threshold this raised a false `valve_saturation:2` at
+/// 5.3 s and vented the run onto its end stops.
+#[test]
+fn identified_model_raises_nothing() {
+    let mut scenario = Scenario::load("fig7-mismatch").unwrap();
+    let ident = compliance_sim::identify::identify_checked(&scenario);
+    assert!(ident.non_physical.is_none());
+    scenario.nominal = ident.model(&scenario.nominal);
+    let mut sim = Simulation::new(scenario);
+    while sim.time_s() < sim.scenario.duration_s {
+        sim.tick();
+        if let Some(f) = sim.faults().first() {
+            panic!("t = {:.2} s: {f}", sim.time_s());
+        }
+    }
+}
+
+#[test]
+fn healthy_built_ins_raise_nothing() {
+    for name in [
+        "fig7",
+        "fig8",
+        "fig7-mismatch",
+        "explore",
+        "free",
+        "twist",
+        "fig7-rotated",
+    ] {
+        let mut sim = Simulation::new(Scenario::load(name).unwrap());
+        let mut first = None;
+        while sim.time_s() < sim.scenario.duration_s {
+            sim.tick();
+            if first.is_none()
+                && let Some(f) = sim.faults().first()
+            {
+                first = Some((sim.time_s(), *f));
+            }
+        }
+        eprintln!("{name}: first fault {first:?}");
+        assert!(first.is_none(), "{name}: {first:?}");
+    }
+}
+
+#[test]
+fn an_injection_flag_with_no_effect_on_the_readings_is_not_a_fault() {
+    // Zero extra noise: the channel is flagged as faulty but reads exactly
+    // what a healthy one would. A detector reading the flags would raise it.
+    let mut sim = Simulation::new(Scenario::load("fig7").unwrap());
+    let mut twin = sim.clone();
+    sim.inject_sensor_fault(2, SensorKind::Position, SensorFault::Noisy(0.0));
+    sim.inject_sensor_fault(4, SensorKind::PressureHead, SensorFault::Noisy(0.0));
+    assert!(!sim.injected_faults().is_empty());
+    for _ in 0..2000 {
+        sim.tick();
+        twin.tick();
+        assert!(sim.faults().is_empty(), "{:?}", sim.faults());
+    }
+    assert_eq!(sim.sample(), twin.sample());
+}
+
+#[test]
+fn the_controller_sees_only_its_measurements() {
+    // Replaying a faulty run's measurements into a fresh controller gives
+    // the same commands and the same detections, tick for tick: the
+    // controller depends on nothing the simulation knows besides them.
+    let mut sim = scripted("fig7", FaultKind::PositionStuck, 2, None);
+    let s = &sim.scenario;
+    let mut replay = Controller::new(s.control, s.nominal, s.sensors.dac_bits);
+    replay.enable_detection(*sim.controller.detector_config().unwrap());
+    let (geometry, field) = (sim.geometry.clone(), sim.field().clone());
+    let mut saw_fault = false;
+    for _ in 0..3000 {
+        sim.tick();
+        let u = replay.tick(&geometry, &field, sim.last_measurement());
+        assert_eq!(u, sim.controller.valve_command_v, "t = {}", sim.time_s());
+        assert_eq!(replay.faults, sim.controller.faults, "t = {}", sim.time_s());
+        saw_fault |= !replay.faults.is_empty();
+    }
+    assert!(saw_fault, "the replay saw the stuck sensor too");
+}
+
+#[test]
+fn vent_latches_until_reset() {
+    let text = compliance_sim::scenario::BUILT_INS[0].1;
+    let toml = format!(
+        "{text}\n[[fault]]\nkind = \"valve_saturation\"\nleg = 2\nstart_s = 10.0\nend_s = 12.0\n"
+    );
+    let mut sim = Simulation::new(Scenario::from_toml_str(&toml, "test").unwrap());
+    sim.run_until(11.0);
+    assert_eq!(sim.controller.reaction, Reaction::Vent);
+    assert!(sim.valve_v().iter().all(|u| *u == 0.0));
+    // The valve is repaired at 12 s; the vent holds until reset.
+    sim.run_until(13.0);
+    assert_eq!(sim.controller.reaction, Reaction::Vent);
+    assert!(
+        sim.sample().fault_detected.is_none(),
+        "the evidence is gone: {:?}",
+        sim.faults()
+    );
+    sim.controller.reset_faults();
+    sim.run_until(14.0);
+    assert_eq!(
+        sim.controller.reaction,
+        Reaction::None,
+        "{:?}",
+        sim.faults()
+    );
+    assert!(sim.valve_v().iter().any(|u| *u != 0.0));
+}
+
+/// Each kind on every family plant (fig7's experiment, the nominal model:
+/// none of these plants was used to choose the detector's settings) is
+/// reported within its stated latency, and nothing is reported before it.
+#[test]
+fn each_fault_is_detected_within_its_latency_on_the_family() {
+    let mut failures = Vec::new();
+    for v in plant_family().unwrap() {
+        for (kind, leg, code) in CASES {
+            let mut s = v.scenario.clone();
+            s.faults = vec![ScriptedFault {
+                kind,
+                leg: leg as usize - 1,
+                start_s: START_S,
+                end_s: None,
+                magnitude_si: match kind {
+                    FaultKind::PositionNoise => kind.default_magnitude() * 1e-3,
+                    FaultKind::PressureNoise => kind.default_magnitude() * 1e3,
+                    _ => kind.default_magnitude(),
+                },
+            }];
+            let limit_s = stated_latency_s(kind);
+            let mut sim = Simulation::new(s);
+            let mut latency = None;
+            while sim.time_s() < START_S + limit_s {
+                sim.tick();
+                let faults = sim.faults();
+                if sim.time_s() < START_S && !faults.is_empty() {
+                    failures.push(format!("{} {code}: {:?} before the fault", v.name, faults));
+                    break;
+                }
+                if faults.iter().any(|f| f.code() == code) {
+                    latency = Some(sim.time_s() - START_S);
+                    break;
+                }
+            }
+            eprintln!("{} {code}: {latency:?}", v.name);
+            if latency.is_none() {
+                failures.push(format!("{} {code}: not within {limit_s} s", v.name));
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
+}
+
+/// The family's plants with the nominal and the true model as the
+/// controller's model, under fig8's and explore's motion (fig7's, and the
+/// identified model, are checked by tests/identification.rs through the
+/// run monitor): no fault reaction.
+#[test]
+fn family_plants_raise_nothing_under_other_motions() {
+    let mut failures = Vec::new();
+    for v in plant_family().unwrap() {
+        for motion in ["fig8", "explore"] {
+            for model in ["nominal", "true"] {
+                let mut s = Scenario::load(motion).unwrap();
+                s.plant = v.scenario.plant;
+                s.plant_substeps = v.scenario.plant_substeps;
+                s.nominal = if model == "true" {
+                    v.scenario.plant
+                } else {
+                    v.scenario.nominal
+                };
+                let mut sim = Simulation::new(s);
+                while sim.time_s() < sim.scenario.duration_s {
+                    sim.tick();
+                    if let Some(f) = sim.faults().iter().find(|f| f.reaction() != Reaction::None) {
+                        failures.push(format!(
+                            "{} {motion} {model}: {f} at {:.2} s",
+                            v.name,
+                            sim.time_s()
+                        ));
+                        break;
+                    }
+                }
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
+}
