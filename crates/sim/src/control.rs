@@ -544,6 +544,7 @@ mod tests {
             displacement_m: Links::zeros(),
             p1_pa: Links::zeros(),
             p2_pa: Links::zeros(),
+            supply_pa: CylinderParams::design().supply_pressure_pa,
         };
         c.tick(&g, &StiffnessField::eq6(1.0), &rest);
         c
