@@ -5,17 +5,29 @@
 use compliance_sim::plant::{PlantState, PlatformInertia, step};
 use compliance_sim::{Hand, Links, Scenario, Simulation};
 
-#[test]
-fn one_volt_with_the_rods_held_gives_k_p() {
+/// The fig7 scenario and its geometry.
+fn fig7() -> (Scenario, compliance_sim::kinematics::Geometry) {
     let scenario = Scenario::load("fig7").unwrap();
     let geometry = Simulation::new(scenario.clone()).geometry.clone();
-    // Rods held: platform and rods of a million kilograms barely move.
+    (scenario, geometry)
+}
+
+/// Rods held: the scenario's cylinder and a platform, both of a million
+/// kilograms, so they barely move.
+fn held_rods(scenario: &Scenario) -> (compliance_sim::pneumatics::CylinderParams, PlatformInertia) {
     let mut cylinder = scenario.plant;
     cylinder.mass_kg = 1e6;
     let platform = PlatformInertia {
         mass_kg: 1e6,
         inertia_kg_m2: 1e6,
     };
+    (cylinder, platform)
+}
+
+#[test]
+fn one_volt_with_the_rods_held_gives_k_p() {
+    let (scenario, geometry) = fig7();
+    let (cylinder, platform) = held_rods(&scenario);
     let mut state = PlantState::rest();
     let u = Links::from_element(1.0);
     let no_push = |_: f64, _: &Hand, _: &Hand| Hand::zeros();
@@ -94,8 +106,7 @@ fn one_volt_with_the_rods_held_gives_k_p() {
 /// discarded and counted; the state stays finite and at rest.
 #[test]
 fn a_non_finite_substep_never_enters_the_state() {
-    let scenario = Scenario::load("fig7").unwrap();
-    let geometry = Simulation::new(scenario.clone()).geometry.clone();
+    let (scenario, geometry) = fig7();
     let mut state = PlantState::rest();
     let nan_push = |_: f64, _: &Hand, _: &Hand| Hand::from_element(f64::NAN);
     let report = step(
@@ -140,25 +151,9 @@ fn a_non_finite_substep_never_enters_the_state() {
 /// Runs the plant with no valve drive under a constant vertical push (N)
 /// until it settles, and returns the final state.
 fn settle_under_vertical_force(f_z_n: f64) -> (compliance_sim::kinematics::Geometry, PlantState) {
-    let scenario = Scenario::load("fig7").unwrap();
-    let geometry = Simulation::new(scenario.clone()).geometry.clone();
-    let mut state = PlantState::rest();
+    let (_, geometry) = fig7();
     let push = move |_: f64, _: &Hand, _: &Hand| Hand::new(0.0, 0.0, f_z_n, 0.0, 0.0, 0.0);
-    for k in 0..400 {
-        let report = step(
-            &geometry,
-            &scenario.plant,
-            &PlatformInertia::default(),
-            &mut state,
-            &Links::zeros(),
-            1.0,
-            0.01 * k as f64,
-            0.01,
-            20,
-            &push,
-        );
-        assert_eq!(report.numerical_resets, 0, "period {k}");
-    }
+    let state = run_pushed(&geometry, &push, 400);
     (geometry, state)
 }
 
@@ -213,31 +208,15 @@ fn the_end_stop_cushion_holds_a_steady_push_by_its_spring() {
 #[test]
 fn the_joints_bind_beyond_their_limit_with_their_stiffness() {
     use compliance_sim::plant::{JOINT_LIMIT_RAD, JOINT_LIMIT_STIFFNESS_N_M_PER_RAD};
-    let scenario = Scenario::load("fig7").unwrap();
-    let geometry = Simulation::new(scenario.clone()).geometry.clone();
+    let (_, geometry) = fig7();
     for axis in 3..6 {
         for tau_n_m in [0.6, -0.6] {
-            let mut state = PlantState::rest();
             let push = move |_: f64, _: &Hand, _: &Hand| {
                 let mut w = Hand::zeros();
                 w[axis] = tau_n_m;
                 w
             };
-            for k in 0..600 {
-                let r = step(
-                    &geometry,
-                    &scenario.plant,
-                    &PlatformInertia::default(),
-                    &mut state,
-                    &Links::zeros(),
-                    1.0,
-                    0.01 * k as f64,
-                    0.01,
-                    20,
-                    &push,
-                );
-                assert_eq!(r.numerical_resets, 0);
-            }
+            let state = run_pushed(&geometry, &push, 600);
             let want =
                 tau_n_m.signum() * JOINT_LIMIT_RAD + tau_n_m / JOINT_LIMIT_STIFFNESS_N_M_PER_RAD;
             assert!(
@@ -258,14 +237,8 @@ fn the_joints_bind_beyond_their_limit_with_their_stiffness() {
 /// a 10 V command saturates them at the (reduced) supply and at vacuum.
 #[test]
 fn a_saturating_command_clamps_the_pressures_at_the_supply_and_at_vacuum() {
-    let scenario = Scenario::load("fig7").unwrap();
-    let geometry = Simulation::new(scenario.clone()).geometry.clone();
-    let mut cylinder = scenario.plant;
-    cylinder.mass_kg = 1e6;
-    let platform = PlatformInertia {
-        mass_kg: 1e6,
-        inertia_kg_m2: 1e6,
-    };
+    let (scenario, geometry) = fig7();
+    let (cylinder, platform) = held_rods(&scenario);
     let no_push = |_: f64, _: &Hand, _: &Hand| Hand::zeros();
     let p0 = cylinder.operating_pressure_pa;
     for (scale, u_v) in [(1.0, 10.0), (0.6, 10.0), (0.6, -10.0)] {
@@ -301,8 +274,7 @@ fn a_saturating_command_clamps_the_pressures_at_the_supply_and_at_vacuum() {
 /// left as it was.
 #[test]
 fn a_plant_without_mass_refuses_the_period_and_counts_it() {
-    let scenario = Scenario::load("fig7").unwrap();
-    let geometry = Simulation::new(scenario.clone()).geometry.clone();
+    let (scenario, geometry) = fig7();
     let mut cylinder = scenario.plant;
     cylinder.mass_kg = 0.0;
     let platform = PlatformInertia {
@@ -361,8 +333,7 @@ fn run_pushed(
 /// stroke end, at rest, never outside, at both ends.
 #[test]
 fn a_push_beyond_the_cushion_ends_on_the_hard_stops() {
-    let scenario = Scenario::load("fig7").unwrap();
-    let geometry = Simulation::new(scenario).geometry.clone();
+    let (_, geometry) = fig7();
     for f_z_n in [-600.0, 600.0] {
         let push = move |_: f64, _: &Hand, _: &Hand| Hand::new(0.0, 0.0, f_z_n, 0.0, 0.0, 0.0);
         let state = run_pushed(&geometry, &push, 100);
@@ -394,8 +365,7 @@ fn a_push_beyond_the_cushion_ends_on_the_hard_stops() {
 /// refinement barely matters) to 1 % of the distance travelled.
 #[test]
 fn a_violent_push_is_integrated_as_accurately_as_with_fine_steps() {
-    let scenario = Scenario::load("fig7").unwrap();
-    let geometry = Simulation::new(scenario.clone()).geometry.clone();
+    let (scenario, geometry) = fig7();
     let push = |t: f64, _: &Hand, _: &Hand| {
         let f = if t < 0.01 { 60.0 } else { 0.0 };
         Hand::new(0.6 * f, -0.3 * f, -f, 0.0, 0.0, 0.0)
