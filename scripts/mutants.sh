@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Mutation testing of the simulation core with cargo-mutants: how many
 # deliberately broken versions of the code the sim crate's tests catch.
-# Slow (about 25 s per mutant on a 2-core machine; 858 mutants in the five
+# Slow (4-60 s per mutant on a 2-core machine; about 850 mutants in the five
 # files below), so it is not part of CI. Configuration and reasoned
 # exclusions: .cargo/mutants.toml. Results: docs/TESTING.md.
 #
