@@ -31,13 +31,16 @@ def test_fig7_columns_equal_the_cli_csv(cli, tmp_path):
         mine = [cell(v, d) for v in cols[name]]
         bad = [i for i, (a, b) in enumerate(zip(text, mine)) if a != b]
         assert not bad, f"{name}: row {bad[0]}: CSV {text[bad[0]]} Python {mine[bad[0]]} ({len(bad)} rows differ)"
+    # The last column is text: the detected fault's code, empty when healthy.
+    assert cd.COLUMNS[-1] == "fault_detected" and len(cd.COLUMN_DECIMALS) == len(cd.COLUMNS) - 1
+    assert [r[-1] for r in body] == list(cols["fault_detected"])
     # The same run stepped through Simulation.run gives the same f64 bits.
     sim = cd.Simulation(cd.Scenario.load("fig7"))
     first = sim.run(40.0)
     rest = sim.run(60.0)
     for name in cd.COLUMNS:
         joined = np.concatenate([first[name], rest[name]])
-        assert np.array_equal(joined, cols[name], equal_nan=True), name
+        assert np.array_equal(joined, cols[name], equal_nan=name != "fault_detected"), name
     # The metrics are the ones the CLI prints.
     m = result["metrics"]
     assert f"{100 * m['stiffness_rms_rel_error']:.2f} % (true force)" in out

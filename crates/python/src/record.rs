@@ -97,6 +97,18 @@ pub fn record<'py>(
     let outcome = py.detach(|| {
         let mut watch = Signals { raised: None };
         let result = run(&path, source, &plan, frames_dir.as_ref(), &mut watch);
+        // A signal seen at any point wins, even where the frame loop then
+        // ended normally (it was seen in CI: the run returned Ok and the
+        // KeyboardInterrupt was lost): Ctrl-C leaves no file.
+        if let Some(raised) = watch.raised.take() {
+            if let Ok(done) = &result {
+                let _ = std::fs::remove_file(&done.finished.path);
+            }
+            if let Some(dir) = &frames_dir {
+                dir.remove(plan.frames);
+            }
+            return Err(raised);
+        }
         if result.is_err()
             && let Some(dir) = &frames_dir
         {

@@ -1,6 +1,6 @@
 //! `Simulation` and `Snapshot`: stepping a scenario from Python.
 
-use compliance_sim::columns::{COLUMNS, values};
+use compliance_sim::columns::{COLUMNS, NUMERIC_COLUMNS, values};
 use compliance_sim::scenario::MAX_DURATION_S;
 use compliance_sim::{Axis, Sample, Simulation};
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2};
@@ -14,25 +14,45 @@ use crate::scenario::PyScenario;
 /// more than it frees).
 const DETACH_ABOVE_TICKS: u64 = 64;
 
-/// Samples as one `Vec` per CSV column (`compliance_sim::columns`).
-pub fn columns_of(samples: impl IntoIterator<Item = Sample>, capacity: usize) -> Vec<Vec<f64>> {
-    let mut cols: Vec<Vec<f64>> = (0..COLUMNS.len())
-        .map(|_| Vec::with_capacity(capacity))
-        .collect();
-    for s in samples {
-        for (c, v) in cols.iter_mut().zip(values(&s)) {
-            c.push(v);
-        }
-    }
-    cols
+/// The per-tick log column by column: the numeric columns, then the last
+/// (`fault_detected`: empty, or a detected fault's code such as
+/// `position_stuck:3`).
+pub struct Columns {
+    numeric: Vec<Vec<f64>>,
+    faults: Vec<String>,
 }
 
-/// Columns as a dict of 1-D float64 arrays keyed by the CSV's column names.
-pub fn columns_to_dict(py: Python<'_>, cols: Vec<Vec<f64>>) -> PyResult<Bound<'_, PyDict>> {
+/// Samples as one `Vec` per CSV column (`compliance_sim::columns`).
+pub fn columns_of(samples: impl IntoIterator<Item = Sample>, capacity: usize) -> Columns {
+    let mut numeric: Vec<Vec<f64>> = (0..NUMERIC_COLUMNS)
+        .map(|_| Vec::with_capacity(capacity))
+        .collect();
+    let mut faults = Vec::with_capacity(capacity);
+    for s in samples {
+        for (c, v) in numeric.iter_mut().zip(values(&s)) {
+            c.push(v);
+        }
+        faults.push(fault_code(&s));
+    }
+    Columns { numeric, faults }
+}
+
+/// A sample's `fault_detected` cell, as the CSV writes it.
+fn fault_code(s: &Sample) -> String {
+    s.fault_detected.map(|f| f.code()).unwrap_or_default()
+}
+
+/// Columns as a dict keyed by the CSV's column names: 1-D float64 arrays,
+/// and a NumPy string array for `fault_detected`.
+pub fn columns_to_dict(py: Python<'_>, cols: Columns) -> PyResult<Bound<'_, PyDict>> {
     let d = PyDict::new(py);
-    for (name, c) in COLUMNS.iter().zip(cols) {
+    for (name, c) in COLUMNS.iter().zip(cols.numeric) {
         d.set_item(*name, PyArray1::from_vec(py, c))?;
     }
+    let faults = py
+        .import("numpy")?
+        .call_method1("asarray", (PyList::new(py, cols.faults)?, "U"))?;
+    d.set_item(COLUMNS[NUMERIC_COLUMNS], faults)?;
     Ok(d)
 }
 
@@ -115,9 +135,11 @@ impl PySimulation {
     /// The current state's row of the log as a dict of floats (the CSV's columns).
     fn sample<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
-        for (name, v) in COLUMNS.iter().zip(values(&self.sim.sample())) {
+        let sample = self.sim.sample();
+        for (name, v) in COLUMNS.iter().zip(values(&sample)) {
             d.set_item(*name, v)?;
         }
+        d.set_item(COLUMNS[NUMERIC_COLUMNS], fault_code(&sample))?;
         Ok(d)
     }
 
