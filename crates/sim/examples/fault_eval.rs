@@ -252,18 +252,10 @@ fn main() {
     };
 
     if what.iter().any(|w| w == "builtins") {
-        let mut jobs: Vec<(String, Scenario)> = [
-            "fig7",
-            "fig8",
-            "fig7-mismatch",
-            "explore",
-            "free",
-            "twist",
-            "fig7-rotated",
-        ]
-        .iter()
-        .map(|n| (n.to_string(), Scenario::load(n).unwrap()))
-        .collect();
+        let mut jobs: Vec<(String, Scenario)> = Scenario::built_in_names()
+            .iter()
+            .map(|n| (n.to_string(), Scenario::load(n).unwrap()))
+            .collect();
         let mut mismatch = Scenario::load("fig7-mismatch").unwrap();
         mismatch.nominal = identify::identify_checked(&mismatch).model(&mismatch.nominal);
         jobs.push(("fig7-mismatch (identified)".into(), mismatch));

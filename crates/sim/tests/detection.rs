@@ -153,15 +153,8 @@ fn identified_model_raises_nothing() {
 
 #[test]
 fn healthy_built_ins_raise_nothing() {
-    for name in [
-        "fig7",
-        "fig8",
-        "fig7-mismatch",
-        "explore",
-        "free",
-        "twist",
-        "fig7-rotated",
-    ] {
+    // Every built-in: a new one is covered without editing this test.
+    for name in Scenario::built_in_names() {
         let mut sim = Simulation::new(Scenario::load(name).unwrap());
         let mut first = None;
         while sim.time_s() < sim.scenario.duration_s {
