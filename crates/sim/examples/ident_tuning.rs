@@ -4,11 +4,11 @@
 //! experiment's errors with the nominal model, the identified model and,
 //! for reference only, the true plant as the model.
 //!
-//! `cargo run --release -p compliance-sim --example ident_tuning -- [sign_hz=20] [regression_hz=8] [low_speed_mm_per_s=1] [stribeck_ratio=0] [margin=1.02]`
+//! `cargo run --release -p compliance-sim --example ident_tuning -- [sign_hz=20] [regression_hz=8] [low_speed_mm_per_s=1] [stribeck_ratio=0] [margin=1.02] [speeds=slow|training|ls]`
 
 use compliance_sim::Scenario;
 use compliance_sim::experiment::run;
-use compliance_sim::identify::FitSettings;
+use compliance_sim::identify::{FitSettings, SpeedChoice};
 use compliance_sim::plant_family::{evaluate_with, tuning_plants};
 
 fn main() {
@@ -18,6 +18,18 @@ fn main() {
             eprintln!("expected key=value, got {arg}");
             std::process::exit(2);
         };
+        if k == "speeds" {
+            s.friction_speeds_from = match v {
+                "ls" => SpeedChoice::LeastSquares,
+                "training" => SpeedChoice::Training,
+                "slow" => SpeedChoice::Slow,
+                _ => {
+                    eprintln!("speeds: ls, training or slow, got {v}");
+                    std::process::exit(2);
+                }
+            };
+            continue;
+        }
         let Ok(x) = v.parse::<f64>() else {
             eprintln!("not a number: {v}");
             std::process::exit(2);

@@ -5,9 +5,10 @@
 use compliance_sim::Scenario;
 use compliance_sim::experiment::run;
 use compliance_sim::identify::{
-    Excitation, FitSettings, FrictionLaw, check, fit_recording, identify, identify_checked, record,
+    Excitation, FitSettings, FrictionLaw, SpeedChoice, check, fit_recording, identify,
+    identify_checked, record, refine_friction_speeds,
 };
-use compliance_sim::plant_family::{Variant, evaluate, plant_family};
+use compliance_sim::plant_family::{Variant, evaluate, evaluate_with, plant_family};
 use compliance_sim::pneumatics::CylinderParams;
 
 fn variant(name: &str) -> Variant {
@@ -177,9 +178,15 @@ fn the_identifier_sees_only_readings_and_commands() {
     // the commands and the nominal model can reach the fit.
     let v = variant("heavy");
     let rec = record::record(&v.scenario, Excitation::Training);
+    let slow = record::record(&v.scenario, Excitation::Slow);
     let mut blind = v.scenario.clone();
     blind.plant = CylinderParams::design();
-    let from_recording = fit_recording(&rec, &blind.nominal, &FitSettings::default());
+    let from_recording = refine_friction_speeds(
+        fit_recording(&rec, &blind.nominal, &FitSettings::default()),
+        &slow,
+        &blind.nominal,
+        &blind.control,
+    );
     let direct = identify(&v.scenario);
     assert_eq!(format!("{from_recording:?}"), format!("{direct:?}"));
     // And the fit does follow the data: another plant, another fit.
@@ -254,6 +261,46 @@ fn identified_model_cuts_the_errors_on_family_plants() {
         assert!(r.after.force_rms_error_n < r.before.force_rms_error_n / 5.0);
         assert!(r.after.stiffness_rms_rel_error < r.before.stiffness_rms_rel_error / 3.0);
     }
+}
+
+#[test]
+fn friction_speeds_chosen_on_slow_motion_reach_the_true_models_error() {
+    // The least squares leave out the slow rows where the friction's
+    // smoothing speed acts; re-chosen by replaying the controller's observer
+    // on the slow excitation. Measured (force N: least squares only ->
+    // slow choice, true model): light 0.112 -> 0.043 (0.042), v_s 0.734 ->
+    // 0.533 mm/s (0.5); smooth-0.1 0.185 -> 0.148 (0.142).
+    for name in ["light", "smooth-0.1"] {
+        let v = variant(name);
+        let least_squares = FitSettings {
+            friction_speeds_from: SpeedChoice::LeastSquares,
+            ..FitSettings::default()
+        };
+        let ls = evaluate_with(&v, &least_squares).after;
+        let slow = evaluate(&v);
+        let mut oracle = v.scenario.clone();
+        oracle.nominal = v.scenario.plant;
+        let best = run(&oracle).metrics.force_rms_error_n;
+        let got = slow.after.force_rms_error_n;
+        eprintln!(
+            "{name}: least squares {:.3} N, slow choice {got:.3} N, true model {best:.3} N, v_s {:.3} mm/s",
+            ls.force_rms_error_n,
+            slow.identification.fit.friction_velocity_scale_m_per_s * 1e3
+        );
+        assert!(slow.problems.is_empty(), "{name}: {:?}", slow.problems);
+        assert!(got < best + 0.012, "{name}: {got} vs true model {best}");
+        assert!(got < 0.9 * ls.force_rms_error_n, "{name}: {got} vs {ls:?}");
+    }
+    let light = evaluate(&variant("light")).identification.fit;
+    let v_s = light.friction_velocity_scale_m_per_s;
+    let truth = variant("light")
+        .scenario
+        .plant
+        .friction_velocity_scale_m_per_s;
+    assert!(
+        (v_s / truth - 1.0).abs() < 0.1,
+        "light v_s {v_s} vs {truth}"
+    );
 }
 
 #[test]

@@ -47,6 +47,23 @@ pub struct FitSettings {
     /// A simpler friction law is kept when its residual is within this
     /// factor of the best law's.
     pub simpler_law_margin: f64,
+    /// Where the friction law's speeds (and whether a fitted stiction
+    /// stays) are finally chosen.
+    pub friction_speeds_from: SpeedChoice,
+}
+
+/// Where the friction law's speeds v_s, v_st are chosen.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SpeedChoice {
+    /// The least-squares grid alone (it leaves out the slow rows where the
+    /// speeds act).
+    LeastSquares,
+    /// Re-chosen by replaying the controller's observer on the training
+    /// excitation.
+    Training,
+    /// Re-chosen by replaying the controller's observer on the slow
+    /// excitation ([`super::Excitation::Slow`]).
+    Slow,
 }
 
 impl Default for FitSettings {
@@ -57,6 +74,7 @@ impl Default for FitSettings {
             low_speed_exclusion_m_per_s: 1.0e-3,
             stribeck_min_ratio: 0.0,
             simpler_law_margin: 1.02,
+            friction_speeds_from: SpeedChoice::Slow,
         }
     }
 }

@@ -1,7 +1,8 @@
 //! Plant identification from sensor data only: excite the cylinders, fit
 //! the nominal model P_n (m, b, the friction law, T_p, k_p, k_v) by least
-//! squares, and apply each fitted part only where it beats the nominal model
-//! on a second, held-out excitation.
+//! squares, re-choose the friction law's speeds on a slow excitation by
+//! replaying the controller's observer, and apply each fitted part only
+//! where it beats the nominal model on a third, held-out excitation.
 //!
 //! - [`record`]: the excitation (multi-sine pose reference, position loop
 //!   on, no fingertip, compliance off) and the [`Recording`] of what the
@@ -14,7 +15,7 @@ pub mod fit;
 pub mod record;
 pub mod validate;
 
-pub use fit::{FitSettings, FrictionLaw};
+pub use fit::{FitSettings, FrictionLaw, SpeedChoice};
 pub use record::{Excitation, Recording};
 pub use validate::HeldOut;
 
@@ -170,7 +171,71 @@ pub fn identify(scenario: &Scenario) -> Identified {
 /// [`identify`] with other fit settings.
 pub fn identify_with(scenario: &Scenario, settings: &FitSettings) -> Identified {
     let rec = record::record(scenario, Excitation::Training);
-    fit_recording(&rec, &scenario.nominal, settings)
+    let fit = fit_recording(&rec, &scenario.nominal, settings);
+    let choice = match settings.friction_speeds_from {
+        SpeedChoice::LeastSquares => return fit,
+        SpeedChoice::Training => rec,
+        SpeedChoice::Slow => record::record(scenario, Excitation::Slow),
+    };
+    refine_friction_speeds(fit, &choice, &scenario.nominal, &scenario.control)
+}
+
+/// Re-chooses the friction law's speeds (smoothing v_s, 0.03-10 mm/s, and
+/// for a law with stiction the Stribeck v_st, 0.4-4 mm/s, 12 a decade) and
+/// whether a fitted stiction stays, where the controller's own observer,
+/// replayed on `rec`, sees the least load (with no fingertip the true load
+/// is zero). The forces (m, b, F_c, F_s) stay as fitted. The least-squares
+/// fit leaves out every row near a slow tick, where these speeds act, so it
+/// cannot place them; the controller evaluates the law exactly there. Sees
+/// only the recording, the fit and the nominal model's areas.
+pub fn refine_friction_speeds(
+    fit: Identified,
+    rec: &Recording,
+    nominal: &CylinderParams,
+    control: &ControlParams,
+) -> Identified {
+    if fit.non_physical(nominal).is_some() || fit.coulomb_friction_n <= 0.0 {
+        return fit;
+    }
+    let speeds =
+        |from: f64, count: usize| (0..count).map(move |k| from * 10f64.powf(k as f64 / 12.0));
+    // The laws tried: the fitted one and, where it has stiction, the same
+    // without it (the replay, not the least squares' margin, decides whether
+    // a small fitted stiction is real).
+    let mut laws = vec![fit];
+    if fit.static_friction_n > fit.coulomb_friction_n {
+        laws.push(Identified {
+            static_friction_n: fit.coulomb_friction_n,
+            friction_law: Some(FrictionLaw::Coulomb),
+            ..fit
+        });
+    }
+    let mut best = (
+        validate::observer_residual_rms_n(rec, &fit.as_nominal(nominal), control),
+        fit,
+    );
+    for law in laws {
+        let stribeck: Vec<f64> = if law.static_friction_n > law.coulomb_friction_n {
+            speeds(0.4e-3, 13).collect()
+        } else {
+            vec![law.stribeck_velocity_m_per_s]
+        };
+        for v_s in speeds(0.03e-3, 31) {
+            for &v_st in &stribeck {
+                let candidate = Identified {
+                    friction_velocity_scale_m_per_s: v_s,
+                    stribeck_velocity_m_per_s: v_st,
+                    ..law
+                };
+                let r =
+                    validate::observer_residual_rms_n(rec, &candidate.as_nominal(nominal), control);
+                if r < best.0 {
+                    best = (r, candidate);
+                }
+            }
+        }
+    }
+    best.1
 }
 
 /// What identification found and which parts of it are to be used.

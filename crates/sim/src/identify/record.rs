@@ -20,6 +20,10 @@ pub enum Excitation {
     Training,
     /// 20 s of other sines, for the held-out comparison.
     HeldOut,
+    /// 40 s of slow sines (0.05-0.2 Hz, rod speeds mostly below 2 mm/s,
+    /// many reversals): the motion a fingertip exploring a field makes, on
+    /// which the friction law's speeds are chosen.
+    Slow,
 }
 
 impl Excitation {
@@ -28,6 +32,7 @@ impl Excitation {
         match self {
             Excitation::Training => 30.0,
             Excitation::HeldOut => 20.0,
+            Excitation::Slow => 40.0,
         }
     }
 
@@ -36,6 +41,7 @@ impl Excitation {
         let (fs, ps) = match self {
             Excitation::Training => (1.0, 0.0),
             Excitation::HeldOut => (0.79, 1.9),
+            Excitation::Slow => return slow_pose(t_s),
         };
         let s = |a: f64, f_hz: f64, ph: f64| {
             a * (std::f64::consts::TAU * f_hz * fs * t_s + ph + ps * f_hz).sin()
@@ -49,6 +55,19 @@ impl Excitation {
             s(0.03, 0.29, 1.1) + s(0.01, 2.1, 2.6),
         )
     }
+}
+
+/// The slow excitation's pose reference at `t_s`.
+fn slow_pose(t_s: f64) -> Hand {
+    let s = |a: f64, f_hz: f64, ph: f64| a * (std::f64::consts::TAU * f_hz * t_s + ph).sin();
+    Hand::new(
+        s(1.5e-3, 0.11, 0.4),
+        s(1.5e-3, 0.13, 1.3),
+        s(2.5e-3, 0.07, 0.0) + s(1.0e-3, 0.19, 2.1),
+        s(0.015, 0.09, 0.7),
+        s(0.015, 0.17, 2.5),
+        s(0.015, 0.05, 1.6),
+    )
 }
 
 /// What the controller read and commanded, tick by tick: the identifier's
