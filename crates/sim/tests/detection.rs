@@ -237,6 +237,29 @@ fn vent_latches_until_reset() {
     assert!(sim.valve_v().iter().any(|u| *u != 0.0));
 }
 
+#[test]
+fn disabled_detection_reports_nothing_and_releases_a_vent() {
+    // Identification turns detection off: its excitation drives the valves
+    // hard on purpose. A vent latched before must be released with it, and
+    // a fault that would be detected must then go unreported.
+    let text = compliance_sim::scenario::BUILT_INS[0].1;
+    let toml = format!("{text}\n[[fault]]\nkind = \"valve_saturation\"\nleg = 2\nstart_s = 10.0\n");
+    let mut sim = Simulation::new(Scenario::from_toml_str(&toml, "test").unwrap());
+    sim.run_until(11.0);
+    assert_eq!(sim.controller.reaction, Reaction::Vent);
+    sim.controller.disable_detection();
+    assert!(sim.controller.detector_config().is_none());
+    assert!(
+        sim.controller.faults.is_empty(),
+        "{:?}",
+        sim.controller.faults
+    );
+    sim.run_until(13.0);
+    assert!(sim.controller.faults.is_empty(), "{:?}", sim.faults());
+    assert_eq!(sim.controller.reaction, Reaction::None);
+    assert!(sim.valve_v().iter().any(|u| *u != 0.0), "not vented");
+}
+
 /// Each kind on every family plant (fig7's experiment, the nominal model:
 /// none of these plants was used to choose the detector's settings) is
 /// reported within its stated latency, and nothing is reported before it.
