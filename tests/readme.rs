@@ -95,3 +95,35 @@ fn results_table_matches_what_experiment_prints() {
         }
     }
 }
+
+/// The `|`-rows of the table in `text` whose header starts with `header`.
+fn table<'a>(text: &'a str, header: &str) -> Vec<&'a str> {
+    let mut rows = text.lines().skip_while(|l| !l.starts_with(header));
+    let mut out = Vec::new();
+    for l in rows.by_ref() {
+        if !l.starts_with('|') {
+            break;
+        }
+        out.push(l.trim_end());
+    }
+    out
+}
+
+#[test]
+fn family_tables_are_what_identify_family_prints() {
+    // The README's identification tables (fitted / true per variant, errors
+    // before and after) are pasted from `identify --family`; they must not
+    // drift from what the code prints.
+    let readme = include_str!("../README.md");
+    let o = Command::new(env!("CARGO_BIN_EXE_compliance-display"))
+        .args(["identify", "--family"])
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&o.stdout).to_string();
+    assert!(o.status.success(), "{stdout}");
+    for header in ["| variant | mass m", "| variant | friction law"] {
+        let printed = table(&stdout, header);
+        assert!(printed.len() >= 11, "{header}: {printed:?}");
+        assert_eq!(table(readme, header), printed, "{header}");
+    }
+}
