@@ -12,10 +12,10 @@ use crate::sensors::Quantizer;
 use crate::snapshot::{Fault, Reaction};
 
 /// Time over which the displayed compliance ramps to rigid after a fault (s).
-const RIGID_RAMP_S: f64 = 0.5;
+pub const RIGID_RAMP_S: f64 = 0.5;
 /// Time over which it ramps back once the fault has cleared (s): slower, so
 /// the return to where the field puts the fingertip is gentle.
-const RELEASE_RAMP_S: f64 = 3.0;
+pub const RELEASE_RAMP_S: f64 = 3.0;
 /// Smallest supply fraction the valve command is compensated for.
 const MIN_SUPPLY_COMPENSATION: f64 = 0.2;
 

@@ -260,6 +260,56 @@ fn disabled_detection_reports_nothing_and_releases_a_vent() {
     assert!(sim.valve_v().iter().any(|u| *u != 0.0), "not vented");
 }
 
+#[test]
+fn a_hold_ramps_the_compliance_to_rigid_and_back_at_the_stated_rates() {
+    use compliance_sim::control::{RELEASE_RAMP_S, RIGID_RAMP_S};
+    let text = compliance_sim::scenario::BUILT_INS[0].1;
+    let toml = format!(
+        "{text}\n[[fault]]\nkind = \"position_dropout\"\nleg = 3\nstart_s = 10.0\nend_s = 12.0\n"
+    );
+    let mut sim = Simulation::new(Scenario::from_toml_str(&toml, "test").unwrap());
+    let ts = sim.sample_period_s();
+    let mut trace = Vec::new();
+    while sim.time_s() < 18.0 {
+        sim.tick();
+        trace.push((
+            sim.time_s(),
+            sim.controller.compliance_fraction,
+            sim.controller.reaction,
+        ));
+    }
+    let first = |from: f64, f: &dyn Fn(f64, Reaction) -> bool| {
+        trace
+            .iter()
+            .find(|(t, c, r)| *t >= from && f(*c, *r))
+            .map(|(t, _, _)| *t)
+            .unwrap()
+    };
+    let held = first(0.0, &|_, r| r == Reaction::HoldRigid);
+    assert!((10.0..10.05).contains(&held), "held at {held}");
+    let rigid = first(held, &|c, _| c == 0.0);
+    let released = first(12.0, &|_, r| r == Reaction::None);
+    let full = first(released, &|c, _| c == 1.0);
+    eprintln!("held {held:.2} s, rigid {rigid:.2} s, released {released:.2} s, full {full:.2} s");
+    assert!(
+        (rigid - held - RIGID_RAMP_S).abs() <= 1.5 * ts,
+        "{held} -> {rigid}"
+    );
+    assert!(
+        (full - released - RELEASE_RAMP_S).abs() <= 1.5 * ts,
+        "{released} -> {full}"
+    );
+    // Monotonic both ways: down while held, up after.
+    for w in trace.windows(2) {
+        let ((t0, c0, _), (t1, c1, _)) = (w[0], w[1]);
+        if t1 < released && t0 >= held {
+            assert!(c1 <= c0, "rose at {t1} while held");
+        } else if t0 >= released {
+            assert!(c1 >= c0, "fell at {t1} after release");
+        }
+    }
+}
+
 /// Each kind on every family plant (fig7's experiment, the nominal model:
 /// none of these plants was used to choose the detector's settings) is
 /// reported within its stated latency, and nothing is reported before it.
