@@ -256,6 +256,12 @@ impl Controller {
         self.vented = false;
     }
 
+    /// The pose held since a fault came, while the displayed compliance is
+    /// ramped down or not yet fully back (None otherwise).
+    pub fn held_pose(&self) -> Option<Hand> {
+        self.hold_pose
+    }
+
     /// What the detector knows, when detection is on.
     pub fn detector_config(&self) -> Option<&DetectorConfig> {
         self.detector.as_ref().map(|d| d.config())
