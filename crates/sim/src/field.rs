@@ -399,6 +399,22 @@ mod tests {
         let (lo, hi) = f.felt_range(Axis::Z);
         let at = f.felt_at(Axis::Z, &p);
         assert!(at > expected + 1.0 && (at - hi).abs() < 1e-9 && (lo - expected).abs() < 1e-9);
+        // A dip on K_xx (a negative bump, elsewhere) lowers the felt K_z
+        // through the coupling: the range's low end is the field at the
+        // dip's peak, the high end stays the bump's.
+        let dip_at = Vector3::new(0.02, 0.0, 0.0);
+        f.bumps.push(Bump {
+            axis: Axis::X,
+            amplitude_si: -150.0,
+            centre_m: dip_at,
+            width_m2: 10e-6,
+            plane: Plane::Xy,
+        });
+        let (lo, hi2) = f.felt_range(Axis::Z);
+        let in_dip = f.felt_at(Axis::Z, &dip_at);
+        assert!(in_dip < expected - 1.0, "{in_dip} vs {expected}");
+        assert!((lo - in_dip).abs() < 1e-6, "{lo} vs {in_dip}");
+        assert!((hi2 - hi).abs() < 1e-9, "{hi2} vs {hi}");
     }
 
     #[test]
