@@ -102,6 +102,12 @@ pub struct StepReport {
     pub at_end_stop: [bool; 6],
     /// Non-finite substeps that were discarded (0 when healthy).
     pub numerical_resets: u64,
+    /// Times the dynamics were re-linearised within the period because the
+    /// pose had moved far (a violent push; 0 in normal runs).
+    pub relinearisations: u32,
+    /// Substeps taken at a tenth of the regular step after those (at most
+    /// ten per re-linearisation).
+    pub fine_substeps: u32,
 }
 
 /// Integrates the plant over `period_s` in `substeps` RK4 steps with valve
@@ -196,10 +202,12 @@ pub fn step(
                 Some(l) => lin = l,
                 None => break,
             }
+            report.relinearisations += 1;
             fine_steps_left = 10;
         }
         let h = if fine_steps_left > 0 {
             fine_steps_left -= 1;
+            report.fine_substeps += 1;
             dt / 10.0
         } else {
             dt

@@ -359,6 +359,41 @@ fn a_push_beyond_the_cushion_ends_on_the_hard_stops() {
     }
 }
 
+/// A push that moves the platform a little over the re-linearisation
+/// distance within one period re-linearises once and then takes exactly ten
+/// tenth-steps before the regular steps resume.
+#[test]
+fn a_moderate_push_takes_ten_fine_steps_per_relinearisation() {
+    // Measured: a 10 N downward push re-linearises 1-3 times in each of its
+    // first 20 periods, always with ten fine steps each.
+    let (scenario, geometry) = fig7();
+    let push = |_: f64, _: &Hand, _: &Hand| Hand::new(0.0, 0.0, -10.0, 0.0, 0.0, 0.0);
+    let mut state = PlantState::rest();
+    let mut total = 0;
+    for k in 0..20 {
+        let r = step(
+            &geometry,
+            &scenario.plant,
+            &PlatformInertia::default(),
+            &mut state,
+            &Links::from_element(0.0),
+            1.0,
+            0.01 * k as f64,
+            0.01,
+            10,
+            &push,
+        );
+        assert_eq!(
+            r.fine_substeps,
+            10 * r.relinearisations,
+            "period {k}: {r:?}"
+        );
+        assert!(r.relinearisations < 5, "period {k}: {r:?}");
+        total += r.relinearisations;
+    }
+    assert!(total >= 10, "{total} re-linearisations");
+}
+
 /// A violent push moves the platform millimetres within one period; the
 /// plant then re-linearises and takes finer steps. Integrated with the
 /// simulation's 10 substeps it must agree with 1000 substeps (where the
@@ -372,8 +407,9 @@ fn a_violent_push_is_integrated_as_accurately_as_with_fine_steps() {
     };
     let run = |substeps: u32| {
         let mut state = PlantState::rest();
+        let (mut relinearised, mut fine_steps) = (0, 0);
         for k in 0..4 {
-            step(
+            let r = step(
                 &geometry,
                 &scenario.plant,
                 &PlatformInertia::default(),
@@ -385,10 +421,22 @@ fn a_violent_push_is_integrated_as_accurately_as_with_fine_steps() {
                 substeps,
                 &push,
             );
+            relinearised += r.relinearisations;
+            fine_steps += r.fine_substeps;
         }
-        state
+        (state, relinearised, fine_steps)
     };
-    let (coarse, fine) = (run(10), run(1000));
+    let ((coarse, relinearised, fine_steps), (fine, ..)) = (run(10), run(1000));
+    // The refinement fires, and costs at most ten tenth-steps each time.
+    eprintln!("{relinearised} re-linearisations, {fine_steps} fine substeps");
+    assert!(
+        relinearised >= 1 && fine_steps >= 10,
+        "{relinearised} {fine_steps}"
+    );
+    assert!(
+        fine_steps <= 10 * relinearised,
+        "{relinearised} {fine_steps}"
+    );
     let travel = fine.pose.fixed_rows::<3>(0).norm();
     assert!(travel > 2e-3, "the push moved the platform only {travel} m");
     let err = (coarse.pose - fine.pose).fixed_rows::<3>(0).norm();
