@@ -108,6 +108,9 @@ pub struct StepReport {
     /// Substeps taken at a tenth of the regular step after those (at most
     /// ten per re-linearisation).
     pub fine_substeps: u32,
+    /// Time integrated (s): the period, unless a pose could not be
+    /// linearised (then less, and counted in `numerical_resets`).
+    pub integrated_s: f64,
 }
 
 /// Integrates the plant over `period_s` in `substeps` RK4 steps with valve
@@ -243,6 +246,7 @@ pub fn step(
         }
         t += h;
     }
+    report.integrated_s = t;
     let l = geometry.inverse_unchecked(&s.pose);
     for i in 0..6 {
         report.at_end_stop[i] = l[i] <= stop_lo || l[i] >= stop_hi;

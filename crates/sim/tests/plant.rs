@@ -298,6 +298,7 @@ fn a_plant_without_mass_refuses_the_period_and_counts_it() {
         &push,
     );
     assert_eq!(r.numerical_resets, 1);
+    assert_eq!(r.integrated_s, 0.0, "nothing was integrated");
     assert_eq!(state, before);
 }
 
@@ -394,6 +395,40 @@ fn a_moderate_push_takes_ten_fine_steps_per_relinearisation() {
     assert!(total >= 10, "{total} re-linearisations");
 }
 
+/// A re-linearisation during the fine steps cuts their run short and leaves
+/// the regular steps off the period's grid: the last one is trimmed so the
+/// period still ends on time. (A 42 N push, 30 % of it sideways, does this
+/// in its ninth period, found by a search over 10-80 N.)
+#[test]
+fn a_period_with_a_cut_fine_run_still_ends_on_time() {
+    let (scenario, geometry) = fig7();
+    let push = |_: f64, _: &Hand, _: &Hand| Hand::new(12.6, 0.0, -42.0, 0.0, 0.0, 0.0);
+    let mut state = PlantState::rest();
+    let mut cut = 0;
+    for k in 0..10 {
+        let r = step(
+            &geometry,
+            &scenario.plant,
+            &PlatformInertia::default(),
+            &mut state,
+            &Links::from_element(0.0),
+            1.0,
+            0.01 * k as f64,
+            0.01,
+            10,
+            &push,
+        );
+        if r.fine_substeps % 10 != 0 && r.fine_substeps < 90 {
+            cut += 1;
+        }
+        assert!((r.integrated_s - 0.01).abs() < 1e-12, "period {k}: {r:?}");
+    }
+    assert!(
+        cut >= 1,
+        "no period had a cut fine run followed by regular steps"
+    );
+}
+
 /// A violent push moves the platform millimetres within one period; the
 /// plant then re-linearises and takes finer steps. Integrated with the
 /// simulation's 10 substeps it must agree with 1000 substeps (where the
@@ -423,6 +458,10 @@ fn a_violent_push_is_integrated_as_accurately_as_with_fine_steps() {
             );
             relinearised += r.relinearisations;
             fine_steps += r.fine_substeps;
+            // Fine steps cut short by another re-linearisation leave the
+            // regular steps off the grid: the last one is trimmed to the
+            // period's end.
+            assert!((r.integrated_s - 0.01).abs() < 1e-12, "period {k}: {r:?}");
         }
         (state, relinearised, fine_steps)
     };
