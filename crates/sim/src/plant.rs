@@ -366,3 +366,185 @@ pub fn link_loads(geometry: &Geometry, h: &Hand, w: &Hand) -> Option<Links> {
     let j: Matrix6<f64> = geometry.jacobian(h);
     j.transpose().lu().solve(&(-w))
 }
+
+#[cfg(test)]
+mod hard_stop_tests {
+    //! The projection onto the hard stops, called directly: where it puts
+    //! the rods, which speeds it removes, when it refuses, and the base plate.
+    use super::*;
+    use crate::kinematics::GeometryParams;
+
+    /// A pose moved along `dir` until its farthest rod is `beyond_m` past
+    /// the stroke end that `dir` drives it to (bisection on the IK).
+    fn beyond_stroke(g: &Geometry, dir: &Hand, beyond_m: f64) -> Hand {
+        let over = |s: f64| {
+            let l = g.inverse_unchecked(&(dir * s));
+            (l.max() - g.stroke_max_m).max(g.stroke_min_m - l.min())
+        };
+        // Up to 60 mm along `dir`: past the 25 mm stroke ends, short of the
+        // base plate's turn-around where rods lengthen again.
+        let (mut lo, mut hi) = (0.0, 0.06 / dir.fixed_rows::<3>(0).norm());
+        for _ in 0..100 {
+            let mid = 0.5 * (lo + hi);
+            if over(mid) < beyond_m {
+                lo = mid
+            } else {
+                hi = mid
+            }
+        }
+        dir * lo
+    }
+
+    fn projected(g: &Geometry, pose: Hand, velocity: Hand) -> (bool, PlantState, PlantState) {
+        let before = PlantState {
+            pose,
+            velocity,
+            ..PlantState::rest()
+        };
+        let mut after = before;
+        let ok = hard_stop(g, &mut after);
+        (ok, before, after)
+    }
+
+    #[test]
+    fn offending_rods_land_a_nanometre_inside_and_lose_only_their_outward_speed() {
+        let g = Geometry::new(&GeometryParams::default());
+        // Up and sideways: some rods beyond the top end, the others inside,
+        // moving both ways.
+        let velocity = Hand::new(0.02, -0.01, 0.005, 0.0, 0.0, 1.0);
+        for (dir, top) in [
+            (Hand::new(0.4, 0.0, 1.0, 0.0, 0.0, 0.0), true),
+            (Hand::new(0.4, 0.0, -1.0, 0.0, 0.0, 0.0), false),
+        ] {
+            let pose = beyond_stroke(&g, &dir, 0.5e-3);
+            let v = if top { velocity } else { -velocity };
+            let (ok, before, after) = projected(&g, pose, v);
+            assert!(ok, "top {top}");
+            let (l0, l1) = (
+                g.inverse_unchecked(&before.pose),
+                g.inverse_unchecked(&after.pose),
+            );
+            let (v0, v1) = (
+                g.jacobian(&before.pose) * before.velocity,
+                g.jacobian(&after.pose) * after.velocity,
+            );
+            let (mut out, mut inside_in, mut inside_out) = (0, 0, 0);
+            for i in 0..6 {
+                let end = if top { g.stroke_max_m } else { g.stroke_min_m };
+                let beyond = if top { l0[i] > end } else { l0[i] < end };
+                if beyond {
+                    out += 1;
+                    // On the stop, inside it (the linear projection step
+                    // lands within a micrometre from 0.5 mm out).
+                    let inside = if top { end - l1[i] } else { l1[i] - end };
+                    assert!((0.0..1e-5).contains(&inside), "leg {i}: {inside} m inside");
+                    // Its outward speed is gone.
+                    // (Removed at the old pose's Jacobian: what is left at
+                    // the new one is micrometres per second.)
+                    assert!(
+                        if top { v1[i] <= 1e-4 } else { v1[i] >= -1e-4 },
+                        "leg {i}: {}",
+                        v1[i]
+                    );
+                } else {
+                    assert!(
+                        (g.stroke_min_m..=g.stroke_max_m).contains(&l1[i]),
+                        "leg {i}"
+                    );
+                    if v0[i] < -1e-3 {
+                        inside_in += 1
+                    } else if v0[i] > 1e-3 {
+                        inside_out += 1
+                    }
+                }
+            }
+            assert!(out >= 1 && out < 6, "top {top}: {out} legs beyond");
+            assert!(
+                inside_in >= 1 && inside_out >= 1,
+                "top {top}: inside rods {inside_in}/{inside_out}"
+            );
+            // Only the offending rods' speeds change (to what the second
+            // projection step's Jacobian leaves: micrometres per second).
+            let j0 = g.jacobian(&before.pose);
+            let changed = j0 * (after.velocity - before.velocity);
+            for i in 0..6 {
+                let beyond = if top {
+                    l0[i] > g.stroke_max_m
+                } else {
+                    l0[i] < g.stroke_min_m
+                };
+                if !beyond {
+                    assert!(
+                        changed[i].abs() < 5e-5,
+                        "top {top}, inside leg {i} changed by {}",
+                        changed[i]
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_rod_just_past_its_stop_is_aimed_a_nanometre_inside() {
+        // 1 um out the linear step is exact to far below a nanometre, so
+        // where it lands is where it aims: 1 nm inside either end.
+        let g = Geometry::new(&GeometryParams::default());
+        for (dz, top) in [(1.0, true), (-1.0, false)] {
+            let pose = beyond_stroke(&g, &Hand::new(0.1, 0.0, dz, 0.0, 0.0, 0.0), 1e-6);
+            let (ok, before, after) = projected(&g, pose, Hand::zeros());
+            let (l0, l1) = (
+                g.inverse_unchecked(&before.pose),
+                g.inverse_unchecked(&after.pose),
+            );
+            assert!(ok, "top {top}: {l0:?} -> {l1:?}");
+            let end = if top { g.stroke_max_m } else { g.stroke_min_m };
+            let past = |l: &Links, i: usize| if top { l[i] - end } else { end - l[i] };
+            // The rod farthest past the end.
+            let worst = (0..6)
+                .max_by(|&a, &b| past(&l0, a).total_cmp(&past(&l0, b)))
+                .unwrap();
+            assert!(past(&l0, worst) > 0.5e-6, "top {top}: {l0:?}");
+            let inside = -past(&l1, worst);
+            assert!(
+                (0.5e-9..1.5e-9).contains(&inside),
+                "top {top}: {inside} m inside"
+            );
+        }
+    }
+
+    #[test]
+    fn a_pose_far_beyond_the_stops_is_refused() {
+        // 10 mm past the stroke end: a projection step over 2 mm is refused,
+        // and the plant then stops the platform dead instead.
+        let g = Geometry::new(&GeometryParams::default());
+        let pose = beyond_stroke(&g, &Hand::new(0.0, 0.0, 1.0, 0.0, 0.0, 0.0), 10e-3);
+        let (ok, _, _) = projected(&g, pose, Hand::zeros());
+        assert!(!ok);
+        // Just past it: accepted.
+        let pose = beyond_stroke(&g, &Hand::new(0.0, 0.0, 1.0, 0.0, 0.0, 0.0), 0.2e-3);
+        assert!(projected(&g, pose, Hand::zeros()).0);
+    }
+
+    #[test]
+    fn the_platform_rests_on_the_base_plate_at_worst() {
+        // A low platform (25 mm standard height): the plate, 15 mm above the
+        // base, is 10 mm below the standard posture, inside the rods' stroke.
+        let g = Geometry::new(&GeometryParams {
+            standard_height_m: 0.025,
+            ..GeometryParams::default()
+        });
+        let z_min = PLATFORM_CLEARANCE_M - g.standard_height_m;
+        let pose = Hand::new(0.0, 0.0, z_min - 1e-3, 0.0, 0.0, 0.0);
+        assert!(
+            g.check_stroke(&g.inverse_unchecked(&pose)).is_ok(),
+            "rods inside"
+        );
+        let (ok, _, after) = projected(&g, pose, Hand::new(0.0, 0.0, -0.1, 0.0, 0.0, 0.0));
+        assert!(ok);
+        assert_eq!(after.pose[2], z_min);
+        assert_eq!(after.velocity[2], 0.0, "the plate stops the fall");
+        // Rising off the plate is not hindered.
+        let (_, _, up) = projected(&g, pose, Hand::new(0.0, 0.0, 0.1, 0.0, 0.0, 0.0));
+        assert_eq!(up.velocity[2], 0.1);
+    }
+}
