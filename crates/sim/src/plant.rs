@@ -230,7 +230,7 @@ pub fn step(
         next.p1_pa = next.p1_pa.map(|x| x.clamp(lo, hi));
         next.p2_pa = next.p2_pa.map(|x| x.clamp(lo, hi));
         if next.is_finite() {
-            if lin.clear_of_stops(geometry, &next.pose) || hard_stop(geometry, &mut next) {
+            if hard_stop(geometry, &mut next) {
                 s = next;
             } else {
                 // The projection could not place the rods on their stops (a
@@ -257,7 +257,9 @@ pub fn step(
 
 /// The cushion can be overrun by a hard push: project the pose back onto the
 /// hard stops (moving only the offending legs) and remove their outward speed.
-/// Returns false when it could not.
+/// Returns false when it could not. Every substep goes through it; with all
+/// rods inside their stroke and the platform above the plate it costs one
+/// inverse kinematics and changes nothing.
 fn hard_stop(geometry: &Geometry, s: &mut PlantState) -> bool {
     // The platform rests on the base plate at worst.
     let z_min = PLATFORM_CLEARANCE_M - geometry.standard_height_m;
@@ -342,16 +344,6 @@ impl Linearization {
             j,
             mass: mass.cholesky()?,
         })
-    }
-
-    /// Cheap test with the linearised kinematics: every rod at least 0.5 mm
-    /// inside its stroke and the platform above the base plate.
-    fn clear_of_stops(&self, geometry: &Geometry, h: &Hand) -> bool {
-        let l = self.l + self.j * (h - self.h);
-        let margin = 5e-4;
-        h[2] > PLATFORM_CLEARANCE_M - geometry.standard_height_m
-            && l.iter()
-                .all(|&x| x > geometry.stroke_min_m + margin && x < geometry.stroke_max_m - margin)
     }
 
     /// True once the pose is 0.2 mm or 2 mrad away from the linearisation point.

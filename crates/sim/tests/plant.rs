@@ -429,6 +429,52 @@ fn a_period_with_a_cut_fine_run_still_ends_on_time() {
     );
 }
 
+/// A violent twist (0.05 N m about z for 10 ms) turns the platform by tens of
+/// milliradians with little translation: the rotation alone must trigger the
+/// re-linearisation, and 10 substeps agree with 1000 to 1 %.
+#[test]
+fn a_violent_twist_relinearises_on_the_rotation_alone() {
+    let (scenario, geometry) = fig7();
+    let twist = |t: f64, _: &Hand, _: &Hand| {
+        let m = if t < 0.01 { 0.05 } else { 0.0 };
+        Hand::new(0.0, 0.0, 0.0, 0.0, 0.0, m)
+    };
+    let run = |substeps: u32| {
+        let mut state = PlantState::rest();
+        let mut relinearised = 0;
+        for k in 0..3 {
+            let r = step(
+                &geometry,
+                &scenario.plant,
+                &PlatformInertia::default(),
+                &mut state,
+                &Links::zeros(),
+                1.0,
+                0.01 * k as f64,
+                0.01,
+                substeps,
+                &twist,
+            );
+            relinearised += r.relinearisations;
+        }
+        (state, relinearised)
+    };
+    let ((coarse, relinearised), (fine, _)) = (run(10), run(1000));
+    let turn = fine.pose[5].abs();
+    let shift = fine.pose.fixed_rows::<3>(0).amax();
+    eprintln!(
+        "turn {:.1} mrad, shift {:.3} mm, {relinearised} re-linearisations",
+        turn * 1e3,
+        shift * 1e3
+    );
+    assert!(
+        turn > 5e-3 && shift < 2e-4,
+        "turn {turn} rad, shift {shift} m"
+    );
+    assert!(relinearised >= 1);
+    assert!((coarse.pose[5] - fine.pose[5]).abs() < 0.01 * turn);
+}
+
 /// A violent push moves the platform millimetres within one period; the
 /// plant then re-linearises and takes finer steps. Integrated with the
 /// simulation's 10 substeps it must agree with 1000 substeps (where the
