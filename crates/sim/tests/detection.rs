@@ -272,11 +272,23 @@ fn a_hold_ramps_the_compliance_to_rigid_and_back_at_the_stated_rates() {
     let mut trace = Vec::new();
     while sim.time_s() < 18.0 {
         sim.tick();
-        trace.push((
-            sim.time_s(),
-            sim.controller.compliance_fraction,
-            sim.controller.reaction,
-        ));
+        let c = &sim.controller;
+        trace.push((sim.time_s(), c.compliance_fraction, c.reaction));
+        // The held pose is kept while the compliance is not fully back, and
+        // is the reference while rigid.
+        assert_eq!(
+            c.held_pose().is_some(),
+            c.compliance_fraction < 1.0,
+            "t = {}",
+            sim.time_s()
+        );
+        if let (Some(h), 0.0) = (c.held_pose(), c.compliance_fraction) {
+            assert!(
+                (c.pose_reference - h).norm() < 1e-12,
+                "t = {}",
+                sim.time_s()
+            );
+        }
     }
     let first = |from: f64, f: &dyn Fn(f64, Reaction) -> bool| {
         trace
