@@ -450,7 +450,7 @@ mod hard_stop_tests {
                     }
                 }
             }
-            assert!(out >= 1 && out < 6, "top {top}: {out} legs beyond");
+            assert!((1..6).contains(&out), "top {top}: {out} legs beyond");
             assert!(
                 inside_in >= 1 && inside_out >= 1,
                 "top {top}: inside rods {inside_in}/{inside_out}"

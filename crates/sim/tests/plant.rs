@@ -418,7 +418,7 @@ fn a_period_with_a_cut_fine_run_still_ends_on_time() {
             10,
             &push,
         );
-        if r.fine_substeps % 10 != 0 && r.fine_substeps < 90 {
+        if !r.fine_substeps.is_multiple_of(10) && r.fine_substeps < 90 {
             cut += 1;
         }
         assert!((r.integrated_s - 0.01).abs() < 1e-12, "period {k}: {r:?}");
