@@ -329,6 +329,36 @@ fn run_pushed(
     state
 }
 
+/// Steps fig7's plant from rest for `periods` periods of 10 ms with every
+/// valve at `u_v` under `wrench`, in `substeps` substeps: the final state
+/// and each period's report.
+fn run_periods(
+    wrench: &dyn Fn(f64, &Hand, &Hand) -> Hand,
+    u_v: f64,
+    periods: u32,
+    substeps: u32,
+) -> (PlantState, Vec<compliance_sim::plant::StepReport>) {
+    let (scenario, geometry) = fig7();
+    let mut state = PlantState::rest();
+    let reports = (0..periods)
+        .map(|k| {
+            step(
+                &geometry,
+                &scenario.plant,
+                &PlatformInertia::default(),
+                &mut state,
+                &Links::from_element(u_v),
+                1.0,
+                0.01 * k as f64,
+                0.01,
+                substeps,
+                wrench,
+            )
+        })
+        .collect();
+    (state, reports)
+}
+
 /// A push far beyond what the 1 mm cushion can hold (600 N against about
 /// 50 N per rod) ends on the hard stops: every rod a nanometre inside its
 /// stroke end, at rest, never outside, at both ends.
@@ -367,23 +397,10 @@ fn a_push_beyond_the_cushion_ends_on_the_hard_stops() {
 fn a_moderate_push_takes_ten_fine_steps_per_relinearisation() {
     // Measured: a 10 N downward push re-linearises 1-3 times in each of its
     // first 20 periods, always with ten fine steps each.
-    let (scenario, geometry) = fig7();
     let push = |_: f64, _: &Hand, _: &Hand| Hand::new(0.0, 0.0, -10.0, 0.0, 0.0, 0.0);
-    let mut state = PlantState::rest();
+    let (_, reports) = run_periods(&push, 0.0, 20, 10);
     let mut total = 0;
-    for k in 0..20 {
-        let r = step(
-            &geometry,
-            &scenario.plant,
-            &PlatformInertia::default(),
-            &mut state,
-            &Links::from_element(0.0),
-            1.0,
-            0.01 * k as f64,
-            0.01,
-            10,
-            &push,
-        );
+    for (k, r) in reports.iter().enumerate() {
         assert_eq!(
             r.fine_substeps,
             10 * r.relinearisations,
@@ -401,23 +418,10 @@ fn a_moderate_push_takes_ten_fine_steps_per_relinearisation() {
 /// in its ninth period, found by a search over 10-80 N.)
 #[test]
 fn a_period_with_a_cut_fine_run_still_ends_on_time() {
-    let (scenario, geometry) = fig7();
     let push = |_: f64, _: &Hand, _: &Hand| Hand::new(12.6, 0.0, -42.0, 0.0, 0.0, 0.0);
-    let mut state = PlantState::rest();
+    let (_, reports) = run_periods(&push, 0.0, 10, 10);
     let mut cut = 0;
-    for k in 0..10 {
-        let r = step(
-            &geometry,
-            &scenario.plant,
-            &PlatformInertia::default(),
-            &mut state,
-            &Links::from_element(0.0),
-            1.0,
-            0.01 * k as f64,
-            0.01,
-            10,
-            &push,
-        );
+    for (k, r) in reports.iter().enumerate() {
         if !r.fine_substeps.is_multiple_of(10) && r.fine_substeps < 90 {
             cut += 1;
         }
@@ -434,30 +438,16 @@ fn a_period_with_a_cut_fine_run_still_ends_on_time() {
 /// re-linearisation, and 10 substeps agree with 1000 to 1 %.
 #[test]
 fn a_violent_twist_relinearises_on_the_rotation_alone() {
-    let (scenario, geometry) = fig7();
     let twist = |t: f64, _: &Hand, _: &Hand| {
         let m = if t < 0.01 { 0.05 } else { 0.0 };
         Hand::new(0.0, 0.0, 0.0, 0.0, 0.0, m)
     };
     let run = |substeps: u32| {
-        let mut state = PlantState::rest();
-        let mut relinearised = 0;
-        for k in 0..3 {
-            let r = step(
-                &geometry,
-                &scenario.plant,
-                &PlatformInertia::default(),
-                &mut state,
-                &Links::zeros(),
-                1.0,
-                0.01 * k as f64,
-                0.01,
-                substeps,
-                &twist,
-            );
-            relinearised += r.relinearisations;
-        }
-        (state, relinearised)
+        let (state, reports) = run_periods(&twist, 0.0, 3, substeps);
+        (
+            state,
+            reports.iter().map(|r| r.relinearisations).sum::<u32>(),
+        )
     };
     let ((coarse, relinearised), (fine, _)) = (run(10), run(1000));
     let turn = fine.pose[5].abs();
@@ -481,34 +471,20 @@ fn a_violent_twist_relinearises_on_the_rotation_alone() {
 /// refinement barely matters) to 1 % of the distance travelled.
 #[test]
 fn a_violent_push_is_integrated_as_accurately_as_with_fine_steps() {
-    let (scenario, geometry) = fig7();
     let push = |t: f64, _: &Hand, _: &Hand| {
         let f = if t < 0.01 { 60.0 } else { 0.0 };
         Hand::new(0.6 * f, -0.3 * f, -f, 0.0, 0.0, 0.0)
     };
     let run = |substeps: u32| {
-        let mut state = PlantState::rest();
-        let (mut relinearised, mut fine_steps) = (0, 0);
-        for k in 0..4 {
-            let r = step(
-                &geometry,
-                &scenario.plant,
-                &PlatformInertia::default(),
-                &mut state,
-                &Links::from_element(0.3),
-                1.0,
-                0.01 * k as f64,
-                0.01,
-                substeps,
-                &push,
-            );
-            relinearised += r.relinearisations;
-            fine_steps += r.fine_substeps;
+        let (state, reports) = run_periods(&push, 0.3, 4, substeps);
+        for (k, r) in reports.iter().enumerate() {
             // Fine steps cut short by another re-linearisation leave the
             // regular steps off the grid: the last one is trimmed to the
             // period's end.
             assert!((r.integrated_s - 0.01).abs() < 1e-12, "period {k}: {r:?}");
         }
+        let relinearised: u32 = reports.iter().map(|r| r.relinearisations).sum();
+        let fine_steps: u32 = reports.iter().map(|r| r.fine_substeps).sum();
         (state, relinearised, fine_steps)
     };
     let ((coarse, relinearised, fine_steps), (fine, ..)) = (run(10), run(1000));
