@@ -187,7 +187,12 @@ def test_the_gil_is_released_while_recording(tmp_path):
 
 
 def test_ctrl_c_stops_and_leaves_no_file(tmp_path):
+    # Python keeps SIGINT ignored when it starts with it ignored (a job
+    # started in the background by a non-interactive shell, as CI may be):
+    # install the handler a terminal's Python has, so Ctrl-C raises.
     script = textwrap.dedent(f"""
+        import signal
+        signal.signal(signal.SIGINT, signal.default_int_handler)
         import compliance_display as cd
         cd.record("explore", {str(tmp_path / "r.png")!r}, 60.0, fps=30, size=(320, 180))
     """)
