@@ -90,11 +90,7 @@ fn latency(scenario: &Scenario, kind: FaultKind, leg: usize, limit_s: f64) -> La
         leg,
         start_s: START_S,
         end_s: None,
-        magnitude_si: match kind {
-            FaultKind::PositionNoise => kind.default_magnitude() * 1e-3,
-            FaultKind::PressureNoise => kind.default_magnitude() * 1e3,
-            _ => kind.default_magnitude(),
-        },
+        magnitude_si: kind.default_magnitude_si(),
     }];
     let code = expected_code(kind, leg);
     let mut twin = Simulation::new(scenario.clone());

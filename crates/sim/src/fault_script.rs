@@ -55,6 +55,20 @@ impl FaultKind {
         }
     }
 
+    /// SI units per unit of the table's `magnitude` (mm and kPa of noise).
+    pub fn si_per_unit(self) -> f64 {
+        match self {
+            FaultKind::PositionNoise => 1e-3,
+            FaultKind::PressureNoise => 1e3,
+            _ => 1.0,
+        }
+    }
+
+    /// [`Self::default_magnitude`] in SI units.
+    pub fn default_magnitude_si(self) -> f64 {
+        self.default_magnitude() * self.si_per_unit()
+    }
+
     /// `magnitude` when the table gives none, in the unit the table uses.
     pub fn default_magnitude(self) -> f64 {
         match self {
@@ -146,12 +160,12 @@ pub fn validate(
         ));
     }
     let m = f.magnitude.unwrap_or(f.kind.default_magnitude());
-    let (lo, hi, si) = match f.kind {
-        FaultKind::PositionNoise => (1e-3, 25.0, 1e-3),
-        FaultKind::PressureNoise => (0.01, 400.0, 1e3),
-        FaultKind::SupplyDrop => (0.0, 0.999, 1.0),
-        FaultKind::ValveSaturation => (0.0, 1e3, 1.0),
-        _ => (f64::NEG_INFINITY, f64::INFINITY, 1.0),
+    let (lo, hi) = match f.kind {
+        FaultKind::PositionNoise => (1e-3, 25.0),
+        FaultKind::PressureNoise => (0.01, 400.0),
+        FaultKind::SupplyDrop => (0.0, 0.999),
+        FaultKind::ValveSaturation => (0.0, 1e3),
+        _ => (f64::NEG_INFINITY, f64::INFINITY),
     };
     if f.magnitude.is_some() && lo == f64::NEG_INFINITY {
         return Err((
@@ -170,7 +184,7 @@ pub fn validate(
         leg,
         start_s: f.start_s,
         end_s: f.end_s,
-        magnitude_si: m * si,
+        magnitude_si: m * f.kind.si_per_unit(),
     })
 }
 

@@ -336,11 +336,7 @@ fn each_fault_is_detected_within_its_latency_on_the_family() {
                 leg: leg as usize - 1,
                 start_s: START_S,
                 end_s: None,
-                magnitude_si: match kind {
-                    FaultKind::PositionNoise => kind.default_magnitude() * 1e-3,
-                    FaultKind::PressureNoise => kind.default_magnitude() * 1e3,
-                    _ => kind.default_magnitude(),
-                },
+                magnitude_si: kind.default_magnitude_si(),
             }];
             let limit_s = stated_latency_s(kind);
             let mut sim = Simulation::new(s);
