@@ -1,7 +1,7 @@
 //! Evaluation of the fault detector on plants it was not tuned on.
 //!
 //! For every plant of a set (`family`: the nine `plant_family` variants, the
-//! set that is reported; `tuning`: `fig7-mismatch` and the three tuning
+//! set that is reported; `tuning`: `fig7-mismatch` and the six tuning
 //! plants, the set the detector's settings are chosen on) and every model
 //! the controller may hold (the nominal model, the model `identify` finds,
 //! the true cylinder), runs fig7's, fig8's and explore's motion and prints

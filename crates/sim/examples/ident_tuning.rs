@@ -4,7 +4,7 @@
 //! experiment's errors with the nominal model, the identified model and,
 //! for reference only, the true plant as the model.
 //!
-//! `cargo run --release -p compliance-sim --example ident_tuning -- [sign_hz=20] [regression_hz=8] [low_speed_mm_per_s=1] [stribeck_ratio=0] [margin=1.02] [speeds=slow|training|ls]`
+//! `cargo run --release -p compliance-sim --example ident_tuning -- [sign_hz=20] [regression_hz=8] [low_speed_mm_per_s=1] [stribeck_ratio=0] [margin=1.02] [speeds=slow|training|ls] [stiction=0,0.5]`
 
 use compliance_sim::Scenario;
 use compliance_sim::experiment::run;
@@ -18,6 +18,16 @@ fn main() {
             eprintln!("expected key=value, got {arg}");
             std::process::exit(2);
         };
+        if k == "stiction" {
+            // Fractions of the fitted stiction excess tried, e.g. 0,0.5.
+            let f: Result<Vec<f64>, _> = v.split(',').map(str::parse::<f64>).collect();
+            let Ok(f) = f else {
+                eprintln!("stiction: comma-separated fractions, got {v}");
+                std::process::exit(2);
+            };
+            s.stiction_fractions = Vec::leak(f);
+            continue;
+        }
         if k == "speeds" {
             s.friction_speeds_from = match v {
                 "ls" => SpeedChoice::LeastSquares,

@@ -10,6 +10,7 @@ use crate::kinematics::{Geometry, Hand, Links};
 use crate::pneumatics::CylinderParams;
 use crate::sensors::Quantizer;
 use crate::snapshot::{Fault, Reaction};
+use crate::velocity_filter::{SensorSteps, VelocityFilter, VelocityState};
 
 /// Time over which the displayed compliance ramps to rigid after a fault (s).
 pub const RIGID_RAMP_S: f64 = 0.5;
@@ -18,10 +19,6 @@ pub const RIGID_RAMP_S: f64 = 0.5;
 pub const RELEASE_RAMP_S: f64 = 3.0;
 /// Smallest supply fraction the valve command is compensated for.
 const MIN_SUPPLY_COMPENSATION: f64 = 0.2;
-
-/// Time constant of each of the two velocity filters that feed the friction
-/// model (s); 25 ms measured best on fig7-mismatch (15 ms: 0.108 N, 35 ms: 0.114 N).
-pub(crate) const FRICTION_VELOCITY_FILTER_S: f64 = 0.025;
 
 /// Controller settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -170,8 +167,14 @@ pub struct Controller {
     pub link_load_estimate_n: Links,
     /// Friction the nominal model predicts per link (N).
     pub friction_model_n: Links,
-    friction_velocity_m_per_s: Links,
-    friction_velocity_stage_m_per_s: Links,
+    /// Rod speed the friction law is evaluated on (m/s).
+    pub friction_velocity_m_per_s: Links,
+    sensor_steps: SensorSteps,
+    velocity_filter: Option<VelocityFilter>,
+    velocity_state: [VelocityState; 6],
+    /// The valve command of the last tick as the valve saw it: before the
+    /// supply compensation (V).
+    effective_command_v: Links,
     /// Estimated fingertip wrench f_m_hat = -J^T f_e_hat (N, N m).
     pub wrench_estimate: Hand,
     /// Reference pose h_r.
@@ -220,7 +223,13 @@ impl Controller {
             wrench_estimate: Hand::zeros(),
             friction_model_n: Links::zeros(),
             friction_velocity_m_per_s: Links::zeros(),
-            friction_velocity_stage_m_per_s: Links::zeros(),
+            sensor_steps: SensorSteps {
+                position_m: 0.0,
+                pressure_pa: 0.0,
+            },
+            velocity_filter: None,
+            velocity_state: [None; 6],
+            effective_command_v: Links::zeros(),
             pose_reference: Hand::zeros(),
             displacement_reference_m: Links::zeros(),
             force_reference_n: Links::zeros(),
@@ -277,6 +286,20 @@ impl Controller {
     pub fn set_nominal(&mut self, nominal: CylinderParams) {
         self.nominal = nominal;
         self.gains = PositionGains::design(&self.params, &nominal);
+        self.velocity_filter = None;
+    }
+
+    /// The A/D steps of the position and pressure readings (zero, as
+    /// [`Controller::new`] leaves them, for unquantised readings), which the
+    /// friction's speed estimate weighs them by.
+    pub fn set_sensor_steps(&mut self, steps: SensorSteps) {
+        self.sensor_steps = steps;
+        self.velocity_filter = None;
+    }
+
+    /// See [`Controller::set_sensor_steps`].
+    pub fn sensor_steps(&self) -> SensorSteps {
+        self.sensor_steps
     }
 
     /// One control tick: returns the valve voltages to hold until the next tick.
@@ -354,13 +377,22 @@ impl Controller {
         let h = self.pose_estimate;
         let j = geometry.jacobian(&h);
 
-        // Friction of the nominal model (zero unless identified), from a
-        // smoothed velocity: the 12-bit position step makes raw v too coarse.
-        let beta = (-ts / FRICTION_VELOCITY_FILTER_S).exp();
-        self.friction_velocity_stage_m_per_s =
-            self.friction_velocity_stage_m_per_s * beta + v * (1.0 - beta);
-        self.friction_velocity_m_per_s = self.friction_velocity_m_per_s * beta
-            + self.friction_velocity_stage_m_per_s * (1.0 - beta);
+        // Friction of the nominal model (zero unless identified), on a rod
+        // speed estimated from the position, the pressure difference and the
+        // valve command (crate::velocity_filter): the 12-bit position step
+        // alone is 1.2 mm/s of velocity per period.
+        let steps = self.sensor_steps;
+        let filter = *self
+            .velocity_filter
+            .get_or_insert_with(|| VelocityFilter::new(&n, ts, &steps));
+        for i in 0..6 {
+            self.friction_velocity_m_per_s[i] = filter.update(
+                &mut self.velocity_state[i],
+                l[i],
+                m.p1_pa[i] - m.p2_pa[i],
+                self.effective_command_v[i],
+            );
+        }
         let friction = self.friction_velocity_m_per_s.map(|vf| n.friction(vf));
         self.friction_model_n = friction;
 
@@ -438,11 +470,12 @@ impl Controller {
                 + n.velocity_coefficient_pa_s_per_m * area * v[i])
                 / (n.pressure_gain_pa_per_v * area);
             // A low supply (measured) weakens the valve's pressure gain.
-            let u = if supply_fraction < 0.9 {
-                u / supply_fraction.max(MIN_SUPPLY_COMPENSATION)
+            let compensation = if supply_fraction < 0.9 {
+                supply_fraction.max(MIN_SUPPLY_COMPENSATION)
             } else {
-                u
+                1.0
             };
+            let u = u / compensation;
             let u = if u.is_finite() { u } else { 0.0 };
             flags.valve_saturated[i] = self.dac.saturates(u);
             // Vented: the valve drivers are switched off (0 V exactly, which
@@ -452,6 +485,7 @@ impl Controller {
             } else {
                 self.dac.quantize(u)
             };
+            self.effective_command_v[i] = self.valve_command_v[i] * compensation;
         }
         self.flags = flags;
         self.valve_command_v

@@ -35,6 +35,7 @@ pub mod snapshot;
 pub mod soak;
 pub mod stability;
 pub mod timeline;
+pub mod velocity_filter;
 
 pub use field::{Axis, Plane, StiffnessField};
 pub use kinematics::{Geometry, Hand, Links};

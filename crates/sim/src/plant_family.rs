@@ -256,6 +256,35 @@ pub fn tuning_plants(base: &Scenario) -> Vec<Variant> {
         t_p_ms: 50.0,
         k_p_kpa_per_v: 35.0,
     };
+    // Added for the friction's speed estimate (crate::velocity_filter),
+    // whose settings were swept on all seven.
+    let light = Truth {
+        mass_kg: 0.35,
+        viscous_n_s_per_m: 3.5,
+        coulomb_n: 0.5,
+        smoothing_mm_per_s: 0.25,
+        stiction: None,
+        t_p_ms: 38.0,
+        k_p_kpa_per_v: 45.0,
+    };
+    let stiction2 = Truth {
+        mass_kg: 0.55,
+        viscous_n_s_per_m: 7.0,
+        coulomb_n: 0.5,
+        smoothing_mm_per_s: 0.4,
+        stiction: Some((0.9, 0.8)),
+        t_p_ms: 48.0,
+        k_p_kpa_per_v: 37.0,
+    };
+    let medium = Truth {
+        mass_kg: 0.58,
+        viscous_n_s_per_m: 9.0,
+        coulomb_n: 0.9,
+        smoothing_mm_per_s: 1.2,
+        stiction: None,
+        t_p_ms: 42.0,
+        k_p_kpa_per_v: 39.0,
+    };
     vec![
         Variant {
             name: "fig7-mismatch",
@@ -265,6 +294,9 @@ pub fn tuning_plants(base: &Scenario) -> Vec<Variant> {
         variant(base, "tune-sharp", "v_s 0.15 mm/s", &sharp),
         variant(base, "tune-stiction", "stiction 1.2/0.7 N", &stiction),
         variant(base, "tune-smooth", "v_s 3 mm/s", &smooth),
+        variant(base, "tune-light", "light rod, v_s 0.25 mm/s", &light),
+        variant(base, "tune-stiction2", "stiction 0.9/0.5 N", &stiction2),
+        variant(base, "tune-medium", "v_s 1.2 mm/s, 0.58 kg", &medium),
     ]
 }
 

@@ -21,6 +21,7 @@ use crate::pneumatics::{CylinderParams, CylinderState};
 use crate::scenario::Scenario;
 use crate::sensors::{Quantizer, SensorChannel, SensorFault, SensorRng};
 use crate::snapshot::{Fault, FieldGrid, Reaction, Snapshot};
+use crate::velocity_filter::SensorSteps;
 
 /// Range of the supply pressure sensor over the nominal supply.
 const SUPPLY_SENSOR_RANGE: f64 = 1.25;
@@ -146,6 +147,10 @@ impl Simulation {
             max: SUPPLY_SENSOR_RANGE * scenario.nominal.supply_pressure_pa,
             bits: s.adc_bits,
         };
+        controller.set_sensor_steps(SensorSteps {
+            position_m: pos_adc.step(),
+            pressure_pa: p_adc.step(),
+        });
         controller.enable_detection(DetectorConfig {
             sample_period_s: scenario.control.sample_period_s,
             position_adc: pos_adc,

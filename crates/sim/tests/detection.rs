@@ -195,6 +195,7 @@ fn the_controller_sees_only_its_measurements() {
     let mut sim = scripted("fig7", FaultKind::PositionStuck, 2, None);
     let s = &sim.scenario;
     let mut replay = Controller::new(s.control, s.nominal, s.sensors.dac_bits);
+    replay.set_sensor_steps(sim.controller.sensor_steps());
     replay.enable_detection(*sim.controller.detector_config().unwrap());
     let (geometry, field) = (sim.geometry.clone(), sim.field().clone());
     let mut saw_fault = false;

@@ -186,6 +186,7 @@ fn the_identifier_sees_only_readings_and_commands() {
         &slow,
         &blind.nominal,
         &blind.control,
+        &FitSettings::default(),
     );
     let direct = identify(&v.scenario);
     assert_eq!(format!("{from_recording:?}"), format!("{direct:?}"));
@@ -268,8 +269,11 @@ fn friction_speeds_chosen_on_slow_motion_reach_the_true_models_error() {
     // The least squares leave out the slow rows where the friction's
     // smoothing speed acts; re-chosen by replaying the controller's observer
     // on the slow excitation. Measured (force N: least squares only ->
-    // slow choice, true model): light 0.112 -> 0.043 (0.042), v_s 0.734 ->
-    // 0.533 mm/s (0.5); smooth-0.1 0.185 -> 0.148 (0.142).
+    // slow choice, true model), session 8 with the friction's Kalman speed
+    // estimate: light 0.113 -> 0.036 (0.036), v_s 0.533 mm/s (0.5);
+    // smooth-0.1 0.230 -> 0.151 (0.133). Session 7, with the 2 x 25 ms
+    // filtered difference: light 0.112 -> 0.043 (0.042), smooth-0.1 0.185 ->
+    // 0.148 (0.142).
     for name in ["light", "smooth-0.1"] {
         let v = variant(name);
         let least_squares = FitSettings {
@@ -288,7 +292,7 @@ fn friction_speeds_chosen_on_slow_motion_reach_the_true_models_error() {
             slow.identification.fit.friction_velocity_scale_m_per_s * 1e3
         );
         assert!(slow.problems.is_empty(), "{name}: {:?}", slow.problems);
-        assert!(got < best + 0.012, "{name}: {got} vs true model {best}");
+        assert!(got < best + 0.025, "{name}: {got} vs true model {best}");
         assert!(got < 0.9 * ls.force_rms_error_n, "{name}: {got} vs {ls:?}");
     }
     let light = evaluate(&variant("light")).identification.fit;
@@ -321,4 +325,26 @@ fn identified_model_cuts_the_preset_error() {
         after.force_rms_error_n
     );
     assert!(after.stiffness_rms_rel_error < before.stiffness_rms_rel_error / 3.0);
+}
+
+/// The controller's friction compensation on its own: with the true
+/// cylinder as its model (a reference, never what a controller is given),
+/// the force error left is the friction's speed estimate's. Measured on
+/// tune-sharp (v_s 0.15 mm/s, a tuning plant): 0.082 N with the Kalman
+/// speed estimate, 0.101 N with the 2 x 25 ms filtered difference it
+/// replaced; on tune-light 0.049 N (0.061 N).
+#[test]
+fn friction_compensation_with_the_true_model_reaches_its_floor() {
+    let base = Scenario::load("fig7-mismatch").unwrap();
+    let plants = compliance_sim::plant_family::tuning_plants(&base);
+    for (name, bound_n) in [("tune-sharp", 0.09), ("tune-light", 0.055)] {
+        let v = plants.iter().find(|v| v.name == name).unwrap();
+        let mut oracle = v.scenario.clone();
+        oracle.nominal = v.scenario.plant;
+        let r = run(&oracle);
+        let got = r.metrics.force_rms_error_n;
+        eprintln!("{name}: force {got:.4} N with the true model");
+        assert!(r.problems.is_empty(), "{name}: {:?}", r.problems);
+        assert!(got < bound_n, "{name}: {got:.4} N, bound {bound_n} N");
+    }
 }

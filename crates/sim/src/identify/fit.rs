@@ -50,6 +50,12 @@ pub struct FitSettings {
     /// Where the friction law's speeds (and whether a fitted stiction
     /// stays) are finally chosen.
     pub friction_speeds_from: SpeedChoice,
+    /// The fractions of a fitted stiction's excess `F_s - F_c` that the
+    /// speed re-choice also tries (the fitted one, 1, always). Chosen on the
+    /// tuning plants: `[0]` (drop it or keep it) gave 0.203 / 0.105 / 0.060 N
+    /// on tune-stiction / tune-stiction2 / tune-medium, `[0, 0.25, 0.5,
+    /// 0.75]` 0.203 / 0.087 / 0.057 N, these six 0.170 / 0.107 / 0.054 N.
+    pub stiction_fractions: &'static [f64],
 }
 
 /// Where the friction law's speeds v_s, v_st are chosen.
@@ -75,6 +81,7 @@ impl Default for FitSettings {
             stribeck_min_ratio: 0.0,
             simpler_law_margin: 1.02,
             friction_speeds_from: SpeedChoice::Slow,
+            stiction_fractions: &[0.0, 0.25, 0.5, 0.75, 1.25, 1.5],
         }
     }
 }

@@ -177,7 +177,7 @@ pub fn identify_with(scenario: &Scenario, settings: &FitSettings) -> Identified 
         SpeedChoice::Training => rec,
         SpeedChoice::Slow => record::record(scenario, Excitation::Slow),
     };
-    refine_friction_speeds(fit, &choice, &scenario.nominal, &scenario.control)
+    refine_friction_speeds(fit, &choice, &scenario.nominal, &scenario.control, settings)
 }
 
 /// Re-chooses the friction law's speeds (smoothing v_s, 0.03-10 mm/s, and
@@ -193,6 +193,7 @@ pub fn refine_friction_speeds(
     rec: &Recording,
     nominal: &CylinderParams,
     control: &ControlParams,
+    settings: &FitSettings,
 ) -> Identified {
     if fit.non_physical(nominal).is_some() || fit.coulomb_friction_n <= 0.0 {
         return fit;
@@ -203,12 +204,19 @@ pub fn refine_friction_speeds(
     // without it (the replay, not the least squares' margin, decides whether
     // a small fitted stiction is real).
     let mut laws = vec![fit];
-    if fit.static_friction_n > fit.coulomb_friction_n {
-        laws.push(Identified {
-            static_friction_n: fit.coulomb_friction_n,
-            friction_law: Some(FrictionLaw::Coulomb),
-            ..fit
-        });
+    let excess = fit.static_friction_n - fit.coulomb_friction_n;
+    if excess > 0.0 {
+        for &f in settings.stiction_fractions {
+            laws.push(Identified {
+                static_friction_n: fit.coulomb_friction_n + f * excess,
+                friction_law: Some(if f > 0.0 {
+                    FrictionLaw::Stribeck
+                } else {
+                    FrictionLaw::Coulomb
+                }),
+                ..fit
+            });
+        }
     }
     let mut best = (
         validate::observer_residual_rms_n(rec, &fit.as_nominal(nominal), control),
@@ -348,14 +356,25 @@ pub fn check(
 ) -> Identification {
     let reason = fit.non_physical(nominal);
     let fitted = fit.as_nominal(nominal);
-    let rod_fitted = CylinderParams {
-        pressure_time_constant_s: nominal.pressure_time_constant_s,
-        pressure_gain_pa_per_v: nominal.pressure_gain_pa_per_v,
-        velocity_coefficient_pa_s_per_m: nominal.velocity_coefficient_pa_s_per_m,
-        ..fitted
-    };
     let nan_if = |bad: bool, x: f64| if bad { f64::NAN } else { x };
     let bad = reason.is_some();
+    let valve_held_out_pa = HeldOut {
+        nominal: validate::pressure_residual_rms_pa(held_out, nominal),
+        fitted: nan_if(bad, validate::pressure_residual_rms_pa(held_out, &fitted)),
+    };
+    // The rod part is replayed with the valve the controller would use
+    // beside it (the fitted one where that is kept): the friction's speed
+    // estimate reads the pressures through the valve model.
+    let rod_fitted = if valve_held_out_pa.fitted_is_better() {
+        fitted
+    } else {
+        CylinderParams {
+            pressure_time_constant_s: nominal.pressure_time_constant_s,
+            pressure_gain_pa_per_v: nominal.pressure_gain_pa_per_v,
+            velocity_coefficient_pa_s_per_m: nominal.velocity_coefficient_pa_s_per_m,
+            ..fitted
+        }
+    };
     Identification {
         non_physical: reason,
         fit,
@@ -366,10 +385,7 @@ pub fn check(
                 validate::observer_residual_rms_n(held_out, &rod_fitted, control),
             ),
         },
-        valve_held_out_pa: HeldOut {
-            nominal: validate::pressure_residual_rms_pa(held_out, nominal),
-            fitted: nan_if(bad, validate::pressure_residual_rms_pa(held_out, &fitted)),
-        },
+        valve_held_out_pa,
     }
 }
 

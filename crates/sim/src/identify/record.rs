@@ -11,6 +11,7 @@ use crate::kinematics::Links;
 use crate::operator::OperatorParams;
 use crate::scenario::Scenario;
 use crate::simulation::Simulation;
+use crate::velocity_filter::SensorSteps;
 
 /// Which excitation to run: the one the fit is made on, or a second one with
 /// other frequencies and phases that the fit is checked on.
@@ -86,6 +87,9 @@ pub struct Recording {
     pub valve_v: Vec<Links>,
     /// Ticks at the start to leave out (the reference's ramp and its transient).
     pub skip: usize,
+    /// The A/D steps the controller knows its readings by (its friction's
+    /// speed estimate weighs them so; the replay does the same).
+    pub sensor_steps: SensorSteps,
 }
 
 impl Recording {
@@ -120,6 +124,7 @@ pub fn record(scenario: &Scenario, excitation: Excitation) -> Recording {
         p2_pa: Vec::with_capacity(n),
         valve_v: Vec::with_capacity(n),
         skip: (3.0 / ts) as usize,
+        sensor_steps: sim.controller.sensor_steps(),
     };
     let mut held = (Links::zeros(), Links::zeros(), Links::zeros());
     for _ in 0..n {

@@ -3,15 +3,16 @@
 //!
 //! - Rod model: the controller's disturbance observer is replayed on the
 //!   held-out readings (backward-difference velocity, the controller's
-//!   friction-velocity filter, `DisturbanceObserver::update`) with each
+//!   friction-speed estimator, `DisturbanceObserver::update`) with each
 //!   model. With no fingertip the true load is zero, so the estimate's RMS is
 //!   the force-estimate error that model would give.
 //! - Valve model: the RMS error of the one-period pressure prediction
 //!   `d[k+1] = a d[k] + 2 (1 - a) (k_p u[k] - k_v v_avg[k])` on the raw readings.
 
 use super::record::Recording;
-use crate::control::{ControlParams, DisturbanceObserver, FRICTION_VELOCITY_FILTER_S};
+use crate::control::{ControlParams, DisturbanceObserver};
 use crate::pneumatics::CylinderParams;
+use crate::velocity_filter::VelocityFilter;
 
 /// One model part's held-out residuals, nominal against fitted.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
@@ -38,19 +39,20 @@ pub fn observer_residual_rms_n(
     let ts = rec.sample_period_s;
     let t_q = control.observer_time_constant_s;
     let alpha = (-ts / t_q).exp();
-    let beta = (-ts / FRICTION_VELOCITY_FILTER_S).exp();
+    let filter = VelocityFilter::new(model, ts, &rec.sensor_steps);
     let mut sum = 0.0;
     let mut count = 0usize;
     for leg in 0..6 {
         let mut obs = DisturbanceObserver::default();
-        let (mut stage, mut vf) = (0.0, 0.0);
+        let mut state = None;
         let mut prev: Option<f64> = None;
         for k in 0..rec.len() {
             let l = rec.displacement_m[k][leg];
             let v = prev.map_or(0.0, |p| (l - p) / ts);
             prev = Some(l);
-            stage = beta * stage + (1.0 - beta) * v;
-            vf = beta * vf + (1.0 - beta) * stage;
+            let u_prev = if k == 0 { 0.0 } else { rec.valve_v[k - 1][leg] };
+            let d = rec.p1_pa[k][leg] - rec.p2_pa[k][leg];
+            let vf = filter.update(&mut state, l, d, u_prev);
             let f_c = model.generated_force(rec.p1_pa[k][leg], rec.p2_pa[k][leg]);
             let e = obs.update(f_c, v, model.friction(vf), model, t_q, alpha);
             if k >= rec.skip {
