@@ -121,7 +121,11 @@ fn family_tables_are_what_identify_family_prints() {
         .unwrap();
     let stdout = String::from_utf8_lossy(&o.stdout).to_string();
     assert!(o.status.success(), "{stdout}");
-    for header in ["| variant | mass m", "| variant | friction law"] {
+    for header in [
+        "| variant | mass m",
+        "| variant | friction law",
+        "| variant | force estimate RMS, identified (true model): Eq. 5",
+    ] {
         let printed = table(&stdout, header);
         assert!(printed.len() >= 11, "{header}: {printed:?}");
         assert_eq!(table(readme, header), printed, "{header}");

@@ -5,7 +5,9 @@
 use anyhow::Result;
 use compliance_sim::Scenario;
 use compliance_sim::identify::{Identification, identify_checked};
-use compliance_sim::plant_family::{VariantResult, evaluate, plant_family};
+use compliance_sim::plant_family::{
+    VariantResult, evaluate, plant_family, with_reference_feedforward,
+};
 use compliance_sim::pneumatics::CylinderParams;
 
 /// Identifies the scenario's plant (or, with `family`, every plant of the
@@ -98,10 +100,12 @@ fn parameters() -> [Parameter; 9] {
     ]
 }
 
-/// `identify --family`: every variant, then the two Markdown tables.
+/// `identify --family`: every variant, then the three Markdown tables (the
+/// last with the controller's `l_r'` feed-forward on).
 fn run_family() -> Result<()> {
     let family = plant_family()?;
     let mut results = Vec::new();
+    let mut feedforward = Vec::new();
     for v in &family {
         eprintln!("{}: {}", v.name, v.description);
         let r = evaluate(v);
@@ -109,10 +113,19 @@ fn run_family() -> Result<()> {
             eprintln!("  {line}");
         }
         results.push(r);
+        eprintln!("{}, with the l_r' feed-forward:", v.name);
+        let r = evaluate(&with_reference_feedforward(v));
+        for line in r.identification.verdict() {
+            eprintln!("  {line}");
+        }
+        feedforward.push(r);
     }
     print_family_tables(&results);
+    println!();
+    print_feedforward_table(&results, &feedforward);
     let problems: Vec<String> = results
         .iter()
+        .chain(&feedforward)
         .flat_map(|r| r.problems.iter().map(move |p| format!("{}: {p}", r.name)))
         .collect();
     if !problems.is_empty() {
@@ -163,6 +176,30 @@ fn print_family_tables(results: &[VariantResult]) {
             short(100.0 * r.before.stiffness_rms_rel_error),
             short(100.0 * r.after.stiffness_rms_rel_error),
             short(100.0 * r.true_model.stiffness_rms_rel_error),
+        );
+    }
+}
+
+/// The errors after identification without and with the controller's
+/// filtered `l_r'` feed-forward (and, for reference, with the true cylinder
+/// as the model).
+fn print_feedforward_table(paper: &[VariantResult], feedforward: &[VariantResult]) {
+    println!(
+        "| variant | force estimate RMS, identified (true model): Eq. 5 -> with l_r' feed-forward | realised stiffness RMS, identified (true model): Eq. 5 -> with l_r' feed-forward |"
+    );
+    println!("| --- | --- | --- |");
+    for (p, f) in paper.iter().zip(feedforward) {
+        println!(
+            "| {} | {} N ({} N) -> **{} N** ({} N) | {} % ({} %) -> **{} %** ({} %) |",
+            p.name,
+            short(p.after.force_rms_error_n),
+            short(p.true_model.force_rms_error_n),
+            short(f.after.force_rms_error_n),
+            short(f.true_model.force_rms_error_n),
+            short(100.0 * p.after.stiffness_rms_rel_error),
+            short(100.0 * p.true_model.stiffness_rms_rel_error),
+            short(100.0 * f.after.stiffness_rms_rel_error),
+            short(100.0 * f.true_model.stiffness_rms_rel_error),
         );
     }
 }

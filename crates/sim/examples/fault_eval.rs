@@ -11,11 +11,11 @@
 //! fault, if one came first). `builtins` runs the built-in scenarios as
 //! they are (and fig7-mismatch with its identified model).
 //!
-//! `cargo run --release -p compliance-sim --example fault_eval -- [set=family|tuning] [what=healthy,latency,builtins] [threads=2] [motions=fig7,fig8,explore] [models=nominal,identified,true] [latency_motion=fig7] [latency_models=nominal]`
+//! `cargo run --release -p compliance-sim --example fault_eval -- [set=family|tuning] [what=healthy,latency,builtins] [threads=2] [motions=fig7,fig8,explore] [models=nominal,identified,true] [latency_motion=fig7] [latency_models=nominal] [feedforward=off|on]`
 
 use std::collections::BTreeMap;
 use std::sync::Mutex;
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 use compliance_sim::fault_script::{FaultKind, ScriptedFault};
 use compliance_sim::plant_family::{Variant, plant_family, tuning_plants};
@@ -47,8 +47,23 @@ struct First {
     reaction: Reaction,
 }
 
+/// Set by `feedforward=on`: every run with the controller's filtered `l_r'`
+/// feed-forward at `control::REFERENCE_VELOCITY_FILTER_S`.
+static FEEDFORWARD: AtomicBool = AtomicBool::new(false);
+
+/// `scenario` as this evaluation runs it.
+fn prepared(scenario: &Scenario) -> Scenario {
+    let mut s = scenario.clone();
+    if FEEDFORWARD.load(Ordering::Relaxed) {
+        s.control.reference_velocity_filter_s =
+            compliance_sim::control::REFERENCE_VELOCITY_FILTER_S;
+    }
+    s
+}
+
 /// Runs `scenario` to its end (or `until_s`), returning the first fault.
 fn first_fault(scenario: &Scenario, until_s: f64) -> Option<First> {
+    let scenario = &prepared(scenario);
     let mut sim = Simulation::new(scenario.clone());
     let end = until_s.min(scenario.duration_s);
     while sim.time_s() < end - 1e-9 {
@@ -84,6 +99,7 @@ fn expected_code(kind: FaultKind, leg: usize) -> String {
 }
 
 fn latency(scenario: &Scenario, kind: FaultKind, leg: usize, limit_s: f64) -> Latency {
+    let scenario = &prepared(scenario);
     let mut s = scenario.clone();
     s.faults = vec![ScriptedFault {
         kind,
@@ -201,6 +217,7 @@ fn main() {
             "plants" => only = Some(list(v)),
             "kinds" => kinds = Some(list(v)),
             "limit_s" => limit_s = v.parse().expect("seconds"),
+            "feedforward" => FEEDFORWARD.store(v == "on", Ordering::Relaxed),
             _ => {
                 eprintln!("unknown setting {k}");
                 std::process::exit(2);
@@ -232,7 +249,7 @@ fn main() {
         || latency_models.iter().any(|m| m == "identified");
     let identified: Vec<Option<CylinderParams>> = if needs_identified && !what.is_empty() {
         parallel(threads, plants.clone(), |v| {
-            let id = identify::identify_checked(&v.scenario);
+            let id = identify::identify_checked(&prepared(&v.scenario));
             Some(id.model(&v.scenario.nominal))
         })
     } else {

@@ -20,6 +20,12 @@ pub const RELEASE_RAMP_S: f64 = 3.0;
 /// Smallest supply fraction the valve command is compensated for.
 const MIN_SUPPLY_COMPENSATION: f64 = 0.2;
 
+/// The time constant of the filtered `l_r'` feed-forward
+/// ([`ControlParams::reference_velocity_filter_s`]) that `identify --family`
+/// also reports with (s): chosen on fig7-mismatch and the tuning plants (50,
+/// 100 and 200 ms tried; 20 ms made fig8 oscillate), never on the family.
+pub const REFERENCE_VELOCITY_FILTER_S: f64 = 0.1;
+
 /// Controller settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ControlParams {
@@ -35,6 +41,13 @@ pub struct ControlParams {
     pub compliance_enabled: bool,
     /// Observer feed-forward of the estimated load into the force reference.
     pub feedforward_enabled: bool,
+    /// Time constant of the filtered derivative of `l_r` fed forward through
+    /// the position loop's velocity gain (s); 0: off, Eq. (5) as the paper
+    /// has it. On, the platform follows a moving reference with far less
+    /// lag (fig7's stiffness error 1.77 -> 0.56 % at 100 ms), and the
+    /// smallest stable displayed stiffness rises (0.105 -> 0.161 N/mm at
+    /// fig7's design point).
+    pub reference_velocity_filter_s: f64,
 }
 
 impl Default for ControlParams {
@@ -46,6 +59,7 @@ impl Default for ControlParams {
             observer_time_constant_s: 0.030,
             compliance_enabled: true,
             feedforward_enabled: true,
+            reference_velocity_filter_s: 0.0,
         }
     }
 }
@@ -181,6 +195,9 @@ pub struct Controller {
     pub pose_reference: Hand,
     /// Reference link displacements l_r (m).
     pub displacement_reference_m: Links,
+    /// Filtered derivative of `l_r` (m/s).
+    pub reference_velocity_m_per_s: Links,
+    previous_reference_m: Option<Links>,
     /// Force reference per link (N).
     pub force_reference_n: Links,
     /// Valve command after the D/A (V).
@@ -232,6 +249,8 @@ impl Controller {
             effective_command_v: Links::zeros(),
             pose_reference: Hand::zeros(),
             displacement_reference_m: Links::zeros(),
+            reference_velocity_m_per_s: Links::zeros(),
+            previous_reference_m: None,
             force_reference_n: Links::zeros(),
             valve_command_v: Links::zeros(),
             flags: ControlFlags::default(),
@@ -451,6 +470,17 @@ impl Controller {
             }
         }
         self.displacement_reference_m = l_r;
+        let tau = self.params.reference_velocity_filter_s;
+        if tau > 0.0 {
+            let raw = match self.previous_reference_m {
+                Some(prev) => (l_r - prev) / ts,
+                None => Links::zeros(),
+            };
+            let beta = (-ts / tau).exp();
+            self.reference_velocity_m_per_s =
+                self.reference_velocity_m_per_s * beta + raw * (1.0 - beta);
+        }
+        self.previous_reference_m = Some(l_r);
 
         // Position loop and force-generation loop.
         let g = self.gains;
@@ -461,8 +491,10 @@ impl Controller {
             } else {
                 0.0
             };
-            let f_ref =
-                g.k1_n_per_m * (l_r[i] - l[i]) - g.k2_n_s_per_m * v[i] - g.k3 * (f_c[i] - ff) + ff;
+            let f_ref = g.k1_n_per_m * (l_r[i] - l[i])
+                - g.k2_n_s_per_m * (v[i] - self.reference_velocity_m_per_s[i])
+                - g.k3 * (f_c[i] - ff)
+                + ff;
             self.force_reference_n[i] = f_ref;
             let u = ((n.pressure_time_constant_s / self.params.force_time_constant_s)
                 * (f_ref - f_c[i])

@@ -206,6 +206,14 @@ pub fn plant_family() -> Result<Vec<Variant>, ScenarioError> {
         .collect())
 }
 
+/// `variant` with the controller's filtered `l_r'` feed-forward on, at
+/// [`crate::control::REFERENCE_VELOCITY_FILTER_S`].
+pub fn with_reference_feedforward(variant: &Variant) -> Variant {
+    let mut v = variant.clone();
+    v.scenario.control.reference_velocity_filter_s = crate::control::REFERENCE_VELOCITY_FILTER_S;
+    v
+}
+
 /// `base` with the true cylinder `truth` (and the plant step its friction needs).
 pub fn variant(
     base: &Scenario,

@@ -261,6 +261,10 @@ pub struct ControlSection {
     pub force_time_constant_ms: f64,
     pub reference_poles_rad_per_s: [f64; 3],
     pub observer_time_constant_ms: f64,
+    /// Time constant of the filtered `l_r'` fed forward through the
+    /// position loop's velocity gain (ms); 0, the default, is the paper's
+    /// Eq. (5) without it.
+    pub reference_velocity_filter_ms: f64,
 }
 
 impl Default for ControlSection {
@@ -271,6 +275,7 @@ impl Default for ControlSection {
             force_time_constant_ms: 20.0,
             reference_poles_rad_per_s: [30.0; 3],
             observer_time_constant_ms: 30.0,
+            reference_velocity_filter_ms: 0.0,
         }
     }
 }
@@ -651,6 +656,12 @@ impl Scenario {
         for (i, p) in c.reference_poles_rad_per_s.iter().enumerate() {
             v.pos(&format!("control.reference_poles_rad_per_s[{i}]"), *p)?;
         }
+        v.range(
+            "control.reference_velocity_filter_ms",
+            c.reference_velocity_filter_ms,
+            0.0,
+            10_000.0,
+        )?;
         let control = ControlParams {
             sample_period_s: c.sample_period_ms * 1e-3,
             force_time_constant_s: c.force_time_constant_ms * 1e-3,
@@ -658,6 +669,7 @@ impl Scenario {
             observer_time_constant_s: c.observer_time_constant_ms * 1e-3,
             compliance_enabled: true,
             feedforward_enabled: true,
+            reference_velocity_filter_s: c.reference_velocity_filter_ms * 1e-3,
         };
 
         let field = field_from(&v, &f.stiffness)?;

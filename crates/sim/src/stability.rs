@@ -33,8 +33,10 @@ pub struct LoopModel {
     pub coupling_damping_n_s_per_m: [f64; 3],
 }
 
-/// Number of states: plant (h, h', f_c) and controller (l_prev, F, V).
+/// Number of states: plant (h, h', f_c) and controller (l_prev, F, V);
+/// with the reference-velocity feed-forward also (l_r_prev, l_r' filtered).
 const N: usize = 36;
+const N_FEEDFORWARD: usize = 48;
 
 impl LoopModel {
     /// The one-period state map `X[k+1] = Phi X[k]`.
@@ -43,6 +45,8 @@ impl LoopModel {
         let j = g.jacobian(&Hand::zeros());
         let (p, n, c) = (&self.plant, &self.nominal, &self.control);
         let ts = c.sample_period_s;
+        let tau_r = c.reference_velocity_filter_s;
+        let n_states = if tau_r > 0.0 { N_FEEDFORWARD } else { N };
         let area_p = p.area_head_m2 + p.area_rod_m2;
         let area_n = n.area_head_m2 + n.area_rod_m2;
 
@@ -95,9 +99,10 @@ impl LoopModel {
         let phi = e.view((0, 0), (18, 18)).into_owned();
         let gamma = e.view((0, 18), (18, 6)).into_owned();
 
-        // Controller as linear maps of X = [h, h', f_c, l_prev, F, V].
+        // Controller as linear maps of X = [h, h', f_c, l_prev, F, V] (and
+        // with the feed-forward [.., l_r_prev, R]).
         let block = |r: usize| {
-            let mut m = DMatrix::<f64>::zeros(6, N);
+            let mut m = DMatrix::<f64>::zeros(6, n_states);
             for i in 0..6 {
                 m[(i, r + i)] = 1.0;
             }
@@ -125,28 +130,42 @@ impl LoopModel {
         let l_r = if c.compliance_enabled {
             &jd * &k_inv * (-(jd.transpose() * &f_hat))
         } else {
-            DMatrix::zeros(6, N)
+            DMatrix::zeros(6, n_states)
         };
         let gains = PositionGains::design(c, n);
         let ff = if c.feedforward_enabled {
             f_hat.clone()
         } else {
-            DMatrix::zeros(6, N)
+            DMatrix::zeros(6, n_states)
         };
-        let f_ref =
-            (&l_r - &l) * gains.k1_n_per_m - &v * gains.k2_n_s_per_m - (&f_c - &ff) * gains.k3
-                + &ff;
+        // Filtered l_r' (control.rs): R[k+1] = b R[k] + (1 - b) (l_r - l_r_prev) / T_s.
+        let r_new = if tau_r > 0.0 {
+            let beta = (-ts / tau_r).exp();
+            &block(42) * beta + (&l_r - &block(36)) * ((1.0 - beta) / ts)
+        } else {
+            DMatrix::zeros(6, n_states)
+        };
+        let f_ref = (&l_r - &l) * gains.k1_n_per_m
+            - (&v - &r_new) * gains.k2_n_s_per_m
+            - (&f_c - &ff) * gains.k3
+            + &ff;
         let u = ((&f_ref - &f_c) * (n.pressure_time_constant_s / c.force_time_constant_s)
             + &f_c
             + &v * (n.velocity_coefficient_pa_s_per_m * area_n))
             / (n.pressure_gain_pa_per_v * area_n);
 
-        let mut map = DMatrix::<f64>::zeros(N, N);
-        let x_p = DMatrix::<f64>::identity(N, N).rows(0, 18).into_owned();
+        let mut map = DMatrix::<f64>::zeros(n_states, n_states);
+        let x_p = DMatrix::<f64>::identity(n_states, n_states)
+            .rows(0, 18)
+            .into_owned();
         map.rows_mut(0, 18).copy_from(&(&phi * &x_p + &gamma * &u));
         map.rows_mut(18, 6).copy_from(&l);
         map.rows_mut(24, 6).copy_from(&f_new);
         map.rows_mut(30, 6).copy_from(&v_new);
+        if tau_r > 0.0 {
+            map.rows_mut(36, 6).copy_from(&l_r);
+            map.rows_mut(42, 6).copy_from(&r_new);
+        }
         map
     }
 
@@ -533,5 +552,23 @@ mod tests {
             "inside the stable range the platform rests (peak {inside} m/s)"
         );
         assert!(outside > 0.05, "outside it oscillates (peak {outside} m/s)");
+    }
+
+    /// The `l_r'` feed-forward adds its filter to the model (48 states) and
+    /// moves the lower edge up; the nonlinear simulation agrees either side.
+    #[test]
+    fn reference_feedforward_edge_agrees_with_simulation() {
+        let mut s = Scenario::load("fig7").unwrap();
+        s.control.reference_velocity_filter_s = crate::control::REFERENCE_VELOCITY_FILTER_S;
+        let m = model_from(&s);
+        assert_eq!(m.state_map().nrows(), N_FEEDFORWARD);
+        let r = stable_range(&m, Axis::Z, 30);
+        eprintln!("{r:?}");
+        // Measured 0.161 N/mm (without the feed-forward 0.105 N/mm).
+        assert!(r.k_min_n_per_mm > 0.145 && r.k_min_n_per_mm < 0.18, "{r:?}");
+        let inside = simulate_point(&s, Axis::Z, 1000.0, r.k_min_n_per_mm * 1.4);
+        let outside = simulate_point(&s, Axis::Z, 1000.0, r.k_min_n_per_mm * 0.7);
+        assert!(inside < 0.01, "inside: peak {inside} m/s");
+        assert!(outside > 0.05, "outside: peak {outside} m/s");
     }
 }

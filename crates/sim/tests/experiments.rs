@@ -196,3 +196,29 @@ fn fig7_sinks_by_hand_computed_eq6_depths() {
         );
     }
 }
+
+/// The filtered `l_r'` feed-forward (`control.reference_velocity_filter_ms`)
+/// takes most of the lag out of fig7 and fig8: measured 1.77 -> 0.56 % and
+/// 2.31 -> 1.34 % at 100 ms, with the force estimate unchanged (0.014 N).
+#[test]
+fn reference_feedforward_cuts_the_lag_of_fig7_and_fig8() {
+    for (name, bound) in [("fig7", 0.008), ("fig8", 0.018)] {
+        let paper = Scenario::load(name).unwrap();
+        let mut ff = paper.clone();
+        ff.control.reference_velocity_filter_s =
+            compliance_sim::control::REFERENCE_VELOCITY_FILTER_S;
+        let (a, b) = (run(&paper), run(&ff));
+        let (ea, eb) = (
+            a.metrics.stiffness_rms_rel_error,
+            b.metrics.stiffness_rms_rel_error,
+        );
+        eprintln!("{name}: stiffness {ea:.4} -> {eb:.4}");
+        assert!(b.problems.is_empty(), "{name}: {:?}", b.problems);
+        assert!(eb < bound && eb < 0.7 * ea, "{name}: {ea} -> {eb}");
+        assert!(
+            b.metrics.force_rms_error_n < 0.02,
+            "{name}: {:?}",
+            b.metrics
+        );
+    }
+}

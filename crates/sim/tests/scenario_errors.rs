@@ -59,6 +59,11 @@ fn each_bad_value_names_its_key() {
             "control.observer_time_constant_ms",
         ),
         (
+            "reference_velocity_filter_ms = 0.0",
+            "reference_velocity_filter_ms = -100.0",
+            "control.reference_velocity_filter_ms",
+        ),
+        (
             "reference_poles_rad_per_s = [30.0, 30.0, 30.0]",
             "reference_poles_rad_per_s = [30.0, 0.0, 30.0]",
             "control.reference_poles_rad_per_s[1]",
