@@ -296,6 +296,8 @@ pub struct ParamsForm {
     pub observer_ms: f64,
     /// Reference-model poles (rad/s).
     pub poles_rad_per_s: [f64; 3],
+    /// Filter of the `l_r'` feed-forward (ms); 0: off, the paper's Eq. (5).
+    pub reference_feedforward_ms: f64,
     /// True plant mass / model mass.
     pub mass_factor: f64,
     /// True plant viscosity / model viscosity.
@@ -312,6 +314,7 @@ impl ParamsForm {
             sample_period_ms: s.control.sample_period_s * 1e3,
             observer_ms: s.control.observer_time_constant_s * 1e3,
             poles_rad_per_s: s.control.reference_poles_rad_per_s,
+            reference_feedforward_ms: s.control.reference_velocity_filter_s * 1e3,
             mass_factor: ratio(s.plant.mass_kg, s.nominal.mass_kg),
             viscosity_factor: ratio(s.plant.viscous_n_s_per_m, s.nominal.viscous_n_s_per_m),
             friction_n: s.plant.coulomb_friction_n,
@@ -333,6 +336,12 @@ impl ParamsForm {
         for (k, p) in self.poles_rad_per_s.iter().enumerate() {
             poles[k] = finite_in(&format!("pole {} (rad/s)", k + 1), *p, 1e-3, 1e5)?;
         }
+        let rv_ms = finite_in(
+            "l_r' feed-forward filter (ms)",
+            self.reference_feedforward_ms,
+            0.0,
+            10_000.0,
+        )?;
         let mass = finite_in("mass factor", self.mass_factor, 0.01, 100.0)?;
         let visc = finite_in("viscosity factor", self.viscosity_factor, 0.0, 100.0)?;
         let friction = finite_in("Coulomb friction (N)", self.friction_n, 0.0, 100.0)?;
@@ -340,6 +349,7 @@ impl ParamsForm {
         s.control.sample_period_s = ts_ms * 1e-3;
         s.control.observer_time_constant_s = tq_ms * 1e-3;
         s.control.reference_poles_rad_per_s = poles;
+        s.control.reference_velocity_filter_s = rv_ms * 1e-3;
         s.plant.mass_kg = s.nominal.mass_kg * mass;
         s.plant.viscous_n_s_per_m = s.nominal.viscous_n_s_per_m * visc;
         s.plant.coulomb_friction_n = friction;
@@ -394,6 +404,17 @@ impl ParamsForm {
                         ui.add(egui::DragValue::new(p).speed(0.5).max_decimals(1));
                     }
                 });
+                ui.end_row();
+                ui.label("l_r' feed-forward (ms)").on_hover_text(
+                    "Filtered reference velocity fed forward through the position loop's \
+                     velocity gain: far less lag (fig7 1.77 -> 0.56 % at 100 ms), a higher \
+                     smallest stable stiffness. 0 = off, the paper's Eq. (5).",
+                );
+                ui.add(
+                    egui::DragValue::new(&mut self.reference_feedforward_ms)
+                        .speed(1.0)
+                        .max_decimals(1),
+                );
                 ui.end_row();
                 ui.label("plant/model mass ×");
                 ui.add(
@@ -495,6 +516,14 @@ mod tests {
         assert!(form.apply_to(&s).is_err());
         form.sample_period_ms = 5.0;
         form.poles_rad_per_s[1] = f64::NAN;
+        assert!(form.apply_to(&s).is_err());
+        form.poles_rad_per_s[1] = 30.0;
+        // The l_r' feed-forward: off in the built-ins, set and refused here.
+        assert_eq!(form.reference_feedforward_ms, 0.0);
+        form.reference_feedforward_ms = 100.0;
+        let t = form.apply_to(&s).expect("valid");
+        assert!((t.control.reference_velocity_filter_s - 0.1).abs() < 1e-12);
+        form.reference_feedforward_ms = -1.0;
         assert!(form.apply_to(&s).is_err());
     }
 
