@@ -186,6 +186,54 @@ mod tests {
         }
     }
 
+    /// Each gain is the optimal steady state of the model the type's doc
+    /// states (built here independently of `steady_gain`): for that gain the
+    /// prior covariance of the Joseph-form recursion, which holds for any
+    /// gain, gives back the same gain as the Kalman gain.
+    #[test]
+    fn gains_are_the_optimal_steady_state_of_the_stated_model() {
+        let n = CylinderParams::design();
+        let ts = 0.01;
+        let steps = twelve_bit();
+        let f = VelocityFilter::new(&n, ts, &steps);
+        let (dl, dp) = (steps.position_m, steps.pressure_pa);
+        let r = Matrix2::new(dl * dl / 12.0, 0.0, 0.0, 2.0 * dp * dp / 12.0);
+        let h = Matrix2x3::new(1.0, 0.0, 0.0, 0.0, 0.0, 1.0);
+        let a = (-ts / n.pressure_time_constant_s).exp();
+        let tr = Matrix3::new(
+            1.0,
+            ts,
+            0.0,
+            0.0,
+            1.0,
+            0.0,
+            0.0,
+            -2.0 * (1.0 - a) * n.velocity_coefficient_pa_s_per_m,
+            a,
+        );
+        assert_eq!(f.transition, tr);
+        for (gain, walk) in f
+            .gains
+            .iter()
+            .zip([VELOCITY_WALK_SLOW_M_PER_S, VELOCITY_WALK_FAST_M_PER_S])
+        {
+            let q = Matrix3::from_diagonal(&Vector3::new(0.0, walk * walk, 100.0));
+            let i_kh = Matrix3::identity() - gain * h;
+            let mut p = Matrix3::identity() * 1e-6;
+            for _ in 0..20_000 {
+                let post = i_kh * p * i_kh.transpose() + gain * r * gain.transpose();
+                p = tr * post * tr.transpose() + q;
+            }
+            let optimal = p * h.transpose() * (h * p * h.transpose() + r).try_inverse().unwrap();
+            for (k, o) in gain.iter().zip(optimal.iter()) {
+                assert!(
+                    (k - o).abs() <= 1e-6 * o.abs().max(1e-12),
+                    "walk {walk}: gain {gain} against {optimal}"
+                );
+            }
+        }
+    }
+
     /// The slow filter alone below the blend, the fast one alone above it,
     /// and in between the straight line from one to the other.
     #[test]
