@@ -1,4 +1,4 @@
-//! Where the identifier's settings were chosen: `fig7-mismatch` and three
+//! Where the identifier's settings were chosen: `fig7-mismatch` and six
 //! tuning plants that are not in `plant_family` (the family is reported,
 //! never tuned on). Prints each fitted parameter against the truth and the
 //! experiment's errors with the nominal model, the identified model and,

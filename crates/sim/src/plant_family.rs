@@ -232,80 +232,107 @@ pub fn variant(
     }
 }
 
-/// The plants the settings of the identifier and of the fault detector were
-/// chosen on: `base` (normally `fig7-mismatch`) and three true cylinders
-/// that are not in the family (`examples/ident_tuning.rs`,
-/// `examples/fault_eval.rs`).
-pub fn tuning_plants(base: &Scenario) -> Vec<Variant> {
-    let sharp = Truth {
-        mass_kg: 0.5,
-        viscous_n_s_per_m: 5.0,
-        coulomb_n: 0.7,
-        smoothing_mm_per_s: 0.15,
-        stiction: None,
-        t_p_ms: 45.0,
-        k_p_kpa_per_v: 38.0,
-    };
-    let stiction = Truth {
-        mass_kg: 0.4,
-        viscous_n_s_per_m: 4.0,
-        coulomb_n: 0.7,
-        smoothing_mm_per_s: 0.3,
-        stiction: Some((1.2, 1.5)),
-        t_p_ms: 35.0,
-        k_p_kpa_per_v: 44.0,
-    };
-    let smooth = Truth {
-        mass_kg: 0.5,
-        viscous_n_s_per_m: 8.0,
-        coulomb_n: 0.9,
-        smoothing_mm_per_s: 3.0,
-        stiction: None,
-        t_p_ms: 50.0,
-        k_p_kpa_per_v: 35.0,
-    };
-    // Added for the friction's speed estimate (crate::velocity_filter),
-    // whose settings were swept on all seven.
-    let light = Truth {
-        mass_kg: 0.35,
-        viscous_n_s_per_m: 3.5,
-        coulomb_n: 0.5,
-        smoothing_mm_per_s: 0.25,
-        stiction: None,
-        t_p_ms: 38.0,
-        k_p_kpa_per_v: 45.0,
-    };
-    let stiction2 = Truth {
-        mass_kg: 0.55,
-        viscous_n_s_per_m: 7.0,
-        coulomb_n: 0.5,
-        smoothing_mm_per_s: 0.4,
-        stiction: Some((0.9, 0.8)),
-        t_p_ms: 48.0,
-        k_p_kpa_per_v: 37.0,
-    };
-    let medium = Truth {
-        mass_kg: 0.58,
-        viscous_n_s_per_m: 9.0,
-        coulomb_n: 0.9,
-        smoothing_mm_per_s: 1.2,
-        stiction: None,
-        t_p_ms: 42.0,
-        k_p_kpa_per_v: 39.0,
-    };
-    vec![
-        Variant {
-            name: "fig7-mismatch",
-            description: "the preset",
-            scenario: base.clone(),
+/// The tuning plants' true cylinders (name, what is special, truth): not in
+/// the family. The first three chose the identifier's and the fault
+/// detector's settings; the last three were added for the friction's speed
+/// estimate (`crate::velocity_filter`), whose settings were swept on all.
+const TUNING: [(&str, &str, Truth); 6] = [
+    (
+        "tune-sharp",
+        "v_s 0.15 mm/s",
+        Truth {
+            mass_kg: 0.5,
+            viscous_n_s_per_m: 5.0,
+            coulomb_n: 0.7,
+            smoothing_mm_per_s: 0.15,
+            stiction: None,
+            t_p_ms: 45.0,
+            k_p_kpa_per_v: 38.0,
         },
-        variant(base, "tune-sharp", "v_s 0.15 mm/s", &sharp),
-        variant(base, "tune-stiction", "stiction 1.2/0.7 N", &stiction),
-        variant(base, "tune-smooth", "v_s 3 mm/s", &smooth),
-        variant(base, "tune-light", "light rod, v_s 0.25 mm/s", &light),
-        variant(base, "tune-stiction2", "stiction 0.9/0.5 N", &stiction2),
-        variant(base, "tune-medium", "v_s 1.2 mm/s, 0.58 kg", &medium),
-    ]
+    ),
+    (
+        "tune-stiction",
+        "stiction 1.2/0.7 N",
+        Truth {
+            mass_kg: 0.4,
+            viscous_n_s_per_m: 4.0,
+            coulomb_n: 0.7,
+            smoothing_mm_per_s: 0.3,
+            stiction: Some((1.2, 1.5)),
+            t_p_ms: 35.0,
+            k_p_kpa_per_v: 44.0,
+        },
+    ),
+    (
+        "tune-smooth",
+        "v_s 3 mm/s",
+        Truth {
+            mass_kg: 0.5,
+            viscous_n_s_per_m: 8.0,
+            coulomb_n: 0.9,
+            smoothing_mm_per_s: 3.0,
+            stiction: None,
+            t_p_ms: 50.0,
+            k_p_kpa_per_v: 35.0,
+        },
+    ),
+    (
+        "tune-light",
+        "light rod, v_s 0.25 mm/s",
+        Truth {
+            mass_kg: 0.35,
+            viscous_n_s_per_m: 3.5,
+            coulomb_n: 0.5,
+            smoothing_mm_per_s: 0.25,
+            stiction: None,
+            t_p_ms: 38.0,
+            k_p_kpa_per_v: 45.0,
+        },
+    ),
+    (
+        "tune-stiction2",
+        "stiction 0.9/0.5 N",
+        Truth {
+            mass_kg: 0.55,
+            viscous_n_s_per_m: 7.0,
+            coulomb_n: 0.5,
+            smoothing_mm_per_s: 0.4,
+            stiction: Some((0.9, 0.8)),
+            t_p_ms: 48.0,
+            k_p_kpa_per_v: 37.0,
+        },
+    ),
+    (
+        "tune-medium",
+        "v_s 1.2 mm/s, 0.58 kg",
+        Truth {
+            mass_kg: 0.58,
+            viscous_n_s_per_m: 9.0,
+            coulomb_n: 0.9,
+            smoothing_mm_per_s: 1.2,
+            stiction: None,
+            t_p_ms: 42.0,
+            k_p_kpa_per_v: 39.0,
+        },
+    ),
+];
+
+/// The plants the settings of the identifier, the friction's speed estimate
+/// and the fault detector were chosen on: `base` (normally `fig7-mismatch`)
+/// and the six true cylinders of `TUNING`, none in the family
+/// (`examples/ident_tuning.rs`, `examples/fault_eval.rs`).
+pub fn tuning_plants(base: &Scenario) -> Vec<Variant> {
+    let mut plants = vec![Variant {
+        name: "fig7-mismatch",
+        description: "the preset",
+        scenario: base.clone(),
+    }];
+    plants.extend(
+        TUNING
+            .iter()
+            .map(|(name, description, truth)| variant(base, name, description, truth)),
+    );
+    plants
 }
 
 /// Identification on one variant and the experiment before and after.
