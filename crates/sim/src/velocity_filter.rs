@@ -116,17 +116,18 @@ fn steady_gain(transition: &Matrix3<f64>, steps: &SensorSteps, walk: f64) -> Mat
     let (dl, dp) = (steps.position_m, steps.pressure_pa);
     // The floors keep the filter defined without quantisation (0 bits).
     let r = Matrix2::new(
-        dl * dl / 12.0 + 1e-18,
+        (dl * dl / 12.0).max(1e-18),
         0.0,
         0.0,
-        2.0 * dp * dp / 12.0 + 1e-6,
+        (2.0 * dp * dp / 12.0).max(1e-6),
     );
     let q = Matrix3::from_diagonal(&Vector3::new(
         0.0,
         walk * walk,
         VALVE_MODEL_ERROR_PA * VALVE_MODEL_ERROR_PA,
     ));
-    let mut p = Matrix3::from_diagonal(&Vector3::new(dl * dl + 1e-18, 1e-6, dp * dp + 1e-6));
+    // Any positive start converges to the same steady state.
+    let mut p = Matrix3::from_diagonal_element(1e-6);
     let mut gain = Matrix3x2::zeros();
     for _ in 0..2000 {
         p = transition * p * transition.transpose() + q;
