@@ -5,7 +5,7 @@
 # files below), so it is not part of CI. Configuration and reasoned
 # exclusions: .cargo/mutants.toml. Results: docs/TESTING.md.
 #
-#   scripts/mutants.sh                 # the five core files
+#   scripts/mutants.sh                 # the six core files
 #   scripts/mutants.sh field plant     # some of them
 #   MUTANTS_OUT=dir MUTANTS_JOBS=2 scripts/mutants.sh ...
 set -euo pipefail
@@ -14,7 +14,7 @@ cd "$(dirname "$0")/.."
 command -v cargo-mutants >/dev/null 2>&1 || cargo install --locked cargo-mutants
 
 files=("$@")
-[ ${#files[@]} -gt 0 ] || files=(control field kinematics pneumatics plant)
+[ ${#files[@]} -gt 0 ] || files=(control field kinematics pneumatics plant velocity_filter)
 out="${MUTANTS_OUT:-target/mutants}"
 mkdir -p "$out"
 args=()

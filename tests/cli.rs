@@ -531,3 +531,28 @@ fn scripted_faults_are_detected_in_the_csv_and_bad_fault_tables_refused() {
         &["position_stuck"],
     );
 }
+
+#[test]
+fn the_feedforward_example_scenario_runs_and_beats_fig7() {
+    // docs/examples/fig7-feedforward.toml is fig7 with the l_r' feed-forward:
+    // measured 0.56 % realised-stiffness error against fig7's 1.77 %.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().to_str().unwrap();
+    let stiffness = |scenario: &str| -> f64 {
+        let o = run(&["experiment", scenario, "--out", out]);
+        let stdout = String::from_utf8_lossy(&o.stdout).to_string();
+        assert!(o.status.success(), "{scenario}: {stdout}");
+        let line = stdout
+            .lines()
+            .find(|l| l.starts_with("stiffness RMS error"))
+            .unwrap_or_else(|| panic!("{stdout}"));
+        line.split_whitespace().nth(3).unwrap().parse().unwrap()
+    };
+    let example = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/docs/examples/fig7-feedforward.toml"
+    );
+    let (ff, paper) = (stiffness(example), stiffness("fig7"));
+    assert!(ff < 0.8 && ff < 0.5 * paper, "{ff} % against {paper} %");
+    assert!(dir.path().join("fig7-feedforward.csv").exists());
+}
