@@ -246,3 +246,37 @@ fn fk_failure_holds_last_pose() {
     assert_eq!(sim.controller.pose_estimate, pose, "last valid pose held");
     assert!(u.iter().all(|v| v.is_finite()));
 }
+
+/// The friction's speed estimate reads the pressures through the valve
+/// model, so after a measured supply drop it must be fed the command the
+/// valve actually gets (the compensated one times the supply fraction).
+/// fig7-mismatch with its true cylinder as the model (friction 0.8 N), supply
+/// at 55 % from 5 s: the estimate's RMS error against the true rod speeds
+/// over the next 2 s. Measured 0.73 mm/s; fed the uncompensated command
+/// 11.9 mm/s, the command divided by the fraction again 32 mm/s.
+#[test]
+fn the_friction_speed_estimate_allows_for_a_measured_supply_drop() {
+    let mut s = Scenario::load("fig7-mismatch").unwrap();
+    s.nominal = s.plant;
+    let mut sim = Simulation::new(s);
+    sim.run_until(5.0);
+    sim.set_supply_scale(0.55);
+    let (mut sum, mut n) = (0.0, 0usize);
+    for _ in 0..200 {
+        sim.tick();
+        for i in 0..6 {
+            let e =
+                sim.controller.friction_velocity_m_per_s[i] - sim.cylinders()[i].velocity_m_per_s;
+            sum += e * e;
+            n += 1;
+        }
+    }
+    let rms = (sum / n as f64).sqrt();
+    eprintln!("speed estimate RMS error {:.4} mm/s", rms * 1e3);
+    assert!(
+        sim.faults().contains(&Fault::SupplyLow),
+        "{:?}",
+        sim.faults()
+    );
+    assert!(rms < 2e-3, "{rms}");
+}
