@@ -111,3 +111,17 @@ def test_identify_and_stability_match_the_cli(cli):
     st = cd.stability(cd.Scenario.load("fig7"), periods_s=[0.01], observer_s=[0.02, 0.05], steps=20)
     assert st["map"]["k_min_n_per_mm"].shape == (2,)
     assert st["agrees"] and len(st["checks"]) == 2
+
+
+def test_reference_feedforward_is_a_scenario_key_and_cuts_the_lag():
+    # control.reference_velocity_filter_ms: 0 (the paper's Eq. 5) by default;
+    # 100 ms took fig7's realised-stiffness error from 1.77 to 0.56 % over
+    # the whole run (CLI and Rust tests); over these 45 s it must at least halve.
+    paper = cd.Scenario.load("fig7").replace(duration_s=45.0)
+    assert paper.control_reference_velocity_filter_ms == 0.0
+    ff = paper.replace(control_reference_velocity_filter_ms=100.0)
+    a = cd.experiment(paper)["metrics"]["stiffness_rms_rel_error"]
+    b = cd.experiment(ff)["metrics"]["stiffness_rms_rel_error"]
+    assert b < 0.5 * a and b < 0.008, (a, b)
+    with pytest.raises(ValueError, match="reference_velocity_filter_ms"):
+        paper.replace(control_reference_velocity_filter_ms=-1.0)
