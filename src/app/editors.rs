@@ -2,8 +2,8 @@
 //! parameters. Edits stay in the form until applied; applying validates them
 //! and refuses bad values with a message instead of touching the simulation.
 
-use compliance_sim::field::Bump;
-use compliance_sim::principal::PrincipalTranslation;
+use compliance_sim::world::field::Bump;
+use compliance_sim::world::principal::PrincipalTranslation;
 use compliance_sim::{Axis, Plane, Scenario, StiffnessField};
 use egui::Ui;
 

@@ -97,7 +97,7 @@ impl Default for GuiOptions {
 pub fn run(opts: GuiOptions) -> Result<()> {
     let mut model = match &opts.replay {
         Some(csv) => {
-            let run = compliance_sim::replay::LoggedRun::open(csv, opts.scenario.as_deref())?;
+            let run = compliance_sim::run::replay::LoggedRun::open(csv, opts.scenario.as_deref())?;
             let source = run.scenario.name.clone();
             let mut model = Model::new(run.scenario.clone(), &source);
             model.driver = sim_driver::SimDriver::from_log(run);

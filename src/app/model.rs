@@ -134,7 +134,7 @@ pub struct Model {
     /// The help overlay (? or F1) is open.
     pub show_help: bool,
     /// A second logged run drawn over the plots and as a ghost in the 3D view.
-    pub compare: Option<compliance_sim::replay::LoggedRun>,
+    pub compare: Option<compliance_sim::run::replay::LoggedRun>,
     /// The path typed into "compare with...".
     pub compare_path: String,
     /// Sizes of the setup and readouts panels (widths) and of the plots
@@ -179,7 +179,7 @@ impl Model {
     pub fn check_stability(&mut self) {
         let mut s = self.driver.sim.scenario.clone();
         s.field = self.driver.sim.field().clone();
-        self.stability_warnings = compliance_sim::stability::scenario_warnings(&s);
+        self.stability_warnings = compliance_sim::study::stability::scenario_warnings(&s);
     }
 
     fn with_stability_checked(mut self) -> Self {
@@ -285,9 +285,9 @@ impl Model {
     /// the current one and shows why.
     pub fn load_compare(&mut self, path: &str) {
         let path = Path::new(path.trim());
-        let scenario = compliance_sim::replay::scenario_for(path, None)
+        let scenario = compliance_sim::run::replay::scenario_for(path, None)
             .unwrap_or_else(|_| self.driver.sim.scenario.clone());
-        match compliance_sim::replay::LoggedRun::load(path, scenario) {
+        match compliance_sim::run::replay::LoggedRun::load(path, scenario) {
             Ok(run) => {
                 self.messages.output = Some(Msg::Info(format!(
                     "comparing with {} ({} rows)",

@@ -547,8 +547,8 @@ fn viewport(ui: &mut Ui, model: &mut Model, snapshot: &Snapshot, slot: &mut View
 mod tests {
     use std::path::Path;
 
-    use compliance_sim::replay::LoggedRun;
-    use compliance_sim::{Simulation, columns};
+    use compliance_sim::run::replay::LoggedRun;
+    use compliance_sim::{Simulation, run::columns};
 
     use super::*;
     use crate::app::sim_driver::SimDriver;

@@ -11,7 +11,7 @@
 use std::collections::VecDeque;
 use std::time::{Duration, Instant};
 
-use compliance_sim::timeline::{DEFAULT_CAPACITY_TICKS, Timeline};
+use compliance_sim::run::timeline::{DEFAULT_CAPACITY_TICKS, Timeline};
 use compliance_sim::{Sample, Scenario, Simulation, Snapshot};
 
 /// Slowest and fastest simulation speed (x real time).
@@ -102,7 +102,7 @@ impl SimDriver {
 
     /// A driver playing a logged run from its first row at 1x, with no live
     /// simulation behind it.
-    pub fn from_log(run: compliance_sim::replay::LoggedRun) -> Self {
+    pub fn from_log(run: compliance_sim::run::replay::LoggedRun) -> Self {
         let mut d = Self::new(run.scenario);
         d.timeline = run.timeline;
         d.cursor = Some(0);

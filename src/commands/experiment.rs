@@ -5,7 +5,7 @@ use std::time::Instant;
 
 use anyhow::{Context, Result};
 use compliance_sim::Scenario;
-use compliance_sim::experiment;
+use compliance_sim::study::experiment;
 
 use std::io::Write;
 
@@ -78,7 +78,7 @@ pub fn run(scenario_arg: &str, out: &Path, identified: bool) -> Result<()> {
 fn load(scenario_arg: &str, identified: bool) -> Result<Scenario> {
     let mut scenario = Scenario::load(scenario_arg)?;
     if identified {
-        let ident = compliance_sim::identify::identify_checked(&scenario);
+        let ident = compliance_sim::study::identify::identify_checked(&scenario);
         let fit = &ident.fit;
         println!(
             "identified nominal model: m {:.3} kg, b {:.2} N s/m, friction {:.3} N (static {:.3} N, v_s {:.2} mm/s), T_p {:.1} ms, k_p {:.1} kPa/V",
@@ -242,10 +242,10 @@ fn print_summary(
         );
     }
     let (lo, hi) = scenario.field.felt_range(scenario.displayed_axis);
-    let levels = compliance_sim::perception::distinguishable_levels(
+    let levels = compliance_sim::world::perception::distinguishable_levels(
         lo,
         hi,
-        compliance_sim::perception::STIFFNESS_WEBER_FRACTION,
+        compliance_sim::world::perception::STIFFNESS_WEBER_FRACTION,
     );
     let scale = if scenario.displayed_axis.is_translation() {
         1e-3
@@ -256,7 +256,7 @@ fn print_summary(
         "perceivable levels  {levels} (field {:.2} .. {:.2}{k_unit}, JND {:.0} %)",
         lo * scale,
         hi * scale,
-        100.0 * compliance_sim::perception::STIFFNESS_WEBER_FRACTION
+        100.0 * compliance_sim::world::perception::STIFFNESS_WEBER_FRACTION
     );
     println!(
         "wrote               {} and {}",

@@ -1,14 +1,14 @@
 //! `compliance-display identify`: fit the nominal model from sensor data,
 //! check it on held-out data, and compare with the plant; `--family` does it
-//! for every plant of `compliance_sim::plant_family` and prints the tables.
+//! for every plant of `compliance_sim::study::plant_family` and prints the tables.
 
 use anyhow::Result;
 use compliance_sim::Scenario;
-use compliance_sim::identify::{Identification, identify_checked};
-use compliance_sim::plant_family::{
+use compliance_sim::device::pneumatics::CylinderParams;
+use compliance_sim::study::identify::{Identification, identify_checked};
+use compliance_sim::study::plant_family::{
     VariantResult, evaluate, plant_family, with_reference_feedforward,
 };
-use compliance_sim::pneumatics::CylinderParams;
 
 /// Identifies the scenario's plant (or, with `family`, every plant of the
 /// family) and prints fitted against true values and the verdict.

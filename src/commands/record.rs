@@ -16,7 +16,7 @@ use compliance_record::{
     DEFAULT_MAX_DURATION_S, FramePlan, FramesDir, MAX_DURATION_S, MAX_FPS, MAX_PIXELS, RecordError,
     Recorded, Recorder, Source, Watcher, record_frames,
 };
-use compliance_sim::replay::LoggedRun;
+use compliance_sim::run::replay::LoggedRun;
 use compliance_sim::{Scenario, Simulation};
 use indicatif::{ProgressBar, ProgressStyle};
 

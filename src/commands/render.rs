@@ -3,7 +3,7 @@
 use std::path::Path;
 
 use anyhow::{Result, bail};
-use compliance_sim::replay::LoggedRun;
+use compliance_sim::run::replay::LoggedRun;
 use compliance_sim::{Scenario, Simulation};
 
 use super::headless::{open_gpu, png_bytes, sample_count};

@@ -1,7 +1,7 @@
 //! `compliance-display soak`: long simulated run with a seeded random fingertip.
 
 use anyhow::{Result, bail};
-use compliance_sim::soak::soak;
+use compliance_sim::study::soak::soak;
 use indicatif::{ProgressBar, ProgressStyle};
 
 /// Most the resident set may grow from 10 % of a soak to its end (bytes).

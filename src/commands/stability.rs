@@ -5,7 +5,7 @@
 use std::path::Path;
 
 use anyhow::{Result, anyhow, bail};
-use compliance_sim::stability::{
+use compliance_sim::study::stability::{
     EdgeCheck, LoopModel, MAP_OBSERVER_S as OBSERVER_S, MAP_PERIODS_S as PERIODS_S, MapPoint,
     design_point_checks, stability_map,
 };
@@ -118,7 +118,7 @@ fn report(
     coupling_n_per_mm: f64,
     map: &[MapPoint],
     map_s: f64,
-    design: &compliance_sim::stability::StableRange,
+    design: &compliance_sim::study::stability::StableRange,
     checks: &[EdgeCheck],
 ) {
     println!(

@@ -1,6 +1,6 @@
-//! The per-tick CSV of a run (columns and their text form: `compliance_sim::columns`).
+//! The per-tick CSV of a run (columns and their text form: `compliance_sim::run::columns`).
 
-use compliance_sim::{Sample, columns};
+use compliance_sim::{Sample, run::columns};
 
 /// A CSV being written one row at a time (a long run streams its samples
 /// here instead of holding them).

@@ -1,7 +1,7 @@
 //! The experiment figure (like the paper's Fig. 7(b)-(d)), drawn with plotters.
 
 use anyhow::{Result, anyhow};
-use compliance_sim::experiment::Run;
+use compliance_sim::study::experiment::Run;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
 
@@ -18,7 +18,7 @@ pub fn register_font() {
 }
 
 /// Just-noticeable difference of stiffness (Weber fraction), for the bands.
-const STIFFNESS_WEBER_FRACTION: f64 = compliance_sim::perception::STIFFNESS_WEBER_FRACTION;
+const STIFFNESS_WEBER_FRACTION: f64 = compliance_sim::world::perception::STIFFNESS_WEBER_FRACTION;
 
 /// Draws the figure and returns it as PNG bytes.
 pub fn experiment_png(run: &Run, width: u32, height: u32) -> Result<Vec<u8>> {

@@ -1,11 +1,11 @@
 //! `experiment`, `identify` and `stability`: the CLI's analyses, returning
 //! NumPy arrays and the numbers the CLI prints, with the GIL released.
 
-use compliance_sim::experiment::{self as sim_experiment, Metrics};
-use compliance_sim::perception::{STIFFNESS_WEBER_FRACTION, distinguishable_levels};
-use compliance_sim::stability::{
+use compliance_sim::study::experiment::{self as sim_experiment, Metrics};
+use compliance_sim::study::stability::{
     LoopModel, MAP_OBSERVER_S, MAP_PERIODS_S, design_point_checks, stability_map,
 };
+use compliance_sim::world::perception::{STIFFNESS_WEBER_FRACTION, distinguishable_levels};
 use compliance_sim::{Axis, Scenario};
 use numpy::PyArray1;
 use pyo3::prelude::*;
@@ -15,7 +15,7 @@ use crate::errors::{InvalidRunError, bad_argument};
 use crate::scenario::PyScenario;
 use crate::simulation::{columns_of, columns_to_dict};
 
-/// The metrics' names and values (`compliance_sim::experiment::Metrics`),
+/// The metrics' names and values (`compliance_sim::study::experiment::Metrics`),
 /// a value that is not finite as None (a summary never shows NaN).
 pub fn metric_pairs(m: &Metrics) -> Vec<(String, Option<f64>)> {
     let table = toml::Table::try_from(m).unwrap_or_default();
@@ -129,7 +129,7 @@ pub fn identify<'py>(
     scenario: PyRef<'py, PyScenario>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let s = scenario.scenario.clone();
-    let fit = py.detach(|| compliance_sim::identify::identify(&s));
+    let fit = py.detach(|| compliance_sim::study::identify::identify(&s));
     let params = |m: f64,
                   b: f64,
                   fc: f64,
@@ -244,7 +244,7 @@ pub fn stability<'py>(
         let (design, checks) = design_point_checks(&s, &map, &base, axis, coupling);
         (map, design, checks, map_s)
     });
-    let col = |f: &dyn Fn(&compliance_sim::stability::MapPoint) -> f64| {
+    let col = |f: &dyn Fn(&compliance_sim::study::stability::MapPoint) -> f64| {
         PyArray1::from_vec(py, map.iter().map(f).collect())
     };
     let m = PyDict::new(py);

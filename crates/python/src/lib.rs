@@ -3,7 +3,7 @@
 //!
 //! A thin layer over `compliance-sim`, `compliance-render` and
 //! `compliance-record`: the scenario loader's checks, the CSV's columns
-//! (`compliance_sim::columns`), the CLI's renderer set-up and its recorders
+//! (`compliance_sim::run::columns`), the CLI's renderer set-up and its recorders
 //! are theirs, not copies. Long calls release the GIL.
 #![warn(missing_docs)]
 
@@ -60,10 +60,10 @@ fn compliance_display(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(metric_names, m)?)?;
     m.add("ScenarioError", py.get_type::<errors::ScenarioError>())?;
     m.add("InvalidRunError", py.get_type::<errors::InvalidRunError>())?;
-    m.add("COLUMNS", compliance_sim::columns::COLUMNS.to_vec())?;
+    m.add("COLUMNS", compliance_sim::run::columns::COLUMNS.to_vec())?;
     m.add(
         "COLUMN_DECIMALS",
-        compliance_sim::columns::DECIMALS.to_vec(),
+        compliance_sim::run::columns::DECIMALS.to_vec(),
     )?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     // A Snapshot is a read-only mapping.

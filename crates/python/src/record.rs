@@ -7,7 +7,7 @@ use compliance_record::{
     DEFAULT_MAX_DURATION_S, Format, FramePlan, FramesDir, MAX_DURATION_S, MAX_FPS, MAX_PIXELS,
     RecordError, Recorded, Recorder, Source, Watcher, record_frames,
 };
-use compliance_sim::replay::LoggedRun;
+use compliance_sim::run::replay::LoggedRun;
 use compliance_sim::{Scenario, Simulation};
 use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyRuntimeError, PyTypeError};
 use pyo3::prelude::*;

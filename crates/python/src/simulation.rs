@@ -1,6 +1,6 @@
 //! `Simulation` and `Snapshot`: stepping a scenario from Python.
 
-use compliance_sim::columns::{COLUMNS, NUMERIC_COLUMNS, values};
+use compliance_sim::run::columns::{COLUMNS, NUMERIC_COLUMNS, values};
 use compliance_sim::scenario::MAX_DURATION_S;
 use compliance_sim::{Axis, Sample, Simulation};
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2};
@@ -22,7 +22,7 @@ pub struct Columns {
     faults: Vec<String>,
 }
 
-/// Samples as one `Vec` per CSV column (`compliance_sim::columns`).
+/// Samples as one `Vec` per CSV column (`compliance_sim::run::columns`).
 pub fn columns_of(samples: impl IntoIterator<Item = Sample>, capacity: usize) -> Columns {
     let mut numeric: Vec<Vec<f64>> = (0..NUMERIC_COLUMNS)
         .map(|_| Vec::with_capacity(capacity))

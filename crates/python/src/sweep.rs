@@ -3,7 +3,7 @@
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use compliance_sim::experiment;
+use compliance_sim::study::experiment;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 

@@ -1,7 +1,7 @@
 //! [`Source`]: where a recording's frames come from, a simulation run
 //! forward or a logged run read back.
 
-use compliance_sim::replay::LoggedRun;
+use compliance_sim::run::replay::LoggedRun;
 use compliance_sim::{Simulation, Snapshot};
 
 /// Where the frames come from.

@@ -80,7 +80,7 @@ pub fn sample_world(grid: &FieldGrid, standard_height_m: f32, iu: usize, iv: usi
 /// of 15 % steps above `min` (`ln(k / min) / ln 1.15`), so the contour lines
 /// at whole levels are the ones the colour bar ticks. 0 where undefined.
 pub fn jnd_level(k: f32, min: f32) -> f32 {
-    let weber = compliance_sim::perception::STIFFNESS_WEBER_FRACTION as f32;
+    let weber = compliance_sim::world::perception::STIFFNESS_WEBER_FRACTION as f32;
     if !(k.is_finite() && min > 0.0 && k > 0.0) {
         return 0.0;
     }

@@ -227,9 +227,9 @@ pub fn build(
     let bar_bottom = (bar_top + h * 0.33).min(h - margin - 3.0 * line);
     // Just-noticeable differences (15 % Weber fraction): one tick per
     // distinguishable level on the bar's right edge.
-    let weber = compliance_sim::perception::STIFFNESS_WEBER_FRACTION as f32;
+    let weber = compliance_sim::world::perception::STIFFNESS_WEBER_FRACTION as f32;
     let jnd: Vec<f32> = if g.min > 0.0 && g.max > g.min {
-        compliance_sim::perception::jnd_levels(g.min as f64, g.max as f64, weber as f64)
+        compliance_sim::world::perception::jnd_levels(g.min as f64, g.max as f64, weber as f64)
             .into_iter()
             .map(|v| v as f32)
             .collect()

@@ -7,7 +7,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 
 fn forward_kinematics(c: &mut Criterion) {
-    let g = Geometry::new(&compliance_sim::kinematics::GeometryParams::default());
+    let g = Geometry::new(&compliance_sim::device::kinematics::GeometryParams::default());
     let h = Hand::new(0.004, -0.008, -0.003, 0.01, -0.02, 0.015);
     let l = g.inverse(&h).unwrap();
     // Warm start from a pose 0.1 mm / 1 mrad away, as between two control ticks.
@@ -34,7 +34,7 @@ fn fig7_run(c: &mut Criterion) {
     let mut group = c.benchmark_group("experiment");
     group.sample_size(10);
     group.bench_function("fig7_100s", |b| {
-        b.iter(|| compliance_sim::experiment::run(black_box(&scenario)))
+        b.iter(|| compliance_sim::study::experiment::run(black_box(&scenario)))
     });
     group.finish();
 }

@@ -17,10 +17,10 @@ use std::collections::BTreeMap;
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
-use compliance_sim::fault_script::{FaultKind, ScriptedFault};
-use compliance_sim::plant_family::{Variant, plant_family, tuning_plants};
-use compliance_sim::pneumatics::CylinderParams;
-use compliance_sim::{Reaction, Scenario, Simulation, identify};
+use compliance_sim::device::pneumatics::CylinderParams;
+use compliance_sim::study::plant_family::{Variant, plant_family, tuning_plants};
+use compliance_sim::world::fault_script::{FaultKind, ScriptedFault};
+use compliance_sim::{Reaction, Scenario, Simulation, study::identify};
 
 /// When the injected faults begin (s): fig7 is mid-sweep there.
 const START_S: f64 = 10.0;
@@ -56,7 +56,7 @@ fn prepared(scenario: &Scenario) -> Scenario {
     let mut s = scenario.clone();
     if FEEDFORWARD.load(Ordering::Relaxed) {
         s.control.reference_velocity_filter_s =
-            compliance_sim::control::REFERENCE_VELOCITY_FILTER_S;
+            compliance_sim::control::controller::REFERENCE_VELOCITY_FILTER_S;
     }
     s
 }
@@ -282,7 +282,7 @@ fn main() {
 
     if what.iter().any(|w| w == "soak") {
         // `compliance-display soak --hours 1` (seed 1).
-        let r = compliance_sim::soak::soak(3600.0, 1, |_| {});
+        let r = compliance_sim::study::soak::soak(3600.0, 1, |_| {});
         println!(
             "## soak 1 h, seed 1: healthy {}, fault ticks {}, first fault {:?}",
             r.healthy(),

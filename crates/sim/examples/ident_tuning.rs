@@ -7,9 +7,9 @@
 //! `cargo run --release -p compliance-sim --example ident_tuning -- [sign_hz=20] [regression_hz=8] [low_speed_mm_per_s=1] [stribeck_ratio=0] [margin=1.02] [speeds=slow|training|ls] [stiction=0,0.5]`
 
 use compliance_sim::Scenario;
-use compliance_sim::experiment::run;
-use compliance_sim::identify::{FitSettings, SpeedChoice};
-use compliance_sim::plant_family::{evaluate_with, tuning_plants};
+use compliance_sim::study::experiment::run;
+use compliance_sim::study::identify::{FitSettings, SpeedChoice};
+use compliance_sim::study::plant_family::{evaluate_with, tuning_plants};
 
 fn main() {
     let mut s = FitSettings::default();

@@ -7,9 +7,9 @@
 //!
 //! `cargo run --release -p compliance-sim --example sensor_floor -- [bits=12,14,16]`
 
-use compliance_sim::control::REFERENCE_VELOCITY_FILTER_S;
-use compliance_sim::experiment::run;
-use compliance_sim::plant_family::plant_family;
+use compliance_sim::control::controller::REFERENCE_VELOCITY_FILTER_S;
+use compliance_sim::study::experiment::run;
+use compliance_sim::study::plant_family::plant_family;
 
 fn main() {
     let mut bits = vec![12u32, 14, 16];

@@ -8,8 +8,8 @@
 use std::time::Instant;
 
 use compliance_sim::Simulation;
-use compliance_sim::soak::soak_scenario;
-use compliance_sim::timeline::{DEFAULT_CAPACITY_TICKS, Timeline};
+use compliance_sim::run::timeline::{DEFAULT_CAPACITY_TICKS, Timeline};
+use compliance_sim::study::soak::soak_scenario;
 use rand::{Rng, SeedableRng};
 
 fn rss_mib() -> f64 {

@@ -1,7 +1,7 @@
 //! Closed-loop behaviour: observer convergence, the position loop's 3rd-order
 //! response, limits under saturation.
 
-use compliance_sim::operator::OperatorParams;
+use compliance_sim::world::operator::OperatorParams;
 use compliance_sim::{Fault, Hand, Scenario, Simulation};
 use nalgebra::Vector3;
 

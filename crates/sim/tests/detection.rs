@@ -2,13 +2,13 @@
 //! within its stated latency, none in healthy runs, and the detector reads
 //! nothing but the measurements.
 
-use compliance_sim::control::Controller;
-use compliance_sim::detect::stated_latency_s;
-use compliance_sim::fault_script::FaultKind;
-use compliance_sim::fault_script::ScriptedFault;
-use compliance_sim::plant_family::plant_family;
-use compliance_sim::sensors::SensorFault;
-use compliance_sim::simulation::SensorKind;
+use compliance_sim::control::controller::Controller;
+use compliance_sim::control::detect::stated_latency_s;
+use compliance_sim::device::sensors::SensorFault;
+use compliance_sim::run::simulation::SensorKind;
+use compliance_sim::study::plant_family::plant_family;
+use compliance_sim::world::fault_script::FaultKind;
+use compliance_sim::world::fault_script::ScriptedFault;
 use compliance_sim::{Reaction, Scenario, Simulation};
 
 /// Fault start in the latency runs (s): fig7 is mid-sweep there.
@@ -139,7 +139,7 @@ fn each_scripted_fault_is_detected_within_its_latency() {
 #[test]
 fn identified_model_raises_nothing() {
     let mut scenario = Scenario::load("fig7-mismatch").unwrap();
-    let ident = compliance_sim::identify::identify_checked(&scenario);
+    let ident = compliance_sim::study::identify::identify_checked(&scenario);
     assert!(ident.non_physical.is_none());
     scenario.nominal = ident.model(&scenario.nominal);
     let mut sim = Simulation::new(scenario);
@@ -263,7 +263,7 @@ fn disabled_detection_reports_nothing_and_releases_a_vent() {
 
 #[test]
 fn a_hold_ramps_the_compliance_to_rigid_and_back_at_the_stated_rates() {
-    use compliance_sim::control::{RELEASE_RAMP_S, RIGID_RAMP_S};
+    use compliance_sim::control::controller::{RELEASE_RAMP_S, RIGID_RAMP_S};
     let text = compliance_sim::scenario::BUILT_INS[0].1;
     let toml = format!(
         "{text}\n[[fault]]\nkind = \"position_dropout\"\nleg = 3\nstart_s = 10.0\nend_s = 12.0\n"

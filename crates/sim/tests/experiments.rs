@@ -1,7 +1,7 @@
 //! The paper's experiments, measured: realised stiffness and force-estimate error.
 
 use compliance_sim::Scenario;
-use compliance_sim::experiment::run;
+use compliance_sim::study::experiment::run;
 
 fn check(name: &str, peak: f64, valley: f64, stiffness_tol: f64, force_tol_n: f64) {
     let scenario = Scenario::load(name).expect("built-in loads");
@@ -111,7 +111,7 @@ fn same_scenario_and_seed_give_bit_identical_samples() {
 
 #[test]
 fn streamed_runs_measure_what_kept_runs_do_and_thin_only_the_figure() {
-    use compliance_sim::experiment::{MAX_PLOT_SAMPLES, run_streaming};
+    use compliance_sim::study::experiment::{MAX_PLOT_SAMPLES, run_streaming};
     let mut s = Scenario::load("fig7").expect("fig7");
     s.duration_s = 300.0; // 30 001 samples: the figure keeps every 2nd
     let kept = run(&s);
@@ -206,7 +206,7 @@ fn reference_feedforward_cuts_the_lag_of_fig7_and_fig8() {
         let paper = Scenario::load(name).unwrap();
         let mut ff = paper.clone();
         ff.control.reference_velocity_filter_s =
-            compliance_sim::control::REFERENCE_VELOCITY_FILTER_S;
+            compliance_sim::control::controller::REFERENCE_VELOCITY_FILTER_S;
         let (a, b) = (run(&paper), run(&ff));
         let (ea, eb) = (
             a.metrics.stiffness_rms_rel_error,

@@ -2,9 +2,9 @@
 //! safely (holds the pose and goes rigid, or vents), and the state never
 //! becomes NaN. Runs are compared with fault-free twins.
 
-use compliance_sim::control::Measurement;
-use compliance_sim::sensors::SensorFault;
-use compliance_sim::simulation::SensorKind;
+use compliance_sim::control::controller::Measurement;
+use compliance_sim::device::sensors::SensorFault;
+use compliance_sim::run::simulation::SensorKind;
 use compliance_sim::{Fault, Links, Reaction, Scenario, Simulation};
 
 fn fig7() -> Simulation {

@@ -3,13 +3,13 @@
 //! identifier sees nothing but the readings and commands.
 
 use compliance_sim::Scenario;
-use compliance_sim::experiment::run;
-use compliance_sim::identify::{
+use compliance_sim::device::pneumatics::CylinderParams;
+use compliance_sim::study::experiment::run;
+use compliance_sim::study::identify::{
     Excitation, FitSettings, FrictionLaw, SpeedChoice, check, fit_recording, identify,
     identify_checked, record, refine_friction_speeds,
 };
-use compliance_sim::plant_family::{Variant, evaluate, evaluate_with, plant_family};
-use compliance_sim::pneumatics::CylinderParams;
+use compliance_sim::study::plant_family::{Variant, evaluate, evaluate_with, plant_family};
 
 fn variant(name: &str) -> Variant {
     plant_family()
@@ -40,7 +40,7 @@ fn check_rows(variant: &str, rows: &[Row]) {
 
 /// The rows every plant has, with the bands `bands` = (m, b, F_c, T_p, k_p, k_v).
 fn common_rows(
-    fit: &compliance_sim::identify::Identified,
+    fit: &compliance_sim::study::identify::Identified,
     p: &CylinderParams,
     bands: [f64; 6],
 ) -> Vec<Row> {
@@ -336,7 +336,7 @@ fn identified_model_cuts_the_preset_error() {
 #[test]
 fn friction_compensation_with_the_true_model_reaches_its_floor() {
     let base = Scenario::load("fig7-mismatch").unwrap();
-    let plants = compliance_sim::plant_family::tuning_plants(&base);
+    let plants = compliance_sim::study::plant_family::tuning_plants(&base);
     for (name, bound_n) in [("tune-sharp", 0.09), ("tune-light", 0.055)] {
         let v = plants.iter().find(|v| v.name == name).unwrap();
         let mut oracle = v.scenario.clone();

@@ -2,11 +2,11 @@
 //! beside it: with the rods held, 1 V on every valve drives the chamber
 //! pressures to +/- k_p * 1 V with the time constant T_p (Eq. 3).
 
-use compliance_sim::plant::{PlantState, PlatformInertia, step};
+use compliance_sim::device::plant::{PlantState, PlatformInertia, step};
 use compliance_sim::{Hand, Links, Scenario, Simulation};
 
 /// The fig7 scenario and its geometry.
-fn fig7() -> (Scenario, compliance_sim::kinematics::Geometry) {
+fn fig7() -> (Scenario, compliance_sim::device::kinematics::Geometry) {
     let scenario = Scenario::load("fig7").unwrap();
     let geometry = Simulation::new(scenario.clone()).geometry.clone();
     (scenario, geometry)
@@ -14,7 +14,12 @@ fn fig7() -> (Scenario, compliance_sim::kinematics::Geometry) {
 
 /// Rods held: the scenario's cylinder and a platform, both of a million
 /// kilograms, so they barely move.
-fn held_rods(scenario: &Scenario) -> (compliance_sim::pneumatics::CylinderParams, PlatformInertia) {
+fn held_rods(
+    scenario: &Scenario,
+) -> (
+    compliance_sim::device::pneumatics::CylinderParams,
+    PlatformInertia,
+) {
     let mut cylinder = scenario.plant;
     cylinder.mass_kg = 1e6;
     let platform = PlatformInertia {
@@ -150,7 +155,9 @@ fn a_non_finite_substep_never_enters_the_state() {
 
 /// Runs the plant with no valve drive under a constant vertical push (N)
 /// until it settles, and returns the final state.
-fn settle_under_vertical_force(f_z_n: f64) -> (compliance_sim::kinematics::Geometry, PlantState) {
+fn settle_under_vertical_force(
+    f_z_n: f64,
+) -> (compliance_sim::device::kinematics::Geometry, PlantState) {
     let (_, geometry) = fig7();
     let push = move |_: f64, _: &Hand, _: &Hand| Hand::new(0.0, 0.0, f_z_n, 0.0, 0.0, 0.0);
     let state = run_pushed(&geometry, &push, 400);
@@ -163,7 +170,7 @@ fn settle_under_vertical_force(f_z_n: f64) -> (compliance_sim::kinematics::Geome
 /// the step reports the end stop. Both ends, pushed down and pulled up.
 #[test]
 fn the_end_stop_cushion_holds_a_steady_push_by_its_spring() {
-    use compliance_sim::plant::{STOP_CUSHION_M, STOP_STIFFNESS_N_PER_M, link_loads};
+    use compliance_sim::device::plant::{STOP_CUSHION_M, STOP_STIFFNESS_N_PER_M, link_loads};
     for f_z_n in [-20.0, 20.0] {
         let (geometry, state) = settle_under_vertical_force(f_z_n);
         assert!(
@@ -207,7 +214,7 @@ fn the_end_stop_cushion_holds_a_steady_push_by_its_spring() {
 /// platform until the binding spring holds it, at `limit + tau / k_joint`.
 #[test]
 fn the_joints_bind_beyond_their_limit_with_their_stiffness() {
-    use compliance_sim::plant::{JOINT_LIMIT_RAD, JOINT_LIMIT_STIFFNESS_N_M_PER_RAD};
+    use compliance_sim::device::plant::{JOINT_LIMIT_RAD, JOINT_LIMIT_STIFFNESS_N_M_PER_RAD};
     let (_, geometry) = fig7();
     for axis in 3..6 {
         for tau_n_m in [0.6, -0.6] {
@@ -305,7 +312,7 @@ fn a_plant_without_mass_refuses_the_period_and_counts_it() {
 /// Runs `geometry`'s plant with no valve drive under a constant wrench for
 /// `periods` control periods and returns the final state.
 fn run_pushed(
-    geometry: &compliance_sim::kinematics::Geometry,
+    geometry: &compliance_sim::device::kinematics::Geometry,
     push: &dyn Fn(f64, &Hand, &Hand) -> Hand,
     periods: u32,
 ) -> PlantState {
@@ -337,7 +344,7 @@ fn run_periods(
     u_v: f64,
     periods: u32,
     substeps: u32,
-) -> (PlantState, Vec<compliance_sim::plant::StepReport>) {
+) -> (PlantState, Vec<compliance_sim::device::plant::StepReport>) {
     let (scenario, geometry) = fig7();
     let mut state = PlantState::rest();
     let reports = (0..periods)

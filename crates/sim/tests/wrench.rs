@@ -3,8 +3,8 @@
 //! stiffness predicts. Each check runs over a family of cases (angles,
 //! forces, axes, stiffnesses), none of them tuned for.
 
-use compliance_sim::experiment::{self, model_displacement};
-use compliance_sim::operator::{Motion, OperatorParams};
+use compliance_sim::study::experiment::{self, model_displacement};
+use compliance_sim::world::operator::{Motion, OperatorParams};
 use compliance_sim::{Axis, Hand, Scenario, Simulation, StiffnessField};
 use nalgebra::{Matrix3, Matrix6, Vector3};
 

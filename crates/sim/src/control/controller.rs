@@ -1,0 +1,716 @@
+//! The sampled-data controller: disturbance observer per link (Fig. 3's P_n),
+//! compliance feedback through `J^T` and `K^-1`, the position loop that follows
+//! Eq. (5), and the force-generation loop of Fig. 4.
+
+use nalgebra::Matrix6;
+
+use crate::control::detect::{DetectorConfig, FaultDetector};
+use crate::control::fault::{Fault, Reaction};
+pub use crate::control::measurement::Measurement;
+use crate::control::velocity_filter::{SensorSteps, VelocityFilter, VelocityState};
+use crate::device::kinematics::{Geometry, Hand, Links};
+use crate::device::pneumatics::CylinderParams;
+use crate::device::sensors::Quantizer;
+use crate::world::field::StiffnessField;
+
+/// Time over which the displayed compliance ramps to rigid after a fault (s).
+pub const RIGID_RAMP_S: f64 = 0.5;
+/// Time over which it ramps back once the fault has cleared (s): slower, so
+/// the return to where the field puts the fingertip is gentle.
+pub const RELEASE_RAMP_S: f64 = 3.0;
+/// Smallest supply fraction the valve command is compensated for.
+const MIN_SUPPLY_COMPENSATION: f64 = 0.2;
+
+/// The time constant of the filtered `l_r'` feed-forward
+/// ([`ControlParams::reference_velocity_filter_s`]) that `identify --family`
+/// also reports with (s): chosen on fig7-mismatch and the tuning plants (50,
+/// 100 and 200 ms tried; 20 ms made fig8 oscillate), never on the family.
+pub const REFERENCE_VELOCITY_FILTER_S: f64 = 0.1;
+
+/// Controller settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ControlParams {
+    /// Sampling period T_s (s).
+    pub sample_period_s: f64,
+    /// Time constant the force loop imposes on f_c, T_pn (s).
+    pub force_time_constant_s: f64,
+    /// Real poles of the reference model Eq. (5) (rad/s, positive).
+    pub reference_poles_rad_per_s: [f64; 3],
+    /// Observer filter time constant T_q (s).
+    pub observer_time_constant_s: f64,
+    /// Compliance feedback on (off: a plain position servo at `h_0`).
+    pub compliance_enabled: bool,
+    /// Observer feed-forward of the estimated load into the force reference.
+    pub feedforward_enabled: bool,
+    /// Time constant of the filtered derivative of `l_r` fed forward through
+    /// the position loop's velocity gain (s); 0: off, Eq. (5) as the paper
+    /// has it. On, the platform follows a moving reference with far less
+    /// lag (fig7's stiffness error 1.77 -> 0.56 % at 100 ms), and the
+    /// smallest stable displayed stiffness rises (0.105 -> 0.161 N/mm at
+    /// fig7's design point).
+    pub reference_velocity_filter_s: f64,
+}
+
+impl Default for ControlParams {
+    fn default() -> Self {
+        Self {
+            sample_period_s: 0.010,
+            force_time_constant_s: 0.020,
+            reference_poles_rad_per_s: [30.0; 3],
+            observer_time_constant_s: 0.030,
+            compliance_enabled: true,
+            feedforward_enabled: true,
+            reference_velocity_filter_s: 0.0,
+        }
+    }
+}
+
+impl ControlParams {
+    /// Coefficients `(A, B, C)` of `s^3 + A s^2 + B s + C` from the poles.
+    pub fn reference_coefficients(&self) -> (f64, f64, f64) {
+        let [p1, p2, p3] = self.reference_poles_rad_per_s;
+        (p1 + p2 + p3, p1 * p2 + p2 * p3 + p1 * p3, p1 * p2 * p3)
+    }
+}
+
+/// State-feedback gains of the position loop:
+/// `f_ref = k1 (l_r - l) - k2 l' - k3 (f_c - f_e_hat) + f_e_hat`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PositionGains {
+    /// Position gain k1 (N/m).
+    pub k1_n_per_m: f64,
+    /// Velocity gain k2 (N s/m).
+    pub k2_n_s_per_m: f64,
+    /// Force gain k3 (dimensionless).
+    pub k3: f64,
+}
+
+impl PositionGains {
+    /// Matches the closed loop to `s^3 + A s^2 + B s + C` for nominal `m`, `b`, `T_pn`.
+    pub fn design(control: &ControlParams, nominal: &CylinderParams) -> Self {
+        let (a, b_coef, c) = control.reference_coefficients();
+        let m = nominal.mass_kg;
+        let b = nominal.viscous_n_s_per_m;
+        let t = control.force_time_constant_s;
+        let k3 = (a - b / m) * t - 1.0;
+        let k2 = b_coef * t * m - b * (1.0 + k3);
+        let k1 = c * t * m;
+        Self {
+            k1_n_per_m: k1,
+            k2_n_s_per_m: k2,
+            k3,
+        }
+    }
+}
+
+/// One link's disturbance observer: `f_e_hat = Q(s) [f_c - (m_n s^2 + b_n s) l]`
+/// with `Q = 1/(T_q s + 1)`, realised without a second derivative as
+/// `Q[f_c - b_n v] - (m_n/T_q) v + (m_n/T_q) Q[v]`.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct DisturbanceObserver {
+    filtered_force_n: f64,
+    filtered_velocity_m_per_s: f64,
+    /// Latest estimate of the link load f_e (N).
+    pub estimate_n: f64,
+}
+
+impl DisturbanceObserver {
+    /// Updates with measured `f_c` and velocity; `alpha = exp(-T_s/T_q)`.
+    pub fn update(
+        &mut self,
+        f_c_n: f64,
+        v_m_per_s: f64,
+        friction_n: f64,
+        nominal: &CylinderParams,
+        t_q_s: f64,
+        alpha: f64,
+    ) -> f64 {
+        let x = f_c_n - nominal.viscous_n_s_per_m * v_m_per_s - friction_n;
+        self.filtered_force_n = alpha * self.filtered_force_n + (1.0 - alpha) * x;
+        self.filtered_velocity_m_per_s =
+            alpha * self.filtered_velocity_m_per_s + (1.0 - alpha) * v_m_per_s;
+        let g = nominal.mass_kg / t_q_s;
+        self.estimate_n =
+            self.filtered_force_n - g * v_m_per_s + g * self.filtered_velocity_m_per_s;
+        self.estimate_n
+    }
+}
+
+/// Faults the controller noticed this tick.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ControlFlags {
+    /// Per leg: the valve command hit its limit.
+    pub valve_saturated: [bool; 6],
+    /// Per leg: the reference displacement was clamped to the stroke.
+    pub reference_clamped: [bool; 6],
+    /// Forward kinematics failed; the last valid pose was held.
+    pub fk_failed: bool,
+}
+
+/// The controller's internal state and latest outputs.
+#[derive(Debug, Clone)]
+pub struct Controller {
+    /// Settings.
+    pub params: ControlParams,
+    /// The nominal plant model P_n.
+    pub nominal: CylinderParams,
+    /// Position-loop gains.
+    pub gains: PositionGains,
+    /// Unloaded posture h_0.
+    pub home: Hand,
+    observers: [DisturbanceObserver; 6],
+    last_valid: Measurement,
+    previous_displacement_m: Option<Links>,
+    /// Estimated pose from FK of the measured links.
+    pub pose_estimate: Hand,
+    /// Velocity estimate per link (m/s).
+    pub velocity_estimate_m_per_s: Links,
+    /// Estimated link loads f_e_hat (N).
+    pub link_load_estimate_n: Links,
+    /// Friction the nominal model predicts per link (N).
+    pub friction_model_n: Links,
+    /// Rod speed the friction law is evaluated on (m/s).
+    pub friction_velocity_m_per_s: Links,
+    sensor_steps: SensorSteps,
+    velocity_filter: Option<VelocityFilter>,
+    velocity_state: [VelocityState; 6],
+    /// The valve command of the last tick as the valve saw it: before the
+    /// supply compensation (V).
+    effective_command_v: Links,
+    /// Estimated fingertip wrench f_m_hat = -J^T f_e_hat (N, N m).
+    pub wrench_estimate: Hand,
+    /// Reference pose h_r.
+    pub pose_reference: Hand,
+    /// Reference link displacements l_r (m).
+    pub displacement_reference_m: Links,
+    /// Filtered derivative of `l_r` (m/s).
+    pub reference_velocity_m_per_s: Links,
+    previous_reference_m: Option<Links>,
+    /// Force reference per link (N).
+    pub force_reference_n: Links,
+    /// Valve command after the D/A (V).
+    pub valve_command_v: Links,
+    /// Faults noticed on the latest tick.
+    pub flags: ControlFlags,
+    dac: Quantizer,
+    detector: Option<FaultDetector>,
+    /// Faults the detector reports now (empty without a detector).
+    pub faults: Vec<Fault>,
+    /// The reaction in force now.
+    pub reaction: Reaction,
+    vented: bool,
+    /// Fraction of the displayed compliance in force (1 normal, 0 rigid).
+    pub compliance_fraction: f64,
+    hold_pose: Option<Hand>,
+}
+
+impl Controller {
+    /// A controller at rest in the standard posture.
+    pub fn new(params: ControlParams, nominal: CylinderParams, dac_bits: u32) -> Self {
+        let gains = PositionGains::design(&params, &nominal);
+        let zero = Measurement {
+            displacement_m: Links::zeros(),
+            p1_pa: Links::zeros(),
+            p2_pa: Links::zeros(),
+            supply_pa: nominal.supply_pressure_pa,
+        };
+        Self {
+            params,
+            nominal,
+            gains,
+            home: Hand::zeros(),
+            observers: Default::default(),
+            last_valid: zero,
+            previous_displacement_m: None,
+            pose_estimate: Hand::zeros(),
+            velocity_estimate_m_per_s: Links::zeros(),
+            link_load_estimate_n: Links::zeros(),
+            wrench_estimate: Hand::zeros(),
+            friction_model_n: Links::zeros(),
+            friction_velocity_m_per_s: Links::zeros(),
+            sensor_steps: SensorSteps {
+                position_m: 0.0,
+                pressure_pa: 0.0,
+            },
+            velocity_filter: None,
+            velocity_state: [None; 6],
+            effective_command_v: Links::zeros(),
+            pose_reference: Hand::zeros(),
+            displacement_reference_m: Links::zeros(),
+            reference_velocity_m_per_s: Links::zeros(),
+            previous_reference_m: None,
+            force_reference_n: Links::zeros(),
+            valve_command_v: Links::zeros(),
+            flags: ControlFlags::default(),
+            dac: Quantizer {
+                min: -nominal.valve_limit_v,
+                max: nominal.valve_limit_v,
+                bits: dac_bits,
+            },
+            detector: None,
+            faults: Vec::new(),
+            reaction: Reaction::None,
+            vented: false,
+            compliance_fraction: 1.0,
+            hold_pose: None,
+        }
+    }
+
+    /// Turns fault detection (and the safe reactions) on, with what the
+    /// detector knows of the converters; the valve D/A is the controller's.
+    pub fn enable_detection(&mut self, mut config: DetectorConfig) {
+        config.dac = self.dac;
+        config.sample_period_s = self.params.sample_period_s;
+        self.detector = Some(FaultDetector::new(config));
+    }
+
+    /// Turns fault detection and its reactions off (the identification
+    /// experiment drives the valves hard on purpose, under supervision).
+    pub fn disable_detection(&mut self) {
+        self.detector = None;
+        self.faults.clear();
+        self.vented = false;
+    }
+
+    /// The pose held since a fault came, while the displayed compliance is
+    /// ramped down or not yet fully back (None otherwise).
+    pub fn held_pose(&self) -> Option<Hand> {
+        self.hold_pose
+    }
+
+    /// What the detector knows, when detection is on.
+    pub fn detector_config(&self) -> Option<&DetectorConfig> {
+        self.detector.as_ref().map(|d| d.config())
+    }
+
+    /// Clears a latched vent (the operator's acknowledgement); faults whose
+    /// evidence remains are raised again.
+    pub fn reset_faults(&mut self) {
+        self.vented = false;
+    }
+
+    /// Replaces the nominal model (and re-designs the gains).
+    pub fn set_nominal(&mut self, nominal: CylinderParams) {
+        self.nominal = nominal;
+        self.gains = PositionGains::design(&self.params, &nominal);
+        self.velocity_filter = None;
+    }
+
+    /// The A/D steps of the position and pressure readings (zero, as
+    /// [`Controller::new`] leaves them, for unquantised readings), which the
+    /// friction's speed estimate weighs them by.
+    pub fn set_sensor_steps(&mut self, steps: SensorSteps) {
+        self.sensor_steps = steps;
+        self.velocity_filter = None;
+    }
+
+    /// See [`Controller::set_sensor_steps`].
+    pub fn sensor_steps(&self) -> SensorSteps {
+        self.sensor_steps
+    }
+
+    /// One control tick: returns the valve voltages to hold until the next tick.
+    pub fn tick(
+        &mut self,
+        geometry: &Geometry,
+        field: &StiffnessField,
+        meas: &Measurement,
+    ) -> Links {
+        let ts = self.params.sample_period_s;
+        let n = self.nominal;
+        let mut flags = ControlFlags::default();
+
+        // Detection from the readings; distrusted channels come back
+        // replaced by their model estimates.
+        let (mut m, supply_fraction) = match &mut self.detector {
+            Some(d) => {
+                let c = d.update(meas, &self.valve_command_v, &self.link_load_estimate_n, &n);
+                self.faults = c.faults;
+                (c.measurement, c.supply_fraction)
+            }
+            None => (*meas, 1.0),
+        };
+        // Whatever is still unreadable holds its last value.
+        for i in 0..6 {
+            for (x, last) in [
+                (
+                    &mut m.displacement_m[i],
+                    &mut self.last_valid.displacement_m[i],
+                ),
+                (&mut m.p1_pa[i], &mut self.last_valid.p1_pa[i]),
+                (&mut m.p2_pa[i], &mut self.last_valid.p2_pa[i]),
+            ] {
+                if x.is_finite() {
+                    *last = *x;
+                } else {
+                    *x = *last;
+                }
+            }
+        }
+        let hold = self
+            .faults
+            .iter()
+            .any(|f| f.reaction() == Reaction::HoldRigid);
+        self.vented |= self.faults.iter().any(|f| f.reaction() == Reaction::Vent);
+        self.reaction = if self.vented {
+            Reaction::Vent
+        } else if hold {
+            Reaction::HoldRigid
+        } else {
+            Reaction::None
+        };
+        let ramp = ts / RIGID_RAMP_S;
+        if hold {
+            self.hold_pose.get_or_insert(self.pose_reference);
+            self.compliance_fraction = (self.compliance_fraction - ramp).max(0.0);
+        } else {
+            self.compliance_fraction = (self.compliance_fraction + ts / RELEASE_RAMP_S).min(1.0);
+            if self.compliance_fraction >= 1.0 {
+                self.hold_pose = None;
+            }
+        }
+        let l = m.displacement_m;
+        let v = match self.previous_displacement_m {
+            Some(prev) => (l - prev) / ts,
+            None => Links::zeros(),
+        };
+        self.previous_displacement_m = Some(l);
+        self.velocity_estimate_m_per_s = v;
+
+        match geometry.forward(&l, &self.pose_estimate, 1e-10, 20) {
+            Ok(h) => self.pose_estimate = h,
+            Err(_) => flags.fk_failed = true,
+        }
+        let h = self.pose_estimate;
+        let j = geometry.jacobian(&h);
+
+        // Friction of the nominal model (zero unless identified), on a rod
+        // speed estimated from the position, the pressure difference and the
+        // valve command (crate::control::velocity_filter): the 12-bit position step
+        // alone is 1.2 mm/s of velocity per period.
+        let steps = self.sensor_steps;
+        let filter = *self
+            .velocity_filter
+            .get_or_insert_with(|| VelocityFilter::new(&n, ts, &steps));
+        for i in 0..6 {
+            self.friction_velocity_m_per_s[i] = filter.update(
+                &mut self.velocity_state[i],
+                l[i],
+                m.p1_pa[i] - m.p2_pa[i],
+                self.effective_command_v[i],
+            );
+        }
+        let friction = self.friction_velocity_m_per_s.map(|vf| n.friction(vf));
+        self.friction_model_n = friction;
+
+        // Disturbance observer per link.
+        let alpha = (-ts / self.params.observer_time_constant_s).exp();
+        let f_c = Links::from_fn(|i, _| n.generated_force(m.p1_pa[i], m.p2_pa[i]));
+        for i in 0..6 {
+            self.link_load_estimate_n[i] = self.observers[i].update(
+                f_c[i],
+                v[i],
+                friction[i],
+                &n,
+                self.params.observer_time_constant_s,
+                alpha,
+            );
+        }
+        // Eq. (1) with the sign of the paper's D = -F_e: the fingertip wrench.
+        self.wrench_estimate = -(j.transpose() * self.link_load_estimate_n);
+
+        // Compliance: h_r = h_0 + K(h)^-1 f_m_hat.
+        self.pose_reference = if self.params.compliance_enabled {
+            let k = field.matrix_at(&h);
+            self.home + compliance_solve(&k, &self.wrench_estimate)
+        } else {
+            self.home
+        };
+        // Safe reaction: blend towards the pose held when the fault came.
+        if let Some(held) = self.hold_pose {
+            self.pose_reference = held + (self.pose_reference - held) * self.compliance_fraction;
+        }
+        // Keep the reference inside a sane workspace whatever the estimate says.
+        for k in 0..6 {
+            let limit = if k < 3 {
+                0.5 * (geometry.stroke_max_m - geometry.stroke_min_m)
+            } else {
+                0.35
+            };
+            let r = self.pose_reference[k];
+            self.pose_reference[k] = if r.is_finite() {
+                r.clamp(-limit, limit)
+            } else {
+                self.home[k]
+            };
+        }
+        let mut l_r = geometry.inverse_unchecked(&self.pose_reference);
+        for i in 0..6 {
+            let lo = geometry.stroke_min_m * 0.98;
+            let hi = geometry.stroke_max_m * 0.98;
+            if !l_r[i].is_finite() {
+                l_r[i] = l[i];
+                flags.reference_clamped[i] = true;
+            } else {
+                let clamped = l_r[i].clamp(lo, hi);
+                flags.reference_clamped[i] = clamped != l_r[i];
+                l_r[i] = clamped;
+            }
+        }
+        self.displacement_reference_m = l_r;
+        let tau = self.params.reference_velocity_filter_s;
+        if tau > 0.0 {
+            let raw = match self.previous_reference_m {
+                Some(prev) => (l_r - prev) / ts,
+                None => Links::zeros(),
+            };
+            let beta = (-ts / tau).exp();
+            self.reference_velocity_m_per_s =
+                self.reference_velocity_m_per_s * beta + raw * (1.0 - beta);
+        }
+        self.previous_reference_m = Some(l_r);
+
+        // Position loop and force-generation loop.
+        let g = self.gains;
+        let area = n.area_head_m2 + n.area_rod_m2;
+        for i in 0..6 {
+            let ff = if self.params.feedforward_enabled {
+                self.link_load_estimate_n[i] + friction[i]
+            } else {
+                0.0
+            };
+            let f_ref = g.k1_n_per_m * (l_r[i] - l[i])
+                - g.k2_n_s_per_m * (v[i] - self.reference_velocity_m_per_s[i])
+                - g.k3 * (f_c[i] - ff)
+                + ff;
+            self.force_reference_n[i] = f_ref;
+            let u = ((n.pressure_time_constant_s / self.params.force_time_constant_s)
+                * (f_ref - f_c[i])
+                + f_c[i]
+                + n.velocity_coefficient_pa_s_per_m * area * v[i])
+                / (n.pressure_gain_pa_per_v * area);
+            // A low supply (measured) weakens the valve's pressure gain.
+            let compensation = if supply_fraction < 0.9 {
+                supply_fraction.max(MIN_SUPPLY_COMPENSATION)
+            } else {
+                1.0
+            };
+            let u = u / compensation;
+            let u = if u.is_finite() { u } else { 0.0 };
+            flags.valve_saturated[i] = self.dac.saturates(u);
+            // Vented: the valve drivers are switched off (0 V exactly, which
+            // the 12-bit D/A itself cannot give).
+            self.valve_command_v[i] = if self.vented {
+                0.0
+            } else {
+                self.dac.quantize(u)
+            };
+            self.effective_command_v[i] = self.valve_command_v[i] * compensation;
+        }
+        self.flags = flags;
+        self.valve_command_v
+    }
+}
+
+/// Solves `K x = w` for SPD `K` (Cholesky), falling back to LU.
+pub fn compliance_solve(k: &Matrix6<f64>, w: &Hand) -> Hand {
+    match k.cholesky() {
+        Some(c) => c.solve(w),
+        None => k.lu().solve(w).unwrap_or_else(Hand::zeros),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn controller_reports_fk_failure_near_a_singularity() {
+        use crate::device::kinematics::GeometryParams;
+        let g = Geometry::new(&GeometryParams::default());
+        let nominal = CylinderParams::design();
+        let mut c = Controller::new(ControlParams::default(), nominal, 12);
+        let field = crate::world::field::StiffnessField::eq6(1.0);
+        let reading = |h: &Hand| {
+            let l = g.inverse(h).unwrap();
+            Measurement {
+                displacement_m: l,
+                p1_pa: Links::zeros(),
+                p2_pa: Links::zeros(),
+                supply_pa: nominal.supply_pressure_pa,
+            }
+        };
+        // Walk the readings towards the singular yaw in 1 deg steps.
+        let mut failed_at = None;
+        for step in 0..=90 {
+            let h = Hand::new(0.0, 0.0, -0.020, 0.0, 0.0, (step as f64).to_radians());
+            c.tick(&g, &field, &reading(&h));
+            if c.flags.fk_failed {
+                failed_at = Some(step);
+                break;
+            }
+        }
+        // cond(J) = 645 at 85 deg, 1607 at 88 deg (hand-checked by SVD).
+        assert!(
+            matches!(failed_at, Some(86..=88)),
+            "FK failure first flagged at {failed_at:?} deg"
+        );
+    }
+
+    /// `set_nominal` is how an identified model reaches a running
+    /// controller: afterwards it must act exactly like one built with that
+    /// model, and differently from the old one.
+    #[test]
+    fn set_nominal_acts_like_a_controller_built_with_the_model() {
+        let design = CylinderParams::design();
+        let mut heavy = design;
+        heavy.mass_kg *= 2.0;
+        heavy.viscous_n_s_per_m *= 3.0;
+        heavy.pressure_time_constant_s *= 1.5;
+        let params = ControlParams::default();
+        let mut old = Controller::new(params, design, 12);
+        let mut switched = Controller::new(params, design, 12);
+        switched.set_nominal(heavy);
+        let mut built = Controller::new(params, heavy, 12);
+        assert_eq!(switched.gains, built.gains);
+        assert_ne!(switched.gains, old.gains);
+        let g = Geometry::new(&crate::device::kinematics::GeometryParams::default());
+        let field = StiffnessField::eq6(1.0);
+        let mut differs = false;
+        for k in 0..50 {
+            let d = 1e-3 * (0.1 * k as f64).sin();
+            let meas = Measurement {
+                displacement_m: Links::from_element(d),
+                p1_pa: Links::from_element(2e3 * (0.2 * k as f64).cos()),
+                p2_pa: Links::from_element(-1e3),
+                supply_pa: design.supply_pressure_pa,
+            };
+            let (a, b, c) = (
+                switched.tick(&g, &field, &meas),
+                built.tick(&g, &field, &meas),
+                old.tick(&g, &field, &meas),
+            );
+            assert_eq!(a, b, "tick {k}");
+            differs |= (a - c).amax() > 1e-6;
+        }
+        assert!(differs, "the model made no difference to the commands");
+    }
+
+    #[test]
+    fn design_gains_match_design_md() {
+        let c = ControlParams {
+            reference_poles_rad_per_s: [20.0; 3],
+            ..Default::default()
+        };
+        let g = PositionGains::design(&c, &CylinderParams::design());
+        assert!((g.k1_n_per_m - 48.0).abs() < 1e-9);
+        assert!((g.k2_n_s_per_m - 4.2).abs() < 1e-9);
+        assert!(g.k3.abs() < 1e-12);
+    }
+
+    #[test]
+    fn observer_converges_with_time_constant() {
+        // Constant f_c with the rod at rest: the estimate is a first-order lag.
+        let n = CylinderParams::design();
+        let mut obs = DisturbanceObserver::default();
+        let ts: f64 = 0.001;
+        let tq = 0.030;
+        let alpha = (-ts / tq).exp();
+        let mut at_tq = 0.0;
+        for k in 1..=300 {
+            let e = obs.update(1.0, 0.0, 0.0, &n, tq, alpha);
+            if k == 30 {
+                at_tq = e;
+            }
+        }
+        assert!((at_tq - (1.0 - (-1.0f64).exp())).abs() < 0.02, "{at_tq}");
+        assert!((obs.estimate_n - 1.0).abs() < 1e-4);
+    }
+
+    /// One tick at rest with the home pose `home`: the reference the
+    /// controller keeps (no load, so `h_r = h_0` before the clamps).
+    fn reference_for_home(home: Hand) -> Controller {
+        let g = Geometry::new(&crate::device::kinematics::GeometryParams::default());
+        let mut c = Controller::new(ControlParams::default(), CylinderParams::design(), 12);
+        c.home = home;
+        let rest = Measurement {
+            displacement_m: Links::zeros(),
+            p1_pa: Links::zeros(),
+            p2_pa: Links::zeros(),
+            supply_pa: CylinderParams::design().supply_pressure_pa,
+        };
+        c.tick(&g, &StiffnessField::eq6(1.0), &rest);
+        c
+    }
+
+    /// The pose reference is clamped to +/- half the stroke in translation and
+    /// 0.35 rad in rotation, each axis with its own limit.
+    #[test]
+    fn pose_reference_is_clamped_per_axis() {
+        // 50 mm stroke: +/- 25 mm; rotations +/- 0.35 rad.
+        let inside = Hand::from_column_slice(&[0.004, -0.003, 0.002, 0.1, -0.12, 0.08]);
+        let c = reference_for_home(inside);
+        for k in 0..6 {
+            assert!(
+                (c.pose_reference[k] - inside[k]).abs() < 1e-12,
+                "axis {k}: {} for {} (inside every limit)",
+                c.pose_reference[k],
+                inside[k]
+            );
+        }
+        let beyond = Hand::from_column_slice(&[0.03, -0.04, 0.1, 0.5, -0.4, 1.0]);
+        let c = reference_for_home(beyond);
+        let want = [0.025, -0.025, 0.025, 0.35, -0.35, 0.35];
+        for (k, want) in want.iter().enumerate() {
+            assert!(
+                (c.pose_reference[k] - want).abs() < 1e-12,
+                "axis {k}: {} (want {want})",
+                c.pose_reference[k],
+            );
+        }
+    }
+
+    /// A reference pose whose legs leave the stroke is clamped leg by leg to
+    /// 98 % of the stroke ends and flagged; legs inside keep IK exactly.
+    #[test]
+    fn leg_references_are_clamped_to_98_percent_of_the_stroke() {
+        let g = Geometry::new(&crate::device::kinematics::GeometryParams::default());
+        let (lo, hi) = (g.stroke_min_m * 0.98, g.stroke_max_m * 0.98);
+        // Two poses inside the pose limits whose legs leave the stroke, one
+        // at each end (checked, so the test cannot pass vacuously).
+        let beyond_top = Hand::from_column_slice(&[0.025, 0.025, 0.0, 0.35, 0.35, 0.0]);
+        let beyond_bottom = Hand::from_column_slice(&[-0.025, -0.025, -0.025, -0.35, -0.35, -0.35]);
+        for (home, top) in [(beyond_top, true), (beyond_bottom, false)] {
+            let ik = g.inverse_unchecked(&home);
+            if top {
+                assert!(ik.iter().any(|&l| l > g.stroke_max_m), "{ik:?}");
+            } else {
+                assert!(ik.iter().any(|&l| l < g.stroke_min_m), "{ik:?}");
+            }
+            let c = reference_for_home(home);
+            let mut inside = 0;
+            for i in 0..6 {
+                let l_r = c.displacement_reference_m[i];
+                if ik[i] > hi {
+                    assert_eq!(l_r, hi, "leg {i}");
+                    assert!(c.flags.reference_clamped[i], "leg {i} not flagged");
+                } else if ik[i] < lo {
+                    assert_eq!(l_r, lo, "leg {i}");
+                    assert!(c.flags.reference_clamped[i], "leg {i} not flagged");
+                } else {
+                    inside += 1;
+                    assert!(
+                        (l_r - ik[i]).abs() < 1e-12,
+                        "leg {i}: {l_r} vs IK {}",
+                        ik[i]
+                    );
+                    assert!(!c.flags.reference_clamped[i], "leg {i} flagged inside");
+                }
+            }
+            assert!(inside > 0, "every leg clamped: {ik:?}");
+        }
+        // A pose well inside: nothing clamped, nothing flagged.
+        let c = reference_for_home(Hand::from_column_slice(&[0.0, 0.0, 0.005, 0.0, 0.0, 0.0]));
+        assert_eq!(c.flags.reference_clamped, [false; 6]);
+    }
+}

@@ -1,0 +1,32 @@
+//! `[control]`: the controller's settings (sampling, observer, loop gains, detector).
+
+use serde::{Deserialize, Serialize};
+
+/// `[control]`.
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+#[allow(missing_docs)]
+pub struct ControlSection {
+    pub sample_period_ms: f64,
+    pub plant_substeps: u32,
+    pub force_time_constant_ms: f64,
+    pub reference_poles_rad_per_s: [f64; 3],
+    pub observer_time_constant_ms: f64,
+    /// Time constant of the filtered `l_r'` fed forward through the
+    /// position loop's velocity gain (ms); 0, the default, is the paper's
+    /// Eq. (5) without it.
+    pub reference_velocity_filter_ms: f64,
+}
+
+impl Default for ControlSection {
+    fn default() -> Self {
+        Self {
+            sample_period_ms: 10.0,
+            plant_substeps: 5,
+            force_time_constant_ms: 20.0,
+            reference_poles_rad_per_s: [30.0; 3],
+            observer_time_constant_ms: 30.0,
+            reference_velocity_filter_ms: 0.0,
+        }
+    }
+}

@@ -1,0 +1,127 @@
+//! `[plant]`: the true cylinders, the world the controller does not know.
+
+use serde::{Deserialize, Serialize};
+
+use crate::device::pneumatics::CylinderParams;
+
+use super::checks::{ScenarioError, Validator};
+
+/// `[plant]`: the true cylinders.
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+#[allow(missing_docs)]
+pub struct PlantSection {
+    pub bore_mm: f64,
+    pub rod_mm: f64,
+    pub mass_kg: f64,
+    pub viscous_n_s_per_m: f64,
+    pub coulomb_friction_n: f64,
+    pub friction_velocity_scale_mm_per_s: f64,
+    /// Breakaway friction (N); above `coulomb_friction_n` it is stiction.
+    pub static_friction_n: f64,
+    pub stribeck_velocity_mm_per_s: f64,
+    pub pressure_time_constant_ms: f64,
+    pub pressure_gain_kpa_per_v: f64,
+    pub velocity_length_mm: f64,
+    pub supply_pressure_kpa: f64,
+    pub operating_pressure_kpa: f64,
+    pub valve_limit_v: f64,
+}
+
+impl Default for PlantSection {
+    fn default() -> Self {
+        Self {
+            bore_mm: 10.0,
+            rod_mm: 3.0,
+            mass_kg: 0.3,
+            viscous_n_s_per_m: 3.0,
+            coulomb_friction_n: 0.0,
+            friction_velocity_scale_mm_per_s: 5.0,
+            static_friction_n: 0.0,
+            stribeck_velocity_mm_per_s: 1.0,
+            pressure_time_constant_ms: 30.0,
+            pressure_gain_kpa_per_v: 40.0,
+            velocity_length_mm: 20.0,
+            supply_pressure_kpa: 400.0,
+            operating_pressure_kpa: 200.0,
+            valve_limit_v: 10.0,
+        }
+    }
+}
+
+pub(super) fn areas(
+    v: &Validator,
+    section: &str,
+    bore_mm: f64,
+    rod_mm: f64,
+) -> Result<(f64, f64), ScenarioError> {
+    v.pos(&format!("{section}.bore_mm"), bore_mm)?;
+    v.pos(&format!("{section}.rod_mm"), rod_mm)?;
+    if rod_mm >= bore_mm {
+        return Err(v.err(
+            &format!("{section}.rod_mm"),
+            "must be smaller than the bore",
+        ));
+    }
+    let a1 = std::f64::consts::PI * (bore_mm * 1e-3).powi(2) / 4.0;
+    let a2 = a1 - std::f64::consts::PI * (rod_mm * 1e-3).powi(2) / 4.0;
+    Ok((a1, a2))
+}
+
+pub(super) fn plant_params(
+    v: &Validator,
+    p: &PlantSection,
+) -> Result<CylinderParams, ScenarioError> {
+    let (a1, a2) = areas(v, "plant", p.bore_mm, p.rod_mm)?;
+    v.pos("plant.mass_kg", p.mass_kg)?;
+    v.nonneg("plant.viscous_n_s_per_m", p.viscous_n_s_per_m)?;
+    v.nonneg("plant.coulomb_friction_n", p.coulomb_friction_n)?;
+    v.pos(
+        "plant.friction_velocity_scale_mm_per_s",
+        p.friction_velocity_scale_mm_per_s,
+    )?;
+    v.nonneg("plant.static_friction_n", p.static_friction_n)?;
+    if p.static_friction_n > 0.0 && p.static_friction_n < p.coulomb_friction_n {
+        return Err(v.err(
+            "plant.static_friction_n",
+            "must be 0 (no stiction) or at least coulomb_friction_n",
+        ));
+    }
+    v.pos(
+        "plant.stribeck_velocity_mm_per_s",
+        p.stribeck_velocity_mm_per_s,
+    )?;
+    v.pos(
+        "plant.pressure_time_constant_ms",
+        p.pressure_time_constant_ms,
+    )?;
+    v.pos("plant.pressure_gain_kpa_per_v", p.pressure_gain_kpa_per_v)?;
+    v.pos("plant.velocity_length_mm", p.velocity_length_mm)?;
+    v.pos("plant.supply_pressure_kpa", p.supply_pressure_kpa)?;
+    v.pos("plant.operating_pressure_kpa", p.operating_pressure_kpa)?;
+    if p.operating_pressure_kpa >= p.supply_pressure_kpa {
+        return Err(v.err(
+            "plant.operating_pressure_kpa",
+            "must be below the supply pressure",
+        ));
+    }
+    v.pos("plant.valve_limit_v", p.valve_limit_v)?;
+    let t_p = p.pressure_time_constant_ms * 1e-3;
+    let p0 = p.operating_pressure_kpa * 1e3;
+    Ok(CylinderParams {
+        area_head_m2: a1,
+        area_rod_m2: a2,
+        mass_kg: p.mass_kg,
+        viscous_n_s_per_m: p.viscous_n_s_per_m,
+        coulomb_friction_n: p.coulomb_friction_n,
+        friction_velocity_scale_m_per_s: p.friction_velocity_scale_mm_per_s * 1e-3,
+        static_friction_n: p.static_friction_n,
+        stribeck_velocity_m_per_s: p.stribeck_velocity_mm_per_s * 1e-3,
+        pressure_time_constant_s: t_p,
+        pressure_gain_pa_per_v: p.pressure_gain_kpa_per_v * 1e3,
+        velocity_coefficient_pa_s_per_m: t_p * p0 / (p.velocity_length_mm * 1e-3),
+        supply_pressure_pa: p.supply_pressure_kpa * 1e3,
+        operating_pressure_pa: p0,
+        valve_limit_v: p.valve_limit_v,
+    })
+}

@@ -1,0 +1,575 @@
+//! Stability of the linearised sampled-data closed loop: plant (rigid
+//! platform, six rods, pressure dynamics), force loop, position loop,
+//! disturbance observers, compliance feedback and a fingertip coupled by a
+//! spring-damper, all about the standard posture. Stable when every
+//! eigenvalue of the one-period state map lies inside the unit circle.
+
+use nalgebra::{DMatrix, Matrix6};
+
+use crate::control::controller::{ControlParams, PositionGains};
+use crate::device::kinematics::{Geometry, GeometryParams, Hand};
+use crate::device::plant::PlatformInertia;
+use crate::device::pneumatics::CylinderParams;
+use crate::world::field::Axis;
+
+/// Everything the linear model depends on.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LoopModel {
+    /// Geometry.
+    pub geometry: GeometryParams,
+    /// True plant.
+    pub plant: CylinderParams,
+    /// Controller's nominal model.
+    pub nominal: CylinderParams,
+    /// Controller settings.
+    pub control: ControlParams,
+    /// Platform inertia.
+    pub platform: PlatformInertia,
+    /// Displayed stiffness matrix (SI).
+    pub stiffness_si: Matrix6<f64>,
+    /// Fingertip coupling spring on each translation axis (N/m).
+    pub coupling_stiffness_n_per_m: [f64; 3],
+    /// Fingertip coupling damping on each translation axis (N s/m).
+    pub coupling_damping_n_s_per_m: [f64; 3],
+}
+
+/// Number of states: plant (h, h', f_c) and controller (l_prev, F, V);
+/// with the reference-velocity feed-forward also (l_r_prev, l_r' filtered).
+const N: usize = 36;
+const N_FEEDFORWARD: usize = 48;
+
+impl LoopModel {
+    /// The one-period state map `X[k+1] = Phi X[k]`.
+    pub fn state_map(&self) -> DMatrix<f64> {
+        let g = Geometry::new(&self.geometry);
+        let j = g.jacobian(&Hand::zeros());
+        let (p, n, c) = (&self.plant, &self.nominal, &self.control);
+        let ts = c.sample_period_s;
+        let tau_r = c.reference_velocity_filter_s;
+        let n_states = if tau_r > 0.0 { N_FEEDFORWARD } else { N };
+        let area_p = p.area_head_m2 + p.area_rod_m2;
+        let area_n = n.area_head_m2 + n.area_rod_m2;
+
+        // Continuous plant: x = [h, h', f_c], input u (6).
+        let mut mass = j.transpose() * j * p.mass_kg;
+        for k in 0..6 {
+            mass[(k, k)] += if k < 3 {
+                self.platform.mass_kg
+            } else {
+                self.platform.inertia_kg_m2
+            };
+        }
+        let m_inv = mass.try_inverse().unwrap_or_else(Matrix6::zeros);
+        let mut kc = Matrix6::zeros();
+        let mut cc = Matrix6::zeros();
+        for k in 0..3 {
+            kc[(k, k)] = self.coupling_stiffness_n_per_m[k];
+            cc[(k, k)] = self.coupling_damping_n_s_per_m[k];
+        }
+        let mut a = DMatrix::<f64>::zeros(18 + 6, 18 + 6); // augmented with u for the ZOH
+        set(&mut a, 0, 6, &Matrix6::identity());
+        set(&mut a, 6, 0, &(-m_inv * kc));
+        set(
+            &mut a,
+            6,
+            6,
+            &(-m_inv * (j.transpose() * j * p.viscous_n_s_per_m + cc)),
+        );
+        set(&mut a, 6, 12, &(m_inv * j.transpose()));
+        set(
+            &mut a,
+            12,
+            6,
+            &(-(j * (p.velocity_coefficient_pa_s_per_m * area_p / p.pressure_time_constant_s))),
+        );
+        set(
+            &mut a,
+            12,
+            12,
+            &(-Matrix6::identity() / p.pressure_time_constant_s),
+        );
+        set(
+            &mut a,
+            12,
+            18,
+            &(Matrix6::identity()
+                * (p.pressure_gain_pa_per_v * area_p / p.pressure_time_constant_s)),
+        );
+        let e = (a * ts).exp();
+        let phi = e.view((0, 0), (18, 18)).into_owned();
+        let gamma = e.view((0, 18), (18, 6)).into_owned();
+
+        // Controller as linear maps of X = [h, h', f_c, l_prev, F, V] (and
+        // with the feed-forward [.., l_r_prev, R]).
+        let block = |r: usize| {
+            let mut m = DMatrix::<f64>::zeros(6, n_states);
+            for i in 0..6 {
+                m[(i, r + i)] = 1.0;
+            }
+            m
+        };
+        let h = block(0);
+        let f_c = block(12);
+        let l_prev = block(18);
+        let f_state = block(24);
+        let v_state = block(30);
+        let jd = to_d(&j);
+        let l = &jd * &h;
+        let v = (&l - &l_prev) / ts;
+        let alpha = (-ts / c.observer_time_constant_s).exp();
+        let f_new = &f_state * alpha + (&f_c - &v * n.viscous_n_s_per_m) * (1.0 - alpha);
+        let v_new = &v_state * alpha + &v * (1.0 - alpha);
+        let gq = n.mass_kg / c.observer_time_constant_s;
+        let f_hat = &f_new - &v * gq + &v_new * gq;
+        let k_inv = to_d(
+            &self
+                .stiffness_si
+                .try_inverse()
+                .unwrap_or_else(Matrix6::zeros),
+        );
+        let l_r = if c.compliance_enabled {
+            &jd * &k_inv * (-(jd.transpose() * &f_hat))
+        } else {
+            DMatrix::zeros(6, n_states)
+        };
+        let gains = PositionGains::design(c, n);
+        let ff = if c.feedforward_enabled {
+            f_hat.clone()
+        } else {
+            DMatrix::zeros(6, n_states)
+        };
+        // Filtered l_r' (control.rs): R[k+1] = b R[k] + (1 - b) (l_r - l_r_prev) / T_s.
+        let r_new = if tau_r > 0.0 {
+            let beta = (-ts / tau_r).exp();
+            &block(42) * beta + (&l_r - &block(36)) * ((1.0 - beta) / ts)
+        } else {
+            DMatrix::zeros(6, n_states)
+        };
+        let f_ref = (&l_r - &l) * gains.k1_n_per_m
+            - (&v - &r_new) * gains.k2_n_s_per_m
+            - (&f_c - &ff) * gains.k3
+            + &ff;
+        let u = ((&f_ref - &f_c) * (n.pressure_time_constant_s / c.force_time_constant_s)
+            + &f_c
+            + &v * (n.velocity_coefficient_pa_s_per_m * area_n))
+            / (n.pressure_gain_pa_per_v * area_n);
+
+        let mut map = DMatrix::<f64>::zeros(n_states, n_states);
+        let x_p = DMatrix::<f64>::identity(n_states, n_states)
+            .rows(0, 18)
+            .into_owned();
+        map.rows_mut(0, 18).copy_from(&(&phi * &x_p + &gamma * &u));
+        map.rows_mut(18, 6).copy_from(&l);
+        map.rows_mut(24, 6).copy_from(&f_new);
+        map.rows_mut(30, 6).copy_from(&v_new);
+        if tau_r > 0.0 {
+            map.rows_mut(36, 6).copy_from(&l_r);
+            map.rows_mut(42, 6).copy_from(&r_new);
+        }
+        map
+    }
+
+    /// Largest eigenvalue magnitude of the one-period map, as
+    /// `lim |Phi^n|^(1/n)` by repeated squaring (2^24 periods). Unlike a QR
+    /// eigen-solver this cannot fail to converge on the badly scaled map
+    /// (metres next to newtons); the estimate is within ~1e-6 relative.
+    pub fn spectral_radius(&self) -> f64 {
+        let mut a = self.state_map();
+        if a.iter().any(|v| !v.is_finite()) {
+            return f64::INFINITY;
+        }
+        let mut log_r = 0.0;
+        let mut weight = 1.0;
+        for _ in 0..24 {
+            let n = a.norm();
+            if n == 0.0 {
+                return 0.0;
+            }
+            if !n.is_finite() {
+                return f64::INFINITY;
+            }
+            a /= n;
+            log_r += weight * n.ln();
+            weight *= 0.5;
+            a = &a * &a;
+        }
+        let n = a.norm();
+        (log_r + weight * n.max(f64::MIN_POSITIVE).ln()).exp()
+    }
+
+    /// Stable when the spectral radius is below one.
+    pub fn is_stable(&self) -> bool {
+        self.spectral_radius() < 1.0
+    }
+
+    /// This model with the displayed stiffness on `axis` set to `k_si`.
+    pub fn with_axis_stiffness(&self, axis: Axis, k_si: f64) -> Self {
+        let mut m = self.clone();
+        let i = axis.index();
+        m.stiffness_si[(i, i)] = k_si;
+        m
+    }
+}
+
+fn set(a: &mut DMatrix<f64>, r: usize, c: usize, m: &Matrix6<f64>) {
+    a.view_mut((r, c), (6, 6)).copy_from(m);
+}
+
+fn to_d(m: &Matrix6<f64>) -> DMatrix<f64> {
+    DMatrix::from_fn(6, 6, |r, c| m[(r, c)])
+}
+
+/// The stable range of displayed stiffness on one axis (N/mm), from a log scan.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct StableRange {
+    /// Smallest stable value found (N/mm); NaN when none is stable.
+    pub k_min_n_per_mm: f64,
+    /// Largest stable value found (N/mm); NaN when none is stable.
+    pub k_max_n_per_mm: f64,
+    /// True when the scan's top value was still stable (no upper limit found).
+    pub open_above: bool,
+    /// True when the scan's bottom value was still stable.
+    pub open_below: bool,
+}
+
+/// Scan range of the stiffness search (N/mm).
+pub const SCAN_N_PER_MM: (f64, f64) = (0.005, 100.0);
+
+/// Finds the stable range on `axis` by a log scan with bisection at the edges.
+pub fn stable_range(model: &LoopModel, axis: Axis, steps: usize) -> StableRange {
+    let (lo, hi) = SCAN_N_PER_MM;
+    let ks: Vec<f64> = (0..steps)
+        .map(|i| lo * (hi / lo).powf(i as f64 / (steps - 1) as f64))
+        .collect();
+    let stable = |k: f64| model.with_axis_stiffness(axis, k * 1e3).is_stable();
+    let flags: Vec<bool> = ks.iter().map(|&k| stable(k)).collect();
+    let Some(first) = flags.iter().position(|s| *s) else {
+        return StableRange {
+            k_min_n_per_mm: f64::NAN,
+            k_max_n_per_mm: f64::NAN,
+            open_above: false,
+            open_below: false,
+        };
+    };
+    let last = flags.iter().rposition(|s| *s).unwrap_or(first);
+    let bisect = |mut a: f64, mut b: f64| {
+        // a unstable, b stable (or the reverse): refine geometrically.
+        let sa = stable(a);
+        for _ in 0..20 {
+            let m = (a * b).sqrt();
+            if stable(m) == sa { a = m } else { b = m }
+        }
+        if sa { a } else { b }
+    };
+    let k_min = if first == 0 {
+        ks[0]
+    } else {
+        bisect(ks[first - 1], ks[first])
+    };
+    let k_max = if last == steps - 1 {
+        ks[steps - 1]
+    } else {
+        bisect(ks[last + 1], ks[last])
+    };
+    StableRange {
+        k_min_n_per_mm: k_min,
+        k_max_n_per_mm: k_max,
+        open_above: last == steps - 1,
+        open_below: first == 0,
+    }
+}
+
+/// One point of the stability map.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct MapPoint {
+    /// Sampling period (s).
+    pub sample_period_s: f64,
+    /// Observer time constant (s).
+    pub observer_time_constant_s: f64,
+    /// Stable range found there.
+    pub range: StableRange,
+}
+
+impl LoopModel {
+    /// The model of a scenario's device and controller, with a fingertip
+    /// coupled to the platform on `axis` by `coupling_n_per_m` and 5 N s/m.
+    pub fn from_scenario(s: &crate::scenario::Scenario, axis: Axis, coupling_n_per_m: f64) -> Self {
+        let mut k = [0.0; 3];
+        let mut c = [0.0; 3];
+        k[axis.index().min(2)] = coupling_n_per_m;
+        c[axis.index().min(2)] = 5.0;
+        LoopModel {
+            geometry: s.geometry,
+            plant: s.plant,
+            nominal: s.nominal,
+            control: s.control,
+            platform: PlatformInertia::default(),
+            stiffness_si: s.field.matrix_at(&Hand::zeros()),
+            coupling_stiffness_n_per_m: k,
+            coupling_damping_n_s_per_m: c,
+        }
+    }
+}
+
+/// The stable range on `axis` over a grid of sampling periods and observer
+/// time constants.
+pub fn stability_map(
+    base: &LoopModel,
+    axis: Axis,
+    periods_s: &[f64],
+    observer_s: &[f64],
+    steps: usize,
+) -> Vec<MapPoint> {
+    let mut out = Vec::new();
+    for &ts in periods_s {
+        for &tq in observer_s {
+            let mut m = base.clone();
+            m.control.sample_period_s = ts;
+            m.control.observer_time_constant_s = tq;
+            out.push(MapPoint {
+                sample_period_s: ts,
+                observer_time_constant_s: tq,
+                range: stable_range(&m, axis, steps),
+            });
+        }
+    }
+    out
+}
+
+/// Checks a point of the map in the full nonlinear simulation: a uniform field
+/// with `k_n_per_mm` on `axis` (the scenario's values elsewhere), a fingertip
+/// coupled on that axis with `coupling_n_per_m` to a target 2 mm in. Returns the
+/// largest |speed| along the axis in the last second of a 6 s run (m/s): about
+/// 1 mm/s (A/D quantisation) when stable, tenths of m/s in the limit cycle of
+/// an unstable loop.
+pub fn simulate_point(
+    s: &crate::scenario::Scenario,
+    axis: Axis,
+    coupling_n_per_m: f64,
+    k_n_per_mm: f64,
+) -> f64 {
+    use crate::world::operator::{Motion, OperatorParams};
+    let mut sc = s.clone();
+    let a = axis.index().min(2);
+    let mut base = sc.field.matrix_at(&Hand::zeros());
+    base[(a, a)] = k_n_per_mm * 1e3;
+    sc.field = crate::world::field::StiffnessField {
+        base_si: base,
+        bumps: Vec::new(),
+    };
+    let mut coupled = [false; 3];
+    coupled[a] = true;
+    let mut centre = nalgebra::Vector3::zeros();
+    centre[a] = -0.002;
+    sc.operator = OperatorParams {
+        coupling_stiffness_n_per_m: coupling_n_per_m,
+        coupling_damping_n_s_per_m: 5.0,
+        coupled,
+        centre_m: centre,
+        motion: Motion::Hold,
+        ..Default::default()
+    };
+    let mut sim = crate::run::simulation::Simulation::new(sc);
+    let mut peak = 0.0f64;
+    while sim.time_s() < 6.0 {
+        sim.tick();
+        if sim.time_s() > 5.0 {
+            peak = peak.max(sim.velocity()[a].abs());
+        }
+    }
+    peak
+}
+
+/// Sampling periods of the `stability` command's map (s).
+pub const MAP_PERIODS_S: [f64; 7] = [0.002, 0.005, 0.01, 0.015, 0.02, 0.03, 0.04];
+/// Observer time constants of the `stability` command's map (s).
+pub const MAP_OBSERVER_S: [f64; 6] = [0.005, 0.01, 0.02, 0.03, 0.05, 0.1];
+
+/// One check of the design point's lower edge in the nonlinear simulation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EdgeCheck {
+    /// Displayed stiffness simulated (N/mm).
+    pub k_n_per_mm: f64,
+    /// Whether the linear model predicts it stable.
+    pub predicted_stable: bool,
+    /// Largest speed along the axis in the last second ([`simulate_point`], m/s).
+    pub peak_speed_m_per_s: f64,
+}
+
+impl EdgeCheck {
+    /// Speed below which a simulated point counts as at rest (m/s).
+    pub const AT_REST_M_PER_S: f64 = 0.01;
+
+    /// Whether the simulation came to rest.
+    pub fn at_rest(&self) -> bool {
+        self.peak_speed_m_per_s < Self::AT_REST_M_PER_S
+    }
+
+    /// Whether simulation and linear prediction agree.
+    pub fn agrees(&self) -> bool {
+        self.at_rest() == self.predicted_stable
+    }
+}
+
+/// The scenario's design point's stable range (from `map` where it holds the
+/// scenario's T_s and T_q, else computed) and its lower edge checked in the
+/// nonlinear simulation at 0.7 and 1.4 times the predicted edge (none when
+/// the range has no finite lower edge).
+pub fn design_point_checks(
+    s: &crate::scenario::Scenario,
+    map: &[MapPoint],
+    base: &LoopModel,
+    axis: Axis,
+    coupling_n_per_m: f64,
+) -> (StableRange, Vec<EdgeCheck>) {
+    let design = map
+        .iter()
+        .find(|p| {
+            (p.sample_period_s - s.control.sample_period_s).abs() < 1e-9
+                && (p.observer_time_constant_s - s.control.observer_time_constant_s).abs() < 1e-9
+        })
+        .map(|p| p.range)
+        .unwrap_or_else(|| stable_range(base, axis, 40));
+    let mut checks = Vec::new();
+    if design.k_min_n_per_mm.is_finite() {
+        for factor in [0.7, 1.4] {
+            let k = design.k_min_n_per_mm * factor;
+            checks.push(EdgeCheck {
+                k_n_per_mm: k,
+                predicted_stable: factor > 1.0,
+                peak_speed_m_per_s: simulate_point(s, axis, coupling_n_per_m, k),
+            });
+        }
+    }
+    (design, checks)
+}
+
+/// Coupling assumed for a fingertip that is not coupled by a spring (N/m): a
+/// pressing human fingertip is roughly this stiff.
+pub const FINGER_STIFFNESS_N_PER_M: f64 = 1000.0;
+
+/// Warnings for a scenario whose field leaves the stable range on an axis the
+/// fingertip acts on (the operator's coupled axes, or the displayed axis with
+/// a [`FINGER_STIFFNESS_N_PER_M`] finger). Empty when everything is stable.
+pub fn scenario_warnings(s: &crate::scenario::Scenario) -> Vec<String> {
+    let mut axes: Vec<(Axis, f64)> = Vec::new();
+    for a in [Axis::X, Axis::Y, Axis::Z] {
+        if s.operator.coupled[a.index()] {
+            axes.push((a, s.operator.coupling_stiffness_n_per_m.max(1.0)));
+        }
+    }
+    if s.displayed_axis.is_translation() && !axes.iter().any(|(a, _)| *a == s.displayed_axis) {
+        axes.push((s.displayed_axis, FINGER_STIFFNESS_N_PER_M));
+    }
+    let mut out = Vec::new();
+    for (axis, coupling) in axes {
+        let model = LoopModel::from_scenario(s, axis, coupling);
+        let range = stable_range(&model, axis, 24);
+        let (lo, hi) = s.field.axis_range(axis);
+        let (lo, hi) = (lo * 1e-3, hi * 1e-3);
+        let name = axis.name();
+        if !range.k_min_n_per_mm.is_finite() {
+            out.push(format!(
+                "K_{name}: no displayed stiffness is stable with these settings"
+            ));
+        } else if lo < range.k_min_n_per_mm {
+            out.push(format!(
+                "K_{name} goes down to {lo:.3} N/mm, below the stable limit {:.3} N/mm for a {:.2} N/mm fingertip: expect oscillation",
+                range.k_min_n_per_mm,
+                coupling * 1e-3
+            ));
+        } else if !range.open_above && hi > range.k_max_n_per_mm {
+            out.push(format!(
+                "K_{name} reaches {hi:.2} N/mm, above the stable limit {:.2} N/mm",
+                range.k_max_n_per_mm
+            ));
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenario::Scenario;
+
+    fn model_from(s: &Scenario) -> LoopModel {
+        LoopModel::from_scenario(s, Axis::Z, 1000.0)
+    }
+
+    #[test]
+    fn design_point_is_stable() {
+        let s = Scenario::load("fig7").unwrap();
+        let m = model_from(&s);
+        let r = m.spectral_radius();
+        assert!(r < 1.0, "spectral radius {r}");
+    }
+
+    #[test]
+    fn soft_display_against_stiff_finger_is_unstable() {
+        // A displayed stiffness far below the finger's coupling gives a loop gain
+        // k_c / K in the hundreds.
+        let s = Scenario::load("fig7").unwrap();
+        let m = model_from(&s).with_axis_stiffness(Axis::Z, 1.0);
+        assert!(!m.is_stable(), "radius {}", m.spectral_radius());
+    }
+
+    #[test]
+    fn built_in_scenarios_are_stable_and_a_soft_field_warns() {
+        for name in ["fig7", "fig8", "free", "explore"] {
+            let s = Scenario::load(name).unwrap();
+            assert!(
+                scenario_warnings(&s).is_empty(),
+                "{name}: {:?}",
+                scenario_warnings(&s)
+            );
+        }
+        let mut s = Scenario::load("fig7").unwrap();
+        s.field.base_si[(2, 2)] = 50.0; // K_z from 0.05 N/mm against a 1 N/mm finger
+        let w = scenario_warnings(&s);
+        assert!(w.iter().any(|m| m.contains("K_z")), "{w:?}");
+    }
+
+    #[test]
+    fn map_edge_agrees_with_simulation() {
+        // Either side of the lower edge at the design point, in the nonlinear sim.
+        let s = Scenario::load("fig7").unwrap();
+        let r = stable_range(&model_from(&s), Axis::Z, 30);
+        eprintln!("{r:?}");
+        // Measured 0.1048 N/mm (README: K_z >= 0.105 N/mm at T_s = 10 ms,
+        // T_q = 30 ms, a 1 N/mm fingertip); the bisection resolves it far
+        // finer than this. Bounds +/- ~10 % (measured: the model's finger
+        // coupling 20 % too stiff gives 0.117 and fails, which the old
+        // 0.01..1.0 passed; T_q 20 % off only moves it to 0.100 / 0.106).
+        assert!(
+            r.k_min_n_per_mm > 0.095 && r.k_min_n_per_mm < 0.115,
+            "{r:?}"
+        );
+        let inside = simulate_point(&s, Axis::Z, 1000.0, r.k_min_n_per_mm * 1.4);
+        let outside = simulate_point(&s, Axis::Z, 1000.0, r.k_min_n_per_mm * 0.7);
+        assert!(
+            inside < 0.01,
+            "inside the stable range the platform rests (peak {inside} m/s)"
+        );
+        assert!(outside > 0.05, "outside it oscillates (peak {outside} m/s)");
+    }
+
+    /// The `l_r'` feed-forward adds its filter to the model (48 states) and
+    /// moves the lower edge up; the nonlinear simulation agrees either side.
+    #[test]
+    fn reference_feedforward_edge_agrees_with_simulation() {
+        let mut s = Scenario::load("fig7").unwrap();
+        s.control.reference_velocity_filter_s =
+            crate::control::controller::REFERENCE_VELOCITY_FILTER_S;
+        let m = model_from(&s);
+        assert_eq!(m.state_map().nrows(), N_FEEDFORWARD);
+        let r = stable_range(&m, Axis::Z, 30);
+        eprintln!("{r:?}");
+        // Measured 0.161 N/mm (without the feed-forward 0.105 N/mm).
+        assert!(r.k_min_n_per_mm > 0.145 && r.k_min_n_per_mm < 0.18, "{r:?}");
+        let inside = simulate_point(&s, Axis::Z, 1000.0, r.k_min_n_per_mm * 1.4);
+        let outside = simulate_point(&s, Axis::Z, 1000.0, r.k_min_n_per_mm * 0.7);
+        assert!(inside < 0.01, "inside: peak {inside} m/s");
+        assert!(outside > 0.05, "outside: peak {outside} m/s");
+    }
+}
