@@ -4,11 +4,18 @@ crate (crates/*/src), their cycles, and the crates' layering.
 
 usage: scripts/import-graph.py [--check]
 
-The binary, crates/record and crates/python must have no import cycles (the
-sim and render crates' graphs are printed for information). A module is a
-file under a crate's src/ (`src/app/gpu.rs` is `app::gpu`, a
-`mod.rs` is its folder). An edge A -> B is a `crate::B` or `super::B` path in
-A's text (outside comments).
+No crate may have an import cycle between its modules. A module is a file
+under a crate's src/ (`src/app/gpu.rs` is `app::gpu`, a `mod.rs` is its
+folder). An edge A -> B is a path in A's text (outside comments) that names
+B or an item B defines: `crate::`, `super::`, `self::` and child-module
+paths, the items of `a::{B, c::D}` groups each, and re-exported names
+(`pub use`) followed to the module that defines them.
+
+Each crate listed in ROOMS is held to its rooms: top-level folders in a
+fixed order, each using only the ones before it (the sim crate: device,
+world, control, scenario, run, study); FORBIDDEN_EDGES are edges no module
+may take (the controller never uses the true plant, the true fingertip or
+what is injected).
 
 The layering (docs/ARCHITECTURE.md) is read from each crate's Cargo.toml:
 which workspace crates it may depend on (sim <- render <- record <-
@@ -16,8 +23,8 @@ which workspace crates it may depend on (sim <- render <- record <-
 or Python crate in the sim crate; no command line, window or `anyhow` in the
 record crate).
 
-With --check it exits 1 when there is a cycle or a layering violation (the
-house rules of docs/ARCHITECTURE.md).
+With --check it exits 1 when there is a cycle, a room or a layering
+violation (the house rules of docs/ARCHITECTURE.md).
 """
 import pathlib
 import re
@@ -25,9 +32,21 @@ import sys
 import tomllib
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
-# Crates held to "no import cycles between modules" (the others' graphs are
-# printed, with their cycles, for information).
-ACYCLIC = {"src", "crates/record", "crates/python"}
+# Every crate is held to "no import cycles between modules" (files).
+
+# The rooms (top-level folders or files) of each crate, lowest first: a module
+# may use its own room and the rooms before it, never a later one (nor a
+# room of the same rank). A module outside every room (the crate root, a
+# top-level file not listed) is free.
+ROOMS = {
+    "crates/sim": [["device"], ["world"], ["control"], ["scenario"], ["run"], ["study"]],
+    "src": [["output"], ["cli"], ["commands", "app"]],
+}
+# Edges no module may take even where the rooms allow them: the controller
+# never reaches the true plant, the true fingertip or what is injected.
+FORBIDDEN_EDGES = {
+    "crates/sim": [("control", "device::plant"), ("control", "world::operator"), ("control", "world::injection")],
+}
 
 # Workspace crates each crate may depend on ([dependencies], any target).
 ALLOWED = {
@@ -47,8 +66,36 @@ FORBIDDEN = {
 }
 
 
+def strip_comments(text):
+    """The text without `//` comments (doc comments included)."""
+    return "\n".join(line.split("//")[0] for line in text.splitlines())
+
+
+def inline_modules(text):
+    """[(name, start, end)] of the inline `mod name { .. }` blocks of a file."""
+    out = []
+    for m in re.finditer(r"\bmod\s+(\w+)\s*\{", text):
+        depth, i = 0, m.end() - 1
+        while i < len(text):
+            if text[i] == "{":
+                depth += 1
+            elif text[i] == "}":
+                depth -= 1
+                if depth == 0:
+                    break
+            i += 1
+        out.append((m.group(1), m.start(), i))
+    return out
+
+
 def module_graph(src, entry):
-    """{module: set of modules it uses} of the crate whose root file is `entry`."""
+    """{module: set of modules it uses} of the crate whose root file is `entry`.
+
+    Paths followed: `crate::`, `super::`, `self::` and a bare child module's
+    name (`checks::x` in the folder that declares `mod checks`). A name that a
+    module re-exports (`pub use a::B;`) is followed to the module that defines
+    it, so a folder's re-exports never hide an edge; an edge into an ancestor
+    module counts when it names an item the ancestor itself defines."""
     mods = {}
     for f in src.rglob("*.rs"):
         parts = list(f.relative_to(src).with_suffix("").parts)
@@ -57,36 +104,74 @@ def module_graph(src, entry):
         if parts == [entry]:
             parts = []
         mods["::".join(parts)] = f
+    texts = {m: strip_comments(f.read_text()) for m, f in mods.items()}
+    children = {m: {c for c in mods if c.startswith(m + "::" if m else "") and c != m
+                    and "::" not in c[len(m) + 2 if m else 0:]} for m in mods}
 
-    def resolve(name_parts):
-        """Longest known module prefix of a path."""
-        for n in range(len(name_parts), 0, -1):
+    def absolute(here, segs):
+        """The path `segs` written in module `here`, from the crate root."""
+        if segs[0] == "crate":
+            return segs[1:]
+        if segs[0] == "self":
+            return here + segs[1:]
+        n_super = 0
+        for s_ in segs:
+            if s_ != "super":
+                break
+            n_super += 1
+        if n_super:
+            return here[: len(here) - n_super] + segs[n_super:]
+        return here + segs  # a bare child module's name
+
+    # re-exports: {module: {name: absolute path segments}}
+    exports = {m: {} for m in mods}
+    use_re = re.compile(r"\bpub\s+use\s+([\w:]+)(?:::\{([^}]*)\})?\s*;")
+    for m, text in texts.items():
+        here = m.split("::") if m else []
+        for base, group in use_re.findall(text):
+            segs = base.split("::")
+            items = [g.strip() for g in group.split(",")] if group else [segs.pop()]
+            for item in items:
+                if not item or item == "*" or "::" in item:
+                    continue
+                name, _, alias = item.partition(" as ")
+                exports[m][(alias or name).strip()] = absolute(here, segs + [name.strip()])
+
+    def resolve(name_parts, depth=0):
+        """The module that defines what the path names (longest module prefix,
+        then re-exports followed)."""
+        for n in range(len(name_parts), -1, -1):
             key = "::".join(name_parts[:n])
             if key in mods:
+                if n < len(name_parts) and name_parts[n] in exports[key] and depth < 16:
+                    return resolve(exports[key][name_parts[n]], depth + 1)
                 return key
         return None
 
+    head = r"(?:crate|super|self|[a-z_]\w*)"
+    path_re = re.compile(r"(?<![\w:])(" + head + r"(?:::\w+)*(?:::\w+(?!::\{)|(?=::\{)))")
     edges = {m: set() for m in mods}
-    for m, f in mods.items():
-        text = "\n".join(line.split("//")[0] for line in f.read_text().splitlines())
-        here = m.split("::") if m else []
-        for path in re.findall(r"\b((?:crate|super)(?:::(?:super|\w+))+)", text):
-            segs = path.split("::")
-            if segs[0] == "crate":
-                base, rest = [], segs[1:]
-            else:
-                # each `super` goes up one module (a file module's `super` is its folder's)
-                n_super = 0
-                for s in segs:
-                    if s != "super":
-                        break
-                    n_super += 1
-                base = here[: len(here) - n_super]
-                rest = segs[n_super:]
-            target = resolve(base + rest)
-            # an edge into a parent module counts only when it names an item of it
-            if target and target != m and not m.startswith(target):
-                edges[m].add(target)
+    for m, text in texts.items():
+        file_here = m.split("::") if m else []
+        kids = {c.split("::")[-1] for c in children[m]}
+        inline = inline_modules(text)
+        for match in path_re.finditer(text):
+            segs = match.group(1).split("::")
+            # inside `mod tests { .. }`, `super` is the file's module
+            here = file_here + [name for name, a, b in inline if a <= match.start() < b]
+            if segs[0] not in ("crate", "super", "self") and (segs[0] not in kids or len(here) > len(file_here)):
+                continue  # another crate's path, or a local type's
+            paths = [segs]
+            group = re.match(r"::\{([^{}]*)\}", text[match.end():])
+            if group:  # `a::b::{C, d::E}`: each item
+                paths = [segs + item.split(" as ")[0].strip().split("::")
+                         for item in group.group(1).split(",") if item.strip() and item.strip() != "self"]
+            for path in paths:
+                target = resolve(absolute(here, path))
+                # the crate root only declares and re-exports: an edge into
+                # it names nothing of its own
+                if target and target != m:
+                    edges[m].add(target)
     return edges
 
 
@@ -108,6 +193,21 @@ def cycles_of(edges):
         if v not in state:
             dfs(v)
     return cycles
+
+
+def room_problems(label, edges):
+    """Module edges that go against the crate's rooms or a forbidden edge."""
+    rank = {room: i for i, rooms in enumerate(ROOMS.get(label, [])) for room in rooms}
+    problems = []
+    for m in sorted(edges):
+        for t in sorted(edges[m]):
+            a, b = m.split("::")[0], t.split("::")[0]
+            if a in rank and b in rank and a != b and rank[b] >= rank[a]:
+                problems.append(f"{label}: {m} -> {t}: room {a} may not use room {b}")
+            for src, dst in FORBIDDEN_EDGES.get(label, []):
+                if (m == src or m.startswith(src + "::")) and (t == dst or t.startswith(dst + "::")):
+                    problems.append(f"{label}: {m} -> {t}: {src} must never use {dst}")
+    return problems
 
 
 def layering_problems():
@@ -146,12 +246,18 @@ def main():
                 print(f"{m or entry} -> {', '.join(sorted(edges[m]))}")
         cycles = cycles_of(edges)
         if cycles:
-            failed |= label in ACYCLIC
-            print("cycles:" if label in ACYCLIC else "cycles (not checked):")
+            failed = True
+            print("cycles:")
             for c in cycles:
                 print("  " + " -> ".join(c))
         else:
             print("no cycles")
+        rooms = room_problems(label, edges)
+        for p in rooms:
+            print("  " + p)
+        if label in ROOMS:
+            print("rooms ok" if not rooms else f"{len(rooms)} room problem(s)")
+        failed |= bool(rooms)
         print()
     problems = layering_problems()
     print("# crate layering")

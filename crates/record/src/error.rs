@@ -9,7 +9,7 @@
 
 use std::path::PathBuf;
 
-use crate::recorder::MAX_FPS;
+use crate::plan::MAX_FPS;
 
 /// Why a recording could not be made.
 #[derive(Debug, thiserror::Error)]

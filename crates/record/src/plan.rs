@@ -7,6 +7,8 @@ use compliance_render::CameraChoice;
 pub const MAX_DURATION_S: f64 = 600.0;
 /// Without a duration: the scenario's duration, at most this (s).
 pub const DEFAULT_MAX_DURATION_S: f64 = 20.0;
+/// Highest frame rate accepted.
+pub const MAX_FPS: u32 = 120;
 /// Most pixels per frame (3840x2160): several frames are in memory at once.
 pub const MAX_PIXELS: u64 = 3840 * 2160;
 

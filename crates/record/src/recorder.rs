@@ -14,10 +14,8 @@
 
 use std::path::{Path, PathBuf};
 
+use crate::plan::MAX_FPS;
 use crate::{AtomicFile, EncodeError, Format, RecordError, apng, gif, mp4};
-
-/// Highest frame rate accepted.
-pub const MAX_FPS: u32 = 120;
 
 /// What a finished recording wrote.
 #[derive(Debug, Clone)]
