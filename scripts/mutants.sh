@@ -6,7 +6,7 @@
 # exclusions: .cargo/mutants.toml. Results: docs/TESTING.md.
 #
 #   scripts/mutants.sh                 # the six core files
-#   scripts/mutants.sh field plant     # some of them
+#   scripts/mutants.sh world/field device/plant   # some of them (paths under crates/sim/src)
 #   MUTANTS_OUT=dir MUTANTS_JOBS=2 scripts/mutants.sh ...
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -14,7 +14,7 @@ cd "$(dirname "$0")/.."
 command -v cargo-mutants >/dev/null 2>&1 || cargo install --locked cargo-mutants
 
 files=("$@")
-[ ${#files[@]} -gt 0 ] || files=(control field kinematics pneumatics plant velocity_filter)
+[ ${#files[@]} -gt 0 ] || files=(control/controller world/field device/kinematics device/pneumatics device/plant control/velocity_filter)
 out="${MUTANTS_OUT:-target/mutants}"
 mkdir -p "$out"
 args=()
