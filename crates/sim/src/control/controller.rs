@@ -73,6 +73,44 @@ impl ControlParams {
     }
 }
 
+/// The static loads on the rods the nominal model knows of: the atmosphere's
+/// push on the rod side (the chambers' pressures are read as deviations from
+/// the operating pressure `p_0`), gravity on each rod (the nominal mass,
+/// along the rod's axis) and on the platform (shared by the rods through
+/// `J^-T`). The linear plant has none; a physical one needs them, or the
+/// observer reads the device's own weight as the fingertip's.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StaticLoadModel {
+    /// Gravity (m/s^2).
+    pub gravity_m_per_s2: f64,
+    /// Mass of the upper platform (kg).
+    pub platform_mass_kg: f64,
+    /// Absolute pressure outside the cylinders (Pa).
+    pub atmosphere_pa: f64,
+}
+
+impl StaticLoadModel {
+    /// The static force on each rod along its extension (N) at the pose whose
+    /// Jacobian is `j`, for the nominal cylinder `n`.
+    pub fn link_forces_n(&self, n: &CylinderParams, j: &Matrix6<f64>) -> Links {
+        let platform = Hand::new(
+            0.0,
+            0.0,
+            self.platform_mass_kg * self.gravity_m_per_s2,
+            0.0,
+            0.0,
+            0.0,
+        );
+        let carried = j
+            .transpose()
+            .lu()
+            .solve(&platform)
+            .unwrap_or_else(Links::zeros);
+        let air = (n.operating_pressure_pa - self.atmosphere_pa) * (n.area_head_m2 - n.area_rod_m2);
+        Links::from_fn(|i, _| air - n.mass_kg * self.gravity_m_per_s2 * j[(i, 2)] - carried[i])
+    }
+}
+
 /// State-feedback gains of the position loop:
 /// `f_ref = k1 (l_r - l) - k2 l' - k3 (f_c - f_e_hat) + f_e_hat`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -154,6 +192,9 @@ pub struct Controller {
     pub params: ControlParams,
     /// The nominal plant model P_n.
     pub nominal: CylinderParams,
+    /// The static loads the nominal model adds to the generated force
+    /// (`None`: the paper's Eq. (4) as it stands, no weight, no atmosphere).
+    pub static_load: Option<StaticLoadModel>,
     /// Position-loop gains.
     pub gains: PositionGains,
     /// Unloaded posture h_0.
@@ -217,6 +258,7 @@ impl Controller {
         Self {
             params,
             nominal,
+            static_load: None,
             gains,
             home: Hand::zeros(),
             observers: Default::default(),
@@ -406,9 +448,15 @@ impl Controller {
         // Disturbance observer per link.
         let alpha = (-ts / self.params.observer_time_constant_s).exp();
         let f_c = Links::from_fn(|i, _| n.generated_force(m.p1_pa[i], m.p2_pa[i]));
+        // The force the rods get from the air and the static loads together:
+        // what Eq. (4)'s f_c is on a device with weight and an atmosphere.
+        let f_eff = match &self.static_load {
+            Some(sl) => f_c + sl.link_forces_n(&n, &j),
+            None => f_c,
+        };
         for i in 0..6 {
             self.link_load_estimate_n[i] = self.observers[i].update(
-                f_c[i],
+                f_eff[i],
                 v[i],
                 friction[i],
                 &n,
@@ -481,11 +529,11 @@ impl Controller {
             };
             let f_ref = g.k1_n_per_m * (l_r[i] - l[i])
                 - g.k2_n_s_per_m * (v[i] - self.reference_velocity_m_per_s[i])
-                - g.k3 * (f_c[i] - ff)
+                - g.k3 * (f_eff[i] - ff)
                 + ff;
             self.force_reference_n[i] = f_ref;
             let u = ((n.pressure_time_constant_s / self.params.force_time_constant_s)
-                * (f_ref - f_c[i])
+                * (f_ref - f_eff[i])
                 + f_c[i]
                 + n.velocity_coefficient_pa_s_per_m * area * v[i])
                 / (n.pressure_gain_pa_per_v * area);

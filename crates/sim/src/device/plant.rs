@@ -10,9 +10,17 @@
 //! where `J` is singular. End stops are stiff spring-dampers in a 1 mm cushion
 //! inside the stroke. Within one control period `J` is frozen (the pose moves by
 //! micrometres); the exact `IK(h)` is taken at each period's end.
+//!
+//! Two models of the air: [`step`] is the paper's linear Eq. (3) (the
+//! controller's own model structure); [`step_model`] with a
+//! [`PhysicalCylinder`] integrates each chamber's pressure from its volume
+//! and the valve's orifice flow ([`crate::device::chamber`]), a lagging
+//! spool, the atmosphere and the supply as bounds, and gravity on the rods
+//! and the platform.
 
 use nalgebra::Matrix6;
 
+use crate::device::chamber::PhysicalCylinder;
 use crate::device::kinematics::{Geometry, Hand, Links};
 use crate::device::pneumatics::CylinderParams;
 
@@ -44,6 +52,8 @@ pub struct PlantState {
     pub p1_pa: Links,
     /// Rod-chamber pressure deviations (Pa).
     pub p2_pa: Links,
+    /// Spool positions of the valves (-1..1; the physical model only).
+    pub spool: Links,
 }
 
 impl PlantState {
@@ -54,6 +64,7 @@ impl PlantState {
             velocity: Hand::zeros(),
             p1_pa: Links::zeros(),
             p2_pa: Links::zeros(),
+            spool: Links::zeros(),
         }
     }
 
@@ -63,6 +74,7 @@ impl PlantState {
             velocity: self.velocity + d.velocity * k,
             p1_pa: self.p1_pa + d.p1_pa * k,
             p2_pa: self.p2_pa + d.p2_pa * k,
+            spool: self.spool + d.spool * k,
         }
     }
 
@@ -72,6 +84,7 @@ impl PlantState {
             .chain(self.velocity.iter())
             .chain(self.p1_pa.iter())
             .chain(self.p2_pa.iter())
+            .chain(self.spool.iter())
             .all(|v| v.is_finite())
     }
 }
@@ -113,12 +126,48 @@ pub struct StepReport {
     pub integrated_s: f64,
 }
 
-/// Integrates the plant over `period_s` in `substeps` RK4 steps with valve
-/// voltages `u_v` held. `wrench(t, pose, velocity)` is the fingertip's wrench.
+/// Integrates the linear plant (Eq. 3-4) over `period_s` in `substeps` RK4
+/// steps with valve voltages `u_v` held. `wrench(t, pose, velocity)` is the
+/// fingertip's wrench.
 #[allow(clippy::too_many_arguments)]
 pub fn step(
     geometry: &Geometry,
     cylinder: &CylinderParams,
+    platform: &PlatformInertia,
+    state: &mut PlantState,
+    u_v: &Links,
+    supply_scale: f64,
+    t0_s: f64,
+    period_s: f64,
+    substeps: u32,
+    wrench: &dyn Fn(f64, &Hand, &Hand) -> Hand,
+) -> StepReport {
+    step_model(
+        geometry,
+        cylinder,
+        None,
+        platform,
+        state,
+        u_v,
+        supply_scale,
+        t0_s,
+        period_s,
+        substeps,
+        wrench,
+    )
+}
+
+/// [`step`] with the air and gravity of `physics` when given: the rod force
+/// is then `(p1 - p_atm) A1 - (p2 - p_atm) A2` from absolute chamber
+/// pressures (the state keeps them as deviations from `p_0`), each
+/// chamber's pressure follows its volume and the valve's flow, the spools
+/// lag the command, and gravity pulls on the rods (along their axes) and
+/// the platform. `cylinder`'s T_p, k_p and k_v are not used then.
+#[allow(clippy::too_many_arguments)]
+pub fn step_model(
+    geometry: &Geometry,
+    cylinder: &CylinderParams,
+    physics: Option<&PhysicalCylinder>,
     platform: &PlatformInertia,
     state: &mut PlantState,
     u_v: &Links,
@@ -140,6 +189,7 @@ pub fn step(
         let mut f_rod = Links::zeros();
         let mut dp1 = Links::zeros();
         let mut dp2 = Links::zeros();
+        let mut dspool = Links::zeros();
         for i in 0..6 {
             let v = l_dot[i];
             let f_c = p.generated_force(s.p1_pa[i], s.p2_pa[i]);
@@ -153,12 +203,41 @@ pub fn step(
             f_rod[i] = f_c - p.viscous_n_s_per_m * v - p.friction(v) + stop;
             // The valve saturates at its own limit whatever it is told.
             let u = u_v[i].clamp(-p.valve_limit_v, p.valve_limit_v);
-            let drive = p.pressure_gain_pa_per_v * u * supply_scale;
-            let kv = p.velocity_coefficient_pa_s_per_m * v;
-            dp1[i] = (-s.p1_pa[i] + drive - kv) / p.pressure_time_constant_s;
-            dp2[i] = (-s.p2_pa[i] - drive + kv) / p.pressure_time_constant_s;
+            if let Some(ph) = physics {
+                let p0 = p.operating_pressure_pa;
+                let (p1, p2) = (p0 + s.p1_pa[i], p0 + s.p2_pa[i]);
+                // The atmosphere's push on the rod side and the rod's weight
+                // along its axis (J's z column: the leg's direction's z).
+                f_rod[i] += (p0 - ph.atmosphere_pa) * (p.area_head_m2 - p.area_rod_m2)
+                    - p.mass_kg * ph.gravity_m_per_s2 * lin.j[(i, 2)];
+                let x = s.spool[i];
+                dspool[i] = (u / p.valve_limit_v - x) / ph.valve.spool_time_constant_s;
+                let supply = p.supply_pressure_pa * supply_scale;
+                let (v1, v2) = ph.chamber.volumes_m3(l[i]);
+                let t_k = ph.chamber.temperature_k;
+                let m1 = ph
+                    .valve
+                    .chamber_inflow_kg_per_s(x, p1, supply, ph.atmosphere_pa, t_k);
+                let m2 = ph
+                    .valve
+                    .chamber_inflow_kg_per_s(-x, p2, supply, ph.atmosphere_pa, t_k);
+                dp1[i] = ph
+                    .chamber
+                    .pressure_rate_pa_per_s(p1, v1, p.area_head_m2 * v, m1);
+                dp2[i] = ph
+                    .chamber
+                    .pressure_rate_pa_per_s(p2, v2, -p.area_rod_m2 * v, m2);
+            } else {
+                let drive = p.pressure_gain_pa_per_v * u * supply_scale;
+                let kv = p.velocity_coefficient_pa_s_per_m * v;
+                dp1[i] = (-s.p1_pa[i] + drive - kv) / p.pressure_time_constant_s;
+                dp2[i] = (-s.p2_pa[i] - drive + kv) / p.pressure_time_constant_s;
+            }
         }
         let mut generalized = lin.j.transpose() * f_rod + wrench(t, &s.pose, &s.velocity);
+        if let Some(ph) = physics {
+            generalized[2] -= platform.mass_kg * ph.gravity_m_per_s2;
+        }
         // The spherical joints bind beyond JOINT_LIMIT_RAD of tilt or twist.
         for k in 3..6 {
             let over = s.pose[k].abs() - JOINT_LIMIT_RAD;
@@ -173,11 +252,19 @@ pub fn step(
             velocity: acc,
             p1_pa: dp1,
             p2_pa: dp2,
+            spool: dspool,
         }
     };
     let n = substeps.max(1);
     let dt = period_s / n as f64;
-    let (lo, hi) = p.pressure_bounds();
+    let (lo, hi) = match physics {
+        // Each chamber stays between the atmosphere and the supply.
+        Some(ph) => (
+            ph.atmosphere_pa - p.operating_pressure_pa,
+            p.supply_pressure_pa - p.operating_pressure_pa,
+        ),
+        None => p.pressure_bounds(),
+    };
     let hi = hi
         .min(p.supply_pressure_pa * supply_scale - p.operating_pressure_pa)
         .max(lo);
@@ -227,6 +314,10 @@ pub fn step(
             (k1.velocity + k2.velocity * 2.0 + k3.velocity * 2.0 + k4.velocity) * (h / 6.0);
         next.p1_pa += (k1.p1_pa + k2.p1_pa * 2.0 + k3.p1_pa * 2.0 + k4.p1_pa) * (h / 6.0);
         next.p2_pa += (k1.p2_pa + k2.p2_pa * 2.0 + k3.p2_pa * 2.0 + k4.p2_pa) * (h / 6.0);
+        if physics.is_some() {
+            next.spool += (k1.spool + k2.spool * 2.0 + k3.spool * 2.0 + k4.spool) * (h / 6.0);
+            next.spool = next.spool.map(|x| x.clamp(-1.0, 1.0));
+        }
         next.p1_pa = next.p1_pa.map(|x| x.clamp(lo, hi));
         next.p2_pa = next.p2_pa.map(|x| x.clamp(lo, hi));
         if next.is_finite() {
@@ -238,6 +329,7 @@ pub fn step(
                 s.velocity = Hand::zeros();
                 s.p1_pa = next.p1_pa;
                 s.p2_pa = next.p2_pa;
+                s.spool = next.spool;
             }
         } else {
             // Never let a non-finite number into the state: stop the platform.

@@ -97,6 +97,8 @@ pub struct Simulation {
     field_revision: u64,
     cylinders: [CylinderState; 6],
     valve_v: Links,
+    /// Commands computed but not yet applied (the computation delay).
+    pending_commands: VecDeque<Links>,
     time_s: f64,
     ticks: u64,
     pose_true: Hand,
@@ -131,16 +133,17 @@ impl Simulation {
         let pos_adc = Quantizer {
             min: geometry.stroke_min_m,
             max: geometry.stroke_max_m,
-            bits: s.adc_bits,
+            bits: s.position_bits,
         };
         let (p_lo, p_hi) = plant.pressure_bounds();
         let p_adc = Quantizer {
             min: p_lo,
             max: p_hi,
-            bits: s.adc_bits,
+            bits: s.pressure_bits,
         };
         let channel = |q: Quantizer, std: f64| std::array::from_fn(|_| SensorChannel::new(q, std));
         let mut controller = Controller::new(scenario.control, scenario.nominal, s.dac_bits);
+        controller.static_load = scenario.nominal_static;
         // The controller knows its converters' ranges and the sensors' datasheet noise.
         let supply_adc = Quantizer {
             min: 0.0,
@@ -170,6 +173,9 @@ impl Simulation {
             field_revision: 0,
             cylinders: [CylinderState::default(); 6],
             valve_v: Links::zeros(),
+            pending_commands: (0..scenario.computation_delay_samples)
+                .map(|_| Links::zeros())
+                .collect(),
             time_s: 0.0,
             ticks: 0,
             pose_true: Hand::zeros(),
@@ -322,7 +328,15 @@ impl Simulation {
             }),
             supply_pa: self.supply_sensor.read(supply_abs_pa, &mut self.rng),
         };
-        let command = self.controller.tick(&self.geometry, &self.field, &meas);
+        let computed = self.controller.tick(&self.geometry, &self.field, &meas);
+        // The computer's own time: the command reaches the valves
+        // `computation_delay_samples` periods after its readings.
+        let command = if self.scenario.computation_delay_samples == 0 {
+            computed
+        } else {
+            self.pending_commands.push_back(computed);
+            self.pending_commands.pop_front().unwrap_or(computed)
+        };
         // The valves deliver at most their own limit (a faulty one less).
         self.valve_v = Links::from_fn(|i, _| {
             let lim = self.valve_limit_v[i];
@@ -380,9 +394,10 @@ impl Simulation {
     fn integrate_plant(&mut self, period_s: f64) {
         let mut state = self.plant_state;
         let wrench = |t: f64, h: &Hand, v: &Hand| self.operator_wrench(t, h, v);
-        let report = plant::step(
+        let report = plant::step_model(
             &self.geometry,
             &self.plant,
+            self.scenario.plant_physics.as_ref(),
             &self.platform,
             &mut state,
             &self.valve_v,

@@ -16,6 +16,11 @@ pub struct ControlSection {
     /// position loop's velocity gain (ms); 0, the default, is the paper's
     /// Eq. (5) without it.
     pub reference_velocity_filter_ms: f64,
+    /// Control periods between reading the sensors and applying the valve
+    /// command computed from them (0, 1 or 2): the computer's own time.
+    /// Default 1 with `[plant] model = "physical"`, 0 with the linear plant
+    /// (the paper's idealised loop).
+    pub computation_delay_samples: Option<u32>,
 }
 
 impl Default for ControlSection {
@@ -27,6 +32,7 @@ impl Default for ControlSection {
             reference_poles_rad_per_s: [30.0; 3],
             observer_time_constant_ms: 30.0,
             reference_velocity_filter_ms: 0.0,
+            computation_delay_samples: None,
         }
     }
 }

@@ -29,22 +29,23 @@ pub use file::ScenarioFile;
 pub use geometry::GeometrySection;
 pub use nominal::NominalSection;
 pub use operator::{MotionSection, OperatorSection};
-pub use plant::PlantSection;
+pub use plant::{PlantModel, PlantSection};
 pub use sensors::{SensorConfig, SensorSection};
 pub use stiffness::{BumpSection, StiffnessSection};
 
 pub use checks::{MAX_ECHO_CHARS, MAX_NAME_LEN, ScenarioError};
 use checks::{Validator, check_name};
-use nominal::nominal_params;
+use nominal::{nominal_params, nominal_static_load};
 use operator::operator_from;
-use plant::plant_params;
+use plant::{physics_from, plant_params};
 use stiffness::field_from;
 
 use std::path::Path;
 
 use nalgebra::Vector3;
 
-use crate::control::controller::ControlParams;
+use crate::control::controller::{ControlParams, StaticLoadModel};
+use crate::device::chamber::PhysicalCylinder;
 use crate::device::kinematics::{Geometry, GeometryParams, Hand};
 use crate::device::pneumatics::CylinderParams;
 use crate::world::field::{Axis, Plane, StiffnessField};
@@ -124,6 +125,11 @@ pub struct Scenario {
     pub geometry: GeometryParams,
     /// True plant.
     pub plant: CylinderParams,
+    /// The true plant's air and gravity (`[plant] model = "physical"`);
+    /// `None`: the linear Eq. (3) with `plant`'s T_p, k_p, k_v.
+    pub plant_physics: Option<PhysicalCylinder>,
+    /// The static loads (weight, atmosphere) the controller's model knows of.
+    pub nominal_static: Option<StaticLoadModel>,
     /// Controller's nominal model.
     pub nominal: CylinderParams,
     /// Sensors.
@@ -132,6 +138,8 @@ pub struct Scenario {
     pub control: ControlParams,
     /// Plant integration substeps per control tick.
     pub plant_substeps: u32,
+    /// Control periods between a reading and the command computed from it.
+    pub computation_delay_samples: u32,
     /// Stiffness field.
     pub field: StiffnessField,
     /// Operator.
@@ -277,9 +285,15 @@ impl Scenario {
 
         let plant = plant_params(&v, &f.plant)?;
         let nominal = nominal_params(&v, &f.plant, &f.nominal)?;
+        let plant_physics = physics_from(&v, &f.plant, &plant, &geometry)?;
+        let nominal_static = nominal_static_load(&v, &f.plant, &f.nominal)?;
 
         let s = &f.sensors;
         v.range("sensors.adc_bits", s.adc_bits as f64, 0.0, 24.0)?;
+        let position_bits = s.position_bits.unwrap_or(s.adc_bits);
+        let pressure_bits = s.pressure_bits.unwrap_or(s.adc_bits);
+        v.range("sensors.position_bits", position_bits as f64, 0.0, 24.0)?;
+        v.range("sensors.pressure_bits", pressure_bits as f64, 0.0, 24.0)?;
         v.range("sensors.dac_bits", s.dac_bits as f64, 0.0, 24.0)?;
         v.nonneg("sensors.position_noise_um", s.position_noise_um)?;
         v.nonneg("sensors.pressure_noise_pa", s.pressure_noise_pa)?;
@@ -320,6 +334,15 @@ impl Scenario {
             0.0,
             10_000.0,
         )?;
+        let computation_delay_samples = c
+            .computation_delay_samples
+            .unwrap_or(if plant_physics.is_some() { 1 } else { 0 });
+        v.range(
+            "control.computation_delay_samples",
+            computation_delay_samples as f64,
+            0.0,
+            2.0,
+        )?;
         let control = ControlParams {
             sample_period_s: c.sample_period_ms * 1e-3,
             force_time_constant_s: c.force_time_constant_ms * 1e-3,
@@ -351,15 +374,20 @@ impl Scenario {
             min_displacement_m: e.min_displacement_mm * 1e-3,
             geometry,
             plant,
+            plant_physics,
             nominal,
+            nominal_static,
             sensors: SensorConfig {
                 adc_bits: s.adc_bits,
+                position_bits,
+                pressure_bits,
                 dac_bits: s.dac_bits,
                 position_noise_m: s.position_noise_um * 1e-6,
                 pressure_noise_pa: s.pressure_noise_pa,
             },
             control,
             plant_substeps: c.plant_substeps,
+            computation_delay_samples,
             field,
             operator,
             faults,

@@ -5,7 +5,9 @@ use serde::{Deserialize, Serialize};
 use crate::device::pneumatics::CylinderParams;
 
 use super::checks::{ScenarioError, Validator};
-use super::plant::{PlantSection, plant_params};
+use super::plant::{PlantModel, PlantSection, plant_params};
+use crate::control::controller::StaticLoadModel;
+use crate::device::plant::PlatformInertia;
 
 /// `[nominal]`: the controller's model; every key defaults to the plant's value.
 #[derive(Debug, Clone, Deserialize, Serialize, PartialEq, Default)]
@@ -20,6 +22,13 @@ pub struct NominalSection {
     pub pressure_time_constant_ms: Option<f64>,
     pub pressure_gain_kpa_per_v: Option<f64>,
     pub velocity_length_mm: Option<f64>,
+    /// Gravity the controller compensates the rods' and the platform's
+    /// weight for (m/s^2); default: the plant's with `model = "physical"`,
+    /// none with the linear plant.
+    pub gravity_m_per_s2: Option<f64>,
+    /// The atmosphere the controller takes the rod side to see (kPa);
+    /// default as for `gravity_m_per_s2`.
+    pub atmosphere_kpa: Option<f64>,
 }
 
 pub(super) fn nominal_params(
@@ -45,10 +54,40 @@ pub(super) fn nominal_params(
             .pressure_gain_kpa_per_v
             .unwrap_or(p.pressure_gain_kpa_per_v),
         velocity_length_mm: n.velocity_length_mm.unwrap_or(p.velocity_length_mm),
+        model: PlantModel::Linear,
         ..p.clone()
     };
     plant_params(v, &merged).map_err(|mut e| {
         e.key = e.key.replacen("plant.", "nominal.", 1);
         e
     })
+}
+
+/// The static loads the controller's model knows of: with a physical plant
+/// (or either key given) gravity and the atmosphere, each key defaulting to
+/// the plant's value; `None` for the linear plant.
+pub(super) fn nominal_static_load(
+    v: &Validator,
+    p: &PlantSection,
+    n: &NominalSection,
+) -> Result<Option<StaticLoadModel>, ScenarioError> {
+    let physical = p.model == PlantModel::Physical;
+    if !physical && n.gravity_m_per_s2.is_none() && n.atmosphere_kpa.is_none() {
+        return Ok(None);
+    }
+    let g = n
+        .gravity_m_per_s2
+        .unwrap_or(if physical { p.gravity_m_per_s2 } else { 0.0 });
+    v.range("nominal.gravity_m_per_s2", g, 0.0, 30.0)?;
+    let atm = n.atmosphere_kpa.unwrap_or(if physical {
+        p.atmosphere_kpa
+    } else {
+        p.operating_pressure_kpa
+    });
+    v.range("nominal.atmosphere_kpa", atm, 0.0, 1000.0)?;
+    Ok(Some(StaticLoadModel {
+        gravity_m_per_s2: g,
+        platform_mass_kg: PlatformInertia::default().mass_kg,
+        atmosphere_pa: atm * 1e3,
+    }))
 }

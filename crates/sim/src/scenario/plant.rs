@@ -2,9 +2,24 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::device::chamber::{self, Chamber, PhysicalCylinder, Valve};
+use crate::device::kinematics::GeometryParams;
 use crate::device::pneumatics::CylinderParams;
 
 use super::checks::{ScenarioError, Validator};
+
+/// How the true plant's air is modelled.
+#[derive(Debug, Clone, Copy, Deserialize, Serialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum PlantModel {
+    /// The paper's linear Eq. (3): the controller's own model structure.
+    #[default]
+    Linear,
+    /// Chamber volumes with the rod, polytropic air, the valve as an orifice
+    /// with a lagging spool, the atmosphere and the supply as bounds, and
+    /// gravity ([`crate::device::chamber`]).
+    Physical,
+}
 
 /// `[plant]`: the true cylinders.
 #[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
@@ -26,6 +41,27 @@ pub struct PlantSection {
     pub supply_pressure_kpa: f64,
     pub operating_pressure_kpa: f64,
     pub valve_limit_v: f64,
+    /// `"linear"` (Eq. 3) or `"physical"`; the keys below are the physical
+    /// model's. With it, `pressure_gain_kpa_per_v` and
+    /// `operating_pressure_kpa` set the valve's steady gain and centre
+    /// pressure (its underlaps), while `pressure_time_constant_ms` and
+    /// `velocity_length_mm` describe only the linear model (the
+    /// `[nominal]` defaults).
+    pub model: PlantModel,
+    /// Polytropic index of the air (1 isothermal .. 1.4 adiabatic).
+    pub polytropic_index: f64,
+    /// Dead volume of each chamber (ports, tubes) as cylinder length (mm).
+    pub dead_length_mm: f64,
+    /// The valve's rated flow, choked from the supply (normal l/min).
+    pub valve_flow_l_per_min: f64,
+    /// ISO 6358 critical pressure ratio of the valve's paths.
+    pub valve_critical_ratio: f64,
+    /// Time constant of the valve spool (ms).
+    pub spool_time_constant_ms: f64,
+    /// Gravity (m/s^2) on the rods and the platform.
+    pub gravity_m_per_s2: f64,
+    /// Absolute pressure the chambers exhaust to (kPa).
+    pub atmosphere_kpa: f64,
 }
 
 impl Default for PlantSection {
@@ -45,8 +81,90 @@ impl Default for PlantSection {
             supply_pressure_kpa: 400.0,
             operating_pressure_kpa: 200.0,
             valve_limit_v: 10.0,
+            model: PlantModel::Linear,
+            polytropic_index: 1.2,
+            // About 0.7 m of 4 mm tube and the ports per chamber: with the
+            // 50 l/min valve this gives T_p = 30 ms at mid-stroke.
+            dead_length_mm: 115.0,
+            valve_flow_l_per_min: 50.0,
+            valve_critical_ratio: 0.4,
+            spool_time_constant_ms: 3.0,
+            gravity_m_per_s2: 9.81,
+            atmosphere_kpa: chamber::ATMOSPHERE_PA * 1e-3,
         }
     }
+}
+
+/// The physical model's air and gravity for `[plant]`, `None` for the
+/// linear model; `cylinder` is [`plant_params`]'s result.
+pub(super) fn physics_from(
+    v: &Validator,
+    p: &PlantSection,
+    cylinder: &CylinderParams,
+    geometry: &GeometryParams,
+) -> Result<Option<PhysicalCylinder>, ScenarioError> {
+    if p.model == PlantModel::Linear {
+        return Ok(None);
+    }
+    v.range("plant.polytropic_index", p.polytropic_index, 1.0, 1.4)?;
+    v.range("plant.dead_length_mm", p.dead_length_mm, 0.5, 2000.0)?;
+    v.range(
+        "plant.valve_flow_l_per_min",
+        p.valve_flow_l_per_min,
+        0.1,
+        10_000.0,
+    )?;
+    v.range(
+        "plant.valve_critical_ratio",
+        p.valve_critical_ratio,
+        0.05,
+        0.6,
+    )?;
+    v.range(
+        "plant.spool_time_constant_ms",
+        p.spool_time_constant_ms,
+        0.1,
+        100.0,
+    )?;
+    v.range("plant.gravity_m_per_s2", p.gravity_m_per_s2, 0.0, 30.0)?;
+    v.range("plant.atmosphere_kpa", p.atmosphere_kpa, 10.0, 200.0)?;
+    let atmosphere_pa = p.atmosphere_kpa * 1e3;
+    if !(cylinder.operating_pressure_pa > atmosphere_pa) {
+        return Err(v.err(
+            "plant.operating_pressure_kpa",
+            "must be above the atmosphere (atmosphere_kpa) in the physical model",
+        ));
+    }
+    let valve = Valve::calibrated(
+        chamber::sonic_conductance_m3_per_s_pa(p.valve_flow_l_per_min, cylinder.supply_pressure_pa),
+        p.valve_critical_ratio,
+        p.spool_time_constant_ms * 1e-3,
+        cylinder.supply_pressure_pa,
+        atmosphere_pa,
+        cylinder.operating_pressure_pa,
+        cylinder.pressure_gain_pa_per_v * cylinder.valve_limit_v,
+    )
+    .ok_or_else(|| {
+        v.err(
+            "plant.pressure_gain_kpa_per_v",
+            "no valve underlap gives this gain at this operating pressure",
+        )
+    })?;
+    let half = 0.5 * geometry.stroke_m;
+    Ok(Some(PhysicalCylinder {
+        chamber: Chamber {
+            area_head_m2: cylinder.area_head_m2,
+            area_rod_m2: cylinder.area_rod_m2,
+            stroke_min_m: -half,
+            stroke_max_m: half,
+            dead_length_m: p.dead_length_mm * 1e-3,
+            polytropic_index: p.polytropic_index,
+            temperature_k: chamber::T_REF_K,
+        },
+        valve,
+        atmosphere_pa,
+        gravity_m_per_s2: p.gravity_m_per_s2,
+    }))
 }
 
 pub(super) fn areas(

@@ -11,6 +11,10 @@ pub struct SensorSection {
     pub dac_bits: u32,
     pub position_noise_um: f64,
     pub pressure_noise_pa: f64,
+    /// Resolution of the rod position A/D (bits); default `adc_bits`.
+    pub position_bits: Option<u32>,
+    /// Resolution of the chamber pressure A/D (bits); default `adc_bits`.
+    pub pressure_bits: Option<u32>,
 }
 
 impl Default for SensorSection {
@@ -20,6 +24,8 @@ impl Default for SensorSection {
             dac_bits: 12,
             position_noise_um: 0.0,
             pressure_noise_pa: 0.0,
+            position_bits: None,
+            pressure_bits: None,
         }
     }
 }
@@ -27,8 +33,12 @@ impl Default for SensorSection {
 /// Sensor settings in SI.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SensorConfig {
-    /// A/D resolution (bits).
+    /// A/D resolution of the supply sensor (bits).
     pub adc_bits: u32,
+    /// A/D resolution of the rod positions (bits).
+    pub position_bits: u32,
+    /// A/D resolution of the chamber pressures (bits).
+    pub pressure_bits: u32,
     /// D/A resolution (bits).
     pub dac_bits: u32,
     /// Position noise standard deviation (m).
