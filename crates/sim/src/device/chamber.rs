@@ -266,6 +266,25 @@ pub struct PhysicalCylinder {
     pub gravity_m_per_s2: f64,
 }
 
+impl PhysicalCylinder {
+    /// Eq. (3)'s `(T_p (s), k_p (Pa per unit of spool travel), k_v (Pa s/m))`
+    /// of the head chamber at mid-stroke and `cylinder`'s operating and
+    /// supply pressure ([`Chamber::linearised`]).
+    pub fn linearised_mid(
+        &self,
+        cylinder: &crate::device::pneumatics::CylinderParams,
+    ) -> (f64, f64, f64) {
+        let mid = 0.5 * (self.chamber.stroke_min_m + self.chamber.stroke_max_m);
+        self.chamber.linearised(
+            &self.valve,
+            mid,
+            cylinder.supply_pressure_pa,
+            self.atmosphere_pa,
+            cylinder.operating_pressure_pa,
+        )
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -121,6 +121,25 @@ pub fn angular_velocity_from_rpy_rates(theta: f64, psi: f64) -> Matrix3<f64> {
 impl Geometry {
     /// Builds the 6-6 layout: leg `(i, +)` joins base angle `120 i + base_half` to
     /// platform angle `120 i + platform_half`, leg `(i, -)` the mirrored pair.
+    /// The same platform with each joint moved by the offsets given (m; base
+    /// joints, then platform joints in the platform frame): a built device's
+    /// calibration error. The rods keep the standard lengths of `self`
+    /// (the cylinders are the same parts), so with the rods at mid-stroke
+    /// the real platform sits slightly off the nominal standard posture.
+    pub fn with_joint_offsets(
+        &self,
+        base_m: &[Vector3<f64>; 6],
+        platform_m: &[Vector3<f64>; 6],
+    ) -> Self {
+        let mut g = self.clone();
+        for i in 0..6 {
+            g.base_joints_m[i] += base_m[i];
+            g.platform_joints_m[i] += platform_m[i];
+        }
+        g
+    }
+
+    /// Builds the geometry of the classic 6-6 layout.
     pub fn new(p: &GeometryParams) -> Self {
         let mut base = [Vector3::zeros(); 6];
         let mut plat = [Vector3::zeros(); 6];

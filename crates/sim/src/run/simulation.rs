@@ -9,7 +9,7 @@ use std::collections::VecDeque;
 
 use nalgebra::Vector3;
 
-use crate::control::controller::Controller;
+use crate::control::controller::{Controller, StaticLoadModel};
 use crate::control::detect::DetectorConfig;
 use crate::control::velocity_filter::SensorSteps;
 use crate::device::kinematics::{Geometry, Hand, Links};
@@ -80,13 +80,39 @@ impl Sample {
     }
 }
 
+/// The device as built: `nominal` with each joint offset by a seeded draw of
+/// RMS `joint_error_m` (each component `joint_error_m / sqrt(3)`), from its
+/// own stream of `seed` (the sensors' noise keeps its own).
+fn built_geometry(nominal: &Geometry, joint_error_m: f64, seed: u64) -> Geometry {
+    if !(joint_error_m > 0.0) {
+        return nominal.clone();
+    }
+    let mut rng = SensorRng::new(seed ^ 0x6a6f_696e_745f_6572);
+    let sigma = joint_error_m / 3f64.sqrt();
+    let mut draw = || {
+        std::array::from_fn(|_| {
+            Vector3::new(
+                rng.standard_normal() * sigma,
+                rng.standard_normal() * sigma,
+                rng.standard_normal() * sigma,
+            )
+        })
+    };
+    let base = draw();
+    let platform = draw();
+    nominal.with_joint_offsets(&base, &platform)
+}
+
 /// The simulated compliance display.
 #[derive(Debug, Clone)]
 pub struct Simulation {
     /// The scenario it was built from.
     pub scenario: Scenario,
-    /// Kinematic geometry.
+    /// The device's kinematic geometry (its joints as built).
     pub geometry: Geometry,
+    /// The geometry the controller is designed for (`[geometry]`); the
+    /// device's differs by `[plant] joint_error_mm`.
+    pub nominal_geometry: Geometry,
     /// The true plant (all six cylinders alike).
     pub plant: CylinderParams,
     /// The controller.
@@ -128,6 +154,7 @@ impl Simulation {
     /// Builds a simulation at rest in the standard posture.
     pub fn new(scenario: Scenario) -> Self {
         let geometry = Geometry::new(&scenario.geometry);
+        let plant_geometry = built_geometry(&geometry, scenario.joint_error_m, scenario.seed);
         let plant = scenario.plant;
         let s = scenario.sensors;
         let pos_adc = Quantizer {
@@ -165,7 +192,8 @@ impl Simulation {
         });
         let operator = Operator::new(scenario.operator.clone());
         let mut sim = Self {
-            geometry,
+            nominal_geometry: geometry.clone(),
+            geometry: plant_geometry,
             plant,
             controller,
             operator,
@@ -205,7 +233,35 @@ impl Simulation {
             scenario,
         };
         sim.operator.advance(0.0);
+        sim.settle_static_loads();
         sim
+    }
+
+    /// With a physical plant, starts the chambers at the pressures that hold
+    /// the platform still against its weight and the atmosphere (the device
+    /// has been powered up and is holding its pose), and the spools where
+    /// they keep those pressures to first order. The linear plant starts at
+    /// `p_0` as before.
+    fn settle_static_loads(&mut self) {
+        let Some(ph) = self.scenario.plant_physics else {
+            return;
+        };
+        let p = self.plant;
+        let truth = StaticLoadModel {
+            gravity_m_per_s2: ph.gravity_m_per_s2,
+            platform_mass_kg: self.platform.mass_kg,
+            atmosphere_pa: ph.atmosphere_pa,
+        };
+        let j = self.geometry.jacobian(&self.plant_state.pose);
+        let load = truth.link_forces_n(&p, &j);
+        let gain = p.pressure_gain_pa_per_v * p.valve_limit_v;
+        for i in 0..6 {
+            let dp = -load[i] / (p.area_head_m2 + p.area_rod_m2);
+            self.plant_state.p1_pa[i] = dp;
+            self.plant_state.p2_pa[i] = -dp;
+            self.plant_state.spool[i] = (dp / gain).clamp(-1.0, 1.0);
+        }
+        self.update_true_pose();
     }
 
     /// Simulated time (s).
@@ -328,7 +384,9 @@ impl Simulation {
             }),
             supply_pa: self.supply_sensor.read(supply_abs_pa, &mut self.rng),
         };
-        let computed = self.controller.tick(&self.geometry, &self.field, &meas);
+        let computed = self
+            .controller
+            .tick(&self.nominal_geometry, &self.field, &meas);
         // The computer's own time: the command reaches the valves
         // `computation_delay_samples` periods after its readings.
         let command = if self.scenario.computation_delay_samples == 0 {

@@ -128,6 +128,9 @@ pub struct Scenario {
     /// The true plant's air and gravity (`[plant] model = "physical"`);
     /// `None`: the linear Eq. (3) with `plant`'s T_p, k_p, k_v.
     pub plant_physics: Option<PhysicalCylinder>,
+    /// RMS calibration error of the device's joints (m): the plant's geometry
+    /// differs from `geometry`, which the controller keeps.
+    pub joint_error_m: f64,
     /// The static loads (weight, atmosphere) the controller's model knows of.
     pub nominal_static: Option<StaticLoadModel>,
     /// Controller's nominal model.
@@ -284,8 +287,17 @@ impl Scenario {
         };
 
         let plant = plant_params(&v, &f.plant)?;
-        let nominal = nominal_params(&v, &f.plant, &f.nominal)?;
         let plant_physics = physics_from(&v, &f.plant, &plant, &geometry)?;
+        v.range("plant.joint_error_mm", f.plant.joint_error_mm, 0.0, 5.0)?;
+        let linearised = plant_physics.map(|ph| {
+            let (t_p, k_p, k_v) = ph.linearised_mid(&plant);
+            (
+                t_p * 1e3,
+                k_p / plant.valve_limit_v * 1e-3,
+                t_p * plant.operating_pressure_pa / k_v * 1e3,
+            )
+        });
+        let nominal = nominal_params(&v, &f.plant, &f.nominal, linearised)?;
         let nominal_static = nominal_static_load(&v, &f.plant, &f.nominal)?;
 
         let s = &f.sensors;
@@ -375,6 +387,7 @@ impl Scenario {
             geometry,
             plant,
             plant_physics,
+            joint_error_m: f.plant.joint_error_mm * 1e-3,
             nominal,
             nominal_static,
             sensors: SensorConfig {

@@ -19,6 +19,13 @@ pub struct NominalSection {
     pub mass_kg: Option<f64>,
     pub viscous_n_s_per_m: Option<f64>,
     pub coulomb_friction_n: Option<f64>,
+    /// The model's friction law (default: the design's, no stiction).
+    pub friction_velocity_scale_mm_per_s: Option<f64>,
+    pub static_friction_n: Option<f64>,
+    pub stribeck_velocity_mm_per_s: Option<f64>,
+    /// What the controller takes the supply and operating pressures to be.
+    pub supply_pressure_kpa: Option<f64>,
+    pub operating_pressure_kpa: Option<f64>,
     pub pressure_time_constant_ms: Option<f64>,
     pub pressure_gain_kpa_per_v: Option<f64>,
     pub velocity_length_mm: Option<f64>,
@@ -31,11 +38,21 @@ pub struct NominalSection {
     pub atmosphere_kpa: Option<f64>,
 }
 
+/// The controller's model. Each key defaults to the plant's value; with a
+/// physical plant, T_p, k_p and the velocity length default to the plant's
+/// own linearisation at mid-stroke (`linearised`: T_p in ms, k_p in kPa/V,
+/// L in mm), the model a designer gets from the device's data sheet.
 pub(super) fn nominal_params(
     v: &Validator,
     p: &PlantSection,
     n: &NominalSection,
+    linearised: Option<(f64, f64, f64)>,
 ) -> Result<CylinderParams, ScenarioError> {
+    let (t_p, k_p, l_c) = linearised.unwrap_or((
+        p.pressure_time_constant_ms,
+        p.pressure_gain_kpa_per_v,
+        p.velocity_length_mm,
+    ));
     let merged = PlantSection {
         bore_mm: n.bore_mm.unwrap_or(p.bore_mm),
         rod_mm: n.rod_mm.unwrap_or(p.rod_mm),
@@ -44,16 +61,18 @@ pub(super) fn nominal_params(
         coulomb_friction_n: n.coulomb_friction_n.unwrap_or(0.0),
         // The model's friction law is its own (the design default), never the
         // plant's: no stiction, and the default smoothing speed.
-        static_friction_n: 0.0,
-        friction_velocity_scale_mm_per_s: PlantSection::default().friction_velocity_scale_mm_per_s,
-        stribeck_velocity_mm_per_s: PlantSection::default().stribeck_velocity_mm_per_s,
-        pressure_time_constant_ms: n
-            .pressure_time_constant_ms
-            .unwrap_or(p.pressure_time_constant_ms),
-        pressure_gain_kpa_per_v: n
-            .pressure_gain_kpa_per_v
-            .unwrap_or(p.pressure_gain_kpa_per_v),
-        velocity_length_mm: n.velocity_length_mm.unwrap_or(p.velocity_length_mm),
+        static_friction_n: n.static_friction_n.unwrap_or(0.0),
+        friction_velocity_scale_mm_per_s: n
+            .friction_velocity_scale_mm_per_s
+            .unwrap_or(PlantSection::default().friction_velocity_scale_mm_per_s),
+        stribeck_velocity_mm_per_s: n
+            .stribeck_velocity_mm_per_s
+            .unwrap_or(PlantSection::default().stribeck_velocity_mm_per_s),
+        supply_pressure_kpa: n.supply_pressure_kpa.unwrap_or(p.supply_pressure_kpa),
+        operating_pressure_kpa: n.operating_pressure_kpa.unwrap_or(p.operating_pressure_kpa),
+        pressure_time_constant_ms: n.pressure_time_constant_ms.unwrap_or(t_p),
+        pressure_gain_kpa_per_v: n.pressure_gain_kpa_per_v.unwrap_or(k_p),
+        velocity_length_mm: n.velocity_length_mm.unwrap_or(l_c),
         model: PlantModel::Linear,
         ..p.clone()
     };

@@ -62,6 +62,10 @@ pub struct PlantSection {
     pub gravity_m_per_s2: f64,
     /// Absolute pressure the chambers exhaust to (kPa).
     pub atmosphere_kpa: f64,
+    /// RMS calibration error of the built device's joints (mm, each joint's
+    /// offset drawn once from the scenario's seed; either plant model): the
+    /// controller keeps the nominal `[geometry]`.
+    pub joint_error_mm: f64,
 }
 
 impl Default for PlantSection {
@@ -91,6 +95,7 @@ impl Default for PlantSection {
             spool_time_constant_ms: 3.0,
             gravity_m_per_s2: 9.81,
             atmosphere_kpa: chamber::ATMOSPHERE_PA * 1e-3,
+            joint_error_mm: 0.0,
         }
     }
 }

@@ -109,6 +109,9 @@ impl Recording {
 pub fn record(scenario: &Scenario, excitation: Excitation) -> Recording {
     let mut s = scenario.clone();
     s.operator = OperatorParams::default();
+    // The identification runs on the healthy device: the scenario's scripted
+    // faults belong to its experiment, not to the excitation.
+    s.faults.clear();
     let mut sim = Simulation::new(s);
     sim.controller.params.compliance_enabled = false;
     // Its multi-sine pushes the valves and pressures hard on purpose: with
@@ -147,7 +150,9 @@ pub fn record(scenario: &Scenario, excitation: Excitation) -> Recording {
         rec.displacement_m.push(held.0);
         rec.p1_pa.push(held.1);
         rec.p2_pa.push(held.2);
-        rec.valve_v.push(sim.valve_v());
+        // What the controller commanded (its own knowledge), not what the
+        // valves got after their limit, a fault or the computation delay.
+        rec.valve_v.push(sim.controller.valve_command_v);
     }
     rec
 }
