@@ -1,6 +1,8 @@
 //! Speed targets of the simulation core (criterion):
 //! one FK solve (target <= 5 us), one control tick, a whole fig7 run
-//! (target: 100 s simulated in under 0.1 s, >= 1000x real time).
+//! (target: 100 s simulated in under 0.1 s, >= 1000x real time), and the
+//! same run on the physical plant in the same group (target: at most 1.5x
+//! the linear plant's time).
 
 use compliance_sim::{Geometry, Hand, Scenario, Simulation};
 use criterion::{Criterion, criterion_group, criterion_main};
@@ -35,6 +37,14 @@ fn fig7_run(c: &mut Criterion) {
     group.sample_size(10);
     group.bench_function("fig7_100s", |b| {
         b.iter(|| compliance_sim::study::experiment::run(black_box(&scenario)))
+    });
+    let physical = Scenario::load(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../docs/examples/fig7-physical.toml"
+    ))
+    .unwrap();
+    group.bench_function("fig7_physical_100s", |b| {
+        b.iter(|| compliance_sim::study::experiment::run(black_box(&physical)))
     });
     group.finish();
 }

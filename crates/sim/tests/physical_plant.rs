@@ -264,6 +264,11 @@ fn physical_keys_are_checked() {
             "plant.spool_time_constant_ms",
         ),
         ("atmosphere_kpa = 250.0", "plant.atmosphere_kpa"),
+        // Shorter than the 2 ms integration step: refused, not diverged.
+        (
+            "spool_time_constant_ms = 0.5",
+            "plant.spool_time_constant_ms",
+        ),
     ] {
         let text = compliance_sim::scenario::BUILT_INS
             .iter()

@@ -190,6 +190,9 @@ impl Simulation {
             position_noise_m: s.position_noise_m,
             pressure_noise_pa: s.pressure_noise_pa,
         });
+        if !scenario.fault_detection {
+            controller.disable_detection();
+        }
         let operator = Operator::new(scenario.operator.clone());
         let mut sim = Self {
             nominal_geometry: geometry.clone(),

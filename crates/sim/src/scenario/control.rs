@@ -21,6 +21,10 @@ pub struct ControlSection {
     /// Default 1 with `[plant] model = "physical"`, 0 with the linear plant
     /// (the paper's idealised loop).
     pub computation_delay_samples: Option<u32>,
+    /// The fault detector and its reactions (on by default). Off, a run
+    /// shows the controller alone: a study of the control on a plant the
+    /// detector's models do not fit yet (the physical plant, docs/PLANT.md).
+    pub fault_detection: bool,
 }
 
 impl Default for ControlSection {
@@ -33,6 +37,7 @@ impl Default for ControlSection {
             observer_time_constant_ms: 30.0,
             reference_velocity_filter_ms: 0.0,
             computation_delay_samples: None,
+            fault_detection: true,
         }
     }
 }

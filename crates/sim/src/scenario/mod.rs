@@ -143,6 +143,8 @@ pub struct Scenario {
     pub plant_substeps: u32,
     /// Control periods between a reading and the command computed from it.
     pub computation_delay_samples: u32,
+    /// Whether the controller runs its fault detector.
+    pub fault_detection: bool,
     /// Stiffness field.
     pub field: StiffnessField,
     /// Operator.
@@ -332,6 +334,18 @@ impl Scenario {
                 ),
             ));
         }
+        // The same for the physical valve's spool (0.2 ms at a 2 ms step made
+        // fig7 diverge numerically, not physically).
+        if plant_physics.is_some() && f.plant.spool_time_constant_ms < step_ms {
+            return Err(v.err(
+                "plant.spool_time_constant_ms",
+                &format!(
+                    "{} ms is shorter than the plant's integration step ({step_ms} ms = \
+                     control.sample_period_ms / control.plant_substeps): raise plant_substeps",
+                    f.plant.spool_time_constant_ms
+                ),
+            ));
+        }
         v.pos("control.force_time_constant_ms", c.force_time_constant_ms)?;
         v.pos(
             "control.observer_time_constant_ms",
@@ -401,6 +415,7 @@ impl Scenario {
             control,
             plant_substeps: c.plant_substeps,
             computation_delay_samples,
+            fault_detection: c.fault_detection,
             field,
             operator,
             faults,
