@@ -48,6 +48,8 @@ pub use error::{EncodeError, RecordError};
 pub use format::Format;
 pub use frame_loop::{Recorded, Stats, Watcher, record_frames};
 pub use frames_dir::FramesDir;
-pub use plan::{DEFAULT_MAX_DURATION_S, FramePlan, MAX_DURATION_S, MAX_FPS, MAX_PIXELS, frame_count};
+pub use plan::{
+    DEFAULT_MAX_DURATION_S, FramePlan, MAX_DURATION_S, MAX_FPS, MAX_PIXELS, frame_count,
+};
 pub use recorder::{Finished, Recorder};
 pub use source::Source;
