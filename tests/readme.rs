@@ -1,7 +1,24 @@
-//! The README's Results table is what `experiment` prints: each number in
-//! it equals the command's, rounded to the decimals the README shows.
+//! The published numbers are what the commands print. The experiment rows
+//! of the README's short Results table and of docs/RESULTS.md's full one
+//! (rows starting with "| `experiment ") each equal what `experiment`
+//! prints, rounded to the decimals shown; docs/RESULTS.md's identification
+//! tables are what `identify --family` prints.
 
+use std::collections::HashMap;
 use std::process::Command;
+
+/// The files with experiment rows, and how many rows each has at least (so
+/// that a table the filter no longer finds fails instead of passing empty).
+const EXPERIMENT_TABLES: [(&str, usize); 2] = [("README.md", 4), ("docs/RESULTS.md", 7)];
+
+/// The file holding the identification family's tables.
+const FAMILY_TABLES: &str = "docs/RESULTS.md";
+
+/// The text of `path`, relative to the repository root.
+fn doc(path: &str) -> String {
+    let full = format!("{}/{path}", env!("CARGO_MANIFEST_DIR"));
+    std::fs::read_to_string(&full).unwrap_or_else(|e| panic!("{full}: {e}"))
+}
 
 /// The numbers in `text`, each with its count of decimals.
 fn numbers(text: &str) -> Vec<(f64, usize)> {
@@ -56,43 +73,54 @@ fn printed(args: &[&str]) -> Vec<f64> {
 }
 
 #[test]
-fn results_table_matches_what_experiment_prints() {
-    let readme =
-        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
-    let rows: Vec<&str> = readme
-        .lines()
-        .filter(|l| l.starts_with("| `experiment "))
-        .collect();
-    assert!(rows.len() >= 4, "{rows:?}");
-    for row in rows {
-        let cells: Vec<&str> = row.split('|').map(str::trim).collect();
-        let command = cells[1].trim_matches('`');
-        let args: Vec<&str> = command.split_whitespace().skip(1).collect();
-        // Cells: stiffness errors (2 numbers), force errors (2 numbers and a
-        // "3-D"), model range (2 numbers).
-        let mut shown: Vec<(f64, usize)> = numbers(cells[2]);
-        shown.extend(
-            numbers(cells[3])
-                .into_iter()
-                .filter(|(v, d)| !(*v == 3.0 && *d == 0)),
-        );
-        shown.extend(numbers(cells[4]));
-        let actual = printed(&args);
-        assert_eq!(shown.len(), 6, "{row}: {shown:?}");
-        // printed: 2 stiffness, 2 force, then the range's 2 values.
-        let actual: Vec<f64> = actual
-            .iter()
-            .take(4)
-            .chain(actual.iter().skip(4).take(2))
-            .copied()
+fn results_tables_match_what_experiment_prints() {
+    // Each command is run once, however many files show it.
+    let mut runs: HashMap<String, Vec<f64>> = HashMap::new();
+    for (file, min_rows) in EXPERIMENT_TABLES {
+        let text = doc(file);
+        let rows: Vec<&str> = text
+            .lines()
+            .filter(|l| l.starts_with("| `experiment "))
             .collect();
-        for ((v, d), a) in shown.iter().zip(&actual) {
-            let scale = 10f64.powi(*d as i32);
-            assert!(
-                ((a * scale).round() - v * scale).abs() < 0.5,
-                "{command}: the README says {v}, experiment prints {a}"
-            );
+        assert!(rows.len() >= min_rows, "{file}: {rows:?}");
+        for row in rows {
+            check_row(file, row, &mut runs);
         }
+    }
+}
+
+/// One experiment row of `file` against what its command prints.
+fn check_row(file: &str, row: &str, runs: &mut HashMap<String, Vec<f64>>) {
+    let cells: Vec<&str> = row.split('|').map(str::trim).collect();
+    let command = cells[1].trim_matches('`');
+    let args: Vec<&str> = command.split_whitespace().skip(1).collect();
+    // Cells: stiffness errors (2 numbers), force errors (2 numbers and a
+    // "3-D"), model range (2 numbers).
+    let mut shown: Vec<(f64, usize)> = numbers(cells[2]);
+    shown.extend(
+        numbers(cells[3])
+            .into_iter()
+            .filter(|(v, d)| !(*v == 3.0 && *d == 0)),
+    );
+    shown.extend(numbers(cells[4]));
+    let actual = runs
+        .entry(command.to_string())
+        .or_insert_with(|| printed(&args))
+        .clone();
+    assert_eq!(shown.len(), 6, "{file}: {row}: {shown:?}");
+    // printed: 2 stiffness, 2 force, then the range's 2 values.
+    let actual: Vec<f64> = actual
+        .iter()
+        .take(4)
+        .chain(actual.iter().skip(4).take(2))
+        .copied()
+        .collect();
+    for ((v, d), a) in shown.iter().zip(&actual) {
+        let scale = 10f64.powi(*d as i32);
+        assert!(
+            ((a * scale).round() - v * scale).abs() < 0.5,
+            "{file}: {command}: the table says {v}, experiment prints {a}"
+        );
     }
 }
 
@@ -111,10 +139,10 @@ fn table<'a>(text: &'a str, header: &str) -> Vec<&'a str> {
 
 #[test]
 fn family_tables_are_what_identify_family_prints() {
-    // The README's identification tables (fitted / true per variant, errors
-    // before and after) are pasted from `identify --family`; they must not
-    // drift from what the code prints.
-    let readme = include_str!("../README.md");
+    // docs/RESULTS.md's identification tables (fitted / true per variant,
+    // errors before and after, with the feed-forward) are pasted from
+    // `identify --family`; they must not drift from what the code prints.
+    let results = doc(FAMILY_TABLES);
     let o = Command::new(env!("CARGO_BIN_EXE_compliance-display"))
         .args(["identify", "--family"])
         .output()
@@ -128,6 +156,10 @@ fn family_tables_are_what_identify_family_prints() {
     ] {
         let printed = table(&stdout, header);
         assert!(printed.len() >= 11, "{header}: {printed:?}");
-        assert_eq!(table(readme, header), printed, "{header}");
+        assert_eq!(
+            table(&results, header),
+            printed,
+            "{FAMILY_TABLES}: {header}"
+        );
     }
 }
