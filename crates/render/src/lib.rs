@@ -33,23 +33,20 @@
 // values: the negation is the point, `partial_cmp` would hide it.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-pub mod camera;
 pub mod colormap;
-pub mod device_model;
 pub mod error;
-pub mod field_mesh;
 pub mod gpu;
-pub mod hud;
-pub mod map_inset;
-pub mod mesh;
-pub mod overlay_builder;
+pub mod overlay;
 pub mod pipelines;
-pub mod relief;
 pub mod renderer;
+pub mod scene;
 pub mod shaders;
 pub mod targets;
-pub mod text;
-pub mod trail;
+
+// The modules' paths from before they were grouped into folders, kept for
+// the crate's users.
+pub use overlay::{builder as overlay_builder, hud, map_inset, text};
+pub use scene::{camera, device_model, field_mesh, mesh, relief, trail};
 
 pub use camera::{CameraChoice, OrbitCamera, View};
 pub use error::RenderError;

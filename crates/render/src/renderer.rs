@@ -8,16 +8,18 @@ use compliance_sim::Snapshot;
 use crate::error::check_size;
 use glam::{Mat4, Vec3};
 
-use crate::device_model::Part;
-use crate::mesh::{self, CAPSULE_LENGTH, MeshLibrary, Shape};
+use crate::overlay::hud;
+use crate::overlay::text::GlyphAtlas;
 use crate::pipelines::background::BackgroundPipeline;
 use crate::pipelines::field::FieldPipeline;
 use crate::pipelines::mesh::{Instance, MeshPipeline};
 use crate::pipelines::overlay::OverlayPipeline;
 use crate::pipelines::scene::{SceneBinding, SceneUniforms};
+use crate::scene::device_model;
+use crate::scene::device_model::Part;
+use crate::scene::mesh::{self, CAPSULE_LENGTH, MeshLibrary, Shape};
 use crate::targets::Targets;
-use crate::text::GlyphAtlas;
-use crate::{OrbitCamera, RenderError, colormap, device_model, hud};
+use crate::{OrbitCamera, RenderError, colormap};
 
 /// One instanced draw: a shape at one level of detail over a range of the
 /// instance buffer.
@@ -549,13 +551,13 @@ impl Renderer {
         // The map inset's heat map and contours: an image made on the CPU
         // when the field or the frame size changes.
         let grid = &snapshot.field;
-        if self.hud.map_inset && crate::field_mesh::grid_is_usable(grid) {
-            let frame = crate::map_inset::MapFrame::of(grid, width, height);
+        if self.hud.map_inset && crate::scene::field_mesh::grid_is_usable(grid) {
+            let frame = crate::overlay::map_inset::MapFrame::of(grid, width, height);
             self.overlay.set_map_image(
                 device,
                 queue,
-                crate::map_inset::raster_key(grid, &frame),
-                || crate::map_inset::raster(grid, &frame),
+                crate::overlay::map_inset::raster_key(grid, &frame),
+                || crate::overlay::map_inset::raster(grid, &frame),
                 frame.size_px(),
             );
         }

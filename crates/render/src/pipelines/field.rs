@@ -7,7 +7,7 @@ use wgpu::util::DeviceExt;
 
 use super::scene::Lighting;
 use super::{DepthMode, colour_target, depth_state, multisample, sampler_entry, texture_entry};
-use crate::field_mesh::{self, FieldVertex};
+use crate::scene::field_mesh::{self, FieldVertex};
 use crate::{OrbitCamera, colormap, shaders};
 
 /// How one pipeline of field.wgsl draws the sheet (its overridable constants).
@@ -268,7 +268,7 @@ impl FieldPipeline {
             |(lo, hi), p| (lo.min(*p), hi.max(*p)),
         );
         // The relief rises by up to its tallest height from these corners.
-        let relief = crate::relief::Relief::of(grid);
+        let relief = crate::scene::relief::Relief::of(grid);
         let lift = relief.up * relief.max_height_m();
         let (lo, hi) = (lo.min(lo + lift), hi.max(hi + lift));
         let bounds = std::array::from_fn(|k| {
@@ -314,7 +314,7 @@ impl FieldPipeline {
         let Some(u) = self.uploaded.as_mut() else {
             return;
         };
-        let relief = crate::relief::Relief::of(&u.grid);
+        let relief = crate::scene::relief::Relief::of(&u.grid);
         let lowest = u.bounds.iter().map(|p| p.z).fold(f32::MAX, f32::min);
         self.needs_x_ray = relief.up.z < 0.5 || camera.eye().z < lowest;
         let step = tolerance_step(tolerance_m);

@@ -1,11 +1,11 @@
 //! The instanced lit mesh pipeline (`mesh.wgsl`): every solid part of the
-//! device is a unit [`Shape`](crate::mesh::Shape) placed by an [`Instance`].
+//! device is a unit [`Shape`](crate::scene::mesh::Shape) placed by an [`Instance`].
 
 use glam::{Mat3, Mat4};
 
 use super::scene::Lighting;
 use super::{DepthMode, colour_target, depth_state, multisample};
-use crate::mesh::Vertex;
+use crate::scene::mesh::Vertex;
 use crate::shaders;
 
 /// Surface response of an instance (`material` in mesh.wgsl).

@@ -639,8 +639,15 @@ mod tests {
             (1280, 720),
             (1920, 1080),
         ] {
-            let atlas = crate::text::GlyphAtlas::new(crate::hud::text_size_px(h)).expect("font");
-            let v = crate::hud::build(&s, &atlas, w, h, crate::hud::HudParts::default());
+            let atlas = crate::overlay::text::GlyphAtlas::new(crate::overlay::hud::text_size_px(h))
+                .expect("font");
+            let v = crate::overlay::hud::build(
+                &s,
+                &atlas,
+                w,
+                h,
+                crate::overlay::hud::HudParts::default(),
+            );
             let (ordered, ranges) = batched(&v);
             check_same_picture(&v, &ordered, &ranges);
             assert!(runs(&v).len() >= 14, "{}", runs(&v).len());

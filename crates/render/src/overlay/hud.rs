@@ -5,11 +5,11 @@
 
 use compliance_sim::{Axis, Snapshot};
 
-use crate::device_model::{FORCE_EST_COLOUR, FORCE_TRUE_COLOUR};
-use crate::overlay_builder::Builder;
+use crate::overlay::builder::Builder;
+use crate::overlay::text::GlyphAtlas;
 use crate::pipelines::overlay::OverlayVertex;
 use crate::pipelines::srgb_hex;
-use crate::text::GlyphAtlas;
+use crate::scene::device_model::{FORCE_EST_COLOUR, FORCE_TRUE_COLOUR};
 
 /// Text pixel size for an image `height_px` tall.
 pub fn text_size_px(height_px: u32) -> f32 {
@@ -150,7 +150,7 @@ pub fn status_box_rect(s: &Snapshot, atlas: &GlyphAtlas, height_px: u32) -> ([f3
 pub struct HudParts {
     /// The status block (time, forces, stiffness; top left).
     pub status_box: bool,
-    /// The 2D field map inset (bottom left, [`crate::map_inset`]).
+    /// The 2D field map inset (bottom left, [`crate::overlay::map_inset`]).
     pub map_inset: bool,
 }
 
@@ -243,7 +243,7 @@ pub fn build(
     } else {
         format!("plane {}", g.plane.name())
     };
-    let relief_caption = crate::relief::Relief::of(g).caption();
+    let relief_caption = crate::scene::relief::Relief::of(g).caption();
     let panel_left = (bar_left - tick - 4.0 - label_w - pad)
         .min(bar_right - atlas.measure(&title))
         .min(bar_right - atlas.measure(&caption))
@@ -305,7 +305,7 @@ pub fn build(
     b.text_right(&relief_caption, bar_right, bar_bottom + 1.5 * line, grey);
 
     if parts.map_inset {
-        crate::map_inset::build(&mut b, s, width, height);
+        crate::overlay::map_inset::build(&mut b, s, width, height);
     }
 
     // Faults, bottom left (right of the map inset when it is shown), in red.
@@ -313,8 +313,8 @@ pub fn build(
         let texts: Vec<String> = s.faults.iter().map(|f| format!("! {f}")).collect();
         let widest = texts.iter().map(|t| atlas.measure(t)).fold(0.0, f32::max);
         let top = h - margin - texts.len() as f32 * line - 2.0 * pad;
-        let left = if parts.map_inset && crate::field_mesh::grid_is_usable(g) {
-            crate::map_inset::MapFrame::of(g, width, height).max[0] + 2.0 * pad + margin
+        let left = if parts.map_inset && crate::scene::field_mesh::grid_is_usable(g) {
+            crate::overlay::map_inset::MapFrame::of(g, width, height).max[0] + 2.0 * pad + margin
         } else {
             margin
         };

@@ -3,7 +3,7 @@
 use compliance_sim::Snapshot;
 use glam::{Mat4, Vec2, Vec3, Vec4};
 
-use crate::relief::Relief;
+use crate::scene::relief::Relief;
 
 /// Smallest and largest pitch (rad): just short of the poles, where the
 /// up vector would become parallel to the view direction.

@@ -8,7 +8,7 @@ use ab_glyph::{Font, FontRef, PxScale, ScaleFont};
 use crate::RenderError;
 
 /// The embedded font (DejaVu Sans, see assets/fonts/DejaVu-LICENSE.txt).
-pub const FONT_TTF: &[u8] = include_bytes!("../../../assets/fonts/DejaVuSans.ttf");
+pub const FONT_TTF: &[u8] = include_bytes!("../../../../assets/fonts/DejaVuSans.ttf");
 
 /// Characters beyond printable ASCII that labels use.
 const EXTRA_CHARS: &str = "°±·–—…µ²³×";

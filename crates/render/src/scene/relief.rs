@@ -52,7 +52,7 @@ pub struct Relief {
 /// Bilinear interpolation of the grid's values (N/mm) at in-plane hand
 /// coordinates (`u`, `v`) (m), clamped to the grid; `None` for an unusable grid.
 pub fn stiffness_at(grid: &FieldGrid, u: f32, v: f32) -> Option<f32> {
-    if !crate::field_mesh::grid_is_usable(grid) {
+    if !crate::scene::field_mesh::grid_is_usable(grid) {
         return None;
     }
     let frac = |x: f32, r: [f32; 2], n: usize| {

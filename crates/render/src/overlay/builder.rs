@@ -1,7 +1,7 @@
 //! [`Builder`]: collects the HUD's and the map inset's overlay triangles.
 
+use crate::overlay::text::GlyphAtlas;
 use crate::pipelines::overlay::{OverlayVertex, QuadMode};
-use crate::text::GlyphAtlas;
 
 /// Collects overlay triangles (pixels, origin top-left) for one frame.
 pub struct Builder<'a> {

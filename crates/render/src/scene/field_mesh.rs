@@ -3,14 +3,14 @@
 //!
 //! The grid lies in hand coordinates; the world is the hand frame lifted by
 //! the standard height (`Snapshot::hand_to_world`). Every sample is drawn on
-//! the field's relief ([`crate::relief`]): its height the displacement the
+//! the field's relief ([`crate::scene::relief`]): its height the displacement the
 //! press force causes there, exaggerated.
 
 use compliance_sim::FieldGrid;
 use glam::Vec3;
 
 use crate::colormap::normalise;
-use crate::relief::Relief;
+use crate::scene::relief::Relief;
 
 /// One field vertex: world position, unit normal, normalised value and
 /// where on the grid it lies.
@@ -54,7 +54,7 @@ pub fn sample_t(grid: &FieldGrid, iu: usize, iv: usize) -> f32 {
 
 /// World position (m) where sample (`iu`, `iv`) of `grid` is drawn, for a
 /// device whose standard height is `standard_height_m`: on the field's
-/// relief ([`crate::relief`]).
+/// relief ([`crate::scene::relief`]).
 pub fn sample_world(grid: &FieldGrid, standard_height_m: f32, iu: usize, iv: usize) -> Vec3 {
     let frac = |i: usize, n: usize| {
         if n > 1 {
@@ -273,7 +273,7 @@ pub fn values(grid: &FieldGrid) -> Vec<[f32; 2]> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::relief::RELIEF_CLEARANCE_M;
+    use crate::scene::relief::RELIEF_CLEARANCE_M;
     use compliance_sim::{Axis, Plane};
 
     fn grid(plane: Plane) -> FieldGrid {

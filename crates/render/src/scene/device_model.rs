@@ -9,11 +9,11 @@ use compliance_sim::Snapshot;
 use glam::{Mat4, Quat, Vec3};
 
 use crate::OrbitCamera;
-use crate::mesh::Shape;
 use crate::pipelines::mesh::{Instance, Material};
 use crate::pipelines::srgb_hex;
-use crate::relief::Relief;
-use crate::trail;
+use crate::scene::mesh::Shape;
+use crate::scene::relief::Relief;
+use crate::scene::trail;
 
 /// Force arrow length per newton (m/N).
 pub const FORCE_ARROW_M_PER_N: f32 = 0.006;
@@ -692,7 +692,7 @@ mod tests {
                 .iter()
                 .map(|t| {
                     let (a, b) = end_of(t);
-                    crate::trail::distance_to_segment(*p + lift, a, b)
+                    crate::scene::trail::distance_to_segment(*p + lift, a, b)
                 })
                 .fold(f32::MAX, f32::min);
             assert!(

@@ -8,11 +8,11 @@
 use compliance_sim::{FieldGrid, Snapshot};
 
 use crate::colormap::normalise;
-use crate::device_model::TARGET_COLOUR;
-use crate::field_mesh::{grid_is_usable, jnd_level};
-use crate::overlay_builder::Builder;
+use crate::overlay::builder::Builder;
 use crate::pipelines::srgb_hex;
-use crate::relief::plane_axes;
+use crate::scene::device_model::TARGET_COLOUR;
+use crate::scene::field_mesh::{grid_is_usable, jnd_level};
+use crate::scene::relief::plane_axes;
 
 /// Trail error (fraction of the model) drawn white below, red from [`ERROR_RED`].
 const ERROR_WHITE: f32 = 0.05;
@@ -40,7 +40,7 @@ impl MapFrame {
     pub fn of(grid: &FieldGrid, width: u32, height: u32) -> Self {
         let (w, h) = (width as f32, height as f32);
         let margin = (h * 0.03).clamp(6.0, 24.0).round();
-        let line = crate::hud::text_size_px(height) * 1.25;
+        let line = crate::overlay::hud::text_size_px(height) * 1.25;
         let (box_w, box_h) = ((0.3 * w).min(0.55 * h), 0.4 * h);
         let left = margin + 1.1 * line;
         let bottom = h - margin - 1.3 * line;
@@ -383,7 +383,8 @@ mod tests {
         let mut sim = Simulation::new(Scenario::load("fig8").expect("fig8"));
         sim.run_until(12.0);
         let s = sim.snapshot();
-        let atlas = crate::text::GlyphAtlas::new(crate::hud::text_size_px(720)).expect("font");
+        let atlas = crate::overlay::text::GlyphAtlas::new(crate::overlay::hud::text_size_px(720))
+            .expect("font");
         let mut b = Builder {
             atlas: &atlas,
             out: Vec::new(),
