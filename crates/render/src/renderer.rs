@@ -551,7 +551,7 @@ impl Renderer {
         // The map inset's heat map and contours: an image made on the CPU
         // when the field or the frame size changes.
         let grid = &snapshot.field;
-        if self.hud.map_inset && crate::scene::field_mesh::grid_is_usable(grid) {
+        if self.hud.map_inset && crate::scene::grid::grid_is_usable(grid) {
             let frame = crate::overlay::map_inset::MapFrame::of(grid, width, height);
             self.overlay.set_map_image(
                 device,

@@ -313,7 +313,7 @@ pub fn build(
         let texts: Vec<String> = s.faults.iter().map(|f| format!("! {f}")).collect();
         let widest = texts.iter().map(|t| atlas.measure(t)).fold(0.0, f32::max);
         let top = h - margin - texts.len() as f32 * line - 2.0 * pad;
-        let left = if parts.map_inset && crate::scene::field_mesh::grid_is_usable(g) {
+        let left = if parts.map_inset && crate::scene::grid::grid_is_usable(g) {
             crate::overlay::map_inset::MapFrame::of(g, width, height).max[0] + 2.0 * pad + margin
         } else {
             margin

@@ -11,8 +11,8 @@ use crate::colormap::normalise;
 use crate::overlay::builder::Builder;
 use crate::pipelines::srgb_hex;
 use crate::scene::device_model::TARGET_COLOUR;
-use crate::scene::field_mesh::{grid_is_usable, jnd_level};
-use crate::scene::relief::plane_axes;
+use crate::scene::field_mesh::jnd_level;
+use crate::scene::grid::{grid_is_usable, plane_axes};
 
 /// Trail error (fraction of the model) drawn white below, red from [`ERROR_RED`].
 const ERROR_WHITE: f32 = 0.05;

@@ -208,7 +208,7 @@ impl FieldPipeline {
         }
         self.uploaded = None;
         let max = device.limits().max_texture_dimension_2d as usize;
-        if !field_mesh::grid_is_usable(grid) || grid.nu > max || grid.nv > max {
+        if !crate::scene::grid::grid_is_usable(grid) || grid.nu > max || grid.nv > max {
             return;
         }
         let size = wgpu::Extent3d {

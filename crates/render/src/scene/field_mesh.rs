@@ -12,6 +12,9 @@ use glam::Vec3;
 use crate::colormap::normalise;
 use crate::scene::relief::Relief;
 
+// Also at its path from before it moved to `grid`.
+pub use crate::scene::grid::grid_is_usable;
+
 /// One field vertex: world position, unit normal, normalised value and
 /// where on the grid it lies.
 #[repr(C)]
@@ -35,11 +38,6 @@ pub struct FieldMesh {
     /// Two triangles per cell, split along the cell's (0, 0)-(1, 1)
     /// diagonal.
     pub indices: Vec<u32>,
-}
-
-/// True when the grid's sizes and value count agree and it has at least 2x2 samples.
-pub fn grid_is_usable(grid: &FieldGrid) -> bool {
-    grid.nu >= 2 && grid.nv >= 2 && grid.nu.checked_mul(grid.nv) == Some(grid.values.len())
 }
 
 /// Normalised value of sample (`iu`, `iv`), 0 when out of range.

@@ -5,6 +5,7 @@
 pub mod camera;
 pub mod device_model;
 pub mod field_mesh;
+pub mod grid;
 pub mod mesh;
 pub mod relief;
 pub mod trail;

@@ -17,8 +17,11 @@
 //! fingertip, its force arrows and its trail are drawn on the relief
 //! ([`Relief::on_relief`]), so the contact point sits on the landscape.
 
-use compliance_sim::{FieldGrid, Plane};
+use compliance_sim::FieldGrid;
 use glam::Vec3;
+
+// Also at their path from before they moved to `grid`.
+pub use crate::scene::grid::{plane_axes, stiffness_at};
 
 /// Gap (m) between the plane the relief stands on and its softest point.
 pub const RELIEF_CLEARANCE_M: f32 = 0.0015;
@@ -47,47 +50,6 @@ pub struct Relief {
     pub sink_range_mm: [f32; 2],
     /// Hand coordinate (m) of the plane the relief stands on, on `normal_axis`.
     pub base_m: f32,
-}
-
-/// Bilinear interpolation of the grid's values (N/mm) at in-plane hand
-/// coordinates (`u`, `v`) (m), clamped to the grid; `None` for an unusable grid.
-pub fn stiffness_at(grid: &FieldGrid, u: f32, v: f32) -> Option<f32> {
-    if !crate::scene::field_mesh::grid_is_usable(grid) {
-        return None;
-    }
-    let frac = |x: f32, r: [f32; 2], n: usize| {
-        let span = r[1] - r[0];
-        let f = if span.abs() > 0.0 {
-            (x - r[0]) / span
-        } else {
-            0.0
-        };
-        (f.clamp(0.0, 1.0) * (n - 1) as f32).clamp(0.0, (n - 1) as f32)
-    };
-    let (fu, fv) = (
-        frac(u, grid.u_range_m, grid.nu),
-        frac(v, grid.v_range_m, grid.nv),
-    );
-    let (iu, iv) = (
-        (fu.floor() as usize).min(grid.nu - 2),
-        (fv.floor() as usize).min(grid.nv - 2),
-    );
-    let (a, b) = (fu - iu as f32, fv - iv as f32);
-    let k = |du: usize, dv: usize| grid.values[(iv + dv) * grid.nu + iu + du];
-    let value = (1.0 - a) * (1.0 - b) * k(0, 0)
-        + a * (1.0 - b) * k(1, 0)
-        + (1.0 - a) * b * k(0, 1)
-        + a * b * k(1, 1);
-    value.is_finite().then_some(value)
-}
-
-/// The in-plane hand axes (u, v) and the normal one of `plane`.
-pub fn plane_axes(plane: Plane) -> (usize, usize, usize) {
-    match plane {
-        Plane::Xy | Plane::Xyz => (0, 1, 2),
-        Plane::Yz => (1, 2, 0),
-        Plane::Xz => (0, 2, 1),
-    }
 }
 
 impl Relief {
