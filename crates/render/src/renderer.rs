@@ -9,7 +9,7 @@ use crate::error::check_size;
 use glam::{Mat4, Vec3};
 
 use crate::overlay::hud;
-use crate::overlay::text::GlyphAtlas;
+use crate::overlay::text::{self, GlyphAtlas};
 use crate::pipelines::background::BackgroundPipeline;
 use crate::pipelines::field::FieldPipeline;
 use crate::pipelines::mesh::{Instance, MeshPipeline};
@@ -272,7 +272,7 @@ impl Renderer {
             _lut: lut,
             lut_view,
             lut_sampler,
-            atlas: GlyphAtlas::new(hud::text_size_px(720))?,
+            atlas: GlyphAtlas::new(text::text_size_px(720))?,
             atlas_sampler,
             instance_buffer: None,
             batches: Vec::new(),
@@ -495,7 +495,7 @@ impl Renderer {
                 height,
             ));
         }
-        let size_px = hud::text_size_px(height);
+        let size_px = text::text_size_px(height);
         if self.atlas.size_px != size_px {
             self.atlas = GlyphAtlas::new(size_px)?;
             self.upload_atlas(device, queue);

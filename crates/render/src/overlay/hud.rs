@@ -11,10 +11,8 @@ use crate::pipelines::overlay::OverlayVertex;
 use crate::pipelines::srgb_hex;
 use crate::scene::device_model::{FORCE_EST_COLOUR, FORCE_TRUE_COLOUR};
 
-/// Text pixel size for an image `height_px` tall.
-pub fn text_size_px(height_px: u32) -> f32 {
-    (height_px as f32 / 27.0).clamp(12.0, 30.0).round()
-}
+// Also at its path from before it moved to `text`.
+pub use crate::overlay::text::text_size_px;
 
 /// Unit of a stiffness on `axis`.
 pub fn unit(axis: Axis) -> &'static str {

@@ -40,7 +40,7 @@ impl MapFrame {
     pub fn of(grid: &FieldGrid, width: u32, height: u32) -> Self {
         let (w, h) = (width as f32, height as f32);
         let margin = (h * 0.03).clamp(6.0, 24.0).round();
-        let line = crate::overlay::hud::text_size_px(height) * 1.25;
+        let line = crate::overlay::text::text_size_px(height) * 1.25;
         let (box_w, box_h) = ((0.3 * w).min(0.55 * h), 0.4 * h);
         let left = margin + 1.1 * line;
         let bottom = h - margin - 1.3 * line;
@@ -383,7 +383,7 @@ mod tests {
         let mut sim = Simulation::new(Scenario::load("fig8").expect("fig8"));
         sim.run_until(12.0);
         let s = sim.snapshot();
-        let atlas = crate::overlay::text::GlyphAtlas::new(crate::overlay::hud::text_size_px(720))
+        let atlas = crate::overlay::text::GlyphAtlas::new(crate::overlay::text::text_size_px(720))
             .expect("font");
         let mut b = Builder {
             atlas: &atlas,

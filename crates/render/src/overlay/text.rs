@@ -17,6 +17,11 @@ const ATLAS_WIDTH: u32 = 512;
 /// Empty pixels around each glyph, so filtering never bleeds.
 const PADDING: u32 = 1;
 
+/// Text pixel size for an image `height_px` tall.
+pub fn text_size_px(height_px: u32) -> f32 {
+    (height_px as f32 / 27.0).clamp(12.0, 30.0).round()
+}
+
 /// Where one glyph's bitmap lies in the atlas and how it sits on the line.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GlyphInfo {

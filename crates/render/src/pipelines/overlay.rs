@@ -639,8 +639,9 @@ mod tests {
             (1280, 720),
             (1920, 1080),
         ] {
-            let atlas = crate::overlay::text::GlyphAtlas::new(crate::overlay::hud::text_size_px(h))
-                .expect("font");
+            let atlas =
+                crate::overlay::text::GlyphAtlas::new(crate::overlay::text::text_size_px(h))
+                    .expect("font");
             let v = crate::overlay::hud::build(
                 &s,
                 &atlas,
