@@ -335,6 +335,7 @@ pub fn build(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::pipelines::overlay::{QuadMode, batched, check_same_picture, runs};
 
     #[test]
     fn titles_and_numbers() {
@@ -400,5 +401,48 @@ mod tests {
                 .any(|v| v.pos_px[0] < 200.0 && v.pos_px[1] < margin + 4.0 * atlas.line_height_px),
             "something drawn where the status block was"
         );
+    }
+
+    #[test]
+    fn hud_draws_in_six_runs_where_its_blocks_lie_apart() {
+        let mut sim =
+            compliance_sim::Simulation::new(compliance_sim::Scenario::load("fig7").expect("fig7"));
+        sim.run_until(20.0);
+        let mut s = sim.snapshot();
+        s.faults = vec![
+            compliance_sim::Fault::SupplyLow,
+            compliance_sim::Fault::ValveSaturated { leg: 3 },
+        ];
+        for (w, h) in [
+            (320, 200),
+            (640, 360),
+            (739, 494),
+            (1280, 720),
+            (1920, 1080),
+        ] {
+            let atlas = GlyphAtlas::new(text_size_px(h)).expect("font");
+            let v = build(&s, &atlas, w, h, HudParts::default());
+            let (ordered, ranges) = batched(&v);
+            check_same_picture(&v, &ordered, &ranges);
+            assert!(runs(&v).len() >= 14, "{}", runs(&v).len());
+            let modes: Vec<QuadMode> = ranges.iter().map(|(m, _)| *m).collect();
+            use QuadMode::*;
+            // Panels, frames, ticks and the inset's dots in one solid run,
+            // all text in one, the colour bar, its marker; the map image
+            // after its panel and before the dots and marks on it.
+            assert_eq!(
+                modes.iter().filter(|m| **m == Image).count(),
+                1,
+                "{w}x{h}: {modes:?}"
+            );
+            if w >= 640 {
+                assert!(modes.len() <= 6, "{w}x{h}: {modes:?}");
+            } else {
+                // So narrow that the status block runs into the colour
+                // bar's panel: text over both.
+                assert!(modes.len() <= 8, "{w}x{h}: {modes:?}");
+            }
+            eprintln!("{w}x{h}: {modes:?}");
+        }
     }
 }

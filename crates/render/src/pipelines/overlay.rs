@@ -477,6 +477,52 @@ fn blank_texture(device: &wgpu::Device) -> wgpu::Texture {
 }
 
 #[cfg(test)]
+/// For tests: `ordered` holds every triangle of `input` once, `ranges` cover it in
+/// runs of one mode, and triangles that changed their order lie apart.
+pub(crate) fn check_same_picture(
+    input: &[OverlayVertex],
+    ordered: &[OverlayVertex],
+    ranges: &[(QuadMode, Range<u32>)],
+) {
+    let mut next = 0;
+    for (mode, r) in ranges {
+        assert_eq!(r.start, next, "runs are contiguous");
+        assert!(r.end > r.start && (r.end - r.start) % 3 == 0);
+        for v in &ordered[r.start as usize..r.end as usize] {
+            assert_eq!(QuadMode::of(v), *mode);
+        }
+        next = r.end;
+    }
+    assert_eq!(next as usize, ordered.len());
+    assert_eq!(ordered.len(), input.len() / 3 * 3);
+    // Where each input triangle went (each exactly once).
+    let mut position = vec![usize::MAX; input.len() / 3];
+    for (k, t) in ordered.chunks_exact(3).enumerate() {
+        let i = input
+            .chunks_exact(3)
+            .enumerate()
+            .position(|(i, s)| s == t && position[i] == usize::MAX)
+            .expect("an input triangle");
+        position[i] = k;
+    }
+    for i in 0..position.len() {
+        for j in i + 1..position.len() {
+            if position[i] > position[j] {
+                let (a, b) = (
+                    bounds(&input[3 * i..3 * i + 3]),
+                    bounds(&input[3 * j..3 * j + 3]),
+                );
+                let apart = a[2] < b[0] || b[2] < a[0] || a[3] < b[1] || b[3] < a[1];
+                assert!(
+                    apart,
+                    "triangles {i} and {j} swapped but touch: {a:?} {b:?}"
+                );
+            }
+        }
+    }
+}
+
+#[cfg(test)]
 mod tests {
     use super::*;
     use crate::shaders::check;
@@ -529,51 +575,6 @@ mod tests {
         [a, b, c, a, c, d]
     }
 
-    /// `ordered` holds every triangle of `input` once, `ranges` cover it in
-    /// runs of one mode, and triangles that changed their order lie apart.
-    fn check_same_picture(
-        input: &[OverlayVertex],
-        ordered: &[OverlayVertex],
-        ranges: &[(QuadMode, Range<u32>)],
-    ) {
-        let mut next = 0;
-        for (mode, r) in ranges {
-            assert_eq!(r.start, next, "runs are contiguous");
-            assert!(r.end > r.start && (r.end - r.start) % 3 == 0);
-            for v in &ordered[r.start as usize..r.end as usize] {
-                assert_eq!(QuadMode::of(v), *mode);
-            }
-            next = r.end;
-        }
-        assert_eq!(next as usize, ordered.len());
-        assert_eq!(ordered.len(), input.len() / 3 * 3);
-        // Where each input triangle went (each exactly once).
-        let mut position = vec![usize::MAX; input.len() / 3];
-        for (k, t) in ordered.chunks_exact(3).enumerate() {
-            let i = input
-                .chunks_exact(3)
-                .enumerate()
-                .position(|(i, s)| s == t && position[i] == usize::MAX)
-                .expect("an input triangle");
-            position[i] = k;
-        }
-        for i in 0..position.len() {
-            for j in i + 1..position.len() {
-                if position[i] > position[j] {
-                    let (a, b) = (
-                        bounds(&input[3 * i..3 * i + 3]),
-                        bounds(&input[3 * j..3 * j + 3]),
-                    );
-                    let apart = a[2] < b[0] || b[2] < a[0] || a[3] < b[1] || b[3] < a[1];
-                    assert!(
-                        apart,
-                        "triangles {i} and {j} swapped but touch: {a:?} {b:?}"
-                    );
-                }
-            }
-        }
-    }
-
     #[test]
     fn batching_merges_runs_only_past_what_lies_apart() {
         use QuadMode::*;
@@ -619,57 +620,6 @@ mod tests {
             let (ordered, ranges) = batched(&v);
             check_same_picture(&v, &ordered, &ranges);
             assert!(ranges.len() <= runs(&v).len());
-        }
-    }
-
-    #[test]
-    fn hud_draws_in_six_runs_where_its_blocks_lie_apart() {
-        let mut sim =
-            compliance_sim::Simulation::new(compliance_sim::Scenario::load("fig7").expect("fig7"));
-        sim.run_until(20.0);
-        let mut s = sim.snapshot();
-        s.faults = vec![
-            compliance_sim::Fault::SupplyLow,
-            compliance_sim::Fault::ValveSaturated { leg: 3 },
-        ];
-        for (w, h) in [
-            (320, 200),
-            (640, 360),
-            (739, 494),
-            (1280, 720),
-            (1920, 1080),
-        ] {
-            let atlas =
-                crate::overlay::text::GlyphAtlas::new(crate::overlay::text::text_size_px(h))
-                    .expect("font");
-            let v = crate::overlay::hud::build(
-                &s,
-                &atlas,
-                w,
-                h,
-                crate::overlay::hud::HudParts::default(),
-            );
-            let (ordered, ranges) = batched(&v);
-            check_same_picture(&v, &ordered, &ranges);
-            assert!(runs(&v).len() >= 14, "{}", runs(&v).len());
-            let modes: Vec<QuadMode> = ranges.iter().map(|(m, _)| *m).collect();
-            use QuadMode::*;
-            // Panels, frames, ticks and the inset's dots in one solid run,
-            // all text in one, the colour bar, its marker; the map image
-            // after its panel and before the dots and marks on it.
-            assert_eq!(
-                modes.iter().filter(|m| **m == Image).count(),
-                1,
-                "{w}x{h}: {modes:?}"
-            );
-            if w >= 640 {
-                assert!(modes.len() <= 6, "{w}x{h}: {modes:?}");
-            } else {
-                // So narrow that the status block runs into the colour
-                // bar's panel: text over both.
-                assert!(modes.len() <= 8, "{w}x{h}: {modes:?}");
-            }
-            eprintln!("{w}x{h}: {modes:?}");
         }
     }
 
