@@ -3,6 +3,9 @@
 //!
 //! The GPU samples a 256-entry look-up texture built from [`viridis`], so the
 //! field surface, the colour bar and tests all use the same colours.
+//!
+//! Also the sRGB decoding every other colour of the crate, written as an
+//! sRGB hex number, goes through ([`srgb_hex`]).
 
 /// Number of entries of the look-up texture.
 pub const LUT_SIZE: usize = 256;
@@ -100,6 +103,21 @@ pub fn is_uniform(min: f32, max: f32) -> bool {
     min.is_finite() && max.is_finite() && (max - min).abs() <= 1e-6 * max.abs().max(min.abs())
 }
 
+/// Converts an sRGB hex colour (0xRRGGBB) and an opacity to linear RGBA.
+pub fn srgb_hex(hex: u32, alpha: f32) -> [f32; 4] {
+    let ch = |shift: u32| srgb_to_linear(((hex >> shift) & 0xff) as f32 / 255.0);
+    [ch(16), ch(8), ch(0), alpha]
+}
+
+/// Decodes one sRGB component (0..1) to linear.
+pub fn srgb_to_linear(c: f32) -> f32 {
+    if c <= 0.04045 {
+        c / 12.92
+    } else {
+        ((c + 0.055) / 1.055).powf(2.4)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -151,5 +169,13 @@ mod tests {
         // An inverted or invalid range: the low end.
         assert_eq!(normalise(1.0, 2.0, 1.0), 0.0);
         assert_eq!(normalise(1.0, 0.0, f32::INFINITY), 0.0);
+    }
+
+    #[test]
+    fn srgb_decoding() {
+        assert_eq!(srgb_hex(0xffffff, 1.0), [1.0, 1.0, 1.0, 1.0]);
+        assert_eq!(srgb_hex(0x000000, 0.5), [0.0, 0.0, 0.0, 0.5]);
+        let mid = srgb_hex(0x808080, 1.0)[0];
+        assert!((mid - 0.2158).abs() < 1e-3, "{mid}");
     }
 }

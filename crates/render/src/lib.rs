@@ -48,7 +48,7 @@ pub mod targets;
 pub use overlay::{builder as overlay_builder, hud, map_inset, text};
 pub use scene::{camera, device_model, field_mesh, mesh, relief, trail};
 
-pub use camera::{CameraChoice, OrbitCamera, View};
 pub use error::RenderError;
 pub use gpu::{Gpu, OFFSCREEN_FORMAT};
 pub use renderer::{Passes, Renderer};
+pub use scene::camera::{CameraChoice, OrbitCamera, View};

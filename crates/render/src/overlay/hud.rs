@@ -5,10 +5,10 @@
 
 use compliance_sim::{Axis, Snapshot};
 
+use crate::colormap::srgb_hex;
 use crate::overlay::builder::Builder;
 use crate::overlay::text::GlyphAtlas;
 use crate::pipelines::overlay::OverlayVertex;
-use crate::pipelines::srgb_hex;
 use crate::scene::device_model::{FORCE_EST_COLOUR, FORCE_TRUE_COLOUR};
 
 // Also at its path from before it moved to `text`.

@@ -8,8 +8,8 @@
 use compliance_sim::{FieldGrid, Snapshot};
 
 use crate::colormap::normalise;
+use crate::colormap::srgb_hex;
 use crate::overlay::builder::Builder;
-use crate::pipelines::srgb_hex;
 use crate::scene::device_model::TARGET_COLOUR;
 use crate::scene::field_mesh::jnd_level;
 use crate::scene::grid::{grid_is_usable, plane_axes};

@@ -1,8 +1,7 @@
 //! The background gradient pipeline (`background.wgsl`).
 
-use super::{
-    DepthMode, colour_target, depth_state, multisample, srgb_hex, uniform_buffer, uniform_entry,
-};
+use super::{DepthMode, colour_target, depth_state, multisample, uniform_buffer, uniform_entry};
+use crate::colormap::srgb_hex;
 use crate::shaders;
 
 /// Mirror of WGSL `struct Background`.

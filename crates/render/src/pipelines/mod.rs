@@ -10,6 +10,9 @@ pub mod mesh;
 pub mod overlay;
 pub mod scene;
 
+// Also at their path from before they moved to `colormap`.
+pub use crate::colormap::{srgb_hex, srgb_to_linear};
+
 /// Depth buffer format of every pipeline.
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
@@ -110,12 +113,6 @@ pub fn uniform_buffer<T: bytemuck::Pod>(
     })
 }
 
-/// Converts an sRGB hex colour (0xRRGGBB) and an opacity to linear RGBA.
-pub fn srgb_hex(hex: u32, alpha: f32) -> [f32; 4] {
-    let ch = |shift: u32| srgb_to_linear(((hex >> shift) & 0xff) as f32 / 255.0);
-    [ch(16), ch(8), ch(0), alpha]
-}
-
 /// A sampled `width` x `height` texture of sRGB RGBA bytes (`rgba`, rows
 /// packed), uploaded at once; sampling it returns linear colour.
 pub fn srgb_rgba_texture(
@@ -151,26 +148,4 @@ pub fn srgb_rgba_texture(
         size,
     );
     texture
-}
-
-/// Decodes one sRGB component (0..1) to linear.
-pub fn srgb_to_linear(c: f32) -> f32 {
-    if c <= 0.04045 {
-        c / 12.92
-    } else {
-        ((c + 0.055) / 1.055).powf(2.4)
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn srgb_decoding() {
-        assert_eq!(srgb_hex(0xffffff, 1.0), [1.0, 1.0, 1.0, 1.0]);
-        assert_eq!(srgb_hex(0x000000, 0.5), [0.0, 0.0, 0.0, 0.5]);
-        let mid = srgb_hex(0x808080, 1.0)[0];
-        assert!((mid - 0.2158).abs() < 1e-3, "{mid}");
-    }
 }

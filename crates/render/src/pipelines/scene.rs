@@ -3,8 +3,9 @@
 
 use glam::{Mat4, Vec3};
 
-use super::{srgb_hex, uniform_buffer, uniform_entry};
+use super::{uniform_buffer, uniform_entry};
 use crate::OrbitCamera;
+use crate::colormap::srgb_hex;
 
 /// Mirror of WGSL `struct Scene`: what changes with the camera. The fixed
 /// light colours are pipeline constants ([`Lighting`]).

@@ -9,8 +9,8 @@ use compliance_sim::Snapshot;
 use glam::{Mat4, Quat, Vec3};
 
 use crate::OrbitCamera;
-use crate::pipelines::mesh::{Instance, Material};
-use crate::pipelines::srgb_hex;
+use crate::colormap::srgb_hex;
+use crate::scene::instance::{Instance, Material};
 use crate::scene::mesh::Shape;
 use crate::scene::relief::Relief;
 use crate::scene::trail;

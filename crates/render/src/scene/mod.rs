@@ -6,6 +6,7 @@ pub mod camera;
 pub mod device_model;
 pub mod field_mesh;
 pub mod grid;
+pub mod instance;
 pub mod mesh;
 pub mod relief;
 pub mod trail;
