@@ -3,7 +3,7 @@
 //!
 //! Pure CPU: builds [`OverlayVertex`] triangles in pixels for one frame.
 
-use compliance_sim::{Axis, Snapshot};
+use compliance_sim::{Axis, FieldGrid, Snapshot};
 
 use crate::colormap::srgb_hex;
 use crate::overlay::builder::Builder;
@@ -161,7 +161,9 @@ impl Default for HudParts {
     }
 }
 
-/// All overlay triangles for `snapshot` on a `width` x `height` image.
+/// All overlay triangles for `snapshot` on a `width` x `height` image: the
+/// status block, the colour bar, the map inset and the faults, in that
+/// order.
 pub fn build(
     s: &Snapshot,
     atlas: &GlyphAtlas,
@@ -173,36 +175,150 @@ pub fn build(
         atlas,
         out: Vec::with_capacity(4096),
     };
-    let (w, h) = (width as f32, height as f32);
-    let line = atlas.line_height_px.ceil();
-    let margin = (h * 0.03).clamp(6.0, 24.0).round();
-    let pad = (line * 0.35).round();
-    let panel = [0.05, 0.06, 0.08, 0.55];
-    let white = srgb_hex(0xf2f4f7, 1.0);
-    let grey = srgb_hex(0xaab2bd, 1.0);
-
-    // Status block, top left.
+    let style = Style::of(atlas, width, height);
     if parts.status_box {
-        let lines = status_lines(s);
-        let (min, max) = status_box_rect(s, atlas, height);
-        b.rect(min, max, panel);
-        for (i, (text, hex)) in lines.iter().enumerate() {
-            b.text(
-                text,
-                [margin + pad, margin + pad + i as f32 * line],
-                srgb_hex(*hex, 1.0),
-            );
+        status_block(&mut b, s, &style, height);
+    }
+    colour_bar(&mut b, s, &style);
+    if parts.map_inset {
+        crate::overlay::map_inset::build(&mut b, s, width, height);
+    }
+    faults(&mut b, s, &style, parts.map_inset, width, height);
+    b.out
+}
+
+/// The measures and colours the blocks of the HUD share.
+struct Style {
+    /// Frame width (px).
+    w: f32,
+    /// Frame height (px).
+    h: f32,
+    /// Line height (whole px).
+    line: f32,
+    /// Gap between the blocks and the frame's edges (px).
+    margin: f32,
+    /// Padding inside a panel (px).
+    pad: f32,
+    /// A panel behind a block (linear rgba).
+    panel: [f32; 4],
+    /// Text and marks.
+    white: [f32; 4],
+    /// Captions.
+    grey: [f32; 4],
+}
+
+impl Style {
+    /// The style of a `width` x `height` frame whose text is laid out with `atlas`.
+    fn of(atlas: &GlyphAtlas, width: u32, height: u32) -> Self {
+        let (w, h) = (width as f32, height as f32);
+        let line = atlas.line_height_px.ceil();
+        let margin = (h * 0.03).clamp(6.0, 24.0).round();
+        let pad = (line * 0.35).round();
+        Self {
+            w,
+            h,
+            line,
+            margin,
+            pad,
+            panel: [0.05, 0.06, 0.08, 0.55],
+            white: srgb_hex(0xf2f4f7, 1.0),
+            grey: srgb_hex(0xaab2bd, 1.0),
         }
     }
+}
 
-    // Colour bar, right edge.
+/// The status block, top left: [`status_lines`] on a panel.
+fn status_block(b: &mut Builder<'_>, s: &Snapshot, st: &Style, height: u32) {
+    let lines = status_lines(s);
+    let (min, max) = status_box_rect(s, b.atlas, height);
+    b.rect(min, max, st.panel);
+    for (i, (text, hex)) in lines.iter().enumerate() {
+        b.text(
+            text,
+            [st.margin + st.pad, st.margin + st.pad + i as f32 * st.line],
+            srgb_hex(*hex, 1.0),
+        );
+    }
+}
+
+/// Where the colour bar lies (px).
+struct Bar {
+    left: f32,
+    right: f32,
+    top: f32,
+    bottom: f32,
+    /// Length of a value label's tick.
+    tick: f32,
+}
+
+/// The colour bar, right edge, on its panel: the title, the bar with its
+/// value labels, JND ticks and the marker of the stiffness under the
+/// fingertip ([`bar_scale`], [`jnd_ticks`], [`stiffness_marker`]; left out
+/// on a frame too short for the bar), then the plane's and the relief's
+/// captions.
+fn colour_bar(b: &mut Builder<'_>, s: &Snapshot, st: &Style) {
     let g = &s.field;
     let title = bar_title(g.axis);
     let span = g.max - g.min;
     // A uniform field has one value: one label, at the bar's middle, and
     // one colour instead of the gradient.
     let uniform = crate::colormap::is_uniform(g.min, g.max);
-    let labels: Vec<(f32, String)> = if uniform {
+    let labels = value_labels(g, span, uniform);
+    let label_w = labels
+        .iter()
+        .map(|(_, l)| b.atlas.measure(l))
+        .fold(0.0, f32::max);
+    let bar_w = (st.line * 0.8).round();
+    let bar_right = st.w - st.margin - st.pad;
+    let bar_left = bar_right - bar_w;
+    let tick = (st.line * 0.3).round();
+    let bar_top = st.margin + st.pad + 1.6 * st.line;
+    // The bar's panel (with its two caption lines) ends above 62 % of the
+    // height; the map inset lies below on the left.
+    let bar_bottom = (bar_top + st.h * 0.33).min(st.h - st.margin - 3.0 * st.line);
+    let jnd = jnd_levels(g);
+    let caption = bar_caption(g, uniform, jnd.len());
+    let relief_caption = crate::scene::relief::Relief::of(g).caption();
+    let panel_left = (bar_left - tick - 4.0 - label_w - st.pad)
+        .min(bar_right - b.atlas.measure(&title))
+        .min(bar_right - b.atlas.measure(&caption))
+        .min(bar_right - b.atlas.measure(&relief_caption))
+        - st.pad;
+    b.rect(
+        [panel_left, st.margin],
+        [
+            st.w - st.margin,
+            bar_bottom + 0.5 * st.line + 2.0 * st.line + st.pad,
+        ],
+        st.panel,
+    );
+    b.text_right(&title, bar_right, st.margin + st.pad, st.white);
+    if bar_bottom > bar_top + 4.0 {
+        let bar = Bar {
+            left: bar_left,
+            right: bar_right,
+            top: bar_top,
+            bottom: bar_bottom,
+            tick,
+        };
+        bar_scale(b, &bar, uniform, &labels, st);
+        jnd_ticks(b, &bar, g, &jnd, st);
+        stiffness_marker(b, &bar, s, st);
+    }
+    b.text_right(&caption, bar_right, bar_bottom + 0.5 * st.line, st.grey);
+    b.text_right(
+        &relief_caption,
+        bar_right,
+        bar_bottom + 1.5 * st.line,
+        st.grey,
+    );
+}
+
+/// The colour bar's value labels: where each lies down the bar (0 top, 1
+/// bottom) and its text. Maximum, middle and minimum; a uniform field's one
+/// value in the middle.
+fn value_labels(g: &FieldGrid, span: f32, uniform: bool) -> Vec<(f32, String)> {
+    if uniform {
         vec![(0.5, format_value(g.max, span))]
     } else {
         [g.max, 0.5 * (g.min + g.max), g.min]
@@ -210,126 +326,126 @@ pub fn build(
             .enumerate()
             .map(|(i, v)| (i as f32 * 0.5, format_value(*v, span)))
             .collect()
-    };
-    let label_w = labels
-        .iter()
-        .map(|(_, l)| atlas.measure(l))
-        .fold(0.0, f32::max);
-    let bar_w = (line * 0.8).round();
-    let bar_right = w - margin - pad;
-    let bar_left = bar_right - bar_w;
-    let tick = (line * 0.3).round();
-    let bar_top = margin + pad + 1.6 * line;
-    // The bar's panel (with its two caption lines) ends above 62 % of the
-    // height; the map inset lies below on the left.
-    let bar_bottom = (bar_top + h * 0.33).min(h - margin - 3.0 * line);
-    // Just-noticeable differences (15 % Weber fraction): one tick per
-    // distinguishable level on the bar's right edge.
+    }
+}
+
+/// The field's just-noticeable stiffness levels (15 % Weber fraction) from
+/// its minimum to its maximum, one per distinguishable level; none for a
+/// field without a positive range.
+fn jnd_levels(g: &FieldGrid) -> Vec<f32> {
     let weber = compliance_sim::perception::STIFFNESS_WEBER_FRACTION as f32;
-    let jnd: Vec<f32> = if g.min > 0.0 && g.max > g.min {
+    if g.min > 0.0 && g.max > g.min {
         compliance_sim::perception::jnd_levels(g.min as f64, g.max as f64, weber as f64)
             .into_iter()
             .map(|v| v as f32)
             .collect()
     } else {
         Vec::new()
-    };
-    let caption = if uniform {
+    }
+}
+
+/// The caption under the colour bar: the field's plane, and whether it is
+/// uniform or how many JND levels it spans.
+fn bar_caption(g: &FieldGrid, uniform: bool, jnd_levels: usize) -> String {
+    if uniform {
         format!("plane {}, uniform", g.plane.name())
-    } else if jnd.len() > 1 {
-        format!("plane {}, {} JND levels", g.plane.name(), jnd.len())
+    } else if jnd_levels > 1 {
+        format!("plane {}, {} JND levels", g.plane.name(), jnd_levels)
     } else {
         format!("plane {}", g.plane.name())
-    };
-    let relief_caption = crate::scene::relief::Relief::of(g).caption();
-    let panel_left = (bar_left - tick - 4.0 - label_w - pad)
-        .min(bar_right - atlas.measure(&title))
-        .min(bar_right - atlas.measure(&caption))
-        .min(bar_right - atlas.measure(&relief_caption))
-        - pad;
+    }
+}
+
+/// The bar itself: its frame, the colour map upright (one colour for a
+/// uniform field), and the value labels with their ticks on its left.
+fn bar_scale(b: &mut Builder<'_>, bar: &Bar, uniform: bool, labels: &[(f32, String)], st: &Style) {
     b.rect(
-        [panel_left, margin],
-        [w - margin, bar_bottom + 0.5 * line + 2.0 * line + pad],
-        panel,
+        [bar.left - 1.0, bar.top - 1.0],
+        [bar.right + 1.0, bar.bottom + 1.0],
+        srgb_hex(0xdfe3e8, 0.9),
     );
-    b.text_right(&title, bar_right, margin + pad, white);
-    if bar_bottom > bar_top + 4.0 {
+    if uniform {
+        b.colour_swatch([bar.left, bar.top], [bar.right, bar.bottom], 0.5);
+    } else {
+        b.colour_bar([bar.left, bar.top], [bar.right, bar.bottom]);
+    }
+    for (at, label) in labels {
+        let y = bar.top + (bar.bottom - bar.top) * at;
         b.rect(
-            [bar_left - 1.0, bar_top - 1.0],
-            [bar_right + 1.0, bar_bottom + 1.0],
-            srgb_hex(0xdfe3e8, 0.9),
+            [bar.left - bar.tick, y.round() - 1.0],
+            [bar.left, y.round() + 1.0],
+            st.white,
         );
-        if uniform {
-            b.colour_swatch([bar_left, bar_top], [bar_right, bar_bottom], 0.5);
-        } else {
-            b.colour_bar([bar_left, bar_top], [bar_right, bar_bottom]);
-        }
-        for (at, label) in &labels {
-            let y = bar_top + (bar_bottom - bar_top) * at;
-            b.rect(
-                [bar_left - tick, y.round() - 1.0],
-                [bar_left, y.round() + 1.0],
-                white,
-            );
-            b.text_right(
-                label,
-                bar_left - tick - 4.0,
-                (y - 0.5 * line).round(),
-                white,
-            );
-        }
-        for level in &jnd {
-            let t = crate::colormap::normalise(*level, g.min, g.max);
-            let y = (bar_bottom - (bar_bottom - bar_top) * t).round();
-            b.rect(
-                [bar_right + 1.0, y - 0.5],
-                [bar_right + 1.0 + 0.6 * tick, y + 0.5],
-                white,
-            );
-        }
-        // Where the stiffness under the fingertip lies on the bar.
-        let t = crate::colormap::normalise(s.stiffness_model, g.min, g.max);
-        if s.stiffness_model.is_finite() {
-            let y = (bar_bottom - (bar_bottom - bar_top) * t).round();
-            b.rect(
-                [bar_left - 3.0, y - 1.5],
-                [bar_right + 3.0, y + 1.5],
-                srgb_hex(0x111111, 0.9),
-            );
-            b.rect([bar_left - 2.0, y - 0.5], [bar_right + 2.0, y + 0.5], white);
-        }
+        b.text_right(
+            label,
+            bar.left - bar.tick - 4.0,
+            (y - 0.5 * st.line).round(),
+            st.white,
+        );
     }
-    b.text_right(&caption, bar_right, bar_bottom + 0.5 * line, grey);
-    b.text_right(&relief_caption, bar_right, bar_bottom + 1.5 * line, grey);
+}
 
-    if parts.map_inset {
-        crate::overlay::map_inset::build(&mut b, s, width, height);
-    }
-
-    // Faults, bottom left (right of the map inset when it is shown), in red.
-    if !s.faults.is_empty() {
-        let texts: Vec<String> = s.faults.iter().map(|f| format!("! {f}")).collect();
-        let widest = texts.iter().map(|t| atlas.measure(t)).fold(0.0, f32::max);
-        let top = h - margin - texts.len() as f32 * line - 2.0 * pad;
-        let left = if parts.map_inset && crate::scene::grid::grid_is_usable(g) {
-            crate::overlay::map_inset::MapFrame::of(g, width, height).max[0] + 2.0 * pad + margin
-        } else {
-            margin
-        };
+/// One short tick per JND level (`jnd`, from [`jnd_levels`]) on the bar's
+/// right edge.
+fn jnd_ticks(b: &mut Builder<'_>, bar: &Bar, g: &FieldGrid, jnd: &[f32], st: &Style) {
+    for level in jnd {
+        let t = crate::colormap::normalise(*level, g.min, g.max);
+        let y = (bar.bottom - (bar.bottom - bar.top) * t).round();
         b.rect(
-            [left, top],
-            [left + widest + 2.0 * pad, h - margin],
-            [0.25, 0.0, 0.0, 0.6],
+            [bar.right + 1.0, y - 0.5],
+            [bar.right + 1.0 + 0.6 * bar.tick, y + 0.5],
+            st.white,
         );
-        for (i, text) in texts.iter().enumerate() {
-            b.text(
-                text,
-                [left + pad, top + pad + i as f32 * line],
-                srgb_hex(0xff4a4a, 1.0),
-            );
-        }
     }
-    b.out
+}
+
+/// Where the stiffness under the fingertip lies on the bar: a white line
+/// with a dark rim across it (nothing when the stiffness is not finite).
+fn stiffness_marker(b: &mut Builder<'_>, bar: &Bar, s: &Snapshot, st: &Style) {
+    let g = &s.field;
+    let t = crate::colormap::normalise(s.stiffness_model, g.min, g.max);
+    if s.stiffness_model.is_finite() {
+        let y = (bar.bottom - (bar.bottom - bar.top) * t).round();
+        b.rect(
+            [bar.left - 3.0, y - 1.5],
+            [bar.right + 3.0, y + 1.5],
+            srgb_hex(0x111111, 0.9),
+        );
+        b.rect(
+            [bar.left - 2.0, y - 0.5],
+            [bar.right + 2.0, y + 0.5],
+            st.white,
+        );
+    }
+}
+
+/// The active faults in red, bottom left: right of the map inset when it
+/// is shown (`map_inset`) and the field can be drawn.
+fn faults(b: &mut Builder<'_>, s: &Snapshot, st: &Style, map_inset: bool, width: u32, height: u32) {
+    if s.faults.is_empty() {
+        return;
+    }
+    let g = &s.field;
+    let texts: Vec<String> = s.faults.iter().map(|f| format!("! {f}")).collect();
+    let widest = texts.iter().map(|t| b.atlas.measure(t)).fold(0.0, f32::max);
+    let top = st.h - st.margin - texts.len() as f32 * st.line - 2.0 * st.pad;
+    let left = if map_inset && crate::scene::grid::grid_is_usable(g) {
+        crate::overlay::map_inset::MapFrame::of(g, width, height).max[0] + 2.0 * st.pad + st.margin
+    } else {
+        st.margin
+    };
+    b.rect(
+        [left, top],
+        [left + widest + 2.0 * st.pad, st.h - st.margin],
+        [0.25, 0.0, 0.0, 0.6],
+    );
+    for (i, text) in texts.iter().enumerate() {
+        b.text(
+            text,
+            [left + st.pad, top + st.pad + i as f32 * st.line],
+            srgb_hex(0xff4a4a, 1.0),
+        );
+    }
 }
 
 #[cfg(test)]
