@@ -25,6 +25,13 @@
 //! # }
 //! ```
 //!
+//! The top-level modules follow a frame, each using only those named before
+//! it: the foundations ([`colormap`], [`error`], [`shaders`]); the
+//! [`scene`] that the 3D passes draw, built on the CPU; the [`pipelines`],
+//! one per shader; the [`overlay`] (HUD and map inset) in the overlay
+//! pipeline's vertices; then the [`targets`] drawn into, the [`renderer`]
+//! that runs the passes, and [`gpu`], a headless device around it.
+//!
 //! World units are metres, z up, in the base frame of the simulation.
 //! Transforms are named `to_from_from`: `world_from_platform`,
 //! `clip_from_world`, `world_from_model`.

@@ -3,6 +3,12 @@
 //!
 //! Draw order in the one render pass: [`background`], opaque [`mesh`]es,
 //! the translucent [`field`] surface, translucent meshes, then the [`overlay`].
+//!
+//! May use the crate's foundations ([`crate::colormap`], [`crate::error`],
+//! [`crate::shaders`]) and the scene (the mesh vertices and instances, the
+//! field's grid, relief and mesh, the camera). Not the overlay, which lays
+//! its triangles out in [`overlay::OverlayVertex`]es, nor the targets or
+//! the renderer.
 
 pub mod background;
 pub mod field;
