@@ -27,7 +27,7 @@ import tomllib
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 # Crates held to "no import cycles between modules" (the others' graphs are
 # printed, with their cycles, for information).
-ACYCLIC = {"src", "crates/record", "crates/python"}
+ACYCLIC = {"src", "crates/record", "crates/python", "crates/render"}
 
 # Workspace crates each crate may depend on ([dependencies], any target).
 ALLOWED = {
