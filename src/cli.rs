@@ -58,7 +58,7 @@ pub enum Command {
         /// Built-in name or scenario TOML path.
         #[arg(long, default_value = "fig7-mismatch")]
         scenario: String,
-        /// Instead: identify every plant of the built-in plant family and print the README's tables.
+        /// Instead: identify every plant of the built-in plant family and print the tables of docs/RESULTS.md.
         #[arg(long, conflicts_with = "scenario")]
         family: bool,
     },

@@ -536,7 +536,7 @@ mod tests {
         let s = Scenario::load("fig7").unwrap();
         let r = stable_range(&model_from(&s), Axis::Z, 30);
         eprintln!("{r:?}");
-        // Measured 0.1048 N/mm (README: K_z >= 0.105 N/mm at T_s = 10 ms,
+        // Measured 0.1048 N/mm (docs/RESULTS.md: K_z >= 0.105 N/mm at T_s = 10 ms,
         // T_q = 30 ms, a 1 N/mm fingertip); the bisection resolves it far
         // finer than this. Bounds +/- ~10 % (measured: the model's finger
         // coupling 20 % too stiff gives 0.117 and fails, which the old
