@@ -13,7 +13,8 @@ paths, the items of `a::{B, c::D}` groups each, and re-exported names
 
 Each crate listed in ROOMS is held to its rooms: top-level folders in a
 fixed order, each using only the ones before it (the sim crate: device,
-world, control, scenario, run, study); FORBIDDEN_EDGES are edges no module
+world, control, scenario, run, study; the render crate: foundations, scene,
+pipelines, overlay, then targets, renderer, gpu); FORBIDDEN_EDGES are edges no module
 may take (the controller never uses the true plant, the true fingertip or
 what is injected).
 
@@ -40,6 +41,8 @@ ROOT = pathlib.Path(__file__).resolve().parent.parent
 # top-level file not listed) is free.
 ROOMS = {
     "crates/sim": [["device"], ["world"], ["control"], ["scenario"], ["run"], ["study"]],
+    "crates/render": [["colormap", "error", "shaders"], ["scene"], ["pipelines"], ["overlay"],
+                      ["targets"], ["renderer"], ["gpu"]],
     "src": [["output"], ["cli"], ["commands", "app"]],
 }
 # Edges no module may take even where the rooms allow them: the controller

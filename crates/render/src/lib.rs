@@ -25,6 +25,13 @@
 //! # }
 //! ```
 //!
+//! The top-level modules follow a frame, each using only those named before
+//! it: the foundations ([`colormap`], [`error`], [`shaders`]); the
+//! [`scene`] that the 3D passes draw, built on the CPU; the [`pipelines`],
+//! one per shader; the [`overlay`] (HUD and map inset) in the overlay
+//! pipeline's vertices; then the [`targets`] drawn into, the [`renderer`]
+//! that runs the passes, and [`gpu`], a headless device around it.
+//!
 //! World units are metres, z up, in the base frame of the simulation.
 //! Transforms are named `to_from_from`: `world_from_platform`,
 //! `clip_from_world`, `world_from_model`.
@@ -33,25 +40,22 @@
 // values: the negation is the point, `partial_cmp` would hide it.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-pub mod camera;
 pub mod colormap;
-pub mod device_model;
 pub mod error;
-pub mod field_mesh;
 pub mod gpu;
-pub mod hud;
-pub mod map_inset;
-pub mod mesh;
-pub mod overlay_builder;
+pub mod overlay;
 pub mod pipelines;
-pub mod relief;
 pub mod renderer;
+pub mod scene;
 pub mod shaders;
 pub mod targets;
-pub mod text;
-pub mod trail;
 
-pub use camera::{CameraChoice, OrbitCamera, View};
+// The modules' paths from before they were grouped into folders, kept for
+// the crate's users.
+pub use overlay::{builder as overlay_builder, hud, map_inset, text};
+pub use scene::{camera, device_model, field_mesh, mesh, relief, trail};
+
 pub use error::RenderError;
 pub use gpu::{Gpu, OFFSCREEN_FORMAT};
 pub use renderer::{Passes, Renderer};
+pub use scene::camera::{CameraChoice, OrbitCamera, View};
