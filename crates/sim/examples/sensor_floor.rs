@@ -53,6 +53,8 @@ fn main() {
                 let mut s = v.scenario.clone();
                 s.nominal = s.plant;
                 s.sensors.adc_bits = b;
+                s.sensors.position_bits = b;
+                s.sensors.pressure_bits = b;
                 s.control.reference_velocity_filter_s = ff;
                 let r = run(&s);
                 if !r.problems.is_empty() {

@@ -355,3 +355,42 @@ fn nominal_takes_every_model_key() {
         (0.0, 400e3)
     );
 }
+
+/// The detector is told the sensors' noise from the data sheet
+/// (`[nominal]`), not from the simulated sensors: a noisier sensor than its
+/// data sheet leaves the detector's figure where it was.
+#[test]
+fn the_detector_is_told_the_data_sheet_noise_not_the_simulated_one() {
+    let text = |sensors: &str, nominal: &str| {
+        compliance_sim::scenario::BUILT_INS
+            .iter()
+            .find(|(n, _)| *n == "fig7")
+            .unwrap()
+            .1
+            .replace(
+                "position_noise_um = 0.0\npressure_noise_pa = 0.0\n",
+                &format!("{sensors}\n"),
+            )
+            .replace(
+                "# [nominal] is empty: the controller's model equals the plant.",
+                &format!("[nominal]\n{nominal}"),
+            )
+    };
+    let config = |sensors: &str, nominal: &str| {
+        let s = Scenario::from_toml_str(&text(sensors, nominal), "x").unwrap();
+        let c = Simulation::new(s)
+            .controller
+            .detector_config()
+            .unwrap()
+            .clone();
+        (c.position_noise_m, c.pressure_noise_pa)
+    };
+    let sheet = "position_noise_um = 5.0\npressure_noise_pa = 200.0";
+    let a = config("position_noise_um = 5.0\npressure_noise_pa = 200.0", sheet);
+    let b = config("position_noise_um = 40.0\npressure_noise_pa = 900.0", sheet);
+    assert_eq!(a, b);
+    assert!((a.0 - 5e-6).abs() < 1e-15 && a.1 == 200.0, "{a:?}");
+    // Without a data sheet in [nominal] it defaults to [sensors].
+    let c = config("position_noise_um = 40.0\npressure_noise_pa = 900.0", "");
+    assert!((c.0 - 40e-6).abs() < 1e-15 && c.1 == 900.0, "{c:?}");
+}

@@ -187,8 +187,10 @@ impl Simulation {
             pressure_adc: p_adc,
             supply_adc,
             dac: pos_adc,
-            position_noise_m: s.position_noise_m,
-            pressure_noise_pa: s.pressure_noise_pa,
+            // The data sheet's figures, as the scenario's [nominal] gives
+            // them: never read from the simulated sensors.
+            position_noise_m: s.nominal_position_noise_m,
+            pressure_noise_pa: s.nominal_pressure_noise_pa,
         });
         if !scenario.fault_detection {
             controller.disable_detection();

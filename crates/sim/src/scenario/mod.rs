@@ -311,6 +311,20 @@ impl Scenario {
         v.range("sensors.dac_bits", s.dac_bits as f64, 0.0, 24.0)?;
         v.nonneg("sensors.position_noise_um", s.position_noise_um)?;
         v.nonneg("sensors.pressure_noise_pa", s.pressure_noise_pa)?;
+        let nominal_position_noise_um = f.nominal.position_noise_um.unwrap_or(s.position_noise_um);
+        let nominal_pressure_noise_pa = f.nominal.pressure_noise_pa.unwrap_or(s.pressure_noise_pa);
+        v.range(
+            "nominal.position_noise_um",
+            nominal_position_noise_um,
+            0.0,
+            1e4,
+        )?;
+        v.range(
+            "nominal.pressure_noise_pa",
+            nominal_pressure_noise_pa,
+            0.0,
+            1e6,
+        )?;
 
         let c = &f.control;
         v.range("control.sample_period_ms", c.sample_period_ms, 0.1, 100.0)?;
@@ -411,6 +425,8 @@ impl Scenario {
                 dac_bits: s.dac_bits,
                 position_noise_m: s.position_noise_um * 1e-6,
                 pressure_noise_pa: s.pressure_noise_pa,
+                nominal_position_noise_m: nominal_position_noise_um * 1e-6,
+                nominal_pressure_noise_pa,
             },
             control,
             plant_substeps: c.plant_substeps,

@@ -36,6 +36,10 @@ pub struct NominalSection {
     /// The atmosphere the controller takes the rod side to see (kPa);
     /// default as for `gravity_m_per_s2`.
     pub atmosphere_kpa: Option<f64>,
+    /// The sensors' noise as the fault detector is told it (their data
+    /// sheet; default: the `[sensors]` values).
+    pub position_noise_um: Option<f64>,
+    pub pressure_noise_pa: Option<f64>,
 }
 
 /// The controller's model. Each key defaults to the plant's value; with a

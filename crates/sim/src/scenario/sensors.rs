@@ -45,4 +45,8 @@ pub struct SensorConfig {
     pub position_noise_m: f64,
     /// Pressure noise standard deviation (Pa).
     pub pressure_noise_pa: f64,
+    /// Position noise the controller's detector is told (m, the data sheet).
+    pub nominal_position_noise_m: f64,
+    /// Pressure noise the controller's detector is told (Pa).
+    pub nominal_pressure_noise_pa: f64,
 }
