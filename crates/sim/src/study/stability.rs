@@ -31,6 +31,10 @@ pub struct LoopModel {
     pub coupling_stiffness_n_per_m: [f64; 3],
     /// Fingertip coupling damping on each translation axis (N s/m).
     pub coupling_damping_n_s_per_m: [f64; 3],
+    /// Control periods between a reading and the command computed from it
+    /// reaching the valves (`[control] computation_delay_samples`): six more
+    /// states per period of delay, the commands on their way.
+    pub computation_delay_samples: u32,
 }
 
 /// Number of states: plant (h, h', f_c) and controller (l_prev, F, V);
@@ -46,7 +50,9 @@ impl LoopModel {
         let (p, n, c) = (&self.plant, &self.nominal, &self.control);
         let ts = c.sample_period_s;
         let tau_r = c.reference_velocity_filter_s;
-        let n_states = if tau_r > 0.0 { N_FEEDFORWARD } else { N };
+        let base = if tau_r > 0.0 { N_FEEDFORWARD } else { N };
+        let delay = self.computation_delay_samples as usize;
+        let n_states = base + 6 * delay;
         let area_p = p.area_head_m2 + p.area_rod_m2;
         let area_n = n.area_head_m2 + n.area_rod_m2;
 
@@ -158,7 +164,19 @@ impl LoopModel {
         let x_p = DMatrix::<f64>::identity(n_states, n_states)
             .rows(0, 18)
             .into_owned();
-        map.rows_mut(0, 18).copy_from(&(&phi * &x_p + &gamma * &u));
+        // With a delay the valves hold the oldest pending command this
+        // period; the queue shifts and the new command joins its end.
+        let applied = if delay > 0 { block(base) } else { u.clone() };
+        map.rows_mut(0, 18)
+            .copy_from(&(&phi * &x_p + &gamma * &applied));
+        for q in 0..delay {
+            let next = if q + 1 < delay {
+                block(base + 6 * (q + 1))
+            } else {
+                u.clone()
+            };
+            map.rows_mut(base + 6 * q, 6).copy_from(&next);
+        }
         map.rows_mut(18, 6).copy_from(&l);
         map.rows_mut(24, 6).copy_from(&f_new);
         map.rows_mut(30, 6).copy_from(&v_new);
@@ -291,22 +309,33 @@ pub struct MapPoint {
 }
 
 impl LoopModel {
-    /// The model of a scenario's device and controller, with a fingertip
+    /// The model of a scenario's device and controller (a physical plant
+    /// linearised at mid-stroke, with the scenario's computation delay), with a fingertip
     /// coupled to the platform on `axis` by `coupling_n_per_m` and 5 N s/m.
     pub fn from_scenario(s: &crate::scenario::Scenario, axis: Axis, coupling_n_per_m: f64) -> Self {
         let mut k = [0.0; 3];
         let mut c = [0.0; 3];
         k[axis.index().min(2)] = coupling_n_per_m;
         c[axis.index().min(2)] = 5.0;
+        // A physical plant enters the loop model as its own linearisation at
+        // mid-stroke (docs/PLANT.md), not as the linear keys of [plant].
+        let mut plant = s.plant;
+        if let Some(ph) = &s.plant_physics {
+            let (t_p, k_p, k_v) = ph.linearised_mid(&plant);
+            plant.pressure_time_constant_s = t_p;
+            plant.pressure_gain_pa_per_v = k_p / plant.valve_limit_v;
+            plant.velocity_coefficient_pa_s_per_m = k_v;
+        }
         LoopModel {
             geometry: s.geometry,
-            plant: s.plant,
+            plant,
             nominal: s.nominal,
             control: s.control,
             platform: PlatformInertia::default(),
             stiffness_si: s.field.matrix_at(&Hand::zeros()),
             coupling_stiffness_n_per_m: k,
             coupling_damping_n_s_per_m: c,
+            computation_delay_samples: s.computation_delay_samples,
         }
     }
 }
@@ -552,6 +581,34 @@ mod tests {
             "inside the stable range the platform rests (peak {inside} m/s)"
         );
         assert!(outside > 0.05, "outside it oscillates (peak {outside} m/s)");
+    }
+
+    /// A computation delay adds the commands on their way to the model (six
+    /// states a period). The edge moves, and the nonlinear simulation with
+    /// the same delay agrees either side of it, for one and two periods.
+    #[test]
+    fn computation_delay_edge_agrees_with_simulation() {
+        let undelayed = stable_range(&model_from(&Scenario::load("fig7").unwrap()), Axis::Z, 30);
+        for delay in [1u32, 2] {
+            let mut s = Scenario::load("fig7").unwrap();
+            s.computation_delay_samples = delay;
+            let m = model_from(&s);
+            assert_eq!(m.state_map().nrows(), 36 + 6 * delay as usize);
+            let r = stable_range(&m, Axis::Z, 30);
+            eprintln!("delay {delay}: {r:?} (none: {undelayed:?})");
+            assert!(
+                r.k_min_n_per_mm.is_finite() && r.k_min_n_per_mm > 0.0,
+                "{r:?}"
+            );
+            assert!(
+                (r.k_min_n_per_mm - undelayed.k_min_n_per_mm).abs() > 1e-3,
+                "the delay must move the edge: {r:?} vs {undelayed:?}"
+            );
+            let inside = simulate_point(&s, Axis::Z, 1000.0, r.k_min_n_per_mm * 1.4);
+            let outside = simulate_point(&s, Axis::Z, 1000.0, r.k_min_n_per_mm * 0.7);
+            assert!(inside < 0.01, "delay {delay}: inside, peak {inside} m/s");
+            assert!(outside > 0.05, "delay {delay}: outside, peak {outside} m/s");
+        }
     }
 
     /// The `l_r'` feed-forward adds its filter to the model (48 states) and
