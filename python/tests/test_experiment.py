@@ -26,14 +26,21 @@ def test_fig7_columns_equal_the_cli_csv(cli, tmp_path):
     cols = result["columns"]
     assert list(cols) == list(cd.COLUMNS)
     assert len(body) == 10001 and all(len(cols[n]) == len(body) for n in cd.COLUMNS)
-    for j, (name, d) in enumerate(zip(cd.COLUMNS, cd.COLUMN_DECIMALS)):
+    numeric = [c for c in cd.COLUMNS if c != "fault_detected"]
+    assert len(numeric) == len(cd.COLUMN_DECIMALS) == len(cd.COLUMNS) - 1
+    for name, d in zip(numeric, cd.COLUMN_DECIMALS):
+        j = cd.COLUMNS.index(name)
         text = [r[j] for r in body]
         mine = [cell(v, d) for v in cols[name]]
         bad = [i for i, (a, b) in enumerate(zip(text, mine)) if a != b]
         assert not bad, f"{name}: row {bad[0]}: CSV {text[bad[0]]} Python {mine[bad[0]]} ({len(bad)} rows differ)"
-    # The last column is text: the detected fault's code, empty when healthy.
-    assert cd.COLUMNS[-1] == "fault_detected" and len(cd.COLUMN_DECIMALS) == len(cd.COLUMNS) - 1
-    assert [r[-1] for r in body] == list(cols["fault_detected"])
+    # One column is text: the detected fault's code, empty when healthy; the
+    # per-leg pressures and valve commands follow it.
+    f = cd.COLUMNS.index("fault_detected")
+    assert f == 22 and cd.COLUMNS[f + 1] == "p1_abs_kpa_1" and cd.COLUMNS[-1] == "u_v_6"
+    assert [r[f] for r in body] == list(cols["fault_detected"])
+    # At rest in the standard posture the chambers read about p_0 = 200 kPa.
+    assert abs(cols["p1_abs_kpa_1"][0] - 200.0) < 1.0
     # The same run stepped through Simulation.run gives the same f64 bits.
     sim = cd.Simulation(cd.Scenario.load("fig7"))
     first = sim.run(40.0)

@@ -377,6 +377,7 @@ mod tests {
             k_realized_true_n_per_mm: f64::NAN,
             k_realized_est_n_per_mm: 1.0,
             fault_detected: None,
+            channels: Default::default(),
         }
     }
 

@@ -32,7 +32,8 @@ use pyo3::prelude::*;
 /// scenarios on a thread pool), `metric_names`.
 ///
 /// Constants: `COLUMNS` (the per-tick log's column names, units in the
-/// names) and `COLUMN_DECIMALS` (the decimals the CSV writes each with).
+/// names) and `COLUMN_DECIMALS` (the decimals the CSV writes each numeric
+/// column with, in order: every column but `fault_detected`).
 ///
 /// Long calls (`Simulation.run`, `render`, `record`, the analyses, `sweep`) release
 /// the GIL, so Python threads run scenarios in parallel.
@@ -61,10 +62,11 @@ fn compliance_display(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("ScenarioError", py.get_type::<errors::ScenarioError>())?;
     m.add("InvalidRunError", py.get_type::<errors::InvalidRunError>())?;
     m.add("COLUMNS", compliance_sim::run::columns::COLUMNS.to_vec())?;
-    m.add(
-        "COLUMN_DECIMALS",
-        compliance_sim::run::columns::DECIMALS.to_vec(),
-    )?;
+    // The decimals of every numeric column, in order (all but the text
+    // column `fault_detected`).
+    let mut decimals = compliance_sim::run::columns::DECIMALS.to_vec();
+    decimals.extend(compliance_sim::run::columns::CHANNEL_DECIMALS);
+    m.add("COLUMN_DECIMALS", decimals)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     // A Snapshot is a read-only mapping.
     py.import("collections.abc")?

@@ -1,6 +1,8 @@
 //! `Simulation` and `Snapshot`: stepping a scenario from Python.
 
-use compliance_sim::run::columns::{COLUMNS, NUMERIC_COLUMNS, values};
+use compliance_sim::run::columns::{
+    CHANNEL_COLUMNS, COLUMNS, NUMERIC_COLUMNS, channel_values, values,
+};
 use compliance_sim::scenario::MAX_DURATION_S;
 use compliance_sim::{Axis, Sample, Simulation};
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2};
@@ -14,12 +16,13 @@ use crate::scenario::PyScenario;
 /// more than it frees).
 const DETACH_ABOVE_TICKS: u64 = 64;
 
-/// The per-tick log column by column: the numeric columns, then the last
+/// The per-tick log column by column: the numeric columns, the text column
 /// (`fault_detected`: empty, or a detected fault's code such as
-/// `position_stuck:3`).
+/// `position_stuck:3`), then the per-leg channel columns.
 pub struct Columns {
     numeric: Vec<Vec<f64>>,
     faults: Vec<String>,
+    channels: Vec<Vec<f64>>,
 }
 
 /// Samples as one `Vec` per CSV column (`compliance_sim::run::columns`).
@@ -28,13 +31,23 @@ pub fn columns_of(samples: impl IntoIterator<Item = Sample>, capacity: usize) ->
         .map(|_| Vec::with_capacity(capacity))
         .collect();
     let mut faults = Vec::with_capacity(capacity);
+    let mut channels: Vec<Vec<f64>> = (0..CHANNEL_COLUMNS)
+        .map(|_| Vec::with_capacity(capacity))
+        .collect();
     for s in samples {
         for (c, v) in numeric.iter_mut().zip(values(&s)) {
             c.push(v);
         }
         faults.push(fault_code(&s));
+        for (c, v) in channels.iter_mut().zip(channel_values(&s)) {
+            c.push(v);
+        }
     }
-    Columns { numeric, faults }
+    Columns {
+        numeric,
+        faults,
+        channels,
+    }
 }
 
 /// A sample's `fault_detected` cell, as the CSV writes it.
@@ -42,8 +55,8 @@ fn fault_code(s: &Sample) -> String {
     s.fault_detected.map(|f| f.code()).unwrap_or_default()
 }
 
-/// Columns as a dict keyed by the CSV's column names: 1-D float64 arrays,
-/// and a NumPy string array for `fault_detected`.
+/// Columns as a dict keyed by the CSV's column names, in their order: 1-D
+/// float64 arrays, and a NumPy string array for `fault_detected`.
 pub fn columns_to_dict(py: Python<'_>, cols: Columns) -> PyResult<Bound<'_, PyDict>> {
     let d = PyDict::new(py);
     for (name, c) in COLUMNS.iter().zip(cols.numeric) {
@@ -53,6 +66,9 @@ pub fn columns_to_dict(py: Python<'_>, cols: Columns) -> PyResult<Bound<'_, PyDi
         .import("numpy")?
         .call_method1("asarray", (PyList::new(py, cols.faults)?, "U"))?;
     d.set_item(COLUMNS[NUMERIC_COLUMNS], faults)?;
+    for (name, c) in COLUMNS[NUMERIC_COLUMNS + 1..].iter().zip(cols.channels) {
+        d.set_item(*name, PyArray1::from_vec(py, c))?;
+    }
     Ok(d)
 }
 
@@ -140,6 +156,12 @@ impl PySimulation {
             d.set_item(*name, v)?;
         }
         d.set_item(COLUMNS[NUMERIC_COLUMNS], fault_code(&sample))?;
+        for (name, v) in COLUMNS[NUMERIC_COLUMNS + 1..]
+            .iter()
+            .zip(channel_values(&sample))
+        {
+            d.set_item(*name, v)?;
+        }
         Ok(d)
     }
 

@@ -10,8 +10,12 @@ use crate::run::simulation::Sample;
 /// Columns holding numbers (the first ones); the rest hold text.
 pub const NUMERIC_COLUMNS: usize = 22;
 
+/// Per-leg channel columns after the text column: the measured absolute
+/// chamber pressures and the valve commands.
+pub const CHANNEL_COLUMNS: usize = 18;
+
 /// Column names, in order.
-pub const COLUMNS: [&str; 23] = [
+pub const COLUMNS: [&str; NUMERIC_COLUMNS + 1 + CHANNEL_COLUMNS] = [
     "t_s",
     "x_mm",
     "y_mm",
@@ -37,7 +41,42 @@ pub const COLUMNS: [&str; 23] = [
     // Text: empty, or the fault the controller detected from its readings
     // and reacts to, as `kind:leg` (legs 1..6), e.g. `position_stuck:3`.
     "fault_detected",
+    // Per leg 1..6: the chamber pressures as measured (absolute, kPa), then
+    // the valve command the controller issued (V).
+    "p1_abs_kpa_1",
+    "p1_abs_kpa_2",
+    "p1_abs_kpa_3",
+    "p1_abs_kpa_4",
+    "p1_abs_kpa_5",
+    "p1_abs_kpa_6",
+    "p2_abs_kpa_1",
+    "p2_abs_kpa_2",
+    "p2_abs_kpa_3",
+    "p2_abs_kpa_4",
+    "p2_abs_kpa_5",
+    "p2_abs_kpa_6",
+    "u_v_1",
+    "u_v_2",
+    "u_v_3",
+    "u_v_4",
+    "u_v_5",
+    "u_v_6",
 ];
+
+/// Decimal places of the channel columns (pressures to the Pa, commands to
+/// 0.1 mV: the 12-bit D/A step is 4.9 mV).
+pub const CHANNEL_DECIMALS: [usize; CHANNEL_COLUMNS] =
+    [3, 3, 3, 3, 3, 3, 3, 3, 3, 3, 3, 3, 4, 4, 4, 4, 4, 4];
+
+/// One sample's channel values in the columns' units (kPa, V).
+pub fn channel_values(s: &Sample) -> [f64; CHANNEL_COLUMNS] {
+    let c = &s.channels;
+    std::array::from_fn(|k| match k {
+        0..=5 => c.p1_abs_kpa[k] as f64,
+        6..=11 => c.p2_abs_kpa[k - 6] as f64,
+        _ => c.u_v[k - 12] as f64,
+    })
+}
 
 /// Decimal places each column is written with (time to the ms, position to
 /// the nm, angles to 10 nrad, forces to the uN, stiffness to 1e-6 N/mm,
@@ -90,6 +129,13 @@ pub fn format_row(s: &Sample, row: &mut Vec<String>) {
         });
     }
     row.push(s.fault_detected.map(|f| f.code()).unwrap_or_default());
+    for (v, d) in channel_values(s).into_iter().zip(CHANNEL_DECIMALS) {
+        row.push(if v.is_finite() {
+            format!("{v:.d$}")
+        } else {
+            "NaN".into()
+        });
+    }
 }
 
 #[cfg(test)]
@@ -108,6 +154,11 @@ mod tests {
             k_realized_true_n_per_mm: f64::NAN,
             k_realized_est_n_per_mm: 1.4,
             fault_detected: Some(crate::control::fault::Fault::PositionStuck { leg: 2 }),
+            channels: crate::run::simulation::Channels {
+                p1_abs_kpa: [213.25, 200.0, 200.0, 200.0, 200.0, f32::NAN],
+                p2_abs_kpa: [186.75, 200.0, 200.0, 200.0, 200.0, 200.0],
+                u_v: [0.3418, 0.0, 0.0, 0.0, 0.0, -10.0],
+            },
         }
     }
 
@@ -126,10 +177,15 @@ mod tests {
         assert_eq!(cell("tz_true_n_m"), "0.12500000");
         assert_eq!(cell("tx_est_n_m"), "0.01100000");
         assert_eq!(cell("fault_detected"), "position_stuck:3");
+        assert_eq!(cell("p1_abs_kpa_1"), "213.250");
+        assert_eq!(cell("p1_abs_kpa_6"), "NaN");
+        assert_eq!(cell("p2_abs_kpa_1"), "186.750");
+        assert_eq!(cell("u_v_1"), "0.3418");
+        assert_eq!(cell("u_v_6"), "-10.0000");
         let mut healthy = sample();
         healthy.fault_detected = None;
         format_row(&healthy, &mut row);
-        assert_eq!(row.last().map(String::as_str), Some(""));
+        assert_eq!(row[NUMERIC_COLUMNS], "");
     }
 
     #[test]
@@ -154,10 +210,11 @@ mod tests {
     fn names_carry_units_and_are_unique() {
         for (i, c) in COLUMNS.iter().enumerate() {
             assert!(
-                i >= NUMERIC_COLUMNS
+                i == NUMERIC_COLUMNS
                     || ["_s", "_mm", "_rad", "_n", "_n_per_mm", "_n_m"]
                         .iter()
-                        .any(|u| c.ends_with(u)),
+                        .any(|u| c.ends_with(u))
+                    || ["_kpa_", "u_v_"].iter().any(|u| c.contains(u)),
                 "{c} has no unit"
             );
             assert!(!COLUMNS[..i].contains(c), "{c} twice");

@@ -14,7 +14,7 @@
 use std::path::{Path, PathBuf};
 
 use crate::run::columns::COLUMNS;
-use crate::run::simulation::{Sample, Simulation, grid_offset_bucket, target_world_m};
+use crate::run::simulation::{Channels, Sample, Simulation, grid_offset_bucket, target_world_m};
 use crate::run::timeline::Timeline;
 use crate::scenario::Scenario;
 
@@ -148,15 +148,21 @@ impl LoggedRun {
             let target = target_world_m(&sim.geometry, &operator, sample.t_s);
             let offset = sample.pose[out_axis];
             let key = (sim.field_grid_key().0, grid_offset_bucket(offset));
-            timeline.push(
-                sample,
-                [[0.0; 2]; 6],
-                [0.0; 6],
-                target,
-                Vec::new(),
-                key,
-                || sim.field_grid_at(offset),
-            );
+            // Pressures and valves as logged (deviations from the operating
+            // pressure, as the live run keeps them; a dropped-out reading as 0).
+            let p0_kpa = scenario.plant.operating_pressure_pa * 1e-3;
+            let c = sample.channels;
+            let dev = |kpa: f32| {
+                if kpa.is_finite() {
+                    ((kpa as f64 - p0_kpa) * 1e3) as f32
+                } else {
+                    0.0
+                }
+            };
+            let pressures = std::array::from_fn(|i| [dev(c.p1_abs_kpa[i]), dev(c.p2_abs_kpa[i])]);
+            timeline.push(sample, pressures, c.u_v, target, Vec::new(), key, || {
+                sim.field_grid_at(offset)
+            });
         }
         if timeline.is_empty() {
             return Err(bad(
@@ -243,6 +249,26 @@ fn parse_row(header: &csv::StringRecord, record: &csv::StringRecord) -> Result<S
         Ok(v)
     };
     let mm = |name: &str| get(name).map(|v| v * 1e-3);
+    // Pressures and valve commands, per leg: zero in a CSV written before
+    // they were logged; a pressure may be NaN (a dropped-out sensor).
+    let channel = |prefix: &str| -> Result<[f32; 6], String> {
+        let mut out = [0.0f32; 6];
+        for (leg, o) in out.iter_mut().enumerate() {
+            let name = format!("{prefix}_{}", leg + 1);
+            let Some(k) = position(&name) else {
+                continue;
+            };
+            let text = record.get(k).unwrap_or("").trim();
+            let v: f64 = text
+                .parse()
+                .map_err(|_| format!("{name} = '{text}' is not a number"))?;
+            if !(v.is_finite() || (v.is_nan() && prefix != "u_v")) || v.abs() > 1e4 {
+                return Err(format!("{name} = {text}: out of range"));
+            }
+            *o = v as f32;
+        }
+        Ok(out)
+    };
     // Torques: zero in a CSV written before they were logged.
     let optional = |names: [&str; 3]| -> Result<[f64; 3], String> {
         let mut out = [0.0; 3];
@@ -272,6 +298,11 @@ fn parse_row(header: &csv::StringRecord, record: &csv::StringRecord) -> Result<S
         torque_est_n_m: optional(["tx_est_n_m", "ty_est_n_m", "tz_est_n_m"])?,
         // Detected faults are not replayed (the 3D view shows none).
         fault_detected: None,
+        channels: Channels {
+            p1_abs_kpa: channel("p1_abs_kpa")?,
+            p2_abs_kpa: channel("p2_abs_kpa")?,
+            u_v: channel("u_v")?,
+        },
     })
 }
 

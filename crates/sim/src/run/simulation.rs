@@ -64,6 +64,21 @@ pub struct Sample {
     pub k_realized_est_n_per_mm: f64,
     /// The first fault the controller detected and reacts to, if any.
     pub fault_detected: Option<Fault>,
+    /// Per leg: measured pressures and the valve command.
+    pub channels: Channels,
+}
+
+/// What the controller read and commanded on each leg (the CSV's channel
+/// columns), stored as `f32`: kPa to 0.03 Pa and volts to 1 uV near their
+/// ranges, finer than any converter.
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
+pub struct Channels {
+    /// Head-chamber pressures as measured, absolute (kPa; NaN on a dropout).
+    pub p1_abs_kpa: [f32; 6],
+    /// Rod-chamber pressures as measured, absolute (kPa).
+    pub p2_abs_kpa: [f32; 6],
+    /// Valve commands the controller issued (V).
+    pub u_v: [f32; 6],
 }
 
 impl Sample {
@@ -536,6 +551,17 @@ impl Simulation {
                 .iter()
                 .find(|f| f.reaction() != Reaction::None)
                 .copied(),
+            channels: {
+                let m = &self.last_measurement;
+                // The sensors read absolute pressure; the simulation keeps it
+                // as the deviation from the plant's operating pressure.
+                let p0 = self.plant.operating_pressure_pa;
+                Channels {
+                    p1_abs_kpa: std::array::from_fn(|i| ((m.p1_pa[i] + p0) * 1e-3) as f32),
+                    p2_abs_kpa: std::array::from_fn(|i| ((m.p2_pa[i] + p0) * 1e-3) as f32),
+                    u_v: std::array::from_fn(|i| self.controller.valve_command_v[i] as f32),
+                }
+            },
         }
     }
 

@@ -440,5 +440,10 @@ mod tests {
         let (_, tl) = run("fig7", 500, 1000);
         assert!(tl.grids.len() < 20, "{} grids", tl.grids.len());
         assert!(tl.heap_bytes() < 501 * Timeline::bytes_per_tick() + 20 * 20_000 + 100_000);
+        // docs/REPLAY.md: 264 B of sample and 100 B of extras per tick.
+        assert_eq!(
+            (std::mem::size_of::<Sample>(), Timeline::bytes_per_tick()),
+            (264, 364)
+        );
     }
 }
