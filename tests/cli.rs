@@ -155,7 +155,10 @@ fn experiment_writes_csv_and_png_and_is_bit_identical() {
     let header = text.lines().next().unwrap();
     assert_eq!(
         header,
-        "t_s,x_mm,y_mm,z_mm,phi_rad,theta_rad,psi_rad,fx_true_n,fy_true_n,fz_true_n,fx_est_n,fy_est_n,fz_est_n,k_model_n_per_mm,k_realized_true_n_per_mm,k_realized_est_n_per_mm,tx_true_n_m,ty_true_n_m,tz_true_n_m,tx_est_n_m,ty_est_n_m,tz_est_n_m,fault_detected"
+        "t_s,x_mm,y_mm,z_mm,phi_rad,theta_rad,psi_rad,fx_true_n,fy_true_n,fz_true_n,fx_est_n,fy_est_n,fz_est_n,k_model_n_per_mm,k_realized_true_n_per_mm,k_realized_est_n_per_mm,tx_true_n_m,ty_true_n_m,tz_true_n_m,tx_est_n_m,ty_est_n_m,tz_est_n_m,fault_detected,\
+         p1_abs_kpa_1,p1_abs_kpa_2,p1_abs_kpa_3,p1_abs_kpa_4,p1_abs_kpa_5,p1_abs_kpa_6,\
+         p2_abs_kpa_1,p2_abs_kpa_2,p2_abs_kpa_3,p2_abs_kpa_4,p2_abs_kpa_5,p2_abs_kpa_6,\
+         u_v_1,u_v_2,u_v_3,u_v_4,u_v_5,u_v_6"
     );
     assert_eq!(
         text.lines().count(),
@@ -505,8 +508,10 @@ fn scripted_faults_are_detected_in_the_csv_and_bad_fault_tables_refused() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let csv = std::fs::read_to_string(dir.path().join("fig7-faults.csv")).unwrap();
     let mut lines = csv.lines();
-    assert!(lines.next().unwrap().ends_with(",fault_detected"));
-    let codes: Vec<&str> = lines.map(|l| l.rsplit(',').next().unwrap()).collect();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let k = header.iter().position(|c| *c == "fault_detected").unwrap();
+    assert_eq!((k, header.len()), (22, 41));
+    let codes: Vec<&str> = lines.map(|l| l.split(',').nth(k).unwrap()).collect();
     // Stuck 20-30 s on leg 3, pressure dropout 50-55 s on leg 5: detected,
     // and nothing before the first (rows are 10 ms apart from t = 0).
     assert!(codes[..2000].iter().all(|c| c.is_empty()));

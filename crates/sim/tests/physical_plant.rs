@@ -34,14 +34,15 @@ fn physics(s: &Scenario) -> PhysicalCylinder {
     s.plant_physics.expect("physical model")
 }
 
-/// Rods held (a million kilograms), no gravity: 1 V on every valve moves the
-/// head chamber from p_0 to the pressure the calibrated valve settles at,
-/// which is p_0 + k_p x 1 V to first order (40 kPa here), and the head
-/// chamber's initial rate is n R T m_dot / V1 with the valve's flow at
-/// p_0 (the spool still at the centre moves first: after one spool time
-/// constant the rate is set by the opening).
-#[test]
-fn one_volt_with_the_rods_held_settles_near_k_p_at_mid_stroke() {
+/// The physical fig7 without gravity, its device's geometry, and a cylinder
+/// and platform of a million kilograms each: the rods barely move.
+fn held_rods() -> (
+    Scenario,
+    PhysicalCylinder,
+    compliance_sim::Geometry,
+    compliance_sim::device::pneumatics::CylinderParams,
+    PlatformInertia,
+) {
     let s = physical("gravity_m_per_s2 = 0.0", "", "");
     let ph = physics(&s);
     let geometry = Simulation::new(s.clone()).geometry.clone();
@@ -51,6 +52,18 @@ fn one_volt_with_the_rods_held_settles_near_k_p_at_mid_stroke() {
         mass_kg: 1e6,
         inertia_kg_m2: 1e6,
     };
+    (s, ph, geometry, cylinder, platform)
+}
+
+/// Rods held (a million kilograms), no gravity: 1 V on every valve moves the
+/// head chamber from p_0 to the pressure the calibrated valve settles at,
+/// which is p_0 + k_p x 1 V to first order (40 kPa here), and the head
+/// chamber's initial rate is n R T m_dot / V1 with the valve's flow at
+/// p_0 (the spool still at the centre moves first: after one spool time
+/// constant the rate is set by the opening).
+#[test]
+fn one_volt_with_the_rods_held_settles_near_k_p_at_mid_stroke() {
+    let (s, ph, geometry, cylinder, platform) = held_rods();
     let mut state = PlantState::rest();
     let no_push = |_: f64, _: &Hand, _: &Hand| Hand::zeros();
     step_model(
@@ -95,15 +108,7 @@ fn one_volt_with_the_rods_held_settles_near_k_p_at_mid_stroke() {
 /// volts the other way empties the head chamber to the atmosphere at most.
 #[test]
 fn full_command_stops_at_the_atmosphere_and_the_supply() {
-    let s = physical("gravity_m_per_s2 = 0.0", "", "");
-    let ph = physics(&s);
-    let geometry = Simulation::new(s.clone()).geometry.clone();
-    let mut cylinder = s.plant;
-    cylinder.mass_kg = 1e6;
-    let platform = PlatformInertia {
-        mass_kg: 1e6,
-        inertia_kg_m2: 1e6,
-    };
+    let (s, ph, geometry, cylinder, platform) = held_rods();
     let no_push = |_: f64, _: &Hand, _: &Hand| Hand::zeros();
     let p0 = s.plant.operating_pressure_pa;
     for u in [-10.0, 10.0] {
@@ -213,8 +218,8 @@ fn the_computation_delay_holds_each_command_back() {
             computed.push(sim.controller.valve_command_v);
             applied.push(sim.valve_v());
         }
-        for k in 0..delay as usize {
-            assert_eq!(applied[k], Links::zeros(), "delay {delay}, tick {k}");
+        for (k, a) in applied.iter().enumerate().take(delay as usize) {
+            assert_eq!(*a, Links::zeros(), "delay {delay}, tick {k}");
         }
         for k in delay as usize..20 {
             assert_eq!(
@@ -381,8 +386,8 @@ fn the_detector_is_told_the_data_sheet_noise_not_the_simulated_one() {
         let c = Simulation::new(s)
             .controller
             .detector_config()
-            .unwrap()
-            .clone();
+            .copied()
+            .unwrap();
         (c.position_noise_m, c.pressure_noise_pa)
     };
     let sheet = "position_noise_um = 5.0\npressure_noise_pa = 200.0";
