@@ -10,11 +10,7 @@ use compliance_sim::{Hand, Links, Scenario, Simulation};
 /// fig7 with the physical plant and the given extra lines in `[plant]`,
 /// `[control]` and `[sensors]`.
 fn physical(plant: &str, control: &str, sensors: &str) -> Scenario {
-    let text = compliance_sim::scenario::BUILT_INS
-        .iter()
-        .find(|(n, _)| *n == "fig7")
-        .unwrap()
-        .1
+    let text = fig7_text()
         .replace(
             "valve_limit_v = 10.0\n",
             &format!("valve_limit_v = 10.0\nmodel = \"physical\"\n{plant}\n"),
@@ -28,6 +24,15 @@ fn physical(plant: &str, control: &str, sensors: &str) -> Scenario {
             &format!("pressure_noise_pa = 0.0\n{sensors}\n"),
         );
     Scenario::from_toml_str(&text, "physical fig7").unwrap()
+}
+
+/// The built-in fig7's TOML text.
+fn fig7_text() -> &'static str {
+    compliance_sim::scenario::BUILT_INS
+        .iter()
+        .find(|(n, _)| *n == "fig7")
+        .unwrap()
+        .1
 }
 
 fn physics(s: &Scenario) -> PhysicalCylinder {
@@ -184,11 +189,7 @@ fn gravity_is_balanced_and_known_to_the_nominal_model() {
 
 /// fig7 physical with `[nominal]` extra lines (the text form).
 fn s_text(nominal: &str) -> String {
-    compliance_sim::scenario::BUILT_INS
-        .iter()
-        .find(|(n, _)| *n == "fig7")
-        .unwrap()
-        .1
+    fig7_text()
         .replace(
             "valve_limit_v = 10.0\n",
             "valve_limit_v = 10.0\nmodel = \"physical\"\n",
@@ -275,15 +276,10 @@ fn physical_keys_are_checked() {
             "plant.spool_time_constant_ms",
         ),
     ] {
-        let text = compliance_sim::scenario::BUILT_INS
-            .iter()
-            .find(|(n, _)| *n == "fig7")
-            .unwrap()
-            .1
-            .replace(
-                "valve_limit_v = 10.0\n",
-                &format!("valve_limit_v = 10.0\nmodel = \"physical\"\n{line}\n"),
-            );
+        let text = fig7_text().replace(
+            "valve_limit_v = 10.0\n",
+            &format!("valve_limit_v = 10.0\nmodel = \"physical\"\n{line}\n"),
+        );
         let e = Scenario::from_toml_str(&text, "x").unwrap_err();
         assert_eq!(e.key, key, "{line}: {e}");
     }
@@ -334,17 +330,12 @@ fn joint_error_moves_the_device_not_the_controller() {
 /// too, so a user can hand the controller any model.
 #[test]
 fn nominal_takes_every_model_key() {
-    let text = compliance_sim::scenario::BUILT_INS
-        .iter()
-        .find(|(n, _)| *n == "fig7")
-        .unwrap()
-        .1
-        .replace(
-            "# [nominal] is empty: the controller's model equals the plant.",
-            "[nominal]\ncoulomb_friction_n = 0.5\nstatic_friction_n = 0.9\n\
+    let text = fig7_text().replace(
+        "# [nominal] is empty: the controller's model equals the plant.",
+        "[nominal]\ncoulomb_friction_n = 0.5\nstatic_friction_n = 0.9\n\
              friction_velocity_scale_mm_per_s = 0.5\nstribeck_velocity_mm_per_s = 2.0\n\
              supply_pressure_kpa = 380.0\noperating_pressure_kpa = 190.0",
-        );
+    );
     let s = Scenario::from_toml_str(&text, "x").unwrap();
     let n = s.nominal;
     assert_eq!(n.static_friction_n, 0.9);
@@ -367,11 +358,7 @@ fn nominal_takes_every_model_key() {
 #[test]
 fn the_detector_is_told_the_data_sheet_noise_not_the_simulated_one() {
     let text = |sensors: &str, nominal: &str| {
-        compliance_sim::scenario::BUILT_INS
-            .iter()
-            .find(|(n, _)| *n == "fig7")
-            .unwrap()
-            .1
+        fig7_text()
             .replace(
                 "position_noise_um = 0.0\npressure_noise_pa = 0.0\n",
                 &format!("{sensors}\n"),
