@@ -29,6 +29,14 @@ pub enum Command {
         #[arg(long)]
         identified: bool,
     },
+    /// Run every variant of a family file (e.g. docs/families/physical.toml) on every motion and print the table.
+    Family {
+        /// The family file (TOML; motions relative to it).
+        file: PathBuf,
+        /// Also identify each variant's plant and run it again with the fitted nominal model.
+        #[arg(long)]
+        identified: bool,
+    },
     /// Simulate to a time and write one frame of the device as PNG (headless GPU).
     /// 4x MSAA on GPUs, 1x on a software rasteriser; COMPLIANCE_MSAA=1 or 4 overrides.
     Render {

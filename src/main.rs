@@ -8,7 +8,7 @@ mod output;
 use std::process::ExitCode;
 
 use clap::Parser;
-use commands::{experiment, identify, record, render, soak, stability};
+use commands::{experiment, family, identify, record, render, soak, stability};
 
 fn main() -> ExitCode {
     env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn")).init();
@@ -34,6 +34,7 @@ fn main() -> ExitCode {
             &out,
             &commands::view::ViewArgs::from_cli(&view),
         ),
+        Some(cli::Command::Family { file, identified }) => family::run(&file, identified),
         Some(cli::Command::Identify { scenario, family }) => identify::run(&scenario, family),
         Some(cli::Command::Stability {
             scenario,

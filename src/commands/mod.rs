@@ -6,6 +6,7 @@
 //! other, and none of them uses the desktop app.
 
 pub mod experiment;
+pub mod family;
 pub mod headless;
 pub mod identify;
 pub mod interrupt;

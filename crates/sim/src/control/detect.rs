@@ -56,6 +56,18 @@ const NOISE_CORRELATION: f64 = 0.3;
 /// Smallest chamber-sum disagreement that counts, in pressure converter
 /// steps (a healthy sum is within one: the converter is symmetric about 0).
 const SUM_THRESHOLD_STEPS: f64 = 3.5;
+/// Time over which the chamber sum's healthy level is followed (s). Eq. (3)'s
+/// sum decays to zero; a real cylinder and valve hold it at a level set by
+/// the load and the valve's operating point (within 3.3 kPa on the physical
+/// plant's tuning set, docs/PLANT.md), which moves only as fast as the load
+/// and the motion do. A noisy channel moves the sum within a tick, a stuck
+/// one as fast as its partner chamber: both faster than this.
+const SUM_LEVEL_TIME_S: f64 = 1.0;
+/// Largest healthy chamber-sum level, as a fraction of `p_0` (10 kPa at the
+/// design's 200 kPa, 3x the tuning set's largest): the followed level stays
+/// inside it, so a sum held beyond it (a channel stuck far from its
+/// partner) is a fault however slowly it got there.
+const SUM_LEVEL_BAND_FRACTION: f64 = 0.05;
 /// A chamber-sum disagreement above this many steps suspends the inferences
 /// that rely on the pressures (rod travel, valve delivery).
 const SUM_SUSPECT_STEPS: f64 = 1.5;
@@ -189,6 +201,8 @@ struct Leg {
     /// The learning sample being summed.
     learn: LearnWindow,
     sum_model_pa: f64,
+    /// The healthy level the chamber sum is followed to (Pa).
+    sum_level_pa: f64,
     sum_bad: u32,
     sum_off_pa: f64,
     sum_jump_ticks: u32,
@@ -451,6 +465,8 @@ impl FaultDetector {
         let sum_noise = 6.0 * 2f64.sqrt() * c.pressure_noise_pa;
         let sum_threshold = (SUM_THRESHOLD_STEPS * pq).max(sum_noise);
         let sum_suspect = (SUM_SUSPECT_STEPS * pq).max(sum_noise);
+        let sum_band = SUM_LEVEL_BAND_FRACTION * nominal.operating_pressure_pa;
+        let level_gain = (ts / SUM_LEVEL_TIME_S).min(1.0);
         let noise_threshold =
             NOISE_MIN_THRESHOLD_M.max(4.0 * 0.674 * 20f64.sqrt() * c.position_noise_m);
 
@@ -500,10 +516,17 @@ impl FaultDetector {
                 let sum = p1 + p2;
                 if at_limit || leg.prev.is_none() {
                     leg.sum_model_pa = sum;
+                    leg.sum_level_pa = sum.clamp(-sum_band, sum_band);
                     leg.sum_bad = 0;
                 } else {
-                    leg.sum_model_pa *= a;
+                    leg.sum_model_pa = a * leg.sum_model_pa + (1.0 - a) * leg.sum_level_pa;
                     let off = sum - leg.sum_model_pa;
+                    // A consistent tick moves the level towards the sum.
+                    if off.abs() <= sum_suspect {
+                        leg.sum_level_pa = (leg.sum_level_pa
+                            + level_gain * (sum - leg.sum_level_pa))
+                            .clamp(-sum_band, sum_band);
+                    }
                     // A disagreement that jumps by more than the threshold
                     // from one tick to the next is noise, not a frozen channel.
                     leg.sum_jump_ticks = if (off - leg.sum_off_pa).abs() > sum_threshold {

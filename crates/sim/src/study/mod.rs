@@ -10,6 +10,7 @@
 //! May use: every other room (the highest one).
 
 pub mod experiment;
+pub mod family_file;
 pub mod identify;
 pub mod plant_family;
 pub mod soak;
