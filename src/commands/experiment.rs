@@ -78,7 +78,7 @@ pub fn run(scenario_arg: &str, out: &Path, identified: bool) -> Result<()> {
 fn load(scenario_arg: &str, identified: bool) -> Result<Scenario> {
     let mut scenario = Scenario::load(scenario_arg)?;
     if identified {
-        let ident = compliance_sim::study::identify::identify_checked(&scenario);
+        let mut ident = compliance_sim::study::identify::identify_checked(&scenario);
         let fit = &ident.fit;
         println!(
             "identified nominal model: m {:.3} kg, b {:.2} N s/m, friction {:.3} N (static {:.3} N, v_s {:.2} mm/s), T_p {:.1} ms, k_p {:.1} kPa/V",
@@ -97,6 +97,13 @@ fn load(scenario_arg: &str, identified: bool) -> Result<Scenario> {
             anyhow::bail!(
                 "--identified: the fit is not a physical model, so the run would mean nothing: {why}"
             );
+        }
+        // A part the held-out check kept is used only where the display it
+        // gives is better on a calibration run (not this run).
+        let acceptance =
+            compliance_sim::study::identify::accept::accept_closed_loop(&scenario, &mut ident);
+        for line in acceptance.lines() {
+            println!("{line}");
         }
         scenario.nominal = ident.model(&scenario.nominal);
         scenario.name = format!("{}-identified", scenario.name);

@@ -61,10 +61,11 @@ fn measure(s: &compliance_sim::Scenario) -> (f64, f64, Option<String>, Vec<Strin
 fn evaluate(r: &FamilyRun, identified: bool) -> Row {
     let (stiffness_pct, force_n, fault, problems) = measure(&r.scenario);
     let identified = identified.then(|| {
-        let ident = identify::identify_checked(&r.scenario);
+        let mut ident = identify::identify_checked(&r.scenario);
         if let Some(why) = &ident.non_physical {
             return Identified::Refused(why.clone());
         }
+        identify::accept::accept_closed_loop(&r.scenario, &mut ident);
         let kept = match (ident.rod_kept(), ident.valve_kept()) {
             (true, true) => "rod, valve",
             (true, false) => "rod",

@@ -85,6 +85,10 @@ pub struct StaticLoadModel {
     pub gravity_m_per_s2: f64,
     /// Mass of the upper platform (kg).
     pub platform_mass_kg: f64,
+    /// Mass of each rod whose weight is carried (kg): the weighed part,
+    /// which identification does not change (it fits the moving inertia,
+    /// `CylinderParams::mass_kg`, from accelerations).
+    pub rod_mass_kg: f64,
     /// Absolute pressure outside the cylinders (Pa).
     pub atmosphere_pa: f64,
 }
@@ -107,7 +111,9 @@ impl StaticLoadModel {
             .solve(&platform)
             .unwrap_or_else(Links::zeros);
         let air = (n.operating_pressure_pa - self.atmosphere_pa) * (n.area_head_m2 - n.area_rod_m2);
-        Links::from_fn(|i, _| air - n.mass_kg * self.gravity_m_per_s2 * j[(i, 2)] - carried[i])
+        Links::from_fn(|i, _| {
+            air - self.rod_mass_kg * self.gravity_m_per_s2 * j[(i, 2)] - carried[i]
+        })
     }
 }
 
@@ -210,6 +216,9 @@ pub struct Controller {
     pub link_load_estimate_n: Links,
     /// Friction the nominal model predicts per link (N).
     pub friction_model_n: Links,
+    /// The static loads of [`Controller::static_load`] on each link this
+    /// tick, at the estimated pose (N; zero without a static-load model).
+    pub static_load_model_n: Links,
     /// Rod speed the friction law is evaluated on (m/s).
     pub friction_velocity_m_per_s: Links,
     sensor_steps: SensorSteps,
@@ -269,6 +278,7 @@ impl Controller {
             link_load_estimate_n: Links::zeros(),
             wrench_estimate: Hand::zeros(),
             friction_model_n: Links::zeros(),
+            static_load_model_n: Links::zeros(),
             friction_velocity_m_per_s: Links::zeros(),
             sensor_steps: SensorSteps {
                 position_m: 0.0,
@@ -450,10 +460,11 @@ impl Controller {
         let f_c = Links::from_fn(|i, _| n.generated_force(m.p1_pa[i], m.p2_pa[i]));
         // The force the rods get from the air and the static loads together:
         // what Eq. (4)'s f_c is on a device with weight and an atmosphere.
-        let f_eff = match &self.static_load {
-            Some(sl) => f_c + sl.link_forces_n(&n, &j),
-            None => f_c,
+        self.static_load_model_n = match &self.static_load {
+            Some(sl) => sl.link_forces_n(&n, &j),
+            None => Links::zeros(),
         };
+        let f_eff = f_c + self.static_load_model_n;
         for i in 0..6 {
             self.link_load_estimate_n[i] = self.observers[i].update(
                 f_eff[i],

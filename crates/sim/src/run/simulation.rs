@@ -270,6 +270,7 @@ impl Simulation {
         let truth = StaticLoadModel {
             gravity_m_per_s2: ph.gravity_m_per_s2,
             platform_mass_kg: self.platform.mass_kg,
+            rod_mass_kg: p.mass_kg,
             atmosphere_pa: ph.atmosphere_pa,
         };
         let j = self.geometry.jacobian(&self.plant_state.pose);

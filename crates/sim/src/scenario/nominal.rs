@@ -111,6 +111,7 @@ pub(super) fn nominal_static_load(
     Ok(Some(StaticLoadModel {
         gravity_m_per_s2: g,
         platform_mass_kg: PlatformInertia::default().mass_kg,
+        rod_mass_kg: n.mass_kg.unwrap_or(p.mass_kg),
         atmosphere_pa: atm * 1e3,
     }))
 }

@@ -283,8 +283,14 @@ impl RodSignals {
         };
         for leg in 0..6 {
             let l = column(&rec.displacement_m, leg);
+            // The force on the rod from the air and the static loads the
+            // controller's model knows (weight, atmosphere), as its observer
+            // takes it.
             let f_c: Vec<f64> = (0..n)
-                .map(|k| nominal.generated_force(rec.p1_pa[k][leg], rec.p2_pa[k][leg]))
+                .map(|k| {
+                    nominal.generated_force(rec.p1_pa[k][leg], rec.p2_pa[k][leg])
+                        + rec.static_load_n.get(k).map_or(0.0, |s| s[leg])
+                })
                 .collect();
             let central = |x: &[f64], k: usize| (x[k + 1] - x[k - 1]) / (2.0 * ts);
             let second = |x: &[f64], k: usize| (x[k + 1] - 2.0 * x[k] + x[k - 1]) / (ts * ts);

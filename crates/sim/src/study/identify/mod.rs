@@ -11,6 +11,7 @@
 //!   law chosen from the data (smoothing speed, stiction), zero-phase filtered.
 //! - [`validate`]: held-out residuals of nominal and fitted model.
 
+pub mod accept;
 pub mod fit;
 pub mod record;
 pub mod validate;
@@ -257,24 +258,36 @@ pub struct Identification {
     pub rod_held_out_n: HeldOut,
     /// Held-out pressure-prediction RMS (Pa), nominal vs fitted valve model.
     pub valve_held_out_pa: HeldOut,
+    /// The closed-loop choice (rod used, valve used) once
+    /// [`accept::accept_closed_loop`] has run; `None`: the held-out check alone.
+    pub closed_loop: Option<(bool, bool)>,
 }
 
 impl Identification {
     /// The fitted rod model (m, b, friction) is used.
     pub fn rod_kept(&self) -> bool {
-        self.non_physical.is_none() && self.rod_held_out_n.fitted_is_better()
+        self.non_physical.is_none()
+            && self.rod_held_out_n.fitted_is_better()
+            && self.closed_loop.is_none_or(|(rod, _)| rod)
     }
 
     /// The fitted valve model (T_p, k_p, k_v) is used.
     pub fn valve_kept(&self) -> bool {
-        self.non_physical.is_none() && self.valve_held_out_pa.fitted_is_better()
+        self.non_physical.is_none()
+            && self.valve_held_out_pa.fitted_is_better()
+            && self.closed_loop.is_none_or(|(_, valve)| valve)
     }
 
     /// `base` with the parts of the fit that were kept.
     pub fn model(&self, base: &CylinderParams) -> CylinderParams {
+        self.model_with(base, self.rod_kept(), self.valve_kept())
+    }
+
+    /// `base` with the fitted rod and/or valve parts, as asked.
+    pub fn model_with(&self, base: &CylinderParams, rod: bool, valve: bool) -> CylinderParams {
         let fitted = self.fit.as_nominal(base);
         let mut m = *base;
-        if self.rod_kept() {
+        if rod {
             m.mass_kg = fitted.mass_kg;
             m.viscous_n_s_per_m = fitted.viscous_n_s_per_m;
             m.coulomb_friction_n = fitted.coulomb_friction_n;
@@ -282,7 +295,7 @@ impl Identification {
             m.static_friction_n = fitted.static_friction_n;
             m.stribeck_velocity_m_per_s = fitted.stribeck_velocity_m_per_s;
         }
-        if self.valve_kept() {
+        if valve {
             m.pressure_time_constant_s = fitted.pressure_time_constant_s;
             m.pressure_gain_pa_per_v = fitted.pressure_gain_pa_per_v;
             m.velocity_coefficient_pa_s_per_m = fitted.velocity_coefficient_pa_s_per_m;
@@ -386,6 +399,7 @@ pub fn check(
             ),
         },
         valve_held_out_pa,
+        closed_loop: None,
     }
 }
 

@@ -85,6 +85,9 @@ pub struct Recording {
     pub p2_pa: Vec<Links>,
     /// Valve command applied over the period that follows the reading (V).
     pub valve_v: Vec<Links>,
+    /// The static loads the controller's model puts on each rod (N), per
+    /// tick (weight and atmosphere; all zero without a static-load model).
+    pub static_load_n: Vec<Links>,
     /// Ticks at the start to leave out (the reference's ramp and its transient).
     pub skip: usize,
     /// The A/D steps the controller knows its readings by (its friction's
@@ -126,10 +129,13 @@ pub fn record(scenario: &Scenario, excitation: Excitation) -> Recording {
         p1_pa: Vec::with_capacity(n),
         p2_pa: Vec::with_capacity(n),
         valve_v: Vec::with_capacity(n),
+        static_load_n: Vec::with_capacity(n),
         skip: (3.0 / ts) as usize,
         sensor_steps: sim.controller.sensor_steps(),
     };
     let mut held = (Links::zeros(), Links::zeros(), Links::zeros());
+    let delay = scenario.computation_delay_samples as usize;
+    let mut in_flight = std::collections::VecDeque::with_capacity(delay + 1);
     for _ in 0..n {
         let t = sim.time_s();
         sim.controller.home = excitation.pose(t) * ramp(t);
@@ -152,7 +158,17 @@ pub fn record(scenario: &Scenario, excitation: Excitation) -> Recording {
         rec.p2_pa.push(held.2);
         // What the controller commanded (its own knowledge), not what the
         // valves got after their limit, a fault or the computation delay.
-        rec.valve_v.push(sim.controller.valve_command_v);
+        // The command in effect over the coming period: the one computed
+        // `computation_delay_samples` ticks ago (the controller's own,
+        // known delay; zeros before the first).
+        in_flight.push_back(sim.controller.valve_command_v);
+        let applied = if in_flight.len() > delay {
+            in_flight.pop_front().unwrap_or_else(Links::zeros)
+        } else {
+            Links::zeros()
+        };
+        rec.valve_v.push(applied);
+        rec.static_load_n.push(sim.controller.static_load_model_n);
     }
     rec
 }

@@ -53,7 +53,8 @@ pub fn observer_residual_rms_n(
             let u_prev = if k == 0 { 0.0 } else { rec.valve_v[k - 1][leg] };
             let d = rec.p1_pa[k][leg] - rec.p2_pa[k][leg];
             let vf = filter.update(&mut state, l, d, u_prev);
-            let f_c = model.generated_force(rec.p1_pa[k][leg], rec.p2_pa[k][leg]);
+            let f_c = model.generated_force(rec.p1_pa[k][leg], rec.p2_pa[k][leg])
+                + rec.static_load_n.get(k).map_or(0.0, |s| s[leg]);
             let e = obs.update(f_c, v, model.friction(vf), model, t_q, alpha);
             if k >= rec.skip {
                 sum += e * e;
