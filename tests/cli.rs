@@ -561,3 +561,38 @@ fn the_feedforward_example_scenario_runs_and_beats_fig7() {
     assert!(ff < 0.8 && ff < 0.5 * paper, "{ff} % against {paper} %");
     assert!(dir.path().join("fig7-feedforward.csv").exists());
 }
+
+/// `family`: every variant on every motion, one table row each; a variant
+/// that is not valid (a 350 kPa supply against the nominal 400 kPa: the
+/// detector reports a supply drop) makes the command exit 3 and is named.
+#[test]
+fn family_prints_a_row_per_run_and_fails_on_an_invalid_variant() {
+    let dir = tempfile::tempdir().unwrap();
+    let motion = std::fs::read_to_string("docs/examples/fig7-physical.toml")
+        .unwrap()
+        .replacen("duration_s = 100.0", "duration_s = 8.0", 1)
+        .replacen("settle_s = 5.0", "settle_s = 2.0", 1);
+    std::fs::write(dir.path().join("m.toml"), motion).unwrap();
+    let family = "name = \"t\"\nmotions = [\"m.toml\"]\n[all.control]\nfault_detection = true\n\
+        [all.nominal]\nsupply_pressure_kpa = 400.0\n\
+        [[variant]]\nname = \"same\"\ndescription = \"d\"\n\
+        [[variant]]\nname = \"low\"\ndescription = \"d\"\nplant = { supply_pressure_kpa = 340.0 }\n";
+    let path = dir.path().join("f.toml");
+    std::fs::write(&path, family).unwrap();
+    let out = run(&["family", path.to_str().unwrap()]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(3), "{stdout}");
+    let rows: Vec<&str> = stdout
+        .lines()
+        .filter(|l| l.starts_with("| same") || l.starts_with("| low"))
+        .collect();
+    assert_eq!(rows.len(), 2, "{stdout}");
+    assert!(rows[0].ends_with("| valid |"), "{}", rows[0]);
+    assert!(
+        rows[1].contains("NOT VALID") && rows[1].contains("supply_drop"),
+        "{}",
+        rows[1]
+    );
+    assert!(stdout.contains("1 of 2 runs valid"), "{stdout}");
+    assert!(!stdout.contains("NaN"), "{stdout}");
+}

@@ -90,8 +90,9 @@ fn load(scenario_arg: &str, identified: bool) -> Result<Scenario> {
             fit.pressure_time_constant_s * 1e3,
             fit.pressure_gain_pa_per_v * 1e-3
         );
+        println!("held-out check (one-step residuals; the closed-loop choice follows):");
         for line in ident.verdict() {
-            println!("{line}");
+            println!("  {line}");
         }
         if let Some(why) = &ident.non_physical {
             anyhow::bail!(

@@ -126,16 +126,20 @@ fn made_worse(row: &Row) -> bool {
 /// Runs every member of the family at `path` and prints the table.
 pub fn run(path: &Path, identified: bool) -> Result<()> {
     let family = Family::load(path)?;
-    println!(
-        "family {}: {} runs ({} motions x variants), fault detector as each scenario says",
-        family.name,
-        family.runs.len(),
+    let count = |f: fn(&FamilyRun) -> &String| {
         family
             .runs
             .iter()
-            .map(|r| &r.motion)
+            .map(f)
             .collect::<std::collections::BTreeSet<_>>()
             .len()
+    };
+    println!(
+        "family {}: {} runs ({} variants on {} motions), fault detector as each scenario says",
+        family.name,
+        family.runs.len(),
+        count(|r| &r.variant),
+        count(|r| &r.motion)
     );
     let rows = evaluate_all(&family, identified);
     print_table(&rows, identified);

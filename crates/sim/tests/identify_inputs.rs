@@ -36,16 +36,17 @@ fn scripted_faults_stay_out_of_the_excitation() {
     assert_eq!(a.displacement_m, b.displacement_m);
 }
 
-/// The recorded command is the one the controller computed from the
-/// readings recorded beside it, not the voltage the valve got: with the
-/// physical plant's one-sample computation delay the valves get each
-/// command a tick late, the recording has it on its own tick.
+/// The recorded command is the controller's own, placed on the period it is
+/// in effect for: with the physical plant's one-sample computation delay
+/// (known to the controller) the first command, which already holds the
+/// weight, acts over the second period; the first has none. (The plant's
+/// voltage after any limit or injected fault is never read:
+/// `scripted_faults_stay_out_of_the_excitation`.)
 #[test]
-fn the_recorded_command_is_the_controllers_own() {
+fn the_recorded_command_is_the_controllers_own_as_it_acts() {
     let s = with_lines("fig7", "valve_limit_v = 10.0\n", "model = \"physical\"");
     assert_eq!(s.computation_delay_samples, 1);
     let rec = record(&s, Excitation::Training);
-    // At the first tick the valves still get the zero the delay holds, but
-    // the controller already commands the voltage that holds the weight.
-    assert!(rec.valve_v[0].amax() > 0.1, "{}", rec.valve_v[0]);
+    assert_eq!(rec.valve_v[0].amax(), 0.0, "{}", rec.valve_v[0]);
+    assert!(rec.valve_v[1].amax() > 0.1, "{}", rec.valve_v[1]);
 }
