@@ -563,8 +563,9 @@ fn the_feedforward_example_scenario_runs_and_beats_fig7() {
 }
 
 /// `family`: every variant on every motion, one table row each; a variant
-/// that is not valid (a 350 kPa supply against the nominal 400 kPa: the
-/// detector reports a supply drop) makes the command exit 3 and is named.
+/// that is not valid (a 300 kPa supply against the nominal 400 kPa, below the
+/// installed band: the detector reports a supply drop) makes the command
+/// exit 3 and is named.
 #[test]
 fn family_prints_a_row_per_run_and_fails_on_an_invalid_variant() {
     let dir = tempfile::tempdir().unwrap();
@@ -576,7 +577,7 @@ fn family_prints_a_row_per_run_and_fails_on_an_invalid_variant() {
     let family = "name = \"t\"\nmotions = [\"m.toml\"]\n[all.control]\nfault_detection = true\n\
         [all.nominal]\nsupply_pressure_kpa = 400.0\n\
         [[variant]]\nname = \"same\"\ndescription = \"d\"\n\
-        [[variant]]\nname = \"low\"\ndescription = \"d\"\nplant = { supply_pressure_kpa = 340.0 }\n";
+        [[variant]]\nname = \"low\"\ndescription = \"d\"\nplant = { supply_pressure_kpa = 300.0 }\n";
     let path = dir.path().join("f.toml");
     std::fs::write(&path, family).unwrap();
     let out = run(&["family", path.to_str().unwrap()]);

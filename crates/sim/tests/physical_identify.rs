@@ -162,3 +162,51 @@ fn closed_loop_acceptance_never_chooses_a_worse_display() {
         assert!(c.duration_s <= 30.0);
     }
 }
+
+/// A supply installed at 350 kPa against the data sheet's 400 kPa is the
+/// device's supply, not a drop: no fault, and no compensation for it (as a
+/// 12.5 % drop it raised supply_drop at 0.03 s; compensated silently, it
+/// displayed 297 % stiffness error). One already below 80 % of the data
+/// sheet at power-up is still reported.
+#[test]
+fn the_supply_is_judged_against_the_one_installed() {
+    let with_supply = |kpa: f64| {
+        // The plant's supply; the controller's model keeps the data sheet's.
+        let path =
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/examples/fig7-physical.toml");
+        let text = std::fs::read_to_string(path)
+            .expect("example")
+            .replacen(
+                "supply_pressure_kpa = 400.0",
+                &format!("supply_pressure_kpa = {kpa:.1}"),
+                1,
+            )
+            .replacen("duration_s = 100.0", "duration_s = 30.0", 1)
+            .replacen("fault_detection = false", "fault_detection = true", 1)
+            + "\n[nominal]\nsupply_pressure_kpa = 400.0\n";
+        let s = Scenario::from_toml_str(&text, "test").expect("scenario");
+        assert_eq!(s.nominal.supply_pressure_pa, 400e3);
+        assert!(s.fault_detection);
+        s
+    };
+    let run = experiment::run(&with_supply(350.0));
+    let first = run
+        .samples
+        .iter()
+        .find_map(|x| x.fault_detected.map(|f| (x.t_s, f)));
+    assert!(first.is_none(), "{first:?}");
+    assert!(
+        run.metrics.stiffness_rms_rel_error < 0.05,
+        "{} %",
+        run.metrics.stiffness_rms_rel_error * 100.0
+    );
+    let run = experiment::run(&with_supply(300.0));
+    let first = run
+        .samples
+        .iter()
+        .find_map(|x| x.fault_detected.map(|f| (x.t_s, f)));
+    assert!(
+        matches!(first, Some((t, f)) if f.code() == "supply_drop" && t < 0.2),
+        "{first:?}"
+    );
+}

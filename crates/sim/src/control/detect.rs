@@ -77,6 +77,15 @@ const CONFIRM_TICKS: u32 = 3;
 const LIMIT_STEPS: f64 = 2.0;
 /// Supply fraction below which the supply is low.
 const SUPPLY_LOW_FRACTION: f64 = 0.9;
+/// The supply is judged against the one read at power-up (the regulator as
+/// installed), averaged over this many ticks, when that lies within
+/// [`SUPPLY_INSTALLED_BAND`] of the data sheet's: a drop is a fall from it.
+const SUPPLY_REFERENCE_TICKS: u32 = 10;
+/// The installed supply, as a fraction of the nominal, that is taken as the
+/// reference (the family's 350-450 kPa at 400 kPa nominal lies inside);
+/// outside it the nominal stays the reference, so a supply already far too
+/// low at power-up is reported.
+const SUPPLY_INSTALLED_BAND: (f64, f64) = (0.8, 1.2);
 /// Fraction of a leg's capacity beyond which its estimated load is too much.
 const CAPACITY_FRACTION: f64 = 0.9;
 /// Ticks a D/A command may sit at its limit before the valve counts as saturated.
@@ -227,7 +236,12 @@ struct Leg {
 pub struct Cleaned {
     /// Readings (substituted where distrusted).
     pub measurement: Measurement,
-    /// Measured supply as a fraction of nominal (1 when unreadable).
+    /// Measured supply as a fraction of the installed one (the power-up
+    /// reading where it lies within [`SUPPLY_INSTALLED_BAND`] of nominal,
+    /// else nominal; 1 when unreadable): what the valve command is
+    /// compensated for. A supply installed at 350 kPa against the data
+    /// sheet's 400 kPa compensated as a 12.5 % drop displayed 297 % stiffness
+    /// error on the physical plant (docs/PLANT.md).
     pub supply_fraction: f64,
     /// Faults reported now, leg faults first.
     pub faults: Vec<Fault>,
@@ -400,6 +414,10 @@ pub struct FaultDetector {
     config: DetectorConfig,
     legs: [Leg; 6],
     supply_low: u32,
+    /// Sum and count of the power-up supply readings (Pa), then the reference
+    /// as a fraction of nominal once [`SUPPLY_REFERENCE_TICKS`] are in.
+    supply_power_up: (f64, u32),
+    supply_reference_fraction: f64,
     supply_reported: u32,
     supply_fraction: f64,
     supply_onset: u64,
@@ -413,6 +431,8 @@ impl FaultDetector {
             config,
             legs: Default::default(),
             supply_low: 0,
+            supply_power_up: (0.0, 0),
+            supply_reference_fraction: 1.0,
             supply_reported: 0,
             supply_fraction: 1.0,
             supply_onset: 0,
@@ -446,7 +466,26 @@ impl FaultDetector {
             self.supply_fraction = meas.supply_pa / nominal.supply_pressure_pa;
         }
         let s_now = self.supply_fraction.clamp(0.0, 1.5);
-        if s_now < SUPPLY_LOW_FRACTION {
+        if meas.supply_pa.is_finite()
+            && !c.supply_adc.saturates(meas.supply_pa)
+            && self.supply_power_up.1 < SUPPLY_REFERENCE_TICKS
+        {
+            self.supply_power_up.0 += meas.supply_pa / nominal.supply_pressure_pa;
+            self.supply_power_up.1 += 1;
+            if self.supply_power_up.1 == SUPPLY_REFERENCE_TICKS {
+                let installed = self.supply_power_up.0 / SUPPLY_REFERENCE_TICKS as f64;
+                if (SUPPLY_INSTALLED_BAND.0..=SUPPLY_INSTALLED_BAND.1).contains(&installed) {
+                    self.supply_reference_fraction = installed;
+                }
+            }
+        }
+        let judged = if self.supply_power_up.1 < SUPPLY_REFERENCE_TICKS {
+            // Until the installed supply is known: against the band's floor.
+            s_now / SUPPLY_INSTALLED_BAND.0
+        } else {
+            s_now / self.supply_reference_fraction
+        };
+        if judged < SUPPLY_LOW_FRACTION {
             self.supply_low += 1;
         } else {
             self.supply_low = 0;
@@ -832,7 +871,7 @@ impl FaultDetector {
         faults.extend(shown);
         Cleaned {
             measurement: out,
-            supply_fraction: s_now,
+            supply_fraction: s_now / self.supply_reference_fraction,
             faults,
         }
     }
