@@ -36,6 +36,9 @@ pub enum Command {
         /// Also identify each variant's plant and run it again with the fitted nominal model.
         #[arg(long)]
         identified: bool,
+        /// Instead: inject each scripted fault kind into every run and print the detector's latencies.
+        #[arg(long, conflicts_with = "identified")]
+        faults: bool,
     },
     /// Simulate to a time and write one frame of the device as PNG (headless GPU).
     /// 4x MSAA on GPUs, 1x on a software rasteriser; COMPLIANCE_MSAA=1 or 4 overrides.

@@ -34,7 +34,11 @@ fn main() -> ExitCode {
             &out,
             &commands::view::ViewArgs::from_cli(&view),
         ),
-        Some(cli::Command::Family { file, identified }) => family::run(&file, identified),
+        Some(cli::Command::Family {
+            file,
+            identified,
+            faults,
+        }) => family::run(&file, identified, faults),
         Some(cli::Command::Identify { scenario, family }) => identify::run(&scenario, family),
         Some(cli::Command::Stability {
             scenario,

@@ -210,3 +210,43 @@ fn the_supply_is_judged_against_the_one_installed() {
         "{first:?}"
     );
 }
+
+/// A stuck position or pressure reading during motion is named from its
+/// frozen code (the data sheet's noise would change it) within the stated
+/// latency, with nothing else named first.
+#[test]
+fn stuck_readings_are_named_from_their_frozen_codes() {
+    use compliance_sim::study::fault_latency::{detect, stated};
+    use compliance_sim::world::fault_script::FaultKind;
+    let s = fig7_detecting(40.0);
+    for (kind, leg, within_s) in [
+        (FaultKind::PositionStuck, 4, 3.0),
+        (FaultKind::PressureStuck, 3, 0.5),
+    ] {
+        let d = detect(&s, kind, leg, 25.0, 12.0);
+        let t = d
+            .latency_s
+            .unwrap_or_else(|| panic!("{kind:?} not named: {d:?}"));
+        assert!(t <= within_s && t <= stated(kind), "{kind:?}: {t} s");
+        assert!(d.wrong_first.is_none(), "{d:?}");
+    }
+}
+
+/// Sensors quieter than their data sheet repeat their codes at rest: that
+/// alone is no fault (it raised pressure_stuck at 6.2 s on fig8's motion
+/// before the partner channels had to move too).
+#[test]
+fn quiet_sensors_are_not_stuck() {
+    let mut s = example("fig8-physical");
+    s.fault_detection = true;
+    s.duration_s = 30.0;
+    s.sensors.position_noise_m = 1e-6;
+    s.sensors.pressure_noise_pa = 50.0;
+    assert_eq!(s.sensors.nominal_pressure_noise_pa, 200.0);
+    let run = experiment::run(&s);
+    let first = run
+        .samples
+        .iter()
+        .find_map(|x| x.fault_detected.map(|f| (x.t_s, f)));
+    assert!(first.is_none(), "{first:?}");
+}

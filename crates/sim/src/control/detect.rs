@@ -68,6 +68,20 @@ const SUM_LEVEL_TIME_S: f64 = 1.0;
 /// inside it, so a sum held beyond it (a channel stuck far from its
 /// partner) is a fault however slowly it got there.
 const SUM_LEVEL_BAND_FRACTION: f64 = 0.05;
+/// Chance a live, noisy reading repeats its code as long as the frozen-code
+/// test asks, per leg and tick: over a 100 s run of six legs, 6e-5 false
+/// alarms.
+const FROZEN_CODE_FALSE_ALARM: f64 = 1e-9;
+/// Data-sheet noise, in converter steps, below which a repeated code is no
+/// evidence (a quiet sensor at rest repeats its code for ever).
+const FROZEN_CODE_MIN_NOISE_STEPS: f64 = 0.25;
+/// How far a partner channel (the chamber pressures' half difference for a
+/// position, the other chamber or the position for a pressure) must have
+/// moved during a frozen run for it to count: this many converter steps,
+/// or [`FROZEN_PARTNER_SIGMAS`] data-sheet standard deviations if more.
+const FROZEN_PARTNER_STEPS: f64 = 4.0;
+/// See [`FROZEN_PARTNER_STEPS`].
+const FROZEN_PARTNER_SIGMAS: f64 = 8.0;
 /// A chamber-sum disagreement above this many steps suspends the inferences
 /// that rely on the pressures (rod travel, valve delivery).
 const SUM_SUSPECT_STEPS: f64 = 1.5;
@@ -167,6 +181,37 @@ pub fn stated_latency_s(kind: crate::world::fault_script::FaultKind) -> f64 {
     }
 }
 
+/// Repeats of one code (ticks after the first) beyond which a reading with
+/// data-sheet noise `noise` (std) on a converter of step `step` is frozen:
+/// with Gaussian noise the likeliest code of a live reading comes up with
+/// chance at most `p = erf(step / (2 sqrt(2) noise))` (the true value at
+/// the code's centre), independently each tick, so `n` repeats have chance
+/// at most `p^n`; `n` is the least with `p^n <= FROZEN_CODE_FALSE_ALARM`.
+/// `None` below [`FROZEN_CODE_MIN_NOISE_STEPS`]. At the data sheet's 5 um
+/// on a 12-bit 50 mm stroke (12.2 um): p = 0.78, 83 repeats (0.83 s at
+/// 10 ms); 200 Pa on 97.7 Pa: p = 0.19, 13 repeats.
+pub fn frozen_code_repeats(noise: f64, step: f64) -> Option<u32> {
+    if !(noise > 0.0 && step > 0.0) || noise < FROZEN_CODE_MIN_NOISE_STEPS * step {
+        return None;
+    }
+    let p = erf(step / (2.0 * std::f64::consts::SQRT_2 * noise));
+    if !(p > 0.0 && p < 1.0) {
+        return None;
+    }
+    Some((FROZEN_CODE_FALSE_ALARM.ln() / p.ln()).ceil() as u32)
+}
+
+/// The error function (Abramowitz and Stegun 7.1.26, |error| < 1.5e-7).
+fn erf(x: f64) -> f64 {
+    let t = 1.0 / (1.0 + 0.327_591_1 * x.abs());
+    let poly = t
+        * (0.254_829_592
+            + t * (-0.284_496_736
+                + t * (1.421_413_741 + t * (-1.453_152_027 + t * 1.061_405_429))));
+    let y = 1.0 - poly * (-x * x).exp();
+    if x < 0.0 { -y } else { y }
+}
+
 /// What the detector knows: the converters and the nominal model.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DetectorConfig {
@@ -200,6 +245,12 @@ struct Leg {
     position_same: u32,
     p1_same: u32,
     p2_same: u32,
+    /// The half difference (Pa) when the position reading last changed.
+    position_run_partner: f64,
+    /// The other chamber (Pa) and the position (m) when each pressure
+    /// reading last changed.
+    p1_run_partner: (f64, f64),
+    p2_run_partner: (f64, f64),
     moved_since_change_m: f64,
     /// Rounding bias and noise allowed for since the reading froze (m).
     frozen_allowance_m: f64,
@@ -508,6 +559,11 @@ impl FaultDetector {
         let level_gain = (ts / SUM_LEVEL_TIME_S).min(1.0);
         let noise_threshold =
             NOISE_MIN_THRESHOLD_M.max(4.0 * 0.674 * 20f64.sqrt() * c.position_noise_m);
+        let frozen_position = frozen_code_repeats(c.position_noise_m, lq);
+        let frozen_pressure = frozen_code_repeats(c.pressure_noise_pa, pq);
+        let partner_pa =
+            (FROZEN_PARTNER_STEPS * pq).max(FROZEN_PARTNER_SIGMAS * c.pressure_noise_pa);
+        let partner_m = (FROZEN_PARTNER_STEPS * lq).max(FROZEN_PARTNER_SIGMAS * c.position_noise_m);
 
         let mut out = *meas;
         let mut faults = Vec::new();
@@ -600,6 +656,35 @@ impl FaultDetector {
                 } else {
                     0
                 };
+            }
+            // What the partner channels read when each reading last changed.
+            if leg.position_same == 0 {
+                leg.position_run_partner = (p1 - p2) * 0.5;
+            }
+            if leg.p1_same == 0 {
+                leg.p1_run_partner = (p2, l);
+            }
+            if leg.p2_same == 0 {
+                leg.p2_run_partner = (p1, l);
+            }
+            // A sensor that repeats its code longer than its data-sheet noise
+            // allows, while its partners moved clearly, is stuck (issue 26:
+            // noise makes a frozen code visible). The partners keep a quiet
+            // sensor at rest, whose code repeats for ever, from counting.
+            if evidence.is_none() && press_ok && pos_ok {
+                let moved_pa = |x: f64, x0: f64| (x - x0).abs() >= partner_pa;
+                let moved_m = |x: f64, x0: f64| (x - x0).abs() >= partner_m;
+                let p1_stuck = leg.p1_same >= frozen_pressure.unwrap_or(u32::MAX)
+                    && (moved_pa(p2, leg.p1_run_partner.0) || moved_m(l, leg.p1_run_partner.1));
+                let p2_stuck = leg.p2_same >= frozen_pressure.unwrap_or(u32::MAX)
+                    && (moved_pa(p1, leg.p2_run_partner.0) || moved_m(l, leg.p2_run_partner.1));
+                if leg.position_same >= frozen_position.unwrap_or(u32::MAX)
+                    && moved_pa((p1 - p2) * 0.5, leg.position_run_partner)
+                {
+                    evidence = Some(Fault::PositionStuck { leg: i });
+                } else if p1_stuck || p2_stuck {
+                    evidence = Some(Fault::PressureStuck { leg: i });
+                }
             }
             if evidence.is_none() && leg.sum_bad >= CONFIRM_TICKS {
                 let frozen = leg.p1_same >= 5 || leg.p2_same >= 5;
@@ -874,5 +959,35 @@ impl FaultDetector {
             supply_fraction: s_now / self.supply_reference_fraction,
             faults,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn erf_matches_tabulated_values() {
+        for (x, want) in [
+            (0.0, 0.0),
+            (0.5, 0.520_499_9),
+            (1.0, 0.842_700_8),
+            (2.0, 0.995_322_3),
+        ] {
+            assert!((erf(x) - want).abs() < 2e-7, "erf({x}) = {}", erf(x));
+            assert!((erf(-x) + want).abs() < 2e-7);
+        }
+    }
+
+    /// Hand-computed: 5 um on 50 mm / 4096: p = erf(0.8632) = 0.7776,
+    /// ln(1e-9) / ln(p) = 82.4; 200 Pa on 400 kPa / 4096: p = erf(0.1726)
+    /// = 0.1929, 12.6 repeats.
+    #[test]
+    fn frozen_code_repeats_follow_the_noise() {
+        assert_eq!(frozen_code_repeats(5e-6, 0.05 / 4096.0), Some(83));
+        assert_eq!(frozen_code_repeats(200.0, 400e3 / 4096.0), Some(13));
+        // Quieter than a quarter step, or no noise: no evidence.
+        assert_eq!(frozen_code_repeats(2e-6, 0.05 / 4096.0), None);
+        assert_eq!(frozen_code_repeats(0.0, 1.0), None);
     }
 }

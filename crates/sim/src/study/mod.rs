@@ -11,6 +11,7 @@
 
 pub mod experiment;
 pub mod family_file;
+pub mod fault_latency;
 pub mod identify;
 pub mod plant_family;
 pub mod soak;

@@ -5,6 +5,8 @@
 //! Markdown table and a count; exits 3 when any run is not valid, a fault
 //! was raised, or identification made a run worse.
 
+mod faults;
+
 use std::path::Path;
 
 use anyhow::Result;
@@ -124,7 +126,7 @@ fn made_worse(row: &Row) -> bool {
 }
 
 /// Runs every member of the family at `path` and prints the table.
-pub fn run(path: &Path, identified: bool) -> Result<()> {
+pub fn run(path: &Path, identified: bool, faults: bool) -> Result<()> {
     let family = Family::load(path)?;
     let count = |f: fn(&FamilyRun) -> &String| {
         family
@@ -141,7 +143,10 @@ pub fn run(path: &Path, identified: bool) -> Result<()> {
         count(|r| &r.variant),
         count(|r| &r.motion)
     );
-    let rows = evaluate_all(&family, identified);
+    if faults {
+        return faults::run(&family);
+    }
+    let rows = par_map(&family, |r| evaluate(r, identified));
     print_table(&rows, identified);
     let invalid: Vec<&Row> = rows
         .iter()
@@ -186,15 +191,16 @@ pub fn run(path: &Path, identified: bool) -> Result<()> {
     .into())
 }
 
-/// Every run, on as many threads as the machine has (each run is
-/// deterministic, so the table does not depend on the thread count).
-fn evaluate_all(family: &Family, identified: bool) -> Vec<Row> {
+/// `f` on every run, on as many threads as the machine has (each run is
+/// deterministic, so the result does not depend on the thread count), in
+/// the family's order.
+pub(super) fn par_map<T: Send>(family: &Family, f: impl Fn(&FamilyRun) -> T + Sync) -> Vec<T> {
     let threads = std::thread::available_parallelism()
         .map(|n| n.get())
         .unwrap_or(1)
         .min(family.runs.len().max(1));
     let next = std::sync::atomic::AtomicUsize::new(0);
-    let mut rows: Vec<(usize, Row)> = std::thread::scope(|s| {
+    let mut rows: Vec<(usize, T)> = std::thread::scope(|s| {
         let workers: Vec<_> = (0..threads)
             .map(|_| {
                 s.spawn(|| {
@@ -202,7 +208,7 @@ fn evaluate_all(family: &Family, identified: bool) -> Vec<Row> {
                     loop {
                         let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
                         let Some(r) = family.runs.get(i) else { break };
-                        mine.push((i, evaluate(r, identified)));
+                        mine.push((i, f(r)));
                     }
                     mine
                 })
