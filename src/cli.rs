@@ -72,6 +72,12 @@ pub enum Command {
         /// Instead: identify every plant of the built-in plant family and print the tables of docs/RESULTS.md.
         #[arg(long, conflicts_with = "scenario")]
         family: bool,
+        /// Instead: the sensor study, each family plant with its true model at each A/D resolution.
+        #[arg(long, conflicts_with_all = ["scenario", "family"])]
+        sensor_study: bool,
+        /// The sensor study's resolutions (bits, comma-separated, 8..=24).
+        #[arg(long, value_delimiter = ',', default_values_t = [10u32, 12, 14, 16], requires = "sensor_study")]
+        bits: Vec<u32>,
     },
     /// Map the stable range of displayed stiffness over T_s and T_q (CSV + PNG).
     Stability {

@@ -39,7 +39,18 @@ fn main() -> ExitCode {
             identified,
             faults,
         }) => family::run(&file, identified, faults),
-        Some(cli::Command::Identify { scenario, family }) => identify::run(&scenario, family),
+        Some(cli::Command::Identify {
+            scenario,
+            family,
+            sensor_study,
+            bits,
+        }) => {
+            if sensor_study {
+                identify::run_sensor_study(&bits)
+            } else {
+                identify::run(&scenario, family)
+            }
+        }
         Some(cli::Command::Stability {
             scenario,
             out,

@@ -597,3 +597,13 @@ fn family_prints_a_row_per_run_and_fails_on_an_invalid_variant() {
     assert!(stdout.contains("1 of 2 runs valid"), "{stdout}");
     assert!(!stdout.contains("NaN"), "{stdout}");
 }
+
+/// The sensor study refuses resolutions outside 8..=24 bits before running.
+#[test]
+fn sensor_study_refuses_impossible_resolutions() {
+    fails_with(
+        &["identify", "--sensor-study", "--bits", "12,30"],
+        &["--bits", "8..=24"],
+    );
+    fails_with(&["identify", "--bits", "12"], &["--sensor-study"]);
+}

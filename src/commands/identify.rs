@@ -10,6 +10,67 @@ use compliance_sim::study::plant_family::{
     VariantResult, evaluate, plant_family, with_reference_feedforward,
 };
 
+/// `identify --sensor-study`: the floor table of
+/// `compliance_sim::study::sensor_study` and, per resolution, on how many
+/// plants the true model meets 0.1 N and 3 % (with the feed-forward). Exits
+/// 3 (the experiment's "not valid") when a run was not valid.
+pub fn run_sensor_study(bits: &[u32]) -> Result<()> {
+    use compliance_sim::study::sensor_study::{BITS_RANGE, study};
+    if bits.is_empty() || bits.iter().any(|b| !BITS_RANGE.contains(b)) {
+        anyhow::bail!(
+            "--bits: each resolution must lie in {}..={} bits, got {bits:?}",
+            BITS_RANGE.start(),
+            BITS_RANGE.end()
+        );
+    }
+    println!(
+        "sensor study: fig7's motion on every family plant, the true cylinder as the controller's model, position and pressure A/D at {bits:?} bits"
+    );
+    let rows = study(bits)?;
+    print!("| plant |");
+    for b in bits {
+        print!(" {b} bits: force N, stiffness % (Eq. 5 / feed-forward) |");
+    }
+    println!();
+    println!("|{}", " --- |".repeat(bits.len() + 1));
+    let mut invalid = Vec::new();
+    for (name, floors) in &rows {
+        print!("| {name} |");
+        for f in floors {
+            let mark = if f.valid { "" } else { " (NOT VALID)" };
+            if !f.valid {
+                invalid.push(format!("{name} at {} bits", f.bits));
+            }
+            print!(
+                " {:.3} / {:.3}, {:.2} / {:.2}{mark} |",
+                f.force_n[0],
+                f.force_n[1],
+                100.0 * f.stiffness[0],
+                100.0 * f.stiffness[1]
+            );
+        }
+        println!();
+    }
+    for (k, b) in bits.iter().enumerate() {
+        let met = rows
+            .iter()
+            .filter(|(_, f)| f[k].valid && f[k].force_n[1] <= 0.1 && f[k].stiffness[1] <= 0.03)
+            .count();
+        println!(
+            "{b} bits: the true model meets 0.1 N and 3 % (feed-forward) on {met} of {} plants",
+            rows.len()
+        );
+    }
+    if invalid.is_empty() {
+        return Ok(());
+    }
+    Err(super::experiment::InvalidRun {
+        scenario: "sensor study".into(),
+        problems: invalid,
+    }
+    .into())
+}
+
 /// Identifies the scenario's plant (or, with `family`, every plant of the
 /// family) and prints fitted against true values and the verdict.
 pub fn run(scenario: &str, family: bool) -> Result<()> {

@@ -14,5 +14,6 @@ pub mod family_file;
 pub mod fault_latency;
 pub mod identify;
 pub mod plant_family;
+pub mod sensor_study;
 pub mod soak;
 pub mod stability;
