@@ -6,7 +6,7 @@ use anyhow::Result;
 use compliance_sim::study::family_file::Family;
 use compliance_sim::study::fault_latency::{self, Detection, INJECTED};
 
-use super::par_map;
+use super::parallel::par_map;
 use crate::commands::experiment::InvalidRun;
 
 /// When the fault begins (s): mid-sweep in fig7's and fig8's 40 s period.

@@ -6,6 +6,7 @@
 //! was raised, or identification made a run worse.
 
 mod faults;
+mod parallel;
 
 use std::path::Path;
 
@@ -15,6 +16,7 @@ use compliance_sim::study::family_file::{Family, FamilyRun};
 use compliance_sim::study::identify;
 
 use super::experiment::InvalidRun;
+use parallel::par_map;
 
 /// What one run of the family gave.
 struct Row {
@@ -189,38 +191,6 @@ pub fn run(path: &Path, identified: bool, faults: bool) -> Result<()> {
         problems,
     }
     .into())
-}
-
-/// `f` on every run, on as many threads as the machine has (each run is
-/// deterministic, so the result does not depend on the thread count), in
-/// the family's order.
-pub(super) fn par_map<T: Send>(family: &Family, f: impl Fn(&FamilyRun) -> T + Sync) -> Vec<T> {
-    let threads = std::thread::available_parallelism()
-        .map(|n| n.get())
-        .unwrap_or(1)
-        .min(family.runs.len().max(1));
-    let next = std::sync::atomic::AtomicUsize::new(0);
-    let mut rows: Vec<(usize, T)> = std::thread::scope(|s| {
-        let workers: Vec<_> = (0..threads)
-            .map(|_| {
-                s.spawn(|| {
-                    let mut mine = Vec::new();
-                    loop {
-                        let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                        let Some(r) = family.runs.get(i) else { break };
-                        mine.push((i, f(r)));
-                    }
-                    mine
-                })
-            })
-            .collect();
-        workers
-            .into_iter()
-            .flat_map(|w| w.join().unwrap_or_default())
-            .collect()
-    });
-    rows.sort_by_key(|(i, _)| *i);
-    rows.into_iter().map(|(_, r)| r).collect()
 }
 
 fn print_table(rows: &[Row], identified: bool) {
