@@ -18,6 +18,7 @@ use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 use compliance_sim::device::pneumatics::CylinderParams;
+use compliance_sim::study::fault_latency::{INJECTED, expected_code};
 use compliance_sim::study::plant_family::{Variant, plant_family, tuning_plants};
 use compliance_sim::world::fault_script::{FaultKind, ScriptedFault};
 use compliance_sim::{Reaction, Scenario, Simulation, study::identify};
@@ -26,18 +27,6 @@ use compliance_sim::{Reaction, Scenario, Simulation, study::identify};
 const START_S: f64 = 10.0;
 /// Longest wait for a detection after the fault begins (s).
 const LIMIT_S: f64 = 30.0;
-
-/// (kind, leg 0..6) injected in the latency runs: the legs of tests/detection.rs.
-const INJECTED: [(FaultKind, usize); 8] = [
-    (FaultKind::PositionDropout, 2),
-    (FaultKind::PressureDropout, 0),
-    (FaultKind::PositionStuck, 4),
-    (FaultKind::PressureStuck, 3),
-    (FaultKind::PositionNoise, 1),
-    (FaultKind::PressureNoise, 5),
-    (FaultKind::SupplyDrop, 0),
-    (FaultKind::ValveSaturation, 1),
-];
 
 /// The first fault the controller reported in a run.
 #[derive(Debug, Clone)]
@@ -89,13 +78,6 @@ struct Latency {
     /// Largest distance of the platform from a fault-free twin until the
     /// detection or the limit (mm).
     drift_mm: f64,
-}
-
-fn expected_code(kind: FaultKind, leg: usize) -> String {
-    match kind {
-        FaultKind::SupplyDrop => kind.name().to_string(),
-        k => format!("{}:{}", k.name(), leg + 1),
-    }
 }
 
 fn latency(scenario: &Scenario, kind: FaultKind, leg: usize, limit_s: f64) -> Latency {

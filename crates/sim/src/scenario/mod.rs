@@ -52,7 +52,7 @@ use crate::world::field::{Axis, Plane, StiffnessField};
 use crate::world::operator::OperatorParams;
 
 /// The sections that are one table each (`[[stiffness.bump]]` is a list).
-const SINGLE_TABLES: [&str; 9] = [
+pub const SINGLE_TABLES: [&str; 9] = [
     "experiment",
     "geometry",
     "plant",

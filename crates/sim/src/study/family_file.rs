@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 
 use toml::{Table, Value};
 
-use crate::scenario::{MAX_SCENARIO_BYTES, Scenario, ScenarioError};
+use crate::scenario::{MAX_SCENARIO_BYTES, SINGLE_TABLES, Scenario, ScenarioError};
 
 /// One run of a family: a variant on a motion.
 #[derive(Debug, Clone)]
@@ -79,17 +79,11 @@ fn merge(base: &mut Table, over: &Table) {
     }
 }
 
-/// The sections a variant or `[all]` may override (a scenario's tables).
-const SECTIONS: [&str; 8] = [
-    "experiment",
-    "geometry",
-    "plant",
-    "nominal",
-    "sensors",
-    "control",
-    "stiffness",
-    "operator",
-];
+/// The sections a variant or `[all]` may override: a scenario's tables
+/// (`operator.motion` through `operator`).
+fn is_section(k: &str) -> bool {
+    SINGLE_TABLES.contains(&k) && !k.contains('.')
+}
 
 /// The overriding tables of `t` (a variant or `[all]`), refusing unknown keys.
 fn overrides(t: &Table, file: &str, what: &str, extra: &[&str]) -> Result<Table, ScenarioError> {
@@ -98,13 +92,18 @@ fn overrides(t: &Table, file: &str, what: &str, extra: &[&str]) -> Result<Table,
         if extra.contains(&k.as_str()) {
             continue;
         }
-        if !SECTIONS.contains(&k.as_str()) {
+        if !is_section(k) {
+            let sections: Vec<&str> = SINGLE_TABLES
+                .iter()
+                .copied()
+                .filter(|s| is_section(s))
+                .collect();
             return Err(err(
                 file,
                 &format!("{what}.{k}"),
                 format!(
                     "unknown key: a variant sets sections ({})",
-                    SECTIONS.join(", ")
+                    sections.join(", ")
                 ),
             ));
         }
