@@ -156,7 +156,7 @@ pub fn show(ui: &mut Ui, s: &Snapshot, width: f32) {
         axis(up),
         if frame.swapped { "down" } else { "up" }
     ));
-    ui.horizontal(|ui| {
+    ui.horizontal_wrapped(|ui| {
         ui.label("trail, K error:");
         for (label, err) in [("<5%", 0.0), ("<15%", 0.1), ("more", 1.0)] {
             ui.colored_label(colour(error_colour(err)), format!("\u{25a0} {label}"));

@@ -116,7 +116,10 @@ impl Interaction {
     }
 
     /// Handles this frame's input over the viewport image at `rect` (points),
-    /// showing `snapshot` through `camera`, `size_px` pixels big.
+    /// showing `snapshot` through `camera`, `size_px` pixels big. Without
+    /// `live` (a replay, or scrubbed back) a left drag orbits: there is no
+    /// live fingertip to move. A double click frames the whole device.
+    #[allow(clippy::too_many_arguments)]
     pub fn handle(
         &mut self,
         ui: &Ui,
@@ -125,6 +128,7 @@ impl Interaction {
         size_px: (u32, u32),
         camera: &mut OrbitCamera,
         snapshot: &Snapshot,
+        live: bool,
     ) {
         let (w, h) = size_px;
         let to_px = |p: Pos2| {
@@ -158,7 +162,7 @@ impl Interaction {
             let near = hit_at(p, camera).is_some_and(|hit| {
                 (hit - c).truncate().length() <= GRAB_RADII * snapshot.platform_radius_m.max(1e-3)
             });
-            self.left = Some(if near {
+            self.left = Some(if near && live {
                 LeftDrag::Target
             } else {
                 LeftDrag::Orbit
@@ -183,6 +187,11 @@ impl Interaction {
             _ => {}
         }
 
+        if response.double_clicked() {
+            *camera =
+                compliance_render::camera_limits::fit(snapshot, camera, w as f32 / h.max(1) as f32);
+            self.left = None;
+        }
         if response.dragged_by(PointerButton::Secondary) {
             let d = response.drag_delta();
             camera.orbit(-d.x * ORBIT_RAD_PER_POINT, d.y * ORBIT_RAD_PER_POINT);
@@ -253,6 +262,18 @@ mod tests {
         snap: &Snapshot,
         events: Vec<Event>,
     ) {
+        frame_as(ctx, it, cam, snap, events, true);
+    }
+
+    /// [`frame`], live or (`live` false) replaying.
+    fn frame_as(
+        ctx: &egui::Context,
+        it: &mut Interaction,
+        cam: &mut OrbitCamera,
+        snap: &Snapshot,
+        events: Vec<Event>,
+        live: bool,
+    ) {
         let input = egui::RawInput {
             screen_rect: Some(Rect::from_min_size(Pos2::ZERO, egui::vec2(800.0, 500.0))),
             events,
@@ -261,7 +282,7 @@ mod tests {
         let _ = ctx.run_ui(input, |ui| {
             let (rect, response) =
                 ui.allocate_exact_size(egui::vec2(800.0, 500.0), egui::Sense::click_and_drag());
-            it.handle(ui, &response, rect, (800, 500), cam, snap);
+            it.handle(ui, &response, rect, (800, 500), cam, snap, live);
         });
     }
 
@@ -361,6 +382,122 @@ mod tests {
         frame(&ctx, &mut it, &mut cam, &snap, vec![release]);
         assert!(!it.dragging_target());
         assert!(it.target_m.is_some(), "the target stays where it was left");
+    }
+
+    fn button(pos: Pos2, button: PointerButton, pressed: bool) -> Event {
+        Event::PointerButton {
+            pos,
+            button,
+            pressed,
+            modifiers: Default::default(),
+        }
+    }
+
+    /// A drag with `b` from `from` by `by` points, in 10 steps.
+    fn drag(from: Pos2, by: egui::Vec2, b: PointerButton) -> Vec<Vec<Event>> {
+        let mut frames = vec![vec![Event::PointerMoved(from)], vec![button(from, b, true)]];
+        for k in 1..=10 {
+            frames.push(vec![Event::PointerMoved(from + by * (k as f32 / 10.0))]);
+        }
+        frames.push(vec![button(from + by, b, false)]);
+        frames
+    }
+
+    #[test]
+    fn the_mouse_cannot_lose_the_camera() {
+        use compliance_render::camera_limits::{GROUND_Z_M, SCENE_BOX_M, ZOOM_RANGE_M};
+        let ctx = egui::Context::default();
+        let snap = compliance_sim::Simulation::new(
+            compliance_sim::Scenario::load("fig7").expect("built-in"),
+        )
+        .snapshot();
+        let mut it = Interaction::default();
+        let mut cam = compliance_render::View::Iso.camera(&snap);
+        let centre = egui::pos2(400.0, 250.0);
+        frame(
+            &ctx,
+            &mut it,
+            &mut cam,
+            &snap,
+            vec![Event::PointerMoved(centre)],
+        );
+        // 40 wheel clicks in: stops at the nearest distance (the view went
+        // white about 12 clicks in before).
+        for _ in 0..40 {
+            frame(&ctx, &mut it, &mut cam, &snap, vec![wheel(1.0, false)]);
+        }
+        assert_eq!(cam.distance_m, ZOOM_RANGE_M.0);
+        for _ in 0..80 {
+            frame(&ctx, &mut it, &mut cam, &snap, vec![wheel(-1.0, false)]);
+        }
+        assert_eq!(cam.distance_m, ZOOM_RANGE_M.1);
+        // Right-drag upward, far: the eye stays above the base.
+        for ev in drag(centre, egui::vec2(0.0, -2000.0), PointerButton::Secondary) {
+            frame(&ctx, &mut it, &mut cam, &snap, ev);
+        }
+        assert!(
+            cam.eye().z > GROUND_Z_M,
+            "eye below the base: {}",
+            cam.eye()
+        );
+        assert!(cam.pitch_rad > 0.0);
+        // Middle-drag the scene away, many times: the target stays in the scene's box.
+        for _ in 0..6 {
+            for ev in drag(centre, egui::vec2(390.0, 240.0), PointerButton::Middle) {
+                frame(&ctx, &mut it, &mut cam, &snap, ev);
+            }
+        }
+        let (lo, hi) = SCENE_BOX_M;
+        assert!(
+            cam.target.cmpge(Vec3::from(lo)).all() && cam.target.cmple(Vec3::from(hi)).all(),
+            "{}",
+            cam.target
+        );
+        // A double click brings the whole device back into the frame.
+        for pressed in [true, false, true, false] {
+            frame(
+                &ctx,
+                &mut it,
+                &mut cam,
+                &snap,
+                vec![button(centre, PointerButton::Primary, pressed)],
+            );
+        }
+        let tip = Vec3::from(snap.fingertip_world_m);
+        let p = cam.project(tip, 800, 500).expect("fingertip in front");
+        assert!(
+            (100.0..700.0).contains(&p.x) && (60.0..440.0).contains(&p.y),
+            "fingertip at {p} after the double click"
+        );
+        assert!(cam.distance_m < 0.7 * ZOOM_RANGE_M.1, "{}", cam.distance_m);
+    }
+
+    #[test]
+    fn in_a_replay_a_left_drag_on_the_platform_orbits() {
+        let ctx = egui::Context::default();
+        let snap = compliance_sim::Simulation::new(
+            compliance_sim::Scenario::load("free").expect("built-in"),
+        )
+        .snapshot();
+        let mut it = Interaction::default();
+        let mut cam = OrbitCamera::default();
+        let p = cam
+            .project(Vec3::from(snap.fingertip_world_m), 800, 500)
+            .expect("visible");
+        let yaw = cam.yaw_rad;
+        let frames = drag(
+            egui::pos2(p.x, p.y),
+            egui::vec2(60.0, 0.0),
+            PointerButton::Primary,
+        );
+        for (k, ev) in frames.into_iter().enumerate() {
+            frame_as(&ctx, &mut it, &mut cam, &snap, ev, false);
+            if k == 3 {
+                assert!(!it.dragging_target(), "claims to drag in a replay");
+            }
+        }
+        assert_eq!(it.target_m, None);
+        assert!((cam.yaw_rad - yaw).abs() > 0.1, "did not orbit");
     }
 
     #[test]

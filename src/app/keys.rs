@@ -15,9 +15,10 @@ pub const HELP: &[(&str, &str)] = &[
     ("Home / End", "first stored tick / back to live"),
     ("+ / -", "speed x2 / /2"),
     ("1 2 3 4", "camera: iso, top, side, contact"),
+    ("F or double-click", "fit the whole device in the view"),
     ("F12 or P", "screenshot"),
     ("R", "start / stop recording the 3D view"),
-    ("? or F1", "this help"),
+    ("? or F1 (Esc closes)", "this help"),
     ("drag timeline", "scrub through the session"),
     ("left-drag on the platform", "move the fingertip's target"),
     ("right-drag / middle-drag", "orbit / pan the camera"),
@@ -76,6 +77,13 @@ pub fn shortcuts(ui: &egui::Ui, m: &mut Model, snapshot: &Snapshot) {
     if pressed(Key::Questionmark) || pressed(Key::F1) {
         m.show_help = !m.show_help;
     }
+    if pressed(Key::Escape) {
+        m.show_help = false;
+    }
+    if pressed(Key::F) {
+        let aspect = m.view_aspect;
+        m.camera = compliance_render::camera_limits::fit(snapshot, &m.camera, aspect);
+    }
     let views = [Key::Num1, Key::Num2, Key::Num3, Key::Num4];
     if let Some(view) = views
         .iter()
@@ -106,7 +114,7 @@ pub fn help_overlay(ctx: &egui::Context, m: &mut Model) {
                     ui.end_row();
                 }
             });
-            ui.small("? or F1 closes this");
+            ui.small("?, F1 or Esc closes this");
         });
     m.show_help &= open;
 }
@@ -191,6 +199,12 @@ mod tests {
         assert!(m.show_help);
         press(&ctx, &mut m, key(Key::F1));
         assert!(!m.show_help);
+        press(&ctx, &mut m, key(Key::F1));
+        press(&ctx, &mut m, key(Key::Escape));
+        assert!(!m.show_help, "Esc closes the help");
+        m.camera.distance_m = 0.6;
+        press(&ctx, &mut m, key(Key::F));
+        assert!(m.camera.distance_m < 0.4, "F fits: {}", m.camera.distance_m);
         press(&ctx, &mut m, key(Key::P));
         assert!(m.screenshot_requested);
         press(&ctx, &mut m, key(Key::R));
@@ -202,7 +216,7 @@ mod tests {
         let text: String = HELP.iter().map(|(k, _)| *k).collect::<Vec<_>>().join(" ");
         for k in [
             "Space", "Left", "Right", "Shift", "Home", "End", "+", "-", "1", "4", "F12", "P", "R",
-            "?", "F1",
+            "?", "F1", "F ", "Esc",
         ] {
             assert!(text.contains(k), "{k} missing from the help");
         }

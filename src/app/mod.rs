@@ -7,6 +7,7 @@
 //! the measured frame rate and exits.
 
 mod colour_target;
+mod confirm;
 mod display;
 mod editors;
 mod field_map;
@@ -14,6 +15,9 @@ mod ghost;
 mod gpu;
 mod interaction;
 mod keys;
+mod layout;
+#[cfg(test)]
+mod layout_check;
 mod lean_painter;
 mod model;
 pub mod options;
@@ -24,11 +28,14 @@ mod plot_line;
 mod plots;
 mod present;
 mod recording;
+mod scale_bar;
 mod script;
 mod settings;
 mod sim_driver;
 mod style;
 mod timeline_bar;
+mod toasts;
+mod toolbar;
 mod ui_draws;
 mod viewport;
 
@@ -354,6 +361,7 @@ impl App {
             keys::shortcuts(ui, m, &snapshot);
             panels::build(ui, m, &snapshot, &mut slot);
             keys::help_overlay(ui.ctx(), m);
+            confirm::dialog(ui.ctx(), m);
         });
         self.last_viewport_rect = slot.rect;
         let delay = full
@@ -620,7 +628,7 @@ fn draw(
                     st.luma_std
                 );
                 if st.looks_rendered() {
-                    Msg::Info(format!("saved {}", path.display()))
+                    Msg::Info(format!("saved {}", model::shown_path(path)))
                 } else {
                     Msg::Error(format!(
                         "{}: the frame looks blank ({} colours)",

@@ -137,9 +137,14 @@ pub struct Model {
     pub compare: Option<compliance_sim::run::replay::LoggedRun>,
     /// The path typed into "compare with...".
     pub compare_path: String,
-    /// Sizes of the setup and readouts panels (widths) and of the plots
-    /// (height), in points: as restored at start, then as last drawn.
-    pub panel_sizes_pt: Option<[f32; 3]>,
+    /// Which panels are open and their sizes (see `layout.rs`).
+    pub layout: super::layout::Layout,
+    /// An action that wipes the timeline, waiting for the user's yes (see `confirm.rs`).
+    pub pending_wipe: Option<super::confirm::Wipe>,
+    /// The toasts over the 3D view (see `toasts.rs`).
+    pub toasts: super::toasts::Toasts,
+    /// Width over height of the 3D view as last laid out (for "fit view").
+    pub view_aspect: f32,
 }
 
 impl Model {
@@ -156,7 +161,7 @@ impl Model {
             interaction: Interaction::default(),
             camera,
             csv_path: "history.csv".into(),
-            screenshot_dir: ".".into(),
+            screenshot_dir: default_output_folder(),
             messages: Messages::default(),
             stats: FrameStats::default(),
             screenshot_requested: false,
@@ -170,7 +175,10 @@ impl Model {
             show_help: false,
             compare: None,
             compare_path: String::new(),
-            panel_sizes_pt: None,
+            layout: Default::default(),
+            view_aspect: 16.0 / 9.0,
+            toasts: Default::default(),
+            pending_wipe: None,
         }
         .with_stability_checked()
     }
@@ -242,7 +250,7 @@ impl Model {
     /// What is saved for the next start (see `settings.rs`).
     pub fn settings(&self) -> super::settings::Settings {
         use super::settings::{CameraSettings, LayoutSettings, Settings, VERSION};
-        let [setup, readouts, plots] = self.panel_sizes_pt.unwrap_or([0.0; 3]);
+        let [setup, readouts, plots] = self.layout.wish.sizes_pt.unwrap_or([0.0; 3]);
         Settings {
             version: VERSION,
             camera: CameraSettings::from(&self.camera),
@@ -260,7 +268,9 @@ impl Model {
 
     /// Applies saved settings (the scenario is the caller's: it is loaded first).
     pub fn restore(&mut self, s: &super::settings::Settings) {
-        if let Some(c) = s.camera.camera() {
+        if let Some(mut c) = s.camera.camera() {
+            // A camera saved before the limits existed may be lost: brought back.
+            c.keep_in_scene();
             self.camera = c;
         }
         let l = &s.layout;
@@ -269,7 +279,8 @@ impl Model {
             .iter()
             .all(|v| v.is_finite() && *v > 10.0 && *v < 5000.0)
         {
-            self.panel_sizes_pt = Some(sizes);
+            // Clamped against the window every frame (`layout::fit`).
+            self.layout.wish.sizes_pt = Some(sizes);
         }
         if l.render_scale.is_finite() {
             self.render_scale = l.render_scale.clamp(0.5, 1.0);
@@ -348,7 +359,7 @@ impl Model {
             Ok(samples.len())
         })();
         self.messages.output = Some(match result {
-            Ok(n) => Msg::Info(format!("wrote {n} rows to {}", path.display())),
+            Ok(n) => Msg::Info(format!("wrote {n} rows to {}", shown_path(path))),
             Err(e) => Msg::Error(format!("CSV export failed: {e:#}")),
         });
     }
@@ -379,7 +390,7 @@ impl Model {
                     "wrote {} frames ({:.1} MB) to {}",
                     done.frames,
                     done.bytes as f64 / 1e6,
-                    done.path.display()
+                    shown_path(&done.path)
                 )),
                 Err(e) => Msg::Error(format!("recording failed: {e:#}")),
             });
@@ -396,21 +407,43 @@ impl Model {
         }
     }
 
+    /// The folder screenshots go to ([`Model::screenshot_dir`], "." when empty).
+    pub fn screenshot_folder(&self) -> &str {
+        match self.screenshot_dir.trim() {
+            "" => ".",
+            d => d,
+        }
+    }
+
     /// A fresh screenshot file name in [`Model::screenshot_dir`].
     pub fn next_screenshot_path(&self) -> std::path::PathBuf {
         let secs = std::time::SystemTime::now()
             .duration_since(std::time::UNIX_EPOCH)
             .map_or(0, |d| d.as_secs());
-        let dir = if self.screenshot_dir.trim().is_empty() {
-            "."
-        } else {
-            self.screenshot_dir.trim()
-        };
+        let dir = self.screenshot_folder();
+        // Best effort: a folder that cannot be made shows as the save's error.
+        let _ = std::fs::create_dir_all(dir);
         Path::new(dir).join(format!(
             "compliance-display-{secs}-{}.png",
             self.stats.frames
         ))
     }
+}
+
+/// Where screenshots go by default: the user's pictures folder's
+/// `compliance-display`, or the working folder where there is none.
+fn default_output_folder() -> String {
+    directories::UserDirs::new()
+        .and_then(|u| u.picture_dir().map(|p| p.join("compliance-display")))
+        .map_or_else(|| ".".into(), |p| p.display().to_string())
+}
+
+/// `path` as the user can find it again: absolute where it can be made so.
+pub fn shown_path(path: &Path) -> String {
+    std::path::absolute(path)
+        .unwrap_or_else(|_| path.to_path_buf())
+        .display()
+        .to_string()
 }
 
 #[cfg(test)]

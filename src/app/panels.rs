@@ -8,7 +8,6 @@ use egui::{Color32, RichText, Ui};
 use super::interaction::PRESS_RANGE_N;
 use super::model::{Model, Msg};
 use super::plots;
-use super::sim_driver::SPEED_RANGE;
 
 /// Red of refusals and faults.
 pub const ERROR_RED: Color32 = Color32::from_rgb(255, 110, 100);
@@ -43,18 +42,20 @@ fn message(ui: &mut Ui, m: &Option<Msg>) {
 
 /// Builds the whole UI for one frame.
 pub fn build(ui: &mut Ui, model: &mut Model, snapshot: &Snapshot, slot: &mut ViewportSlot) {
-    // Panel sizes follow the window so the 3D view keeps at least ~40 % of it.
+    use super::layout::{self, PanelKind};
     let screen = ui.max_rect().size();
-    let side = |frac: f32, lo: f32, hi: f32| (screen.x * frac).clamp(lo, hi);
-    let restored = model.panel_sizes_pt;
-    let or_restored = |k: usize, d: f32| restored.map_or(d, |r| r[k]);
-    egui::Panel::top("run_controls").show(ui, |ui| run_controls(ui, model));
-    let plots = egui::Panel::bottom("plots")
-        .resizable(true)
-        .default_size(or_restored(2, (screen.y * 0.28).clamp(110.0, 260.0)))
-        .min_size(90.0)
-        .max_size((screen.y * 0.45).max(90.0))
-        .show(ui, |ui| {
+    let fit = layout::fit(screen, &model.layout.wish);
+    model.layout.fit = Some(fit);
+    let dragging = ui.input(|i| i.pointer.primary_down());
+    egui::Panel::top("run_controls").show(ui, |ui| super::toolbar::show(ui, model));
+    if let Some(h) = fit.plots {
+        let panel = model.layout.panel(
+            PanelKind::Plots,
+            h,
+            egui::Panel::bottom("plots"),
+            layout::PLOTS_MIN_PT..=fit.plots_max,
+        );
+        let r = panel.show(ui, |ui| {
             let k_range = [snapshot.field.min, snapshot.field.max];
             plots::show(
                 ui,
@@ -65,68 +66,52 @@ pub fn build(ui: &mut Ui, model: &mut Model, snapshot: &Snapshot, slot: &mut Vie
                 k_range,
             );
         });
-    let setup = egui::Panel::left("setup")
-        .default_size(or_restored(0, side(0.225, 250.0, 320.0)))
-        .min_size(250.0)
-        .max_size(side(0.3, 250.0, 480.0))
-        .show(ui, |ui| {
-            egui::ScrollArea::both().show(ui, |ui| setup_panel(ui, model));
+        model.layout.drawn(
+            PanelKind::Plots,
+            h,
+            r.response.rect.height(),
+            &fit,
+            dragging,
+        );
+    }
+    if let Some(w) = fit.setup {
+        let panel = model.layout.panel(
+            PanelKind::Setup,
+            w,
+            egui::Panel::left("setup"),
+            layout::SETUP_MIN_PT..=fit.setup_max,
+        );
+        let r = panel.show(ui, |ui| {
+            egui::ScrollArea::vertical().show(ui, |ui| setup_panel(ui, model));
         });
-    let readouts = egui::Panel::right("readouts")
-        .default_size(or_restored(1, side(0.205, 235.0, 300.0)))
-        .min_size(235.0)
-        .max_size(side(0.3, 235.0, 480.0))
-        .show(ui, |ui| {
-            egui::ScrollArea::both().show(ui, |ui| readouts_panel(ui, model, snapshot));
+        model
+            .layout
+            .drawn(PanelKind::Setup, w, r.response.rect.width(), &fit, dragging);
+    }
+    if let Some(w) = fit.readouts {
+        let panel = model.layout.panel(
+            PanelKind::Readouts,
+            w,
+            egui::Panel::right("readouts"),
+            layout::READOUTS_MIN_PT..=fit.readouts_max,
+        );
+        let r = panel.show(ui, |ui| {
+            egui::ScrollArea::vertical().show(ui, |ui| readouts_panel(ui, model, snapshot));
         });
-    model.panel_sizes_pt = Some([
-        setup.response.rect.width(),
-        readouts.response.rect.width(),
-        plots.response.rect.height(),
-    ]);
+        model.layout.drawn(
+            PanelKind::Readouts,
+            w,
+            r.response.rect.width(),
+            &fit,
+            dragging,
+        );
+    }
     egui::Panel::bottom("timeline").show(ui, |ui| super::timeline_bar::show(ui, model));
     egui::CentralPanel::default()
         .frame(egui::Frame::NONE)
         .show(ui, |ui| {
             viewport(ui, model, snapshot, slot);
         });
-}
-
-fn run_controls(ui: &mut Ui, model: &mut Model) {
-    ui.horizontal(|ui| {
-        let d = &mut model.driver;
-        let label = if d.paused { "▶ Play" } else { "❚❚ Pause" };
-        if ui.button(label).on_hover_text("Space").clicked() {
-            d.paused = !d.paused;
-        }
-        if ui.add_enabled(d.paused, egui::Button::new("Step")).on_hover_text("one control tick (Right)").clicked() {
-            d.step_by(1);
-        }
-        if ui.button("↺ Reset").on_hover_text("restart the scenario from rest").clicked() {
-            d.reset();
-        }
-        ui.separator();
-        ui.label("speed");
-        let mut speed = d.speed;
-        let slider = egui::Slider::new(&mut speed, SPEED_RANGE.0..=SPEED_RANGE.1).logarithmic(true).suffix("×").max_decimals(2);
-        if ui.add(slider).changed() {
-            d.set_speed(speed);
-        }
-        if ui.small_button("1×").clicked() {
-            d.set_speed(1.0);
-        }
-        ui.separator();
-        let r = d.rates();
-        ui.label(super::timeline_bar::status_text(model));
-        let d = &model.driver;
-        ui.label(format!("real time ×{:.2}", r.real_time_factor));
-        ui.label(format!("sim {:.0} ticks/s (T_s {:.1} ms)", r.ticks_per_s, d.sim.sample_period_s() * 1e3));
-        ui.label(format!("frame {:.1} ms, {:.0} fps", model.stats.frame_ms, model.stats.fps));
-        if d.capped_last_frame {
-            ui.colored_label(WARN_AMBER, "⚠ sim capped: slower than asked")
-                .on_hover_text("The simulation hit its per-frame tick limit and runs slower than the speed set.");
-        }
-    });
 }
 
 fn setup_panel(ui: &mut Ui, model: &mut Model) {
@@ -155,7 +140,7 @@ fn setup_panel(ui: &mut Ui, model: &mut Model) {
         }
     });
     if let Some(c) = choice {
-        model.load_scenario(&c);
+        model.request(super::confirm::Wipe::LoadScenario(c));
     }
     message(ui, &model.messages.scenario);
 
@@ -174,7 +159,7 @@ fn setup_panel(ui: &mut Ui, model: &mut Model) {
         .show(ui, |ui| {
             let model_friction = model.driver.sim.scenario.nominal.coulomb_friction_n;
             if model.params_form.ui(ui, model_friction) {
-                model.apply_params();
+                model.request(super::confirm::Wipe::ApplyParams);
             }
             message(ui, &model.messages.params);
         });
@@ -364,7 +349,7 @@ fn readouts_panel(ui: &mut Ui, model: &mut Model, s: &Snapshot) {
 
     ui.add_space(4.0);
     ui.heading("View & output");
-    ui.horizontal(|ui| {
+    ui.horizontal_wrapped(|ui| {
         for (i, view) in compliance_render::View::ALL.into_iter().enumerate() {
             if ui
                 .button(view.name())
@@ -375,33 +360,14 @@ fn readouts_panel(ui: &mut Ui, model: &mut Model, s: &Snapshot) {
             }
         }
     });
-    ui.horizontal(|ui| {
-        if ui.button("Screenshot").on_hover_text("F12 or P").clicked() {
-            model.screenshot_requested = true;
-        }
-    });
-    ui.horizontal(|ui| {
-        let recording = model.recording.as_ref().map(|r| r.frames);
-        ui.add_enabled(
-            recording.is_none(),
-            egui::TextEdit::singleline(&mut model.record_path).desired_width(130.0),
-        )
-        .on_hover_text(".gif, .png (APNG) or .mp4 (needs ffmpeg)");
-        match recording {
-            None => {
-                if ui
-                    .button("● Record")
-                    .on_hover_text("the 3D view, 30 frames per simulated second")
-                    .clicked()
-                {
-                    model.record_start_requested = true;
-                }
-            }
-            Some(n) => {
-                if ui.button(format!("■ Stop ({n})")).clicked() {
-                    model.stop_recording();
-                }
-            }
+    ui.horizontal_wrapped(|ui| {
+        if ui
+            .button("fit")
+            .on_hover_text("the whole device in the view (F or double-click)")
+            .clicked()
+        {
+            model.camera =
+                compliance_render::camera_limits::fit(s, &model.camera, model.view_aspect);
         }
     });
     ui.add(
@@ -417,45 +383,7 @@ fn readouts_panel(ui: &mut Ui, model: &mut Model, s: &Snapshot) {
             "Time, forces and stiffness in the 3D view's corner, as the panels here show them \
              (recordings always include them)",
         );
-    ui.horizontal(|ui| {
-        ui.label("folder");
-        ui.add(egui::TextEdit::singleline(&mut model.screenshot_dir).desired_width(150.0));
-    });
-    ui.horizontal(|ui| {
-        ui.add(egui::TextEdit::singleline(&mut model.csv_path).desired_width(130.0));
-        if ui
-            .button("Export CSV")
-            .on_hover_text("the recorded history, one row per tick")
-            .clicked()
-        {
-            model.export_csv();
-        }
-    });
-    ui.horizontal(|ui| {
-        ui.add(
-            egui::TextEdit::singleline(&mut model.compare_path)
-                .hint_text("run.csv")
-                .desired_width(130.0),
-        );
-        if ui
-            .button("Compare with…")
-            .on_hover_text(
-                "overlay a logged run (CSV): dashed in the plots, a ghost in the 3D view",
-            )
-            .clicked()
-        {
-            let path = model.compare_path.clone();
-            model.load_compare(&path);
-        }
-        if model.compare.is_some()
-            && ui
-                .small_button("✖")
-                .on_hover_text("stop comparing")
-                .clicked()
-        {
-            model.compare = None;
-        }
-    });
+    output_files(ui, model);
     let d = &model.driver;
     let note = if d.history_truncated() {
         " (oldest dropped)"
@@ -466,6 +394,42 @@ fn readouts_panel(ui: &mut Ui, model: &mut Model, s: &Snapshot) {
     message(ui, &model.messages.output);
     ui.add_space(4.0);
     ui.small(RichText::new(&model.adapter).weak());
+}
+
+/// The files the toolbar's actions write or read, one per row.
+fn output_files(ui: &mut Ui, model: &mut Model) {
+    let recording = model.recording.is_some();
+    egui::Grid::new("output_files")
+        .num_columns(2)
+        .spacing([6.0, 3.0])
+        .show(ui, |ui| {
+            let w = 140.0;
+            ui.label("record to");
+            ui.add_enabled(
+                !recording,
+                egui::TextEdit::singleline(&mut model.record_path).desired_width(w),
+            )
+            .on_hover_text(".gif, .png (APNG) or .mp4 (needs ffmpeg); Record on the toolbar");
+            ui.end_row();
+            ui.label("screenshots in");
+            ui.add(egui::TextEdit::singleline(&mut model.screenshot_dir).desired_width(w))
+                .on_hover_text("a folder; Screenshot on the toolbar, F12 or P");
+            ui.end_row();
+            ui.label("CSV to");
+            ui.add(egui::TextEdit::singleline(&mut model.csv_path).desired_width(w))
+                .on_hover_text("Export CSV on the toolbar: the recorded history, one row per tick");
+            ui.end_row();
+            ui.label("compare with");
+            ui.add(
+                egui::TextEdit::singleline(&mut model.compare_path)
+                    .hint_text("run.csv")
+                    .desired_width(w),
+            )
+            .on_hover_text(
+                "Compare on the toolbar: a logged run (CSV), dashed in the plots, a ghost in the 3D view",
+            );
+            ui.end_row();
+        });
 }
 
 fn viewport(ui: &mut Ui, model: &mut Model, snapshot: &Snapshot, slot: &mut ViewportSlot) {
@@ -484,9 +448,11 @@ fn viewport(ui: &mut Ui, model: &mut Model, snapshot: &Snapshot, slot: &mut View
         egui::vec2(slot.wanted_px.0 as f32, slot.wanted_px.1 as f32) / scale,
     );
     slot.rect = Some(rect);
+    model.view_aspect = rect.width() / rect.height().max(1.0);
     let uv = egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0));
     ui.painter()
         .image(slot.texture_id, rect, uv, Color32::WHITE);
+    let live = !model.driver.is_replaying() && !model.driver.log_only;
     model.interaction.handle(
         ui,
         &response,
@@ -494,6 +460,7 @@ fn viewport(ui: &mut Ui, model: &mut Model, snapshot: &Snapshot, slot: &mut View
         slot.size_px,
         &mut model.camera,
         snapshot,
+        live,
     );
     if let Some(ghost) = model
         .compare
@@ -504,19 +471,36 @@ fn viewport(ui: &mut Ui, model: &mut Model, snapshot: &Snapshot, slot: &mut View
     }
 
     // A short legend of the mouse controls, bottom left of the view.
+    if let Some(r) = &model.recording {
+        // Recordings carry the map inset where the hint sits: a badge at
+        // the top instead of the hint.
+        ui.painter().text(
+            rect.center_top() + egui::vec2(0.0, 10.0),
+            egui::Align2::CENTER_TOP,
+            format!("● recording: {} frames", r.frames),
+            egui::FontId::proportional(14.0),
+            Color32::from_rgb(255, 110, 100),
+        );
+    }
     let hint = if model.interaction.dragging_target() {
-        "dragging the fingertip target".to_string()
-    } else {
+        "dragging the fingertip target"
+    } else if !live {
         if rect.width() >= 640.0 {
-            "left-drag platform: move fingertip · right: orbit · middle: pan · wheel: zoom · Ctrl/Shift+wheel: press"
+            "replay: left/right-drag: orbit · middle: pan · wheel: zoom · double-click or F: fit"
         } else {
-            "left: fingertip · right: orbit · middle: pan · wheel: zoom"
+            "replay · F: fit view"
         }
-        .to_string()
+    } else if rect.width() >= 1000.0 {
+        "left-drag platform: move fingertip · right: orbit · middle: pan · wheel: zoom · Ctrl/Shift+wheel: press · double-click or F: fit"
+    } else if rect.width() >= 560.0 {
+        "left: fingertip · right: orbit · middle: pan · wheel: zoom · F: fit"
+    } else {
+        "F: fit view · ?: help"
     };
     let pos = rect.left_bottom() + egui::vec2(8.0, -8.0);
+    let hint = if model.recording.is_some() { "" } else { hint };
     let galley = ui.painter().layout_no_wrap(
-        hint,
+        hint.to_string(),
         egui::FontId::proportional(12.0),
         Color32::from_gray(200),
     );
@@ -524,17 +508,31 @@ fn viewport(ui: &mut Ui, model: &mut Model, snapshot: &Snapshot, slot: &mut View
         pos - egui::vec2(4.0, galley.size().y + 2.0),
         galley.size() + egui::vec2(8.0, 4.0),
     );
-    ui.painter()
-        .rect_filled(bg, 3.0, Color32::from_black_alpha(140));
+    if !hint.is_empty() {
+        ui.painter()
+            .rect_filled(bg, 3.0, Color32::from_black_alpha(140));
+    }
     ui.painter().galley(
         pos - egui::vec2(0.0, galley.size().y),
         galley,
         Color32::from_gray(200),
     );
+    super::toasts::show(
+        ui,
+        model,
+        rect.right_top() + egui::vec2(-8.0, 8.0),
+        rect.width() - 16.0,
+    );
+    let bar = super::scale_bar::draw(
+        ui.painter(),
+        &model.camera,
+        rect,
+        rect.right_bottom() + egui::vec2(-8.0, -8.0),
+    );
     if model.interaction.press_n > 0.0 {
         let t = format!("pressing {:.2} N", model.interaction.press_n);
         ui.painter().text(
-            rect.right_bottom() + egui::vec2(-10.0, -10.0),
+            egui::pos2(rect.right() - 10.0, bar.top() - 6.0),
             egui::Align2::RIGHT_BOTTOM,
             t,
             egui::FontId::proportional(14.0),
@@ -544,7 +542,7 @@ fn viewport(ui: &mut Ui, model: &mut Model, snapshot: &Snapshot, slot: &mut View
 }
 
 #[cfg(test)]
-mod tests {
+pub mod tests {
     use std::path::Path;
 
     use compliance_sim::run::replay::LoggedRun;
@@ -554,17 +552,26 @@ mod tests {
     use crate::app::sim_driver::SimDriver;
 
     /// Every text the frame's shapes show.
-    fn texts(shapes: &[egui::epaint::ClippedShape]) -> Vec<String> {
-        fn walk(s: &egui::Shape, out: &mut Vec<String>) {
+    pub fn texts(shapes: &[egui::epaint::ClippedShape]) -> Vec<String> {
+        text_positions(shapes).into_iter().map(|(t, _)| t).collect()
+    }
+
+    /// Every text the frame's shapes show, with where it is drawn (its
+    /// galley's rect, clipped: what of it the window shows).
+    pub fn text_positions(shapes: &[egui::epaint::ClippedShape]) -> Vec<(String, egui::Rect)> {
+        fn walk(s: &egui::Shape, clip: egui::Rect, out: &mut Vec<(String, egui::Rect)>) {
             match s {
-                egui::Shape::Text(t) => out.push(t.galley.text().to_string()),
-                egui::Shape::Vec(v) => v.iter().for_each(|s| walk(s, out)),
+                egui::Shape::Text(t) => out.push((
+                    t.galley.text().to_string(),
+                    t.visual_bounding_rect().intersect(clip),
+                )),
+                egui::Shape::Vec(v) => v.iter().for_each(|s| walk(s, clip, out)),
                 _ => {}
             }
         }
         let mut out = Vec::new();
         for c in shapes {
-            walk(&c.shape, &mut out);
+            walk(&c.shape, c.clip_rect, &mut out);
         }
         out
     }

@@ -44,6 +44,8 @@ pub fn install(ctx: &egui::Context) {
         s.spacing.item_spacing = egui::vec2(6.0, 4.0);
         s.spacing.button_padding = egui::vec2(6.0, 2.0);
         s.spacing.interact_size.y = 18.0;
+        // The panels' resize edges: easier to catch than egui's 3 points.
+        s.interaction.resize_grab_radius_side = 6.0;
         let v = &mut s.visuals;
         v.panel_fill = Color32::TRANSPARENT;
         v.extreme_bg_color = Color32::from_rgb(16, 17, 20);

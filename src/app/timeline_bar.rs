@@ -25,7 +25,8 @@ pub fn status_text(m: &Model) -> String {
 
 /// Draws the bar; dragging it scrubs.
 pub fn show(ui: &mut Ui, m: &mut Model) {
-    ui.horizontal(|ui| {
+    // Wrapped: on a narrow view the badge goes onto a second row, uncut.
+    ui.horizontal_wrapped(|ui| {
         let replaying = m.driver.is_replaying();
         let badge = RichText::new(status_text(m))
             .monospace()
@@ -74,8 +75,17 @@ pub fn show(ui: &mut Ui, m: &mut Model) {
         let Some((t0, t1)) = m.driver.timeline.span_s() else {
             return;
         };
-        let badge_w = 190.0;
-        ui.spacing_mut().slider_width = (ui.available_width() - badge_w - 16.0).max(60.0);
+        let badge_w = ui
+            .painter()
+            .layout_no_wrap(
+                badge.text().to_string(),
+                egui::TextStyle::Monospace.resolve(ui.style()),
+                Color32::WHITE,
+            )
+            .size()
+            .x
+            + 40.0;
+        ui.spacing_mut().slider_width = (ui.available_width() - badge_w - 16.0).max(80.0);
         let mut t = m.driver.shown_time_s();
         let slider = egui::Slider::new(&mut t, t0..=t1.max(t0 + 1e-3))
             .show_value(false)

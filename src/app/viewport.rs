@@ -49,8 +49,10 @@ impl Viewport {
         sample_count: u32,
     ) -> Result<Self> {
         let formats = viewport_formats(surface_format);
-        let renderer = Renderer::new(device, queue, formats.0, sample_count)
+        let mut renderer = Renderer::new(device, queue, formats.0, sample_count)
             .context("cannot set up the 3D renderer")?;
+        // The view the mouse turns: a floor grid keeps the scale and the ground readable.
+        renderer.set_ground_grid(true);
         let target = ColourTarget::new(device, "viewport", size, formats.0, formats.1);
         let filter = wgpu::FilterMode::Linear;
         let texture_id =

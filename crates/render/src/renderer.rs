@@ -216,6 +216,8 @@ pub struct Renderer {
     targets: Option<Targets>,
     passes: Passes,
     hud: hud::HudParts,
+    /// Draw the ground grid ([`crate::scene::ground`]) under the device.
+    ground_grid: bool,
     /// The camera and the parts on the ground the cached background was drawn for.
     background_key: Option<(OrbitCamera, Vec<Instance>)>,
     /// The eye is above the parts on the ground: they are drawn first, into
@@ -280,6 +282,7 @@ impl Renderer {
             targets: None,
             passes: Passes::ALL,
             hud: hud::HudParts::default(),
+            ground_grid: false,
             background_key: None,
             ground_first: false,
         };
@@ -477,6 +480,12 @@ impl Renderer {
         self.hud.map_inset
     }
 
+    /// Whether a grid every 10 mm lies on the floor under the device (off
+    /// by default; the app's view, which the mouse turns, draws it).
+    pub fn set_ground_grid(&mut self, on: bool) {
+        self.ground_grid = on;
+    }
+
     /// Uploads everything this frame needs.
     fn prepare(
         &mut self,
@@ -505,7 +514,10 @@ impl Renderer {
         self.scene
             .update(queue, &SceneUniforms::new(camera, aspect));
 
-        let parts = device_model::build(snapshot, camera);
+        let mut parts = device_model::build(snapshot, camera);
+        if self.ground_grid {
+            parts.extend(crate::scene::ground::parts());
+        }
         // Coarser parts where aliased edges would hide the difference.
         let max_error_px = mesh::max_silhouette_error_px(self.sample_count);
         let (instances, batches) = draw_list(&parts, camera, height, max_error_px);

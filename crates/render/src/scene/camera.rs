@@ -7,8 +7,9 @@ use crate::scene::relief::Relief;
 
 /// Smallest and largest pitch (rad): just short of the poles, where the
 /// up vector would become parallel to the view direction.
-const PITCH_LIMIT_RAD: f32 = 1.55;
-/// Closest and farthest orbit distance (m).
+pub(crate) const PITCH_LIMIT_RAD: f32 = 1.55;
+/// Closest and farthest orbit distance a command line may ask for (m); the
+/// mouse keeps to the narrower [`crate::camera_limits::ZOOM_RANGE_M`].
 const DISTANCE_RANGE_M: (f32, f32) = (0.02, 5.0);
 
 /// A perspective camera orbiting `target`.
@@ -63,15 +64,17 @@ impl OrbitCamera {
         (right, right.cross(f))
     }
 
-    /// Turns the camera: `dx_rad` around world z, `dy_rad` in elevation (clamped
-    /// short of the poles).
+    /// Turns the camera: `dx_rad` around world z, `dy_rad` in elevation
+    /// (kept above the base and short of straight down: see
+    /// [`OrbitCamera::keep_in_scene`]).
     pub fn orbit(&mut self, dx_rad: f32, dy_rad: f32) {
         if dx_rad.is_finite() {
             self.yaw_rad = (self.yaw_rad + dx_rad).rem_euclid(std::f32::consts::TAU);
         }
         if dy_rad.is_finite() {
-            self.pitch_rad = (self.pitch_rad + dy_rad).clamp(-PITCH_LIMIT_RAD, PITCH_LIMIT_RAD);
+            self.pitch_rad += dy_rad;
         }
+        self.keep_in_scene();
     }
 
     /// Moves the target so that the scene follows a mouse drag of
@@ -84,15 +87,17 @@ impl OrbitCamera {
             2.0 * self.distance_m * (0.5 * self.fov_y_rad).tan() / viewport_height_px;
         let (right, up) = self.right_up();
         self.target += (-dx_px * right + dy_px * up) * metres_per_px;
+        self.keep_in_scene();
     }
 
-    /// Divides the distance by `factor`: above 1 moves closer, below 1 backs off.
-    /// Non-positive or non-finite factors are ignored.
+    /// Divides the distance by `factor`: above 1 moves closer, below 1 backs
+    /// off, within [`crate::camera_limits::ZOOM_RANGE_M`]. Non-positive or
+    /// non-finite factors are ignored.
     pub fn zoom(&mut self, factor: f32) {
         if factor.is_finite() && factor > 0.0 {
-            self.distance_m =
-                (self.distance_m / factor).clamp(DISTANCE_RANGE_M.0, DISTANCE_RANGE_M.1);
+            self.distance_m /= factor;
         }
+        self.keep_in_scene();
     }
 
     /// `view_from_world`: the look-at matrix (right-handed, z up).
@@ -450,7 +455,7 @@ mod tests {
         cam.zoom(-1.0);
         assert!((cam.distance_m - d / 2.0).abs() < 1e-6);
         cam.zoom(1e-9);
-        assert_eq!(cam.distance_m, DISTANCE_RANGE_M.1);
+        assert_eq!(cam.distance_m, crate::camera_limits::ZOOM_RANGE_M.1);
     }
 
     #[test]

@@ -1,0 +1,127 @@
+//! Toasts: the outcome of every action that writes or reads a file (saved
+//! screenshot, recording, CSV export, comparison, refusals) shown for a few
+//! seconds over the top right of the 3D view, wrapped, whatever panel the
+//! message also appears in. A click dismisses one.
+
+use egui::{Color32, RichText};
+
+use super::model::{Model, Msg};
+
+/// How long a toast stays (s): confirmations, then errors.
+const INFO_S: f64 = 6.0;
+const ERROR_S: f64 = 12.0;
+/// At most this many at once (the newest).
+const MAX_SHOWN: usize = 3;
+/// Widest toast (points).
+const MAX_WIDTH_PT: f32 = 420.0;
+
+/// One toast and when it goes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Toast {
+    /// What it says.
+    pub msg: Msg,
+    /// egui time (s) at which it disappears.
+    pub until_s: f64,
+}
+
+/// The toasts and the output message last turned into one.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Toasts {
+    /// Shown now, oldest first.
+    pub shown: Vec<Toast>,
+    last: Option<Msg>,
+}
+
+impl Toasts {
+    /// Turns a new output message into a toast (at egui time `now_s`) and
+    /// drops the expired ones.
+    pub fn update(&mut self, output: &Option<Msg>, now_s: f64) {
+        if *output != self.last {
+            if let Some(m) = output {
+                let life = match m {
+                    Msg::Info(_) => INFO_S,
+                    Msg::Error(_) => ERROR_S,
+                };
+                self.shown.push(Toast {
+                    msg: m.clone(),
+                    until_s: now_s + life,
+                });
+            }
+            self.last = output.clone();
+        }
+        self.shown.retain(|t| t.until_s > now_s);
+        if self.shown.len() > MAX_SHOWN {
+            self.shown.drain(..self.shown.len() - MAX_SHOWN);
+        }
+    }
+}
+
+/// Draws the toasts with their right edge at `right_top`, at most `max_width` wide.
+pub fn show(ui: &egui::Ui, m: &mut Model, right_top: egui::Pos2, max_width: f32) {
+    let now = ui.input(|i| i.time);
+    m.toasts.update(&m.messages.output, now);
+    if m.toasts.shown.is_empty() {
+        return;
+    }
+    // Asks for a frame when the next one expires, also while paused.
+    let next = m
+        .toasts
+        .shown
+        .iter()
+        .map(|t| t.until_s)
+        .fold(f64::INFINITY, f64::min);
+    ui.ctx()
+        .request_repaint_after(std::time::Duration::from_secs_f64((next - now).max(0.05)));
+    let width = max_width.clamp(120.0, MAX_WIDTH_PT);
+    let mut dismiss = None;
+    egui::Area::new(egui::Id::unique("toasts"))
+        .order(egui::Order::Foreground)
+        .pivot(egui::Align2::RIGHT_TOP)
+        .fixed_pos(right_top)
+        .interactable(true)
+        .show(ui.ctx(), |ui| {
+            ui.set_max_width(width);
+            for (k, t) in m.toasts.shown.iter().enumerate().rev() {
+                let (text, colour) = match &t.msg {
+                    Msg::Info(s) => (s.as_str(), Color32::from_rgb(150, 225, 160)),
+                    Msg::Error(s) => (s.as_str(), Color32::from_rgb(255, 140, 130)),
+                };
+                let r = egui::Frame::popup(ui.style())
+                    .show(ui, |ui| {
+                        ui.set_max_width(width - 16.0);
+                        ui.add(egui::Label::new(RichText::new(text).color(colour)).wrap());
+                    })
+                    .response
+                    .interact(egui::Sense::click())
+                    .on_hover_text("click to dismiss");
+                if r.clicked() {
+                    dismiss = Some(k);
+                }
+            }
+        });
+    if let Some(k) = dismiss {
+        m.toasts.shown.remove(k);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_new_message_is_toasted_until_it_expires() {
+        let mut t = Toasts::default();
+        let saved = Some(Msg::Info("saved /tmp/a.png".into()));
+        t.update(&saved, 0.0);
+        t.update(&saved, 1.0);
+        assert_eq!(t.shown.len(), 1, "the same message once");
+        let failed = Some(Msg::Error("nope".into()));
+        t.update(&failed, 2.0);
+        assert_eq!(t.shown.len(), 2);
+        t.update(&failed, INFO_S + 0.5);
+        assert_eq!(t.shown.len(), 1, "the info expired, the error stays");
+        t.update(&saved, 20.0);
+        assert_eq!(t.shown.len(), 1);
+        assert_eq!(t.shown[0].msg, saved.expect("some"));
+    }
+}
