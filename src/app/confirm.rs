@@ -5,21 +5,10 @@
 
 use egui::{Key, RichText};
 
-use super::model::Model;
+use super::model::{Model, Wipe};
 
 /// Timelines at most this long (s of simulated time) are wiped without asking.
 pub const CONFIRM_AFTER_S: f64 = 5.0;
-
-/// An action that restarts the simulation and drops its timeline.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Wipe {
-    /// Restart the scenario from rest.
-    Reset,
-    /// Apply the controller and plant form, restart.
-    ApplyParams,
-    /// Load this scenario (built-in name or TOML path).
-    LoadScenario(String),
-}
 
 impl Wipe {
     fn button(&self) -> &'static str {

@@ -189,7 +189,7 @@ impl Interaction {
 
         if response.double_clicked() {
             *camera =
-                compliance_render::camera_limits::fit(snapshot, camera, w as f32 / h.max(1) as f32);
+                compliance_render::camera_fit::fit(snapshot, camera, w as f32 / h.max(1) as f32);
             self.left = None;
         }
         if response.dragged_by(PointerButton::Secondary) {
@@ -405,7 +405,7 @@ mod tests {
 
     #[test]
     fn the_mouse_cannot_lose_the_camera() {
-        use compliance_render::camera_limits::{GROUND_Z_M, SCENE_BOX_M, ZOOM_RANGE_M};
+        use compliance_render::camera::{GROUND_Z_M, SCENE_BOX_M, ZOOM_RANGE_M};
         let ctx = egui::Context::default();
         let snap = compliance_sim::Simulation::new(
             compliance_sim::Scenario::load("fig7").expect("built-in"),

@@ -82,7 +82,7 @@ pub fn shortcuts(ui: &egui::Ui, m: &mut Model, snapshot: &Snapshot) {
     }
     if pressed(Key::F) {
         let aspect = m.view_aspect;
-        m.camera = compliance_render::camera_limits::fit(snapshot, &m.camera, aspect);
+        m.camera = compliance_render::camera_fit::fit(snapshot, &m.camera, aspect);
     }
     let views = [Key::Num1, Key::Num2, Key::Num3, Key::Num4];
     if let Some(view) = views

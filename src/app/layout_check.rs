@@ -6,7 +6,8 @@
 use compliance_sim::Scenario;
 
 use super::model::Model;
-use super::panels::{self, ViewportSlot, tests::text_positions};
+use super::panels::{self, ViewportSlot};
+use super::ui_texts::{text_positions, unclipped};
 
 /// Runs `frames` frames of the whole UI at `w` x `h` points; returns the
 /// last frame's texts with their (clipped) rects, and each text's clip.
@@ -46,24 +47,6 @@ fn run(
         }
     }
     texts
-}
-
-/// The unclipped rect of every text: [`text_positions`] gives the clipped one.
-fn unclipped(shapes: &[egui::epaint::ClippedShape]) -> Vec<(String, egui::Rect, egui::Rect)> {
-    fn walk(s: &egui::Shape, clip: egui::Rect, out: &mut Vec<(String, egui::Rect, egui::Rect)>) {
-        match s {
-            egui::Shape::Text(t) => {
-                out.push((t.galley.text().to_string(), t.visual_bounding_rect(), clip))
-            }
-            egui::Shape::Vec(v) => v.iter().for_each(|s| walk(s, clip, out)),
-            _ => {}
-        }
-    }
-    let mut out = Vec::new();
-    for c in shapes {
-        walk(&c.shape, c.clip_rect, &mut out);
-    }
-    out
 }
 
 fn fig7_model() -> Model {

@@ -37,6 +37,8 @@ mod timeline_bar;
 mod toasts;
 mod toolbar;
 mod ui_draws;
+#[cfg(test)]
+mod ui_texts;
 mod viewport;
 
 use std::path::PathBuf;

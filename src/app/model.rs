@@ -20,6 +20,17 @@ pub enum Msg {
     Error(String),
 }
 
+/// An action that restarts the simulation and drops its timeline.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Wipe {
+    /// Restart the scenario from rest.
+    Reset,
+    /// Apply the controller and plant form, restart.
+    ApplyParams,
+    /// Load this scenario (built-in name or TOML path).
+    LoadScenario(String),
+}
+
 /// The messages of each panel section.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Messages {
@@ -140,7 +151,7 @@ pub struct Model {
     /// Which panels are open and their sizes (see `layout.rs`).
     pub layout: super::layout::Layout,
     /// An action that wipes the timeline, waiting for the user's yes (see `confirm.rs`).
-    pub pending_wipe: Option<super::confirm::Wipe>,
+    pub pending_wipe: Option<Wipe>,
     /// The toasts over the 3D view (see `toasts.rs`).
     pub toasts: super::toasts::Toasts,
     /// Width over height of the 3D view as last laid out (for "fit view").

@@ -140,7 +140,7 @@ fn setup_panel(ui: &mut Ui, model: &mut Model) {
         }
     });
     if let Some(c) = choice {
-        model.request(super::confirm::Wipe::LoadScenario(c));
+        model.request(super::model::Wipe::LoadScenario(c));
     }
     message(ui, &model.messages.scenario);
 
@@ -159,7 +159,7 @@ fn setup_panel(ui: &mut Ui, model: &mut Model) {
         .show(ui, |ui| {
             let model_friction = model.driver.sim.scenario.nominal.coulomb_friction_n;
             if model.params_form.ui(ui, model_friction) {
-                model.request(super::confirm::Wipe::ApplyParams);
+                model.request(super::model::Wipe::ApplyParams);
             }
             message(ui, &model.messages.params);
         });
@@ -366,8 +366,7 @@ fn readouts_panel(ui: &mut Ui, model: &mut Model, s: &Snapshot) {
             .on_hover_text("the whole device in the view (F or double-click)")
             .clicked()
         {
-            model.camera =
-                compliance_render::camera_limits::fit(s, &model.camera, model.view_aspect);
+            model.camera = compliance_render::camera_fit::fit(s, &model.camera, model.view_aspect);
         }
     });
     ui.add(
@@ -517,9 +516,20 @@ fn viewport(ui: &mut Ui, model: &mut Model, snapshot: &Snapshot, slot: &mut View
         galley,
         Color32::from_gray(200),
     );
+    let note = model.messages.output.as_ref().map(|m| match m {
+        Msg::Info(t) => super::toasts::Note {
+            text: t.clone(),
+            error: false,
+        },
+        Msg::Error(t) => super::toasts::Note {
+            text: t.clone(),
+            error: true,
+        },
+    });
     super::toasts::show(
         ui,
-        model,
+        &mut model.toasts,
+        note,
         rect.right_top() + egui::vec2(-8.0, 8.0),
         rect.width() - 16.0,
     );
@@ -542,7 +552,7 @@ fn viewport(ui: &mut Ui, model: &mut Model, snapshot: &Snapshot, slot: &mut View
 }
 
 #[cfg(test)]
-pub mod tests {
+mod tests {
     use std::path::Path;
 
     use compliance_sim::run::replay::LoggedRun;
@@ -550,31 +560,7 @@ pub mod tests {
 
     use super::*;
     use crate::app::sim_driver::SimDriver;
-
-    /// Every text the frame's shapes show.
-    pub fn texts(shapes: &[egui::epaint::ClippedShape]) -> Vec<String> {
-        text_positions(shapes).into_iter().map(|(t, _)| t).collect()
-    }
-
-    /// Every text the frame's shapes show, with where it is drawn (its
-    /// galley's rect, clipped: what of it the window shows).
-    pub fn text_positions(shapes: &[egui::epaint::ClippedShape]) -> Vec<(String, egui::Rect)> {
-        fn walk(s: &egui::Shape, clip: egui::Rect, out: &mut Vec<(String, egui::Rect)>) {
-            match s {
-                egui::Shape::Text(t) => out.push((
-                    t.galley.text().to_string(),
-                    t.visual_bounding_rect().intersect(clip),
-                )),
-                egui::Shape::Vec(v) => v.iter().for_each(|s| walk(s, clip, out)),
-                _ => {}
-            }
-        }
-        let mut out = Vec::new();
-        for c in shapes {
-            walk(&c.shape, c.clip_rect, &mut out);
-        }
-        out
-    }
+    use crate::app::ui_texts::texts;
 
     #[test]
     fn replaying_fig7_shows_the_logged_values_in_the_panels() {

@@ -5,8 +5,6 @@
 
 use egui::{Color32, RichText};
 
-use super::model::{Model, Msg};
-
 /// How long a toast stays (s): confirmations, then errors.
 const INFO_S: f64 = 6.0;
 const ERROR_S: f64 = 12.0;
@@ -15,11 +13,20 @@ const MAX_SHOWN: usize = 3;
 /// Widest toast (points).
 const MAX_WIDTH_PT: f32 = 420.0;
 
+/// A message: its text, and whether it tells of a failure.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Note {
+    /// What it says.
+    pub text: String,
+    /// A refusal or failure (red, shown longer).
+    pub error: bool,
+}
+
 /// One toast and when it goes.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Toast {
     /// What it says.
-    pub msg: Msg,
+    pub note: Note,
     /// egui time (s) at which it disappears.
     pub until_s: f64,
 }
@@ -29,25 +36,22 @@ pub struct Toast {
 pub struct Toasts {
     /// Shown now, oldest first.
     pub shown: Vec<Toast>,
-    last: Option<Msg>,
+    last: Option<Note>,
 }
 
 impl Toasts {
     /// Turns a new output message into a toast (at egui time `now_s`) and
     /// drops the expired ones.
-    pub fn update(&mut self, output: &Option<Msg>, now_s: f64) {
-        if *output != self.last {
-            if let Some(m) = output {
-                let life = match m {
-                    Msg::Info(_) => INFO_S,
-                    Msg::Error(_) => ERROR_S,
-                };
+    pub fn update(&mut self, output: Option<Note>, now_s: f64) {
+        if output != self.last {
+            if let Some(n) = &output {
+                let life = if n.error { ERROR_S } else { INFO_S };
                 self.shown.push(Toast {
-                    msg: m.clone(),
+                    note: n.clone(),
                     until_s: now_s + life,
                 });
             }
-            self.last = output.clone();
+            self.last = output;
         }
         self.shown.retain(|t| t.until_s > now_s);
         if self.shown.len() > MAX_SHOWN {
@@ -56,16 +60,22 @@ impl Toasts {
     }
 }
 
-/// Draws the toasts with their right edge at `right_top`, at most `max_width` wide.
-pub fn show(ui: &egui::Ui, m: &mut Model, right_top: egui::Pos2, max_width: f32) {
+/// Draws the toasts, `output` the newest message, with their right edge
+/// at `right_top`, at most `max_width` wide.
+pub fn show(
+    ui: &egui::Ui,
+    toasts: &mut Toasts,
+    output: Option<Note>,
+    right_top: egui::Pos2,
+    max_width: f32,
+) {
     let now = ui.input(|i| i.time);
-    m.toasts.update(&m.messages.output, now);
-    if m.toasts.shown.is_empty() {
+    toasts.update(output, now);
+    if toasts.shown.is_empty() {
         return;
     }
     // Asks for a frame when the next one expires, also while paused.
-    let next = m
-        .toasts
+    let next = toasts
         .shown
         .iter()
         .map(|t| t.until_s)
@@ -81,10 +91,12 @@ pub fn show(ui: &egui::Ui, m: &mut Model, right_top: egui::Pos2, max_width: f32)
         .interactable(true)
         .show(ui.ctx(), |ui| {
             ui.set_max_width(width);
-            for (k, t) in m.toasts.shown.iter().enumerate().rev() {
-                let (text, colour) = match &t.msg {
-                    Msg::Info(s) => (s.as_str(), Color32::from_rgb(150, 225, 160)),
-                    Msg::Error(s) => (s.as_str(), Color32::from_rgb(255, 140, 130)),
+            for (k, t) in toasts.shown.iter().enumerate().rev() {
+                let text = t.note.text.as_str();
+                let colour = if t.note.error {
+                    Color32::from_rgb(255, 140, 130)
+                } else {
+                    Color32::from_rgb(150, 225, 160)
                 };
                 let r = egui::Frame::popup(ui.style())
                     .show(ui, |ui| {
@@ -100,7 +112,7 @@ pub fn show(ui: &egui::Ui, m: &mut Model, right_top: egui::Pos2, max_width: f32)
             }
         });
     if let Some(k) = dismiss {
-        m.toasts.shown.remove(k);
+        toasts.shown.remove(k);
     }
 }
 
@@ -111,17 +123,23 @@ mod tests {
     #[test]
     fn every_new_message_is_toasted_until_it_expires() {
         let mut t = Toasts::default();
-        let saved = Some(Msg::Info("saved /tmp/a.png".into()));
-        t.update(&saved, 0.0);
-        t.update(&saved, 1.0);
+        let note = |text: &str, error| {
+            Some(Note {
+                text: text.into(),
+                error,
+            })
+        };
+        let saved = note("saved /tmp/a.png", false);
+        t.update(saved.clone(), 0.0);
+        t.update(saved.clone(), 1.0);
         assert_eq!(t.shown.len(), 1, "the same message once");
-        let failed = Some(Msg::Error("nope".into()));
-        t.update(&failed, 2.0);
+        let failed = note("nope", true);
+        t.update(failed.clone(), 2.0);
         assert_eq!(t.shown.len(), 2);
-        t.update(&failed, INFO_S + 0.5);
+        t.update(failed, INFO_S + 0.5);
         assert_eq!(t.shown.len(), 1, "the info expired, the error stays");
-        t.update(&saved, 20.0);
+        t.update(saved.clone(), 20.0);
         assert_eq!(t.shown.len(), 1);
-        assert_eq!(t.shown[0].msg, saved.expect("some"));
+        assert_eq!(Some(t.shown[0].note.clone()), saved);
     }
 }

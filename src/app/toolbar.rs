@@ -6,7 +6,7 @@
 
 use egui::{Button, RichText, Ui};
 
-use super::confirm::Wipe;
+use super::model::Wipe;
 use super::model::{Model, Msg};
 use super::sim_driver::SPEED_RANGE;
 
@@ -244,7 +244,7 @@ fn actions(ui: &mut Ui, model: &mut Model, h: f32) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::app::panels::tests::texts;
+    use crate::app::ui_texts::{text_positions, texts};
 
     fn shown(m: &mut Model) -> Vec<String> {
         let ctx = egui::Context::default();
@@ -314,7 +314,7 @@ mod tests {
             let out = ctx.run_ui(raw, |ui| show(ui, &mut m));
             // Where each text sits: the actions after Play and the speed value
             // must not move when those labels change.
-            let pos = crate::app::panels::tests::text_positions(&out.shapes);
+            let pos = text_positions(&out.shapes);
             rects.push(pos);
         }
         for label in ["Screenshot", "Export CSV", "1×"] {

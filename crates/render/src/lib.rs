@@ -53,7 +53,7 @@ pub mod targets;
 // The modules' paths from before they were grouped into folders, kept for
 // the crate's users.
 pub use overlay::{builder as overlay_builder, hud, map_inset, text};
-pub use scene::{camera, camera_limits, device_model, field_mesh, mesh, relief, trail};
+pub use scene::{camera, camera_fit, device_model, field_mesh, mesh, relief, trail};
 
 pub use error::RenderError;
 pub use gpu::{Gpu, OFFSCREEN_FORMAT};

@@ -1,4 +1,5 @@
-//! [`OrbitCamera`]: a camera circling a target point, world z up, metres.
+//! [`OrbitCamera`]: a camera circling a target point, world z up, metres,
+//! kept by the mouse's moves within limits that stop it getting lost.
 
 use compliance_sim::Snapshot;
 use glam::{Mat4, Vec2, Vec3, Vec4};
@@ -7,10 +8,25 @@ use crate::scene::relief::Relief;
 
 /// Smallest and largest pitch (rad): just short of the poles, where the
 /// up vector would become parallel to the view direction.
-pub(crate) const PITCH_LIMIT_RAD: f32 = 1.55;
+const PITCH_LIMIT_RAD: f32 = 1.55;
 /// Closest and farthest orbit distance a command line may ask for (m); the
-/// mouse keeps to the narrower [`crate::camera_limits::ZOOM_RANGE_M`].
+/// mouse keeps to the narrower [`ZOOM_RANGE_M`].
 const DISTANCE_RANGE_M: (f32, f32) = (0.02, 5.0);
+
+/// Eye-to-target distance the mouse can set (m). At 60 mm the platform
+/// still leaves the relief around it in view (at 25 mm it filled the view
+/// white); at 600 mm the 0.1 m device is a third of the frame high.
+pub const ZOOM_RANGE_M: (f32, f32) = (0.06, 0.6);
+/// Lowest elevation of the eye above the target's horizontal plane the
+/// mouse can set (rad): with the target above the base, the eye stays above it.
+pub const MIN_PITCH_RAD: f32 = 0.05;
+/// Box the orbit target stays in (world, m): the device, its field and some
+/// room around them. Its floor is the top of the base plate, so that with
+/// [`MIN_PITCH_RAD`] the eye never looks at the device from below.
+pub const SCENE_BOX_M: ([f32; 3], [f32; 3]) = ([-0.09, -0.09, 0.0], [0.09, 0.09, 0.12]);
+/// Height of the ground under the device (world, m): the underside of the
+/// base plate, where the ground grid lies.
+pub const GROUND_Z_M: f32 = -0.0095;
 
 /// A perspective camera orbiting `target`.
 ///
@@ -91,7 +107,7 @@ impl OrbitCamera {
     }
 
     /// Divides the distance by `factor`: above 1 moves closer, below 1 backs
-    /// off, within [`crate::camera_limits::ZOOM_RANGE_M`]. Non-positive or
+    /// off, within [`ZOOM_RANGE_M`]. Non-positive or
     /// non-finite factors are ignored.
     pub fn zoom(&mut self, factor: f32) {
         if factor.is_finite() && factor > 0.0 {
@@ -148,6 +164,32 @@ impl OrbitCamera {
         let near = unproject(0.0);
         let far = unproject(1.0);
         (near, (far - near).normalize_or(self.forward()))
+    }
+}
+
+impl OrbitCamera {
+    /// Brings the camera back within the interactive limits: distance in
+    /// [`ZOOM_RANGE_M`], elevation from [`MIN_PITCH_RAD`] to just short of
+    /// straight down, target inside [`SCENE_BOX_M`]. Non-finite fields are
+    /// replaced by the default camera's.
+    pub fn keep_in_scene(&mut self) {
+        let d = OrbitCamera::default();
+        if !self.target.is_finite() {
+            self.target = d.target;
+        }
+        if !self.distance_m.is_finite() {
+            self.distance_m = d.distance_m;
+        }
+        if !self.pitch_rad.is_finite() {
+            self.pitch_rad = d.pitch_rad;
+        }
+        if !self.yaw_rad.is_finite() {
+            self.yaw_rad = d.yaw_rad;
+        }
+        let (lo, hi) = SCENE_BOX_M;
+        self.target = self.target.clamp(Vec3::from(lo), Vec3::from(hi));
+        self.distance_m = self.distance_m.clamp(ZOOM_RANGE_M.0, ZOOM_RANGE_M.1);
+        self.pitch_rad = self.pitch_rad.clamp(MIN_PITCH_RAD, PITCH_LIMIT_RAD);
     }
 }
 
@@ -455,7 +497,7 @@ mod tests {
         cam.zoom(-1.0);
         assert!((cam.distance_m - d / 2.0).abs() < 1e-6);
         cam.zoom(1e-9);
-        assert_eq!(cam.distance_m, crate::camera_limits::ZOOM_RANGE_M.1);
+        assert_eq!(cam.distance_m, ZOOM_RANGE_M.1);
     }
 
     #[test]
@@ -470,6 +512,39 @@ mod tests {
             (moved.x - 40.0).abs() < 2.0 && (moved.y + 25.0).abs() < 2.0,
             "{moved}"
         );
+    }
+
+    #[test]
+    fn limits_hold_whatever_the_mouse_does() {
+        let mut cam = OrbitCamera::default();
+        for _ in 0..200 {
+            cam.zoom(1.5);
+        }
+        assert_eq!(cam.distance_m, ZOOM_RANGE_M.0);
+        for _ in 0..200 {
+            cam.zoom(0.5);
+        }
+        assert_eq!(cam.distance_m, ZOOM_RANGE_M.1);
+        cam.orbit(0.0, -10.0);
+        assert_eq!(cam.pitch_rad, MIN_PITCH_RAD);
+        for _ in 0..500 {
+            cam.pan(400.0, -300.0, 360.0);
+        }
+        let (lo, hi) = SCENE_BOX_M;
+        assert!(cam.target.cmpge(Vec3::from(lo)).all() && cam.target.cmple(Vec3::from(hi)).all());
+        // Wherever the target is, the eye stays above the base plate.
+        for pan in [(0.0, 4000.0), (0.0, -4000.0)] {
+            cam.pan(pan.0, pan.1, 360.0);
+            cam.orbit(0.0, -1.0);
+            assert!(cam.eye().z > GROUND_Z_M + 0.002, "{}", cam.eye());
+        }
+        let mut broken = OrbitCamera {
+            target: Vec3::NAN,
+            distance_m: f32::INFINITY,
+            ..cam
+        };
+        broken.keep_in_scene();
+        assert!(broken.eye().is_finite());
     }
 
     fn snapshot(name: &str, t: f64) -> Snapshot {

@@ -6,7 +6,7 @@
 use glam::{Mat4, Quat, Vec3};
 
 use crate::colormap::srgb_hex;
-use crate::scene::camera_limits::GROUND_Z_M;
+use crate::scene::camera::GROUND_Z_M;
 use crate::scene::device_model::Part;
 use crate::scene::instance::{Instance, Material};
 use crate::scene::mesh::Shape;

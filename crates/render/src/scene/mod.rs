@@ -1,5 +1,5 @@
 //! The 3D scene of a frame, built on the CPU from a snapshot: the camera
-//! ([`camera`], kept in the scene by [`camera_limits`]), the stiffness field as a relief ([`relief`], reading the
+//! ([`camera`], framed on the device by [`camera_fit`]), the stiffness field as a relief ([`relief`], reading the
 //! grid through [`grid`]) and its triangle mesh ([`field_mesh`]), the unit
 //! meshes ([`mesh`]), the parts of the device placed from them
 //! ([`device_model`], each an [`instance`] of a unit mesh) and the
@@ -11,7 +11,7 @@
 //! pipelines, the overlay, the targets or the renderer: they draw the scene.
 
 pub mod camera;
-pub mod camera_limits;
+pub mod camera_fit;
 pub mod device_model;
 pub mod field_mesh;
 pub mod grid;

@@ -1,56 +1,12 @@
-//! Where the interactive camera may go, so that it cannot get lost: a
-//! distance range (nearer, the platform fills the view; farther, the device
-//! is a speck), an elevation above the base plate, an orbit target inside
-//! the scene's box, and [`fit`], which frames the whole device.
+//! [`fit`]: the camera that frames the whole device, base plate to relief
+//! (the app's "fit view"), from the direction the view looks now.
 
 use compliance_sim::Snapshot;
 use glam::Vec3;
 
 use crate::OrbitCamera;
+use crate::scene::camera::{GROUND_Z_M, ZOOM_RANGE_M};
 use crate::scene::relief::Relief;
-
-/// Eye-to-target distance the mouse can set (m). At 60 mm the platform
-/// still leaves the relief around it in view (at 25 mm it filled the view
-/// white); at 600 mm the 0.1 m device is a third of the frame high.
-pub const ZOOM_RANGE_M: (f32, f32) = (0.06, 0.6);
-/// Lowest elevation of the eye above the target's horizontal plane the
-/// mouse can set (rad): with the target above the base, the eye stays above it.
-pub const MIN_PITCH_RAD: f32 = 0.05;
-/// Box the orbit target stays in (world, m): the device, its field and some
-/// room around them. Its floor is the top of the base plate, so that with
-/// [`MIN_PITCH_RAD`] the eye never looks at the device from below.
-pub const SCENE_BOX_M: ([f32; 3], [f32; 3]) = ([-0.09, -0.09, 0.0], [0.09, 0.09, 0.12]);
-/// Height of the ground under the device (world, m): the underside of the
-/// base plate, where the ground grid lies.
-pub const GROUND_Z_M: f32 = -0.0095;
-
-impl OrbitCamera {
-    /// Brings the camera back within the interactive limits: distance in
-    /// [`ZOOM_RANGE_M`], elevation from [`MIN_PITCH_RAD`] to just short of
-    /// straight down, target inside [`SCENE_BOX_M`]. Non-finite fields are
-    /// replaced by the default camera's.
-    pub fn keep_in_scene(&mut self) {
-        let d = OrbitCamera::default();
-        if !self.target.is_finite() {
-            self.target = d.target;
-        }
-        if !self.distance_m.is_finite() {
-            self.distance_m = d.distance_m;
-        }
-        if !self.pitch_rad.is_finite() {
-            self.pitch_rad = d.pitch_rad;
-        }
-        if !self.yaw_rad.is_finite() {
-            self.yaw_rad = d.yaw_rad;
-        }
-        let (lo, hi) = SCENE_BOX_M;
-        self.target = self.target.clamp(Vec3::from(lo), Vec3::from(hi));
-        self.distance_m = self.distance_m.clamp(ZOOM_RANGE_M.0, ZOOM_RANGE_M.1);
-        self.pitch_rad = self
-            .pitch_rad
-            .clamp(MIN_PITCH_RAD, crate::camera::PITCH_LIMIT_RAD);
-    }
-}
 
 /// Corners of the box around the device, its fingertip and its relief (world, m).
 fn device_bounds(s: &Snapshot) -> (Vec3, Vec3) {
@@ -138,39 +94,6 @@ mod tests {
         );
         sim.run_until(2.0);
         sim.snapshot()
-    }
-
-    #[test]
-    fn limits_hold_whatever_the_mouse_does() {
-        let mut cam = OrbitCamera::default();
-        for _ in 0..200 {
-            cam.zoom(1.5);
-        }
-        assert_eq!(cam.distance_m, ZOOM_RANGE_M.0);
-        for _ in 0..200 {
-            cam.zoom(0.5);
-        }
-        assert_eq!(cam.distance_m, ZOOM_RANGE_M.1);
-        cam.orbit(0.0, -10.0);
-        assert_eq!(cam.pitch_rad, MIN_PITCH_RAD);
-        for _ in 0..500 {
-            cam.pan(400.0, -300.0, 360.0);
-        }
-        let (lo, hi) = SCENE_BOX_M;
-        assert!(cam.target.cmpge(Vec3::from(lo)).all() && cam.target.cmple(Vec3::from(hi)).all());
-        // Wherever the target is, the eye stays above the base plate.
-        for pan in [(0.0, 4000.0), (0.0, -4000.0)] {
-            cam.pan(pan.0, pan.1, 360.0);
-            cam.orbit(0.0, -1.0);
-            assert!(cam.eye().z > GROUND_Z_M + 0.002, "{}", cam.eye());
-        }
-        let mut broken = OrbitCamera {
-            target: Vec3::NAN,
-            distance_m: f32::INFINITY,
-            ..cam
-        };
-        broken.keep_in_scene();
-        assert!(broken.eye().is_finite());
     }
 
     #[test]
