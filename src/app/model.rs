@@ -521,6 +521,39 @@ mod tests {
     }
 
     #[test]
+    fn the_colour_bar_spans_the_fields_real_extremes() {
+        // fig7 with a second bump as the editor adds it, apart from the
+        // first: the peak stays near base + one amplitude, not the sum.
+        let mut m = Model::new(Scenario::load("fig7").expect("built-in"), "fig7");
+        let mut second = m.field_form.bumps[0].clone();
+        second.centre_mm = [0.0, 10.0, 0.0];
+        m.field_form.bumps.push(second);
+        m.apply_field();
+        assert!(
+            matches!(m.messages.field, Some(Msg::Info(_))),
+            "{:?}",
+            m.messages.field
+        );
+        let g = m.driver.snapshot().field;
+        let (lo, hi) = g
+            .values
+            .iter()
+            .fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), &v| {
+                (lo.min(v), hi.max(v))
+            });
+        assert_eq!((g.min, g.max), (lo, hi));
+        // The sum of the amplitudes would be 0.5 + 2 x 1.0 = 2.5 N/mm.
+        let (_, sum) = m.driver.sim.field().felt_range(g.axis);
+        assert!(
+            f64::from(g.max) < 0.8 * sum * 1e-3,
+            "{} vs {}",
+            g.max,
+            sum * 1e-3
+        );
+        assert!((1.4..1.6).contains(&g.max), "peak {}", g.max);
+    }
+
+    #[test]
     fn refused_field_is_not_applied() {
         let mut m = model();
         let before = m.driver.sim.field().clone();

@@ -666,7 +666,13 @@ impl Simulation {
                 values.push((self.field.felt_at(axis, &p) * scale) as f32);
             }
         }
-        let (lo, hi) = self.field.felt_range(axis);
+        // The colour bar's range: the extremes of the field as sampled here,
+        // not the base plus every bump's amplitude (bumps apart, or on
+        // other planes, never add up to that).
+        let (lo, hi) = sampled_range(&values).unwrap_or_else(|| {
+            let (lo, hi) = self.field.felt_range(axis);
+            ((lo * scale) as f32, (hi * scale) as f32)
+        });
         let grid = FieldGrid {
             axis,
             plane,
@@ -678,8 +684,8 @@ impl Simulation {
             nu: n,
             nv: n,
             values,
-            min: (lo * scale) as f32,
-            max: (hi * scale) as f32,
+            min: lo,
+            max: hi,
             revision: self.field_revision,
         };
         self.grid_cache = Some((self.field_revision, offset_key, grid.clone()));
@@ -753,6 +759,17 @@ pub fn target_world_m(geometry: &Geometry, operator: &Operator, t_s: f64) -> Opt
     } else {
         None
     }
+}
+
+/// Smallest and largest finite value of a sampled grid, `None` when it has none.
+fn sampled_range(values: &[f32]) -> Option<(f32, f32)> {
+    values
+        .iter()
+        .filter(|v| v.is_finite())
+        .fold(None, |acc, &v| match acc {
+            None => Some((v, v)),
+            Some((lo, hi)) => Some((lo.min(v), hi.max(v))),
+        })
 }
 
 /// The 0.5 mm bucket of an out-of-plane offset (m) the field grid is cached by.
