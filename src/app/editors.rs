@@ -250,7 +250,8 @@ impl FieldForm {
                             .max_decimals(3),
                     );
                     ui.end_row();
-                    ui.label("width (mm²)");
+                    ui.label("spread w (mm²)")
+                        .on_hover_text("K = A exp(-r² / w): the bump falls to 1/e at r = sqrt(w)");
                     ui.add(
                         egui::DragValue::new(&mut b.width_mm2)
                             .speed(0.1)

@@ -25,6 +25,7 @@ mod painter;
 mod panels;
 mod playback;
 mod plot_line;
+mod plot_signals;
 mod plots;
 mod present;
 mod recording;

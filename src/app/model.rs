@@ -152,6 +152,8 @@ pub struct Model {
     pub layout: super::layout::Layout,
     /// An action that wipes the timeline, waiting for the user's yes (see `confirm.rs`).
     pub pending_wipe: Option<Wipe>,
+    /// The plots' signal choice and freeze (see `plot_signals.rs`).
+    pub plot_view: super::plot_signals::PlotView,
     /// The toasts over the 3D view (see `toasts.rs`).
     pub toasts: super::toasts::Toasts,
     /// Width over height of the 3D view as last laid out (for "fit view").
@@ -189,6 +191,7 @@ impl Model {
             layout: Default::default(),
             view_aspect: 16.0 / 9.0,
             toasts: Default::default(),
+            plot_view: Default::default(),
             pending_wipe: None,
         }
         .with_stability_checked()

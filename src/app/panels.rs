@@ -57,6 +57,8 @@ pub fn build(ui: &mut Ui, model: &mut Model, snapshot: &Snapshot, slot: &mut Vie
         );
         let r = panel.show(ui, |ui| {
             let k_range = [snapshot.field.min, snapshot.field.max];
+            super::plot_signals::header(ui, &mut model.plot_view, snapshot.time_s);
+            let cursor = model.driver.is_replaying().then_some(snapshot.time_s);
             plots::show(
                 ui,
                 model.driver.history(),
@@ -64,6 +66,8 @@ pub fn build(ui: &mut Ui, model: &mut Model, snapshot: &Snapshot, slot: &mut Vie
                 model.compare.as_ref().map(|c| c.timeline.samples()),
                 model.driver.sim.scenario.displayed_axis,
                 k_range,
+                &model.plot_view,
+                cursor,
             );
         });
         model.layout.drawn(
@@ -212,9 +216,15 @@ fn faults_section(ui: &mut Ui, model: &mut Model, s: &Snapshot) {
     }
 }
 
+/// `v` with `decimals` decimals; "0.00", never "-0.00", for a value that
+/// rounds to zero; a dash for a non-finite one.
 fn fmt(v: f64, decimals: usize) -> String {
     if v.is_finite() {
-        format!("{v:.decimals$}")
+        let s = format!("{v:.decimals$}");
+        match s.strip_prefix('-') {
+            Some(rest) if rest.chars().all(|c| c == '0' || c == '.') => rest.to_string(),
+            _ => s,
+        }
     } else {
         "—".into()
     }
@@ -627,5 +637,13 @@ mod tests {
             shown.iter().any(|t| t.contains("LOG t = 40.00 / 41.00 s")),
             "{shown:?}"
         );
+    }
+
+    #[test]
+    fn no_negative_zero() {
+        assert_eq!(fmt(-0.0001, 2), "0.00");
+        assert_eq!(fmt(-0.0, 3), "0.000");
+        assert_eq!(fmt(-0.01, 2), "-0.01");
+        assert_eq!(fmt(f64::NAN, 2), "—");
     }
 }

@@ -8,6 +8,14 @@ use egui::{Color32, Ui};
 use egui_plot::{Corner, ItemId, ItemIdSet, Legend, Plot, PlotMemory, PlotPoints};
 
 use super::plot_line::StripLine;
+use super::plot_signals::PlotView;
+
+/// Fraction of a plot's height kept free above and below the data (the
+/// legend sits in the top one).
+const LEGEND_ROOM: f32 = 0.22;
+/// The force plot spans at least this much (N): F at rest is noise of a
+/// few hundredths.
+const MIN_FORCE_SPAN: f64 = 0.5;
 
 /// Length of the scrolling window (s of simulated time).
 pub const WINDOW_S: f64 = 20.0;
@@ -177,7 +185,10 @@ fn hidden_lines(ctx: &egui::Context, id: egui::Id) -> ItemIdSet {
 /// The window ends at the `shown`-th sample of `history` (all of it while
 /// live, the cursor's tick while scrubbed back); `compare`, a second run
 /// whose time axis is aligned with this one's at t = 0, is drawn over it in
-/// the same colours, dashed.
+/// the same colours, dashed. `view` picks the middle plot's signals and may
+/// freeze the window (which then zooms and pans); `cursor_s` marks the
+/// scrubbed instant.
+#[allow(clippy::too_many_arguments)]
 pub fn show(
     ui: &mut Ui,
     history: &VecDeque<Sample>,
@@ -185,11 +196,16 @@ pub fn show(
     compare: Option<&VecDeque<Sample>>,
     axis: Axis,
     k_range: [f32; 2],
+    view: &PlotView,
+    cursor_s: Option<f64>,
 ) {
-    let t_end = history
-        .get(shown.saturating_sub(1))
-        .or(history.back())
-        .map_or(0.0, |s| s.t_s);
+    let t_end = view.frozen_at_s.unwrap_or_else(|| {
+        history
+            .get(shown.saturating_sub(1))
+            .or(history.back())
+            .map_or(0.0, |s| s.t_s)
+    });
+    let frozen = view.frozen_at_s.is_some();
     let samples = window(history, t_end);
     let ghost = compare.map(|c| window(c, t_end)).unwrap_or_default();
     // Each plot is a third of the width; its time axis spans WINDOW_S.
@@ -218,16 +234,18 @@ pub fn show(
             .id(id)
             .height(height)
             .show_background(false)
+            // Headroom above the data for the legend, which is see-through.
+            .set_margin_fraction(egui::vec2(0.0, LEGEND_ROOM))
             .legend(
                 Legend::default()
                     .position(Corner::RightTop)
-                    .background_alpha(0.75),
+                    .background_alpha(0.3),
             )
-            .allow_zoom(false)
-            .allow_drag(false)
-            .allow_scroll(false)
-            .allow_boxed_zoom(false)
-            .allow_double_click_reset(false)
+            .allow_zoom(frozen)
+            .allow_drag(frozen)
+            .allow_scroll(frozen)
+            .allow_boxed_zoom(frozen)
+            .allow_double_click_reset(frozen)
             .include_x(t_start)
             .include_x(t_start + WINDOW_S)
             .x_axis_label("t (s)")
@@ -260,30 +278,33 @@ pub fn show(
             ("estimated", est_colour(), &|s| s.wrench_est()[fa]),
             ("true", true_colour(), &|s| s.wrench_true()[fa]),
         ]);
-        plot(ids[0], force_label).show(&mut cols[0], |p| {
-            add_lines(p, force, plot_size_px, None, &hidden[0]);
-            add_dashed(p, force_b);
-        });
-        let pose = vec![
-            line("x", Color32::from_rgb(240, 100, 90), 1.4, &|s| {
-                s.pose[0] * 1e3
-            }),
-            line("y", Color32::from_rgb(110, 210, 120), 1.4, &|s| {
-                s.pose[1] * 1e3
-            }),
-            line("z", Color32::from_rgb(110, 160, 255), 1.4, &|s| {
-                s.pose[2] * 1e3
-            }),
-        ];
-        let pose_b = ghost_lines(&[
-            ("x", Color32::from_rgb(240, 100, 90), &|s| s.pose[0] * 1e3),
-            ("y", Color32::from_rgb(110, 210, 120), &|s| s.pose[1] * 1e3),
-            ("z", Color32::from_rgb(110, 160, 255), &|s| s.pose[2] * 1e3),
-        ]);
-        plot(ids[1], "pose (mm)".into()).show(&mut cols[1], |p| {
-            add_lines(p, pose, plot_size_px, None, &hidden[1]);
-            add_dashed(p, pose_b);
-        });
+        let (lo, hi) = least_span(&force, MIN_FORCE_SPAN);
+        plot(ids[0], force_label)
+            .include_y(lo)
+            .include_y(hi)
+            .show(&mut cols[0], |p| {
+                add_lines(p, force, plot_size_px, None, &hidden[0]);
+                add_dashed(p, force_b);
+                add_cursor(p, cursor_s);
+            });
+        let specs = view.signal.lines();
+        let middle: Vec<LineSpec> = specs
+            .iter()
+            .map(|(name, colour, f)| line(name, *colour, 1.4, f.as_ref()))
+            .collect();
+        let middle_b: Vec<_> = specs
+            .iter()
+            .map(|(name, colour, f)| (*name, *colour, series(&ghost, bucket_s, f.as_ref())))
+            .collect();
+        let (lo, hi) = least_span(&middle, view.signal.least_span());
+        plot(ids[1], view.signal.label().into())
+            .include_y(lo)
+            .include_y(hi)
+            .show(&mut cols[1], |p| {
+                add_lines(p, middle, plot_size_px, None, &hidden[1]);
+                add_dashed(p, middle_b);
+                add_cursor(p, cursor_s);
+            });
         let stiffness = vec![
             line("model", Color32::from_gray(220), 1.6, &|s| {
                 s.k_model_n_per_mm
@@ -307,6 +328,7 @@ pub fn show(
                 p.set_plot_bounds_y(k_lo..=k_hi);
                 add_lines(p, stiffness, plot_size_px, Some([k_lo, k_hi]), &hidden[2]);
                 add_dashed(p, stiffness_b);
+                add_cursor(p, cursor_s);
             });
     });
 }
@@ -341,6 +363,34 @@ fn add_lines(
     for ((name, colour, width_pt), points) in styles.into_iter().zip(points) {
         p.add(StripLine::new(name, points).color(colour).width(width_pt));
     }
+}
+
+/// Marks the scrubbed instant with a vertical line.
+fn add_cursor(p: &mut egui_plot::PlotUi<'_>, cursor_s: Option<f64>) {
+    if let Some(t) = cursor_s {
+        p.vline(
+            egui_plot::VLine::new("", t)
+                .color(Color32::from_rgb(240, 190, 80))
+                .width(1.0),
+        );
+    }
+}
+
+/// The y range the plot includes besides its data: at least `span` around
+/// the lines' middle, so that noise at rest is not blown up to fill the plot.
+fn least_span(lines: &[LineSpec], span: f64) -> (f64, f64) {
+    let (lo, hi) = lines
+        .iter()
+        .flat_map(|l| &l.points)
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+            (lo.min(p[1]), hi.max(p[1]))
+        });
+    let mid = if lo.is_finite() && hi.is_finite() {
+        0.5 * (lo + hi)
+    } else {
+        0.0
+    };
+    (mid - 0.5 * span, mid + 0.5 * span)
 }
 
 /// One line of the compared run: name, colour and the value plotted.

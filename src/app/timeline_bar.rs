@@ -75,17 +75,9 @@ pub fn show(ui: &mut Ui, m: &mut Model) {
         let Some((t0, t1)) = m.driver.timeline.span_s() else {
             return;
         };
-        let badge_w = ui
-            .painter()
-            .layout_no_wrap(
-                badge.text().to_string(),
-                egui::TextStyle::Monospace.resolve(ui.style()),
-                Color32::WHITE,
-            )
-            .size()
-            .x
-            + 40.0;
-        ui.spacing_mut().slider_width = (ui.available_width() - badge_w - 16.0).max(80.0);
+        // The badge before the slider, which takes the rest of the row.
+        ui.label(badge);
+        ui.spacing_mut().slider_width = (ui.available_width() - 12.0).max(80.0);
         let mut t = m.driver.shown_time_s();
         let slider = egui::Slider::new(&mut t, t0..=t1.max(t0 + 1e-3))
             .show_value(false)
@@ -96,6 +88,5 @@ pub fn show(ui: &mut Ui, m: &mut Model) {
         if r.changed() {
             m.driver.seek_time(t);
         }
-        ui.label(badge);
     });
 }

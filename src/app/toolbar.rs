@@ -45,7 +45,7 @@ pub fn rate_text(m: &Model) -> String {
     } else {
         let r = d.rates();
         format!(
-            "×{:.2} real time, {:.0} ticks/s",
+            "×{:.2} real time · {:.0} ticks/s",
             r.real_time_factor, r.ticks_per_s
         )
     }
@@ -103,7 +103,8 @@ pub fn show(ui: &mut Ui, model: &mut Model) {
             "control period T_s {:.1} ms",
             model.driver.sim.sample_period_s() * 1e3
         ));
-        ui.label(frame_text(model));
+        ui.label(frame_text(model))
+            .on_hover_text(format!("frame time {:.1} ms", model.stats.frame_ms));
         if model.driver.capped_last_frame && !model.driver.is_replaying() {
             ui.colored_label(WARN_AMBER, "⚠ sim capped: slower than asked")
                 .on_hover_text("The simulation hit its per-frame tick limit and runs slower than the speed set.");
