@@ -308,3 +308,11 @@ fn stiction_keys_load_and_are_checked() {
     ));
     assert_eq!(e.key, "plant.stribeck_velocity_mm_per_s", "{e}");
 }
+
+#[test]
+fn a_whole_file_error_has_no_key_dash() {
+    let e = compliance_sim::Scenario::load("/no/such/nope.toml").expect_err("missing");
+    let text = e.to_string();
+    assert!(text.starts_with("/no/such/nope.toml: cannot read"), "{text}");
+    assert!(!text.contains("-:"), "{text}");
+}

@@ -13,7 +13,7 @@ pub const MAX_NAME_LEN: usize = 64;
 
 /// A scenario could not be loaded.
 #[derive(Debug, Clone, Error, PartialEq)]
-#[error("{file}: {key}: {reason}")]
+#[error("{file}: {}{reason}", key_part(.key))]
 pub struct ScenarioError {
     /// The file (or built-in name) it came from.
     pub file: String,
@@ -21,6 +21,15 @@ pub struct ScenarioError {
     pub key: String,
     /// What is wrong.
     pub reason: String,
+}
+
+/// "KEY: " before the reason, nothing for the whole file (`-`).
+fn key_part(key: &str) -> String {
+    if key == "-" {
+        String::new()
+    } else {
+        format!("{key}: ")
+    }
 }
 
 /// `text` cut to [`MAX_ECHO_CHARS`] characters (with "..." when cut).
