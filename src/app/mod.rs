@@ -104,7 +104,7 @@ impl Default for GuiOptions {
 }
 
 /// Opens the app and runs it until the window closes (or the scripted frames end).
-pub fn run(opts: GuiOptions) -> Result<()> {
+pub fn run(mut opts: GuiOptions) -> Result<()> {
     let mut model = match &opts.replay {
         Some(csv) => {
             let run = compliance_sim::run::replay::LoggedRun::open(csv, opts.scenario.as_deref())?;
@@ -131,6 +131,12 @@ pub fn run(opts: GuiOptions) -> Result<()> {
             model.messages.scenario = None;
         }
         model.restore(&saved);
+        // The saved window size, unless --size asked for another.
+        if let Some(size) = model.window_px
+            && opts.size == GuiOptions::default().size
+        {
+            opts.size = size;
+        }
     }
     if let Some(csv) = &opts.compare {
         model.load_compare(&csv.display().to_string());
@@ -750,6 +756,8 @@ impl ApplicationHandler for App {
                         "the window was closed before the scripted frames ended"
                     )));
                 }
+                let size = r.window.inner_size();
+                self.model.window_px = Some((size.width, size.height));
                 if let Some(path) = settings_path(&self.opts)
                     && let Err(e) = self.model.settings().save(&path)
                 {

@@ -152,6 +152,8 @@ pub struct Model {
     pub layout: super::layout::Layout,
     /// An action that wipes the timeline, waiting for the user's yes (see `confirm.rs`).
     pub pending_wipe: Option<Wipe>,
+    /// The window's size (physical pixels) to save, or as restored.
+    pub window_px: Option<(u32, u32)>,
     /// The plots' signal choice and freeze (see `plot_signals.rs`).
     pub plot_view: super::plot_signals::PlotView,
     /// The toasts over the 3D view (see `toasts.rs`).
@@ -192,6 +194,7 @@ impl Model {
             view_aspect: 16.0 / 9.0,
             toasts: Default::default(),
             plot_view: Default::default(),
+            window_px: None,
             pending_wipe: None,
         }
         .with_stability_checked()
@@ -274,6 +277,8 @@ impl Model {
                 plots_height_pt: plots,
                 render_scale: self.render_scale,
                 hud_numbers: self.hud_numbers,
+                window_px: self.window_px.map(|(w, h)| [w, h]),
+                speed: self.driver.speed,
             },
             last_scenario: self.scenario_source.clone(),
             output_folder: self.screenshot_dir.clone(),
@@ -300,6 +305,13 @@ impl Model {
             self.render_scale = l.render_scale.clamp(0.5, 1.0);
         }
         self.hud_numbers = l.hud_numbers;
+        if let Some([w, h]) = l.window_px {
+            // Within what the window allows and a large monitor holds.
+            self.window_px = Some((w.clamp(640, 7680), h.clamp(400, 4320)));
+        }
+        if !self.driver.log_only {
+            self.driver.set_speed(l.speed);
+        }
         if !s.output_folder.trim().is_empty() {
             self.screenshot_dir = s.output_folder.clone();
         }
@@ -554,6 +566,23 @@ mod tests {
             sum * 1e-3
         );
         assert!((1.4..1.6).contains(&g.max), "peak {}", g.max);
+    }
+
+    #[test]
+    fn speed_window_and_a_lost_camera_come_back_sane() {
+        let mut m = model();
+        m.driver.set_speed(0.25);
+        m.window_px = Some((1600, 900));
+        m.camera.distance_m = 4.0; // saved by a build without the camera limits
+        let saved = m.settings();
+        let mut back = model();
+        back.restore(&saved);
+        assert_eq!(back.driver.speed, 0.25);
+        assert_eq!(back.window_px, Some((1600, 900)));
+        assert_eq!(
+            back.camera.distance_m,
+            compliance_render::camera::ZOOM_RANGE_M.1
+        );
     }
 
     #[test]

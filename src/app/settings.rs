@@ -1,5 +1,6 @@
 //! What the app keeps between sessions: the camera, the layout (panel
-//! sizes, 3D resolution, the numbers in the 3D view), the last scenario and
+//! sizes, 3D resolution, the numbers in the 3D view, window size, playback
+//! speed), the last scenario and
 //! the output folder, in `settings.toml` in the user's config folder
 //! (found by the `directories` crate: `$XDG_CONFIG_HOME/compliance-display`
 //! on Linux). A file that cannot be read, is corrupt or of another version
@@ -81,6 +82,16 @@ pub struct LayoutSettings {
     pub render_scale: f32,
     /// Numbers block in the 3D view.
     pub hud_numbers: bool,
+    /// Window size (physical pixels); absent in files of older builds.
+    #[serde(default)]
+    pub window_px: Option<[u32; 2]>,
+    /// Playback speed (1 = real time); absent in files of older builds.
+    #[serde(default = "real_time")]
+    pub speed: f64,
+}
+
+fn real_time() -> f64 {
+    1.0
 }
 
 /// Everything saved.
@@ -170,6 +181,8 @@ mod tests {
                 plots_height_pt: 180.0,
                 render_scale: 0.75,
                 hud_numbers: true,
+                window_px: Some([1600, 900]),
+                speed: 0.5,
             },
             last_scenario: "fig8".into(),
             output_folder: "/tmp/shots".into(),

@@ -313,6 +313,9 @@ fn stiction_keys_load_and_are_checked() {
 fn a_whole_file_error_has_no_key_dash() {
     let e = compliance_sim::Scenario::load("/no/such/nope.toml").expect_err("missing");
     let text = e.to_string();
-    assert!(text.starts_with("/no/such/nope.toml: cannot read"), "{text}");
+    assert!(
+        text.starts_with("/no/such/nope.toml: cannot read"),
+        "{text}"
+    );
     assert!(!text.contains("-:"), "{text}");
 }
