@@ -57,7 +57,7 @@ pub fn frame_text(m: &Model) -> String {
     if m.driver.is_idle() && m.recording.is_none() {
         "idle: redrawn on input".into()
     } else {
-        format!("frame {:.1} ms, {:.0} fps", m.stats.frame_ms, m.stats.fps)
+        format!("{:.0} fps", m.stats.fps)
     }
 }
 
@@ -114,7 +114,6 @@ pub fn show(ui: &mut Ui, model: &mut Model) {
 
 fn speed(ui: &mut Ui, model: &mut Model, h: f32) {
     let d = &mut model.driver;
-    ui.label("speed");
     let mut speed = d.speed;
     ui.spacing_mut().slider_width = 80.0;
     let slider = egui::Slider::new(&mut speed, SPEED_RANGE.0..=SPEED_RANGE.1)
@@ -122,7 +121,7 @@ fn speed(ui: &mut Ui, model: &mut Model, h: f32) {
         .show_value(false);
     if ui
         .add(slider)
-        .on_hover_text("+ / - halve or double it")
+        .on_hover_text("playback speed (+ / -: double / halve)")
         .changed()
     {
         d.set_speed(speed);
