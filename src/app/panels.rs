@@ -149,12 +149,21 @@ fn setup_panel(ui: &mut Ui, model: &mut Model) {
     message(ui, &model.messages.scenario);
 
     ui.add_space(6.0);
+    // A replay, or a live run scrubbed back, has nothing to edit: the
+    // editors are greyed out, with the reason.
+    let refusal = model.refuse_edit_when_scrubbed();
+    if let Some(Msg::Error(why)) = &refusal {
+        ui.add(egui::Label::new(RichText::new(why.trim_start_matches("refused: ")).weak()).wrap());
+    }
+    let editable = refusal.is_none();
     egui::CollapsingHeader::new(RichText::new("Stiffness field").heading())
         .default_open(true)
         .show(ui, |ui| {
-            if model.field_form.ui(ui) {
-                model.apply_field();
-            }
+            ui.add_enabled_ui(editable, |ui| {
+                if model.field_form.ui(ui) {
+                    model.apply_field();
+                }
+            });
             message(ui, &model.messages.field);
         });
     ui.add_space(6.0);
@@ -162,9 +171,11 @@ fn setup_panel(ui: &mut Ui, model: &mut Model) {
         .default_open(false)
         .show(ui, |ui| {
             let model_friction = model.driver.sim.scenario.nominal.coulomb_friction_n;
-            if model.params_form.ui(ui, model_friction) {
-                model.request(super::model::Wipe::ApplyParams);
-            }
+            ui.add_enabled_ui(editable, |ui| {
+                if model.params_form.ui(ui, model_friction) {
+                    model.request(super::model::Wipe::ApplyParams);
+                }
+            });
             message(ui, &model.messages.params);
         });
     // Always visible: the linearised closed loop says these settings oscillate.
@@ -635,6 +646,11 @@ mod tests {
         }
         assert!(
             shown.iter().any(|t| t.contains("LOG t = 40.00 / 41.00 s")),
+            "{shown:?}"
+        );
+        // The editors say why they are greyed out.
+        assert!(
+            shown.iter().any(|t| t.starts_with("a logged run is shown")),
             "{shown:?}"
         );
     }

@@ -7,6 +7,9 @@
 use compliance_sim::Sample;
 use egui::Color32;
 
+/// One plotted line: legend name, colour, the value of a sample.
+pub type SignalLine = (&'static str, Color32, Box<dyn Fn(&Sample) -> f64>);
+
 /// A group of logged signals plotted together.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Signal {
@@ -54,7 +57,7 @@ impl Signal {
     }
 
     /// The lines: legend name, colour, value of a sample.
-    pub fn lines(self) -> Vec<(&'static str, Color32, Box<dyn Fn(&Sample) -> f64>)> {
+    pub fn lines(self) -> Vec<SignalLine> {
         const XYZ: [Color32; 3] = [
             Color32::from_rgb(240, 100, 90),
             Color32::from_rgb(110, 210, 120),

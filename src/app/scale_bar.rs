@@ -77,7 +77,7 @@ mod tests {
         );
         let (mm, len) = choose(ppmm);
         assert!(
-            len >= MIN_BAR_PT && len < 2.6 * MIN_BAR_PT,
+            (MIN_BAR_PT..2.6 * MIN_BAR_PT).contains(&len),
             "{mm} mm = {len} pt"
         );
         assert_eq!(choose(1e-6).0, 500.0);
