@@ -16,6 +16,8 @@ const LEGEND_ROOM: f32 = 0.22;
 /// The force plot spans at least this much (N): F at rest is noise of a
 /// few hundredths.
 const MIN_FORCE_SPAN: f64 = 0.5;
+/// The same for a torque (N m): twist's 0.02 N m must still show.
+const MIN_TORQUE_SPAN: f64 = 0.01;
 
 /// Length of the scrolling window (s of simulated time).
 pub const WINDOW_S: f64 = 20.0;
@@ -278,7 +280,12 @@ pub fn show(
             ("estimated", est_colour(), &|s| s.wrench_est()[fa]),
             ("true", true_colour(), &|s| s.wrench_true()[fa]),
         ]);
-        let (lo, hi) = least_span(&force, MIN_FORCE_SPAN);
+        let span = if axis.is_translation() {
+            MIN_FORCE_SPAN
+        } else {
+            MIN_TORQUE_SPAN
+        };
+        let (lo, hi) = least_span(&force, span);
         plot(ids[0], force_label)
             .include_y(lo)
             .include_y(hi)
