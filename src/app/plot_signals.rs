@@ -99,13 +99,32 @@ impl Signal {
     }
 }
 
+/// Length of the plots' scrolling window (s of simulated time) unless the
+/// user picks another.
+pub const DEFAULT_WINDOW_S: f64 = 20.0;
+
+/// Time windows offered (s).
+const WINDOWS_S: [f64; 4] = [5.0, 10.0, 20.0, 60.0];
+
 /// The plots' state the user sets.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PlotView {
     /// The middle plot's signals.
     pub signal: Signal,
     /// Frozen: the window ends here (s) and the plots zoom and pan.
     pub frozen_at_s: Option<f64>,
+    /// How much time the plots show (s).
+    pub window_s: f64,
+}
+
+impl Default for PlotView {
+    fn default() -> Self {
+        Self {
+            signal: Signal::default(),
+            frozen_at_s: None,
+            window_s: DEFAULT_WINDOW_S,
+        }
+    }
 }
 
 /// The plots' header row: the signal selector and the freeze toggle.
@@ -118,6 +137,14 @@ pub fn header(ui: &mut egui::Ui, view: &mut PlotView, t_now_s: f64) {
             .show_ui(ui, |ui| {
                 for s in Signal::ALL {
                     ui.selectable_value(&mut view.signal, s, s.label());
+                }
+            });
+        egui::ComboBox::from_id_salt("plot_window")
+            .selected_text(format!("last {:.0} s", view.window_s))
+            .width(70.0)
+            .show_ui(ui, |ui| {
+                for w in WINDOWS_S {
+                    ui.selectable_value(&mut view.window_s, w, format!("last {w:.0} s"));
                 }
             });
         let mut frozen = view.frozen_at_s.is_some();

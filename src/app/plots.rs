@@ -19,8 +19,8 @@ const MIN_FORCE_SPAN: f64 = 0.5;
 /// The same for a torque (N m): twist's 0.02 N m must still show.
 const MIN_TORQUE_SPAN: f64 = 0.01;
 
-/// Length of the scrolling window (s of simulated time).
-pub const WINDOW_S: f64 = 20.0;
+#[cfg(test)]
+use super::plot_signals::DEFAULT_WINDOW_S as WINDOW_S;
 /// Each line keeps its lowest and its highest sample per this many pixels of
 /// plot width: the envelope of a noisy signal survives (plain thinning would
 /// alias it), and a line has at most half a point per pixel, which
@@ -56,9 +56,9 @@ const GRID_SPACING_PX: std::ops::RangeInclusive<f32> = 20.0..=300.0;
 /// is six triangles egui would tessellate and a software rasteriser draw.
 const SIMPLIFY_TOLERANCE_PX: f32 = 0.25;
 
-/// The samples of the [`WINDOW_S`] that end at `t_end` (s).
-fn window(history: &VecDeque<Sample>, t_end: f64) -> Vec<&Sample> {
-    let t0 = t_end - WINDOW_S;
+/// The samples of the `window_s` that end at `t_end` (s).
+fn window(history: &VecDeque<Sample>, t_end: f64, window_s: f64) -> Vec<&Sample> {
+    let t0 = t_end - window_s;
     let start = history.partition_point(|s| s.t_s < t0);
     let end = history.partition_point(|s| s.t_s <= t_end + 1e-9);
     history.range(start..end.max(start)).collect()
@@ -127,13 +127,14 @@ fn series(samples: &[&Sample], bucket_s: f64, f: impl Fn(&Sample) -> f64) -> Vec
 }
 
 /// The lines of one plot, each simplified for a plot at most `plot_px`
-/// (width, height) pixels large showing [`WINDOW_S`] and at least the value
+/// (width, height) pixels large showing `window_s` and at least the value
 /// range of the lines shown (those not in `hidden`, as egui_plot's legend
 /// left them last frame), or `y_range` when the plot's bounds are fixed: the
 /// tolerance in pixels then holds wherever egui_plot puts its margins. (The
 /// frame on which a legend click hides a line still uses the old range.)
 fn simplified(
     lines: Vec<(&str, Vec<[f64; 2]>)>,
+    window_s: f64,
     plot_px: [f32; 2],
     y_range: Option<[f64; 2]>,
     hidden: &ItemIdSet,
@@ -149,7 +150,7 @@ fn simplified(
             })
     });
     let y_px_per_unit = f64::from(plot_px[1]) / (hi - lo).max(1e-12);
-    let x_px_per_s = f64::from(plot_px[0]) / WINDOW_S;
+    let x_px_per_s = f64::from(plot_px[0]) / window_s.max(1e-6);
     lines
         .into_iter()
         .map(|(_, points)| {
@@ -208,12 +209,15 @@ pub fn show(
             .map_or(0.0, |s| s.t_s)
     });
     let frozen = view.frozen_at_s.is_some();
-    let samples = window(history, t_end);
-    let ghost = compare.map(|c| window(c, t_end)).unwrap_or_default();
-    // Each plot is a third of the width; its time axis spans WINDOW_S.
+    let window_s = view.window_s.clamp(1.0, 600.0);
+    let samples = window(history, t_end, window_s);
+    let ghost = compare
+        .map(|c| window(c, t_end, window_s))
+        .unwrap_or_default();
+    // Each plot is a third of the width; its time axis spans the window.
     let plot_px = (ui.available_width() / 3.0 * ui.pixels_per_point()).max(30.0);
-    let bucket_s = WINDOW_S * f64::from(BUCKET_PX / plot_px);
-    let t_start = (t_end - WINDOW_S).max(0.0).min(t_end);
+    let bucket_s = window_s * f64::from(BUCKET_PX / plot_px);
+    let t_start = (t_end - window_s).max(0.0).min(t_end);
     // The wrench component of the displayed axis: a force or a torque.
     let fa = axis.index();
     let force_label = if axis.is_translation() {
@@ -249,7 +253,7 @@ pub fn show(
             .allow_boxed_zoom(frozen)
             .allow_double_click_reset(frozen)
             .include_x(t_start)
-            .include_x(t_start + WINDOW_S)
+            .include_x(t_start + window_s)
             .x_axis_label("t (s)")
             .y_axis_label(y_label)
             .y_axis_min_width(28.0)
@@ -290,7 +294,7 @@ pub fn show(
             .include_y(lo)
             .include_y(hi)
             .show(&mut cols[0], |p| {
-                add_lines(p, force, plot_size_px, None, &hidden[0]);
+                add_lines(p, force, window_s, plot_size_px, None, &hidden[0]);
                 add_dashed(p, force_b);
                 add_cursor(p, cursor_s);
             });
@@ -308,7 +312,7 @@ pub fn show(
             .include_y(lo)
             .include_y(hi)
             .show(&mut cols[1], |p| {
-                add_lines(p, middle, plot_size_px, None, &hidden[1]);
+                add_lines(p, middle, window_s, plot_size_px, None, &hidden[1]);
                 add_dashed(p, middle_b);
                 add_cursor(p, cursor_s);
             });
@@ -333,7 +337,14 @@ pub fn show(
             .auto_bounds([true, false])
             .show(&mut cols[2], |p| {
                 p.set_plot_bounds_y(k_lo..=k_hi);
-                add_lines(p, stiffness, plot_size_px, Some([k_lo, k_hi]), &hidden[2]);
+                add_lines(
+                    p,
+                    stiffness,
+                    window_s,
+                    plot_size_px,
+                    Some([k_lo, k_hi]),
+                    &hidden[2],
+                );
                 add_dashed(p, stiffness_b);
                 add_cursor(p, cursor_s);
             });
@@ -353,6 +364,7 @@ struct LineSpec {
 fn add_lines(
     p: &mut egui_plot::PlotUi<'_>,
     lines: Vec<LineSpec>,
+    window_s: f64,
     plot_px: [f32; 2],
     y_range: Option<[f64; 2]>,
     hidden: &ItemIdSet,
@@ -363,6 +375,7 @@ fn add_lines(
         .collect();
     let points = simplified(
         lines.into_iter().map(|l| (l.name, l.points)).collect(),
+        window_s,
         plot_px,
         y_range,
         hidden,
@@ -441,13 +454,16 @@ mod tests {
     #[test]
     fn window_keeps_the_last_20_s() {
         let h: VecDeque<Sample> = (0..10_000).map(|i| sample(i as f64 * 0.01)).collect();
-        let w = window(&h, 99.99);
+        let w = window(&h, 99.99, WINDOW_S);
         assert!((2000..=2001).contains(&w.len()), "{}", w.len()); // the edge sample is a float comparison
         assert!(w[0].t_s >= 99.99 - WINDOW_S - 1e-9);
         assert_eq!(w.last().map(|s| s.t_s), h.back().map(|s| s.t_s));
-        assert!(window(&VecDeque::new(), 1.0).is_empty());
+        assert!(window(&VecDeque::new(), 1.0, WINDOW_S).is_empty());
         // Scrubbed back to t = 30 s: the window ends there.
-        let w = window(&h, 30.0);
+        // A 5-s window picked in the header.
+        let w5 = window(&h, 30.0, 5.0);
+        assert!(w5[0].t_s >= 25.0 - 1e-9 && (500..=501).contains(&w5.len()));
+        let w = window(&h, 30.0, WINDOW_S);
         assert!((w.last().unwrap().t_s - 30.0).abs() < 1e-9 && w[0].t_s >= 10.0 - 1e-9);
     }
 
@@ -462,7 +478,7 @@ mod tests {
                 s
             })
             .collect();
-        let w = window(&h, 19.99);
+        let w = window(&h, 19.99, WINDOW_S);
         let bucket_s = 0.15;
         let pts: Vec<egui_plot::PlotPoint> = series(&w, bucket_s, |s| s.force_est_n[2])
             .into_iter()
@@ -527,7 +543,7 @@ mod tests {
                 s
             })
             .collect();
-        let w = window(&h, h.back().unwrap().t_s);
+        let w = window(&h, h.back().unwrap().t_s, WINDOW_S);
         let plot_px = [400.0_f32, 150.0];
         let bucket_s = WINDOW_S * f64::from(BUCKET_PX / plot_px[0]);
         let lines = vec![
@@ -539,13 +555,19 @@ mod tests {
         let names = ["flat", "ramp", "noise", "gentle"];
         let named =
             |lines: &[Vec<[f64; 2]>]| names.into_iter().zip(lines.iter().cloned()).collect();
-        let all_shown = simplified(named(&lines), plot_px, None, &ItemIdSet::default());
+        let all_shown = simplified(
+            named(&lines),
+            WINDOW_S,
+            plot_px,
+            None,
+            &ItemIdSet::default(),
+        );
         // The legend hides all but the gentle sine: it alone sets the range.
         let mut hidden = ItemIdSet::default();
         for name in &names[..3] {
             hidden.insert(ItemId::new(name));
         }
-        let gentle_alone = simplified(named(&lines), plot_px, None, &hidden);
+        let gentle_alone = simplified(named(&lines), WINDOW_S, plot_px, None, &hidden);
         let out: Vec<PlotPoints<'static>> = all_shown;
         let counts: Vec<usize> = out.iter().map(|p| p.points().len()).collect();
         assert_eq!(counts[0], 2, "a flat line is one segment: {counts:?}");
@@ -607,7 +629,7 @@ mod tests {
     #[test]
     fn nan_points_are_left_out() {
         let h: VecDeque<Sample> = (0..10).map(|i| sample(i as f64)).collect();
-        let w = window(&h, 9.0);
+        let w = window(&h, 9.0, WINDOW_S);
         assert_eq!(series(&w, 0.1, |s| s.k_realized_true_n_per_mm).len(), 0);
         assert_eq!(series(&w, 0.1, |s| s.k_model_n_per_mm).len(), 10);
     }
