@@ -492,11 +492,11 @@ fn viewport(ui: &mut Ui, model: &mut Model, snapshot: &Snapshot, slot: &mut View
 
     // A short legend of the mouse controls, bottom left of the view.
     if let Some(r) = &model.recording {
-        // Recordings carry the map inset where the hint sits: a badge at
-        // the top instead of the hint.
+        // Recordings carry the map inset where the hint sits and the status
+        // block top left: a badge at the bottom centre instead of the hint.
         ui.painter().text(
-            rect.center_top() + egui::vec2(0.0, 10.0),
-            egui::Align2::CENTER_TOP,
+            rect.center_bottom() + egui::vec2(0.0, -10.0),
+            egui::Align2::CENTER_BOTTOM,
             format!("● recording: {} frames", r.frames),
             egui::FontId::proportional(14.0),
             Color32::from_rgb(255, 110, 100),
@@ -537,23 +537,6 @@ fn viewport(ui: &mut Ui, model: &mut Model, snapshot: &Snapshot, slot: &mut View
         galley,
         Color32::from_gray(200),
     );
-    let note = model.messages.output.as_ref().map(|m| match m {
-        Msg::Info(t) => super::toasts::Note {
-            text: t.clone(),
-            error: false,
-        },
-        Msg::Error(t) => super::toasts::Note {
-            text: t.clone(),
-            error: true,
-        },
-    });
-    super::toasts::show(
-        ui,
-        &mut model.toasts,
-        note,
-        rect.right_top() + egui::vec2(-8.0, 8.0),
-        rect.width() - 16.0,
-    );
     let bar = super::scale_bar::draw(
         ui.painter(),
         &model.camera,
@@ -570,6 +553,25 @@ fn viewport(ui: &mut Ui, model: &mut Model, snapshot: &Snapshot, slot: &mut View
             Color32::from_rgb(255, 170, 120),
         );
     }
+    // Bottom right, above the scale bar and the pressing force: the HUD's
+    // colour bar stays visible top right.
+    let note = model.messages.output.as_ref().map(|m| match m {
+        Msg::Info(t) => super::toasts::Note {
+            text: t.clone(),
+            error: false,
+        },
+        Msg::Error(t) => super::toasts::Note {
+            text: t.clone(),
+            error: true,
+        },
+    });
+    super::toasts::show(
+        ui,
+        &mut model.toasts,
+        note,
+        egui::pos2(rect.right() - 8.0, bar.top() - 28.0),
+        rect.width() - 16.0,
+    );
 }
 
 #[cfg(test)]

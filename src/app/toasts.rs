@@ -1,6 +1,6 @@
 //! Toasts: the outcome of every action that writes or reads a file (saved
 //! screenshot, recording, CSV export, comparison, refusals) shown for a few
-//! seconds over the top right of the 3D view, wrapped, whatever panel the
+//! seconds over the bottom right of the 3D view, wrapped, whatever panel the
 //! message also appears in. A click dismisses one.
 
 use egui::{Color32, RichText};
@@ -60,13 +60,13 @@ impl Toasts {
     }
 }
 
-/// Draws the toasts, `output` the newest message, with their right edge
-/// at `right_top`, at most `max_width` wide.
+/// Draws the toasts, `output` the newest message, with their bottom right
+/// corner at `right_bottom`, at most `max_width` wide.
 pub fn show(
     ui: &egui::Ui,
     toasts: &mut Toasts,
     output: Option<Note>,
-    right_top: egui::Pos2,
+    right_bottom: egui::Pos2,
     max_width: f32,
 ) {
     let now = ui.input(|i| i.time);
@@ -86,8 +86,8 @@ pub fn show(
     let mut dismiss = None;
     egui::Area::new(egui::Id::unique("toasts"))
         .order(egui::Order::Foreground)
-        .pivot(egui::Align2::RIGHT_TOP)
-        .fixed_pos(right_top)
+        .pivot(egui::Align2::RIGHT_BOTTOM)
+        .fixed_pos(right_bottom)
         .interactable(true)
         .show(ui.ctx(), |ui| {
             ui.set_max_width(width);
