@@ -47,6 +47,10 @@ fn line(mesh: &mut Mesh, a: Pos2, b: Pos2, width: f32, c: Color32) {
     mesh.add_triangle(i, i + 2, i + 3);
 }
 
+/// How far past the map's edge its marks may be drawn (points): the
+/// fingertip's square is 5 points from its centre.
+const MARK_MARGIN_PT: f32 = 6.0;
+
 /// A filled square of half-size `r` at `p`.
 fn square(mesh: &mut Mesh, p: Pos2, r: f32, c: Color32) {
     mesh.add_colored_rect(Rect::from_center_size(p, Vec2::splat(2.0 * r)), c);
@@ -134,13 +138,19 @@ pub fn show(ui: &mut Ui, s: &Snapshot, width: f32) {
             line(&mut marks, c[k], c[(k + 1) % 4], 2.0, m);
         }
     }
-    if let Some(f) = to_map(s.fingertip_world_m) {
+    // The fingertip is always shown: off the map, at its edge.
+    let h = s.world_to_hand(s.fingertip_world_m);
+    let fu = (h[ua] - g.u_range_m[0]) / span(g.u_range_m);
+    let fv = (h[va] - g.v_range_m[0]) / span(g.v_range_m);
+    if fu.is_finite() && fv.is_finite() {
+        let f = px(fu.clamp(0.0, 1.0), fv.clamp(0.0, 1.0));
         square(&mut marks, f, 5.0, Color32::BLACK);
         square(&mut marks, f, 3.5, Color32::WHITE);
     }
-    let painter = ui.painter_at(rect);
-    painter.add(Shape::mesh(mesh));
-    painter.add(Shape::mesh(marks));
+    ui.painter_at(rect).add(Shape::mesh(mesh));
+    // The marks may reach past the map's edge by their size: not cut there.
+    ui.painter_at(rect.expand(MARK_MARGIN_PT))
+        .add(Shape::mesh(marks));
     let axis = |i: usize| ["x", "y", "z"][i];
     let (across, up) = if frame.swapped { (va, ua) } else { (ua, va) };
     let half = |r: [f32; 2]| 0.5 * (r[1] - r[0]).abs() * 1e3;
@@ -162,4 +172,54 @@ pub fn show(ui: &mut Ui, s: &Snapshot, width: f32) {
             ui.colored_label(colour(error_colour(err)), format!("\u{25a0} {label}"));
         }
     });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_fingertip_marker_is_not_cut_at_the_maps_edge() {
+        // The fingertip past the map's edge (as after a Reset, issue 28):
+        // shown at the edge, whole.
+        let scenario = compliance_sim::Scenario::load("fig7").expect("built-in");
+        let mut sim = compliance_sim::Simulation::new(scenario);
+        let mut s = sim.snapshot();
+        s.fingertip_world_m[0] = s.field.u_range_m[1] + 0.005;
+        let ctx = egui::Context::default();
+        let raw = egui::RawInput {
+            screen_rect: Some(Rect::from_min_size(Pos2::ZERO, Vec2::new(400.0, 400.0))),
+            ..Default::default()
+        };
+        let out = ctx.run_ui(raw, |ui| {
+            ui.add_space(20.0);
+            ui.horizontal(|ui| {
+                ui.add_space(20.0);
+                show(ui, &s, 260.0);
+            });
+        });
+        let mut meshes = 0;
+        let mut white = 0;
+        for c in &out.shapes {
+            if let Shape::Mesh(m) = &c.shape {
+                meshes += 1;
+                white += m
+                    .vertices
+                    .iter()
+                    .filter(|v| v.color == Color32::WHITE)
+                    .count();
+                for v in &m.vertices {
+                    assert!(
+                        c.clip_rect.expand(0.01).contains(v.pos),
+                        "vertex {:?} cut by {:?}",
+                        v.pos,
+                        c.clip_rect
+                    );
+                }
+            }
+        }
+        assert!(meshes >= 2, "{meshes} meshes");
+        // The heat map's 4 vertices are white-tinted too: the marker adds its own.
+        assert!(white >= 8, "no fingertip marker ({white} white vertices)");
+    }
 }
