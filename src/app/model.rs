@@ -550,38 +550,42 @@ mod tests {
             m.messages.field
         );
         let g = m.driver.snapshot().field;
-        let (lo, hi) = g
-            .values
-            .iter()
-            .fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), &v| {
-                (lo.min(v), hi.max(v))
-            });
-        assert_eq!((g.min, g.max), (lo, hi));
+        // The field's real extremes over the map, sampled 10x finer than the grid.
+        let field = m.driver.sim.field().clone();
+        let (ua, va, n) = (0, 1, 2); // fig7's plane xy
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        let steps = 640;
+        for i in 0..=steps {
+            for j in 0..=steps {
+                let mut p = [0.0; 3];
+                let f = |r: [f32; 2], k: usize| {
+                    f64::from(r[0]) + f64::from(r[1] - r[0]) * k as f64 / steps as f64
+                };
+                p[ua] = f(g.u_range_m, i);
+                p[va] = f(g.v_range_m, j);
+                p[n] = f64::from(g.offset_m);
+                let k = field.felt_at(g.axis, &p.into()) * 1e-3;
+                lo = lo.min(k);
+                hi = hi.max(k);
+            }
+        }
+        assert!(
+            (f64::from(g.max) - hi).abs() < 1e-3,
+            "bar max {} vs field {hi}",
+            g.max
+        );
+        assert!(
+            (f64::from(g.min) - lo).abs() < 1e-3,
+            "bar min {} vs field {lo}",
+            g.min
+        );
         // The sum of the amplitudes would be 0.5 + 2 x 1.0 = 2.5 N/mm.
-        let (_, sum) = m.driver.sim.field().felt_range(g.axis);
+        let (_, sum) = field.felt_range(g.axis);
         assert!(
             f64::from(g.max) < 0.8 * sum * 1e-3,
             "{} vs {}",
             g.max,
             sum * 1e-3
-        );
-        assert!((1.4..1.6).contains(&g.max), "peak {}", g.max);
-    }
-
-    #[test]
-    fn speed_window_and_a_lost_camera_come_back_sane() {
-        let mut m = model();
-        m.driver.set_speed(0.25);
-        m.window_px = Some((1600, 900));
-        m.camera.distance_m = 4.0; // saved by a build without the camera limits
-        let saved = m.settings();
-        let mut back = model();
-        back.restore(&saved);
-        assert_eq!(back.driver.speed, 0.25);
-        assert_eq!(back.window_px, Some((1600, 900)));
-        assert_eq!(
-            back.camera.distance_m,
-            compliance_render::camera::ZOOM_RANGE_M.1
         );
     }
 

@@ -50,6 +50,9 @@ pub struct Relief {
     pub sink_range_mm: [f32; 2],
     /// Hand coordinate (m) of the plane the relief stands on, on `normal_axis`.
     pub base_m: f32,
+    /// The field is a rotational stiffness (N m/rad): no force sinks into
+    /// it, and the height shows 1 / K on the scale of [`Self::force_n`] = 1.
+    pub rotational: bool,
 }
 
 impl Relief {
@@ -86,6 +89,7 @@ impl Relief {
             1.0
         };
         Self {
+            rotational: !grid.axis.is_translation(),
             normal_axis: n,
             up,
             force_n,
@@ -138,11 +142,14 @@ impl Relief {
 
     /// One line for the HUD: what the height shows and its exaggeration.
     pub fn caption(&self) -> String {
-        format!(
-            "relief: sink under {:.1} N, x{}",
-            self.force_n,
-            self.exaggeration.round() as i64
-        )
+        let e = self.exaggeration.round() as i64;
+        if self.rotational {
+            // A torque turns, it does not sink: the height is 1 / K, higher
+            // where stiffer, as for a force.
+            format!("relief: higher = stiffer (1/K), x{e}")
+        } else {
+            format!("relief: sink under {:.1} N, x{e}", self.force_n)
+        }
     }
 }
 
@@ -177,6 +184,9 @@ mod tests {
         assert!((r.height_m(1.0) - 0.004).abs() < 1e-7);
         assert!((r.max_height_m() - 2.0 * (4.0 - 4.0 / 3.0) * 1e-3).abs() < 1e-7);
         assert_eq!(r.caption(), "relief: sink under 2.0 N, x2");
+        // twist's field is K_psi (N m/rad): no "sink under 1.0 N" there.
+        let twist = Relief::of(&grid("twist"));
+        assert!(twist.rotational && twist.caption().starts_with("relief: higher = stiffer"));
     }
 
     #[test]

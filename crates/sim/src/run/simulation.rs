@@ -669,10 +669,22 @@ impl Simulation {
         // The colour bar's range: the extremes of the field as sampled here,
         // not the base plus every bump's amplitude (bumps apart, or on
         // other planes, never add up to that).
-        let (lo, hi) = sampled_range(&values).unwrap_or_else(|| {
-            let (lo, hi) = self.field.felt_range(axis);
-            ((lo * scale) as f32, (hi * scale) as f32)
-        });
+        // The samples miss a bump's peak between them (fig7's 1.5 N/mm came
+        // out 1.493): each bump's centre on this plane is sampled too.
+        let mut extra = Vec::new();
+        for b in &self.field.bumps {
+            let mut p = b.centre_m;
+            p[out_axis] = offset;
+            let inside = (u0..=u1).contains(&p[ua.index()]) && (v0..=v1).contains(&p[va.index()]);
+            if inside {
+                extra.push((self.field.felt_at(axis, &p) * scale) as f32);
+            }
+        }
+        let (lo, hi) = sampled_range(&[values.as_slice(), extra.as_slice()].concat())
+            .unwrap_or_else(|| {
+                let (lo, hi) = self.field.felt_range(axis);
+                ((lo * scale) as f32, (hi * scale) as f32)
+            });
         let grid = FieldGrid {
             axis,
             plane,
