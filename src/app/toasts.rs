@@ -1,7 +1,8 @@
 //! Toasts: the outcome of every action that writes or reads a file (saved
 //! screenshot, recording, CSV export, comparison, refusals) shown for a few
 //! seconds over the bottom right of the 3D view, wrapped, whatever panel the
-//! message also appears in. A click dismisses one.
+//! message also appears in. They take no input: the view under them
+//! keeps its drags.
 
 use egui::{Color32, RichText};
 
@@ -83,37 +84,27 @@ pub fn show(
     ui.ctx()
         .request_repaint_after(std::time::Duration::from_secs_f64((next - now).max(0.05)));
     let width = max_width.clamp(120.0, MAX_WIDTH_PT);
-    let mut dismiss = None;
     egui::Area::new(egui::Id::unique("toasts"))
         .order(egui::Order::Foreground)
         .pivot(egui::Align2::RIGHT_BOTTOM)
         .fixed_pos(right_bottom)
-        .interactable(true)
+        // Not interactable: a toast over the 3D view must not take its drags.
+        .interactable(false)
         .show(ui.ctx(), |ui| {
             ui.set_max_width(width);
-            for (k, t) in toasts.shown.iter().enumerate().rev() {
+            for t in toasts.shown.iter().rev() {
                 let text = t.note.text.as_str();
                 let colour = if t.note.error {
                     Color32::from_rgb(255, 140, 130)
                 } else {
                     Color32::from_rgb(150, 225, 160)
                 };
-                let r = egui::Frame::popup(ui.style())
-                    .show(ui, |ui| {
-                        ui.set_max_width(width - 16.0);
-                        ui.add(egui::Label::new(RichText::new(text).color(colour)).wrap());
-                    })
-                    .response
-                    .interact(egui::Sense::click())
-                    .on_hover_text("click to dismiss");
-                if r.clicked() {
-                    dismiss = Some(k);
-                }
+                egui::Frame::popup(ui.style()).show(ui, |ui| {
+                    ui.set_max_width(width - 16.0);
+                    ui.add(egui::Label::new(RichText::new(text).color(colour)).wrap());
+                });
             }
         });
-    if let Some(k) = dismiss {
-        toasts.shown.remove(k);
-    }
 }
 
 #[cfg(test)]
