@@ -7,6 +7,7 @@
 //! the measured frame rate and exits.
 
 mod colour_target;
+mod confirm;
 mod display;
 mod editors;
 mod field_map;
@@ -14,6 +15,9 @@ mod ghost;
 mod gpu;
 mod interaction;
 mod keys;
+mod layout;
+#[cfg(test)]
+mod layout_check;
 mod lean_painter;
 mod model;
 pub mod options;
@@ -21,15 +25,21 @@ mod painter;
 mod panels;
 mod playback;
 mod plot_line;
+mod plot_signals;
 mod plots;
 mod present;
 mod recording;
+mod scale_bar;
 mod script;
 mod settings;
 mod sim_driver;
 mod style;
 mod timeline_bar;
+mod toasts;
+mod toolbar;
 mod ui_draws;
+#[cfg(test)]
+mod ui_texts;
 mod viewport;
 
 use std::path::PathBuf;
@@ -94,7 +104,7 @@ impl Default for GuiOptions {
 }
 
 /// Opens the app and runs it until the window closes (or the scripted frames end).
-pub fn run(opts: GuiOptions) -> Result<()> {
+pub fn run(mut opts: GuiOptions) -> Result<()> {
     let mut model = match &opts.replay {
         Some(csv) => {
             let run = compliance_sim::run::replay::LoggedRun::open(csv, opts.scenario.as_deref())?;
@@ -121,6 +131,12 @@ pub fn run(opts: GuiOptions) -> Result<()> {
             model.messages.scenario = None;
         }
         model.restore(&saved);
+        // The saved window size, unless --size asked for another.
+        if let Some(size) = model.window_px
+            && opts.size == GuiOptions::default().size
+        {
+            opts.size = size;
+        }
     }
     if let Some(csv) = &opts.compare {
         model.load_compare(&csv.display().to_string());
@@ -354,6 +370,7 @@ impl App {
             keys::shortcuts(ui, m, &snapshot);
             panels::build(ui, m, &snapshot, &mut slot);
             keys::help_overlay(ui.ctx(), m);
+            confirm::dialog(ui.ctx(), m);
         });
         self.last_viewport_rect = slot.rect;
         let delay = full
@@ -620,7 +637,7 @@ fn draw(
                     st.luma_std
                 );
                 if st.looks_rendered() {
-                    Msg::Info(format!("saved {}", path.display()))
+                    Msg::Info(format!("saved {}", model::shown_path(path)))
                 } else {
                     Msg::Error(format!(
                         "{}: the frame looks blank ({} colours)",
@@ -739,6 +756,8 @@ impl ApplicationHandler for App {
                         "the window was closed before the scripted frames ended"
                     )));
                 }
+                let size = r.window.inner_size();
+                self.model.window_px = Some((size.width, size.height));
                 if let Some(path) = settings_path(&self.opts)
                     && let Err(e) = self.model.settings().save(&path)
                 {

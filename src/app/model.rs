@@ -20,6 +20,17 @@ pub enum Msg {
     Error(String),
 }
 
+/// An action that restarts the simulation and drops its timeline.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Wipe {
+    /// Restart the scenario from rest.
+    Reset,
+    /// Apply the controller and plant form, restart.
+    ApplyParams,
+    /// Load this scenario (built-in name or TOML path).
+    LoadScenario(String),
+}
+
 /// The messages of each panel section.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Messages {
@@ -137,9 +148,18 @@ pub struct Model {
     pub compare: Option<compliance_sim::run::replay::LoggedRun>,
     /// The path typed into "compare with...".
     pub compare_path: String,
-    /// Sizes of the setup and readouts panels (widths) and of the plots
-    /// (height), in points: as restored at start, then as last drawn.
-    pub panel_sizes_pt: Option<[f32; 3]>,
+    /// Which panels are open and their sizes (see `layout.rs`).
+    pub layout: super::layout::Layout,
+    /// An action that wipes the timeline, waiting for the user's yes (see `confirm.rs`).
+    pub pending_wipe: Option<Wipe>,
+    /// The window's size (physical pixels) to save, or as restored.
+    pub window_px: Option<(u32, u32)>,
+    /// The plots' signal choice and freeze (see `plot_signals.rs`).
+    pub plot_view: super::plot_signals::PlotView,
+    /// The toasts over the 3D view (see `toasts.rs`).
+    pub toasts: super::toasts::Toasts,
+    /// Width over height of the 3D view as last laid out (for "fit view").
+    pub view_aspect: f32,
 }
 
 impl Model {
@@ -156,7 +176,7 @@ impl Model {
             interaction: Interaction::default(),
             camera,
             csv_path: "history.csv".into(),
-            screenshot_dir: ".".into(),
+            screenshot_dir: default_output_folder(),
             messages: Messages::default(),
             stats: FrameStats::default(),
             screenshot_requested: false,
@@ -170,7 +190,12 @@ impl Model {
             show_help: false,
             compare: None,
             compare_path: String::new(),
-            panel_sizes_pt: None,
+            layout: Default::default(),
+            view_aspect: 16.0 / 9.0,
+            toasts: Default::default(),
+            plot_view: Default::default(),
+            window_px: None,
+            pending_wipe: None,
         }
         .with_stability_checked()
     }
@@ -242,7 +267,7 @@ impl Model {
     /// What is saved for the next start (see `settings.rs`).
     pub fn settings(&self) -> super::settings::Settings {
         use super::settings::{CameraSettings, LayoutSettings, Settings, VERSION};
-        let [setup, readouts, plots] = self.panel_sizes_pt.unwrap_or([0.0; 3]);
+        let [setup, readouts, plots] = self.layout.wish.sizes_pt.unwrap_or([0.0; 3]);
         Settings {
             version: VERSION,
             camera: CameraSettings::from(&self.camera),
@@ -252,6 +277,8 @@ impl Model {
                 plots_height_pt: plots,
                 render_scale: self.render_scale,
                 hud_numbers: self.hud_numbers,
+                window_px: self.window_px.map(|(w, h)| [w, h]),
+                speed: self.driver.speed,
             },
             last_scenario: self.scenario_source.clone(),
             output_folder: self.screenshot_dir.clone(),
@@ -260,7 +287,9 @@ impl Model {
 
     /// Applies saved settings (the scenario is the caller's: it is loaded first).
     pub fn restore(&mut self, s: &super::settings::Settings) {
-        if let Some(c) = s.camera.camera() {
+        if let Some(mut c) = s.camera.camera() {
+            // A camera saved before the limits existed may be lost: brought back.
+            c.keep_in_scene();
             self.camera = c;
         }
         let l = &s.layout;
@@ -269,12 +298,20 @@ impl Model {
             .iter()
             .all(|v| v.is_finite() && *v > 10.0 && *v < 5000.0)
         {
-            self.panel_sizes_pt = Some(sizes);
+            // Clamped against the window every frame (`layout::fit`).
+            self.layout.wish.sizes_pt = Some(sizes);
         }
         if l.render_scale.is_finite() {
             self.render_scale = l.render_scale.clamp(0.5, 1.0);
         }
         self.hud_numbers = l.hud_numbers;
+        if let Some([w, h]) = l.window_px {
+            // Within what the window allows and a large monitor holds.
+            self.window_px = Some((w.clamp(640, 7680), h.clamp(400, 4320)));
+        }
+        if !self.driver.log_only {
+            self.driver.set_speed(l.speed);
+        }
         if !s.output_folder.trim().is_empty() {
             self.screenshot_dir = s.output_folder.clone();
         }
@@ -348,7 +385,7 @@ impl Model {
             Ok(samples.len())
         })();
         self.messages.output = Some(match result {
-            Ok(n) => Msg::Info(format!("wrote {n} rows to {}", path.display())),
+            Ok(n) => Msg::Info(format!("wrote {n} rows to {}", shown_path(path))),
             Err(e) => Msg::Error(format!("CSV export failed: {e:#}")),
         });
     }
@@ -379,7 +416,7 @@ impl Model {
                     "wrote {} frames ({:.1} MB) to {}",
                     done.frames,
                     done.bytes as f64 / 1e6,
-                    done.path.display()
+                    shown_path(&done.path)
                 )),
                 Err(e) => Msg::Error(format!("recording failed: {e:#}")),
             });
@@ -396,21 +433,43 @@ impl Model {
         }
     }
 
+    /// The folder screenshots go to ([`Model::screenshot_dir`], "." when empty).
+    pub fn screenshot_folder(&self) -> &str {
+        match self.screenshot_dir.trim() {
+            "" => ".",
+            d => d,
+        }
+    }
+
     /// A fresh screenshot file name in [`Model::screenshot_dir`].
     pub fn next_screenshot_path(&self) -> std::path::PathBuf {
         let secs = std::time::SystemTime::now()
             .duration_since(std::time::UNIX_EPOCH)
             .map_or(0, |d| d.as_secs());
-        let dir = if self.screenshot_dir.trim().is_empty() {
-            "."
-        } else {
-            self.screenshot_dir.trim()
-        };
+        let dir = self.screenshot_folder();
+        // Best effort: a folder that cannot be made shows as the save's error.
+        let _ = std::fs::create_dir_all(dir);
         Path::new(dir).join(format!(
             "compliance-display-{secs}-{}.png",
             self.stats.frames
         ))
     }
+}
+
+/// Where screenshots go by default: the user's pictures folder's
+/// `compliance-display`, or the working folder where there is none.
+fn default_output_folder() -> String {
+    directories::UserDirs::new()
+        .and_then(|u| u.picture_dir().map(|p| p.join("compliance-display")))
+        .map_or_else(|| ".".into(), |p| p.display().to_string())
+}
+
+/// `path` as the user can find it again: absolute where it can be made so.
+pub fn shown_path(path: &Path) -> String {
+    std::path::absolute(path)
+        .unwrap_or_else(|_| path.to_path_buf())
+        .display()
+        .to_string()
 }
 
 #[cfg(test)]
@@ -474,6 +533,60 @@ mod tests {
         m.driver.go_live();
         m.apply_field();
         assert!(matches!(m.messages.field, Some(Msg::Info(_))));
+    }
+
+    #[test]
+    fn the_colour_bar_spans_the_fields_real_extremes() {
+        // fig7 with a second bump as the editor adds it, apart from the
+        // first: the peak stays near base + one amplitude, not the sum.
+        let mut m = Model::new(Scenario::load("fig7").expect("built-in"), "fig7");
+        let mut second = m.field_form.bumps[0].clone();
+        second.centre_mm = [0.0, 10.0, 0.0];
+        m.field_form.bumps.push(second);
+        m.apply_field();
+        assert!(
+            matches!(m.messages.field, Some(Msg::Info(_))),
+            "{:?}",
+            m.messages.field
+        );
+        let g = m.driver.snapshot().field;
+        // The field's real extremes over the map, sampled 10x finer than the grid.
+        let field = m.driver.sim.field().clone();
+        let (ua, va, n) = (0, 1, 2); // fig7's plane xy
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        let steps = 640;
+        for i in 0..=steps {
+            for j in 0..=steps {
+                let mut p = [0.0; 3];
+                let f = |r: [f32; 2], k: usize| {
+                    f64::from(r[0]) + f64::from(r[1] - r[0]) * k as f64 / steps as f64
+                };
+                p[ua] = f(g.u_range_m, i);
+                p[va] = f(g.v_range_m, j);
+                p[n] = f64::from(g.offset_m);
+                let k = field.felt_at(g.axis, &p.into()) * 1e-3;
+                lo = lo.min(k);
+                hi = hi.max(k);
+            }
+        }
+        assert!(
+            (f64::from(g.max) - hi).abs() < 1e-3,
+            "bar max {} vs field {hi}",
+            g.max
+        );
+        assert!(
+            (f64::from(g.min) - lo).abs() < 1e-3,
+            "bar min {} vs field {lo}",
+            g.min
+        );
+        // The sum of the amplitudes would be 0.5 + 2 x 1.0 = 2.5 N/mm.
+        let (_, sum) = field.felt_range(g.axis);
+        assert!(
+            f64::from(g.max) < 0.8 * sum * 1e-3,
+            "{} vs {}",
+            g.max,
+            sum * 1e-3
+        );
     }
 
     #[test]

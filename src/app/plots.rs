@@ -8,9 +8,19 @@ use egui::{Color32, Ui};
 use egui_plot::{Corner, ItemId, ItemIdSet, Legend, Plot, PlotMemory, PlotPoints};
 
 use super::plot_line::StripLine;
+use super::plot_signals::PlotView;
 
-/// Length of the scrolling window (s of simulated time).
-pub const WINDOW_S: f64 = 20.0;
+/// Fraction of a plot's height kept free above and below the data (the
+/// legend sits in the top one).
+const LEGEND_ROOM: f32 = 0.22;
+/// The force plot spans at least this much (N): F at rest is noise of a
+/// few hundredths.
+const MIN_FORCE_SPAN: f64 = 0.5;
+/// The same for a torque (N m): twist's 0.02 N m must still show.
+const MIN_TORQUE_SPAN: f64 = 0.01;
+
+#[cfg(test)]
+use super::plot_signals::DEFAULT_WINDOW_S as WINDOW_S;
 /// Each line keeps its lowest and its highest sample per this many pixels of
 /// plot width: the envelope of a noisy signal survives (plain thinning would
 /// alias it), and a line has at most half a point per pixel, which
@@ -46,9 +56,9 @@ const GRID_SPACING_PX: std::ops::RangeInclusive<f32> = 20.0..=300.0;
 /// is six triangles egui would tessellate and a software rasteriser draw.
 const SIMPLIFY_TOLERANCE_PX: f32 = 0.25;
 
-/// The samples of the [`WINDOW_S`] that end at `t_end` (s).
-fn window(history: &VecDeque<Sample>, t_end: f64) -> Vec<&Sample> {
-    let t0 = t_end - WINDOW_S;
+/// The samples of the `window_s` that end at `t_end` (s).
+fn window(history: &VecDeque<Sample>, t_end: f64, window_s: f64) -> Vec<&Sample> {
+    let t0 = t_end - window_s;
     let start = history.partition_point(|s| s.t_s < t0);
     let end = history.partition_point(|s| s.t_s <= t_end + 1e-9);
     history.range(start..end.max(start)).collect()
@@ -117,13 +127,14 @@ fn series(samples: &[&Sample], bucket_s: f64, f: impl Fn(&Sample) -> f64) -> Vec
 }
 
 /// The lines of one plot, each simplified for a plot at most `plot_px`
-/// (width, height) pixels large showing [`WINDOW_S`] and at least the value
+/// (width, height) pixels large showing `window_s` and at least the value
 /// range of the lines shown (those not in `hidden`, as egui_plot's legend
 /// left them last frame), or `y_range` when the plot's bounds are fixed: the
 /// tolerance in pixels then holds wherever egui_plot puts its margins. (The
 /// frame on which a legend click hides a line still uses the old range.)
 fn simplified(
     lines: Vec<(&str, Vec<[f64; 2]>)>,
+    window_s: f64,
     plot_px: [f32; 2],
     y_range: Option<[f64; 2]>,
     hidden: &ItemIdSet,
@@ -139,7 +150,7 @@ fn simplified(
             })
     });
     let y_px_per_unit = f64::from(plot_px[1]) / (hi - lo).max(1e-12);
-    let x_px_per_s = f64::from(plot_px[0]) / WINDOW_S;
+    let x_px_per_s = f64::from(plot_px[0]) / window_s.max(1e-6);
     lines
         .into_iter()
         .map(|(_, points)| {
@@ -177,7 +188,10 @@ fn hidden_lines(ctx: &egui::Context, id: egui::Id) -> ItemIdSet {
 /// The window ends at the `shown`-th sample of `history` (all of it while
 /// live, the cursor's tick while scrubbed back); `compare`, a second run
 /// whose time axis is aligned with this one's at t = 0, is drawn over it in
-/// the same colours, dashed.
+/// the same colours, dashed. `view` picks the middle plot's signals and may
+/// freeze the window (which then zooms and pans); `cursor_s` marks the
+/// scrubbed instant.
+#[allow(clippy::too_many_arguments)]
 pub fn show(
     ui: &mut Ui,
     history: &VecDeque<Sample>,
@@ -185,17 +199,25 @@ pub fn show(
     compare: Option<&VecDeque<Sample>>,
     axis: Axis,
     k_range: [f32; 2],
+    view: &PlotView,
+    cursor_s: Option<f64>,
 ) {
-    let t_end = history
-        .get(shown.saturating_sub(1))
-        .or(history.back())
-        .map_or(0.0, |s| s.t_s);
-    let samples = window(history, t_end);
-    let ghost = compare.map(|c| window(c, t_end)).unwrap_or_default();
-    // Each plot is a third of the width; its time axis spans WINDOW_S.
+    let t_end = view.frozen_at_s.unwrap_or_else(|| {
+        history
+            .get(shown.saturating_sub(1))
+            .or(history.back())
+            .map_or(0.0, |s| s.t_s)
+    });
+    let frozen = view.frozen_at_s.is_some();
+    let window_s = view.window_s.clamp(1.0, 600.0);
+    let samples = window(history, t_end, window_s);
+    let ghost = compare
+        .map(|c| window(c, t_end, window_s))
+        .unwrap_or_default();
+    // Each plot is a third of the width; its time axis spans the window.
     let plot_px = (ui.available_width() / 3.0 * ui.pixels_per_point()).max(30.0);
-    let bucket_s = WINDOW_S * f64::from(BUCKET_PX / plot_px);
-    let t_start = (t_end - WINDOW_S).max(0.0).min(t_end);
+    let bucket_s = window_s * f64::from(BUCKET_PX / plot_px);
+    let t_start = (t_end - window_s).max(0.0).min(t_end);
     // The wrench component of the displayed axis: a force or a torque.
     let fa = axis.index();
     let force_label = if axis.is_translation() {
@@ -218,18 +240,20 @@ pub fn show(
             .id(id)
             .height(height)
             .show_background(false)
+            // Headroom above the data for the legend, which is see-through.
+            .set_margin_fraction(egui::vec2(0.0, LEGEND_ROOM))
             .legend(
                 Legend::default()
                     .position(Corner::RightTop)
-                    .background_alpha(0.75),
+                    .background_alpha(0.3),
             )
-            .allow_zoom(false)
-            .allow_drag(false)
-            .allow_scroll(false)
-            .allow_boxed_zoom(false)
-            .allow_double_click_reset(false)
+            .allow_zoom(frozen)
+            .allow_drag(frozen)
+            .allow_scroll(frozen)
+            .allow_boxed_zoom(frozen)
+            .allow_double_click_reset(frozen)
             .include_x(t_start)
-            .include_x(t_start + WINDOW_S)
+            .include_x(t_start + window_s)
             .x_axis_label("t (s)")
             .y_axis_label(y_label)
             .y_axis_min_width(28.0)
@@ -260,30 +284,38 @@ pub fn show(
             ("estimated", est_colour(), &|s| s.wrench_est()[fa]),
             ("true", true_colour(), &|s| s.wrench_true()[fa]),
         ]);
-        plot(ids[0], force_label).show(&mut cols[0], |p| {
-            add_lines(p, force, plot_size_px, None, &hidden[0]);
-            add_dashed(p, force_b);
-        });
-        let pose = vec![
-            line("x", Color32::from_rgb(240, 100, 90), 1.4, &|s| {
-                s.pose[0] * 1e3
-            }),
-            line("y", Color32::from_rgb(110, 210, 120), 1.4, &|s| {
-                s.pose[1] * 1e3
-            }),
-            line("z", Color32::from_rgb(110, 160, 255), 1.4, &|s| {
-                s.pose[2] * 1e3
-            }),
-        ];
-        let pose_b = ghost_lines(&[
-            ("x", Color32::from_rgb(240, 100, 90), &|s| s.pose[0] * 1e3),
-            ("y", Color32::from_rgb(110, 210, 120), &|s| s.pose[1] * 1e3),
-            ("z", Color32::from_rgb(110, 160, 255), &|s| s.pose[2] * 1e3),
-        ]);
-        plot(ids[1], "pose (mm)".into()).show(&mut cols[1], |p| {
-            add_lines(p, pose, plot_size_px, None, &hidden[1]);
-            add_dashed(p, pose_b);
-        });
+        let span = if axis.is_translation() {
+            MIN_FORCE_SPAN
+        } else {
+            MIN_TORQUE_SPAN
+        };
+        let (lo, hi) = least_span(&force, span);
+        plot(ids[0], force_label)
+            .include_y(lo)
+            .include_y(hi)
+            .show(&mut cols[0], |p| {
+                add_lines(p, force, window_s, plot_size_px, None, &hidden[0]);
+                add_dashed(p, force_b);
+                add_cursor(p, cursor_s);
+            });
+        let specs = view.signal.lines();
+        let middle: Vec<LineSpec> = specs
+            .iter()
+            .map(|(name, colour, f)| line(name, *colour, 1.4, f.as_ref()))
+            .collect();
+        let middle_b: Vec<_> = specs
+            .iter()
+            .map(|(name, colour, f)| (*name, *colour, series(&ghost, bucket_s, f.as_ref())))
+            .collect();
+        let (lo, hi) = least_span(&middle, view.signal.least_span());
+        plot(ids[1], view.signal.label().into())
+            .include_y(lo)
+            .include_y(hi)
+            .show(&mut cols[1], |p| {
+                add_lines(p, middle, window_s, plot_size_px, None, &hidden[1]);
+                add_dashed(p, middle_b);
+                add_cursor(p, cursor_s);
+            });
         let stiffness = vec![
             line("model", Color32::from_gray(220), 1.6, &|s| {
                 s.k_model_n_per_mm
@@ -305,8 +337,16 @@ pub fn show(
             .auto_bounds([true, false])
             .show(&mut cols[2], |p| {
                 p.set_plot_bounds_y(k_lo..=k_hi);
-                add_lines(p, stiffness, plot_size_px, Some([k_lo, k_hi]), &hidden[2]);
+                add_lines(
+                    p,
+                    stiffness,
+                    window_s,
+                    plot_size_px,
+                    Some([k_lo, k_hi]),
+                    &hidden[2],
+                );
                 add_dashed(p, stiffness_b);
+                add_cursor(p, cursor_s);
             });
     });
 }
@@ -324,6 +364,7 @@ struct LineSpec {
 fn add_lines(
     p: &mut egui_plot::PlotUi<'_>,
     lines: Vec<LineSpec>,
+    window_s: f64,
     plot_px: [f32; 2],
     y_range: Option<[f64; 2]>,
     hidden: &ItemIdSet,
@@ -334,6 +375,7 @@ fn add_lines(
         .collect();
     let points = simplified(
         lines.into_iter().map(|l| (l.name, l.points)).collect(),
+        window_s,
         plot_px,
         y_range,
         hidden,
@@ -341,6 +383,34 @@ fn add_lines(
     for ((name, colour, width_pt), points) in styles.into_iter().zip(points) {
         p.add(StripLine::new(name, points).color(colour).width(width_pt));
     }
+}
+
+/// Marks the scrubbed instant with a vertical line.
+fn add_cursor(p: &mut egui_plot::PlotUi<'_>, cursor_s: Option<f64>) {
+    if let Some(t) = cursor_s {
+        p.vline(
+            egui_plot::VLine::new("", t)
+                .color(Color32::from_rgb(240, 190, 80))
+                .width(1.0),
+        );
+    }
+}
+
+/// The y range the plot includes besides its data: at least `span` around
+/// the lines' middle, so that noise at rest is not blown up to fill the plot.
+fn least_span(lines: &[LineSpec], span: f64) -> (f64, f64) {
+    let (lo, hi) = lines
+        .iter()
+        .flat_map(|l| &l.points)
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+            (lo.min(p[1]), hi.max(p[1]))
+        });
+    let mid = if lo.is_finite() && hi.is_finite() {
+        0.5 * (lo + hi)
+    } else {
+        0.0
+    };
+    (mid - 0.5 * span, mid + 0.5 * span)
 }
 
 /// One line of the compared run: name, colour and the value plotted.
@@ -384,13 +454,16 @@ mod tests {
     #[test]
     fn window_keeps_the_last_20_s() {
         let h: VecDeque<Sample> = (0..10_000).map(|i| sample(i as f64 * 0.01)).collect();
-        let w = window(&h, 99.99);
+        let w = window(&h, 99.99, WINDOW_S);
         assert!((2000..=2001).contains(&w.len()), "{}", w.len()); // the edge sample is a float comparison
         assert!(w[0].t_s >= 99.99 - WINDOW_S - 1e-9);
         assert_eq!(w.last().map(|s| s.t_s), h.back().map(|s| s.t_s));
-        assert!(window(&VecDeque::new(), 1.0).is_empty());
+        assert!(window(&VecDeque::new(), 1.0, WINDOW_S).is_empty());
         // Scrubbed back to t = 30 s: the window ends there.
-        let w = window(&h, 30.0);
+        // A 5-s window picked in the header.
+        let w5 = window(&h, 30.0, 5.0);
+        assert!(w5[0].t_s >= 25.0 - 1e-9 && (500..=501).contains(&w5.len()));
+        let w = window(&h, 30.0, WINDOW_S);
         assert!((w.last().unwrap().t_s - 30.0).abs() < 1e-9 && w[0].t_s >= 10.0 - 1e-9);
     }
 
@@ -405,7 +478,7 @@ mod tests {
                 s
             })
             .collect();
-        let w = window(&h, 19.99);
+        let w = window(&h, 19.99, WINDOW_S);
         let bucket_s = 0.15;
         let pts: Vec<egui_plot::PlotPoint> = series(&w, bucket_s, |s| s.force_est_n[2])
             .into_iter()
@@ -470,7 +543,7 @@ mod tests {
                 s
             })
             .collect();
-        let w = window(&h, h.back().unwrap().t_s);
+        let w = window(&h, h.back().unwrap().t_s, WINDOW_S);
         let plot_px = [400.0_f32, 150.0];
         let bucket_s = WINDOW_S * f64::from(BUCKET_PX / plot_px[0]);
         let lines = vec![
@@ -482,13 +555,19 @@ mod tests {
         let names = ["flat", "ramp", "noise", "gentle"];
         let named =
             |lines: &[Vec<[f64; 2]>]| names.into_iter().zip(lines.iter().cloned()).collect();
-        let all_shown = simplified(named(&lines), plot_px, None, &ItemIdSet::default());
+        let all_shown = simplified(
+            named(&lines),
+            WINDOW_S,
+            plot_px,
+            None,
+            &ItemIdSet::default(),
+        );
         // The legend hides all but the gentle sine: it alone sets the range.
         let mut hidden = ItemIdSet::default();
         for name in &names[..3] {
             hidden.insert(ItemId::new(name));
         }
-        let gentle_alone = simplified(named(&lines), plot_px, None, &hidden);
+        let gentle_alone = simplified(named(&lines), WINDOW_S, plot_px, None, &hidden);
         let out: Vec<PlotPoints<'static>> = all_shown;
         let counts: Vec<usize> = out.iter().map(|p| p.points().len()).collect();
         assert_eq!(counts[0], 2, "a flat line is one segment: {counts:?}");
@@ -550,7 +629,7 @@ mod tests {
     #[test]
     fn nan_points_are_left_out() {
         let h: VecDeque<Sample> = (0..10).map(|i| sample(i as f64)).collect();
-        let w = window(&h, 9.0);
+        let w = window(&h, 9.0, WINDOW_S);
         assert_eq!(series(&w, 0.1, |s| s.k_realized_true_n_per_mm).len(), 0);
         assert_eq!(series(&w, 0.1, |s| s.k_model_n_per_mm).len(), 10);
     }

@@ -667,7 +667,25 @@ impl Simulation {
                 values.push((self.field.felt_at(axis, &p) * scale) as f32);
             }
         }
-        let (lo, hi) = self.field.felt_range(axis);
+        // The colour bar's range: the extremes of the field as sampled here,
+        // not the base plus every bump's amplitude (bumps apart, or on
+        // other planes, never add up to that).
+        // The samples miss a bump's peak between them (fig7's 1.5 N/mm came
+        // out 1.493): each bump's centre on this plane is sampled too.
+        let mut extra = Vec::new();
+        for b in &self.field.bumps {
+            let mut p = b.centre_m;
+            p[out_axis] = offset;
+            let inside = (u0..=u1).contains(&p[ua.index()]) && (v0..=v1).contains(&p[va.index()]);
+            if inside {
+                extra.push((self.field.felt_at(axis, &p) * scale) as f32);
+            }
+        }
+        let (lo, hi) = sampled_range(&[values.as_slice(), extra.as_slice()].concat())
+            .unwrap_or_else(|| {
+                let (lo, hi) = self.field.felt_range(axis);
+                ((lo * scale) as f32, (hi * scale) as f32)
+            });
         let grid = FieldGrid {
             axis,
             plane,
@@ -679,8 +697,8 @@ impl Simulation {
             nu: n,
             nv: n,
             values,
-            min: (lo * scale) as f32,
-            max: (hi * scale) as f32,
+            min: lo,
+            max: hi,
             revision: self.field_revision,
         };
         self.grid_cache = Some((self.field_revision, offset_key, grid.clone()));
@@ -754,6 +772,17 @@ pub fn target_world_m(geometry: &Geometry, operator: &Operator, t_s: f64) -> Opt
     } else {
         None
     }
+}
+
+/// Smallest and largest finite value of a sampled grid, `None` when it has none.
+fn sampled_range(values: &[f32]) -> Option<(f32, f32)> {
+    values
+        .iter()
+        .filter(|v| v.is_finite())
+        .fold(None, |acc, &v| match acc {
+            None => Some((v, v)),
+            Some((lo, hi)) => Some((lo.min(v), hi.max(v))),
+        })
 }
 
 /// The 0.5 mm bucket of an out-of-plane offset (m) the field grid is cached by.
