@@ -187,7 +187,11 @@ impl PyScenario {
         }
         // The loader's own checks and messages (missing file, size limit).
         compliance_sim::Scenario::load(name_or_path).map_err(|e| scenario_error(py, &e))?;
-        let text = std::fs::read_to_string(name_or_path).map_err(|e| {
+        let text = compliance_sim::input::read_text_bounded(
+            std::path::Path::new(name_or_path),
+            compliance_sim::scenario::MAX_SCENARIO_BYTES as u64,
+        )
+        .map_err(|e| {
             scenario_error(
                 py,
                 &compliance_sim::ScenarioError {

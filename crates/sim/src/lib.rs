@@ -22,9 +22,11 @@
 
 pub mod control;
 pub mod device;
+pub mod input;
 pub mod run;
 pub mod scenario;
 pub mod study;
+pub mod text;
 pub mod world;
 
 pub use device::kinematics::{Geometry, Hand, Links};

@@ -226,7 +226,14 @@ mod tests {
     use crate::scenario::{BUILT_INS, Scenario};
 
     fn run(text: &str, seconds: f64) -> Vec<Problem> {
-        let scenario = Scenario::from_toml_str(text, "test.toml").expect("valid");
+        run_scenario(
+            Scenario::from_toml_str(text, "test.toml").expect("valid"),
+            seconds,
+        )
+    }
+
+    /// `run` of a scenario changed past its file's checks.
+    fn run_scenario(scenario: Scenario, seconds: f64) -> Vec<Problem> {
         let mut sim = Simulation::new(scenario);
         let mut m = RunMonitor::new();
         while sim.time_s() < seconds {
@@ -302,8 +309,10 @@ mod tests {
 
     #[test]
     fn absurd_plants_are_caught() {
-        let heavy = fig7().replacen("mass_kg = 0.3", "mass_kg = 1e308", 1);
-        let p = run(&heavy, 5.0);
+        // Beyond the file's plausible ranges: set past them.
+        let mut heavy = Scenario::from_toml_str(fig7(), "fig7.toml").expect("valid");
+        heavy.plant.mass_kg = 1e308;
+        let p = run_scenario(heavy, 5.0);
         assert!(!p.is_empty(), "1e308 kg rods: {p:?}");
         let low_k = fig7().replacen("z_n_per_mm = 0.5", "z_n_per_mm = 1e-9", 1);
         let p = run(&low_k, 20.0);

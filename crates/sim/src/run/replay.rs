@@ -22,6 +22,10 @@ use crate::scenario::Scenario;
 /// undefined while the displacement is too small to tell).
 const MAY_BE_NAN: [&str; 2] = ["k_realized_true_n_per_mm", "k_realized_est_n_per_mm"];
 
+/// Largest logged run read back (bytes): about 3.5 hours of fig7 at its
+/// 10 ms period; the rows are held in memory while it is shown.
+pub const MAX_REPLAY_BYTES: u64 = 256 << 20;
+
 /// Why a logged run cannot be read.
 #[derive(Debug, thiserror::Error)]
 pub enum ReplayError {
@@ -91,10 +95,14 @@ pub struct LoggedRun {
 impl LoggedRun {
     /// Reads `path`, drawn with `scenario`.
     pub fn load(path: &Path, scenario: Scenario) -> Result<Self, ReplayError> {
-        let file = std::fs::File::open(path).map_err(|source| ReplayError::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let file =
+            crate::input::open_bounded(path, MAX_REPLAY_BYTES).map_err(|e| ReplayError::Io {
+                path: path.to_path_buf(),
+                source: match e {
+                    crate::input::ReadError::Io(e) => e,
+                    e => std::io::Error::other(e.to_string()),
+                },
+            })?;
         Self::read(std::io::BufReader::new(file), path, scenario)
     }
 
@@ -134,6 +142,7 @@ impl LoggedRun {
             }
             let line = record.position().map_or(line, |p| p.line());
             let sample = parse_row(&header, &record).map_err(|reason| bad(line, reason))?;
+            check_row(&sim, &sample).map_err(|reason| bad(line, reason))?;
             if !(sample.t_s > last_t) {
                 return Err(bad(
                     line,
@@ -194,6 +203,63 @@ impl LoggedRun {
     }
 }
 
+/// How far (m) a logged leg may lie beyond its stroke (rounding, the
+/// plant's calibration error); beyond it the pose is not the device's.
+const STROKE_MARGIN_M: f64 = 1e-3;
+
+/// A logged row must be one the scenario's device could have made: its
+/// pose within the legs' stroke, its model stiffness the scenario's field
+/// at that pose (a log drawn with another scenario's field is refused).
+fn check_row(sim: &Simulation, s: &Sample) -> Result<(), String> {
+    let p = s.pose;
+    let shown = || {
+        format!(
+            "({} mm, {} mm, {} mm, {} rad, {} rad, {} rad)",
+            crate::text::num(p[0] * 1e3),
+            crate::text::num(p[1] * 1e3),
+            crate::text::num(p[2] * 1e3),
+            crate::text::num(p[3]),
+            crate::text::num(p[4]),
+            crate::text::num(p[5])
+        )
+    };
+    if p[3..].iter().any(|a| a.abs() > std::f64::consts::FRAC_PI_2) {
+        return Err(format!(
+            "the logged pose {} turns beyond 90 degrees: no pose of this device",
+            shown()
+        ));
+    }
+    let h = crate::device::kinematics::Hand::new(p[0], p[1], p[2], p[3], p[4], p[5]);
+    let links = sim.geometry.inverse_unchecked(&h);
+    let (lo, hi) = (sim.geometry.stroke_min_m, sim.geometry.stroke_max_m);
+    let outside = links
+        .iter()
+        .any(|d| !d.is_finite() || *d < lo - STROKE_MARGIN_M || *d > hi + STROKE_MARGIN_M);
+    if outside {
+        return Err(format!(
+            "the logged pose {} puts a leg outside the stroke [{}, {}] mm of the scenario's device",
+            shown(),
+            crate::text::num(lo * 1e3),
+            crate::text::num(hi * 1e3)
+        ));
+    }
+    let axis = sim.scenario.displayed_axis;
+    let k = sim
+        .scenario
+        .field
+        .felt_at(axis, &nalgebra::Vector3::new(p[0], p[1], p[2]));
+    let k = if axis.is_translation() { k * 1e-3 } else { k };
+    if (s.k_model_n_per_mm - k).abs() > 1e-4 + 1e-3 * k.abs() {
+        return Err(format!(
+            "k_model_n_per_mm = {} but the scenario's field gives {} at this pose: the run \
+             was made with another scenario (name it with --scenario)",
+            crate::text::num(s.k_model_n_per_mm),
+            crate::text::num(k)
+        ));
+    }
+    Ok(())
+}
+
 /// Columns a run CSV must start with, in order: the 16 every version of the
 /// program wrote. Columns appended later (the torques) are read by name
 /// where the file has them.
@@ -239,12 +305,18 @@ fn parse_row(header: &csv::StringRecord, record: &csv::StringRecord) -> Result<S
     let get = |name: &str| -> Result<f64, String> {
         let k = position(name).ok_or_else(|| format!("no column {name}"))?;
         let text = record.get(k).unwrap_or("").trim();
-        let v: f64 = text
-            .parse()
-            .map_err(|_| format!("{name} = '{text}' is not a number"))?;
+        let v: f64 = text.parse().map_err(|_| {
+            format!(
+                "{name} = '{}' is not a number",
+                crate::text::quoted(text, 40)
+            )
+        })?;
         let allowed_nan = v.is_nan() && MAY_BE_NAN.contains(&name);
         if !(v.is_finite() || allowed_nan) {
-            return Err(format!("{name} = {text}: must be a finite number"));
+            return Err(format!(
+                "{name} = {}: must be a finite number",
+                crate::text::quoted(text, 40)
+            ));
         }
         Ok(v)
     };
@@ -259,11 +331,17 @@ fn parse_row(header: &csv::StringRecord, record: &csv::StringRecord) -> Result<S
                 continue;
             };
             let text = record.get(k).unwrap_or("").trim();
-            let v: f64 = text
-                .parse()
-                .map_err(|_| format!("{name} = '{text}' is not a number"))?;
+            let v: f64 = text.parse().map_err(|_| {
+                format!(
+                    "{name} = '{}' is not a number",
+                    crate::text::quoted(text, 40)
+                )
+            })?;
             if !(v.is_finite() || (v.is_nan() && prefix != "u_v")) || v.abs() > 1e4 {
-                return Err(format!("{name} = {text}: out of range"));
+                return Err(format!(
+                    "{name} = {}: out of range",
+                    crate::text::quoted(text, 40)
+                ));
             }
             *o = v as f32;
         }
@@ -315,7 +393,11 @@ mod tests {
     }
 
     fn csv_of(ticks: usize) -> String {
-        let mut sim = Simulation::new(fig7());
+        csv_of_scenario(fig7(), ticks)
+    }
+
+    fn csv_of_scenario(scenario: Scenario, ticks: usize) -> String {
+        let mut sim = Simulation::new(scenario);
         let mut out = COLUMNS.join(",") + "\n";
         let mut row = Vec::new();
         for k in 0..=ticks {
@@ -330,6 +412,41 @@ mod tests {
 
     fn read(text: &str) -> Result<LoggedRun, ReplayError> {
         LoggedRun::read(text.as_bytes(), Path::new("run.csv"), fig7())
+    }
+
+    /// `text` with the cell of `column` in data row `row` set to `value`.
+    fn with_cell(text: &str, row: usize, column: &str, value: &str) -> String {
+        let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+        let k = COLUMNS.iter().position(|c| *c == column).expect("column");
+        let mut cells: Vec<String> = lines[row].split(',').map(str::to_string).collect();
+        cells[k] = value.to_string();
+        lines[row] = cells.join(",");
+        lines.join("\n") + "\n"
+    }
+
+    #[test]
+    fn rows_the_scenario_could_not_have_made_are_refused() {
+        let good = csv_of(30);
+        // Another scenario's field (fig8's K is not fig7's).
+        let fig8 = csv_of_scenario(Scenario::load("fig8").expect("built-in"), 30);
+        let e = read(&fig8).unwrap_err().to_string();
+        assert!(e.contains("another scenario"), "{e}");
+        for (column, value, needle) in [
+            ("y_mm", "-4e250", "stroke"),
+            ("z_mm", "95", "stroke"),
+            ("theta_rad", "-7.5", "90 degrees"),
+            ("k_model_n_per_mm", "-0.75", "k_model_n_per_mm"),
+        ] {
+            let e = read(&with_cell(&good, 12, column, value))
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains(needle) && e.contains("line 13"), "{column}: {e}");
+        }
+        // A control character in a cell is not echoed raw.
+        let e = read(&with_cell(&good, 5, "fy_true_n", "\u{1b}[7m1"))
+            .unwrap_err()
+            .to_string();
+        assert!(!e.contains('\u{1b}') && e.contains("\\u{1b}"), "{e}");
     }
 
     #[test]

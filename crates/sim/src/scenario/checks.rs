@@ -5,6 +5,8 @@
 
 use thiserror::Error;
 
+use crate::text::num;
+
 /// Longest key or reason an error message echoes (characters).
 pub const MAX_ECHO_CHARS: usize = 400;
 
@@ -84,7 +86,7 @@ impl Validator<'_> {
         if x.is_finite() {
             Ok(())
         } else {
-            Err(self.err(key, &format!("must be a finite number, got {x}")))
+            Err(self.err(key, &format!("must be a finite number, got {}", num(x))))
         }
     }
     pub(super) fn pos(&self, key: &str, x: f64) -> Result<(), ScenarioError> {
@@ -92,7 +94,7 @@ impl Validator<'_> {
         if x > 0.0 {
             Ok(())
         } else {
-            Err(self.err(key, &format!("must be positive, got {x}")))
+            Err(self.err(key, &format!("must be positive, got {}", num(x))))
         }
     }
     pub(super) fn nonneg(&self, key: &str, x: f64) -> Result<(), ScenarioError> {
@@ -100,7 +102,7 @@ impl Validator<'_> {
         if x >= 0.0 {
             Ok(())
         } else {
-            Err(self.err(key, &format!("must not be negative, got {x}")))
+            Err(self.err(key, &format!("must not be negative, got {}", num(x))))
         }
     }
     pub(super) fn range(&self, key: &str, x: f64, lo: f64, hi: f64) -> Result<(), ScenarioError> {
@@ -108,7 +110,10 @@ impl Validator<'_> {
         if (lo..=hi).contains(&x) {
             Ok(())
         } else {
-            Err(self.err(key, &format!("must lie in [{lo}, {hi}], got {x}")))
+            Err(self.err(
+                key,
+                &format!("must lie in [{}, {}], got {}", num(lo), num(hi), num(x)),
+            ))
         }
     }
 }

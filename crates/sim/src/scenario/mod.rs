@@ -20,6 +20,7 @@ pub mod geometry;
 pub mod nominal;
 pub mod operator;
 pub mod plant;
+pub mod ranges;
 pub mod sensors;
 pub mod stiffness;
 
@@ -176,24 +177,15 @@ impl Scenario {
 
     /// Loads a TOML file (at most [`MAX_SCENARIO_BYTES`]).
     pub fn from_path(path: &Path) -> Result<Self, ScenarioError> {
-        let file = path.display().to_string();
-        if let Ok(meta) = std::fs::metadata(path)
-            && meta.len() > MAX_SCENARIO_BYTES as u64
-        {
-            return Err(ScenarioError {
-                file,
-                key: "-".into(),
-                reason: format!(
-                    "{} bytes: a scenario file may hold at most {MAX_SCENARIO_BYTES} bytes",
-                    meta.len()
-                ),
-            });
-        }
-        let text = std::fs::read_to_string(path).map_err(|e| ScenarioError {
-            file: file.clone(),
-            key: "-".into(),
-            reason: format!("cannot read: {e}"),
-        })?;
+        let file = crate::text::path(path);
+        let text =
+            crate::input::read_text_bounded(path, MAX_SCENARIO_BYTES as u64).map_err(|e| {
+                ScenarioError {
+                    file: file.clone(),
+                    key: "-".into(),
+                    reason: format!("cannot read: {e}"),
+                }
+            })?;
         Self::from_toml_str(&text, &file)
     }
 
@@ -227,6 +219,7 @@ impl Scenario {
             });
         }
         let parsed = ScenarioFile::from_toml_str(text, file)?;
+        ranges::check_shape(&Validator { file }, text)?;
         Self::from_file(parsed, file)
     }
 
@@ -403,6 +396,7 @@ impl Scenario {
             .collect::<Result<Vec<_>, _>>()
             .map_err(|(key, reason)| v.err(&key, &reason))?;
 
+        ranges::check_plausible(&v, &f)?;
         let scenario = Scenario {
             name: f.name.clone(),
             description: f.description.clone(),

@@ -1,0 +1,590 @@
+//! The one place where a scenario's values meet their plausible physical
+//! ranges, each with the reason in its message, and where the file's shape
+//! is checked beyond what serde sees: arrays of the wrong length and keys
+//! that contradict each other.
+//!
+//! The per-section files check that a value is finite and has the right
+//! sign; this file checks that it describes a device, a fingertip and a run
+//! that the simulation's numbers can mean something for. The cylinder's
+//! bounds hold for `[plant]` and `[nominal]` alike (the controller's model
+//! of a cylinder is a cylinder).
+
+use super::checks::{ScenarioError, Validator};
+use super::file::ScenarioFile;
+use super::operator::MotionSection;
+use crate::text::num;
+
+/// Most control ticks (and CSV rows) one run may have: 1e5 s at the
+/// default 10 ms period ([`super::MAX_DURATION_S`]'s run), about 15 min of
+/// computing and a 1.6 GB CSV.
+pub const MAX_TICKS: f64 = 1e7;
+/// Fewest control ticks a run must have: fewer say nothing about a display.
+pub const MIN_TICKS: f64 = 10.0;
+/// Fewest control ticks per period of a motion (reciprocation, raster
+/// pass): below it the sampled motion aliases and is not the one written.
+pub const MIN_MOTION_TICKS: f64 = 8.0;
+/// Stiffest fingertip coupling accepted (N/mm): a fingertip pad is about
+/// 1 N/mm; beyond 100 the coupling is stiffer than any displayed field and
+/// the loop's model breaks down (`stability` refuses the same).
+pub const MAX_COUPLING_N_PER_MM: f64 = 100.0;
+/// Stiffest displayed translational stiffness (N/mm), per diagonal entry
+/// and per bump: a rigid wall for a fingertip is about 10 N/mm.
+pub const MAX_STIFFNESS_N_PER_MM: f64 = 1000.0;
+/// Stiffest displayed rotational stiffness (N m/rad).
+pub const MAX_ROTATIONAL_N_M_PER_RAD: f64 = 1e5;
+
+/// A value that must lie in `[lo, hi]` because `why`.
+fn within(
+    v: &Validator,
+    key: &str,
+    x: f64,
+    (lo, hi): (f64, f64),
+    why: &str,
+) -> Result<(), ScenarioError> {
+    v.finite(key, x)?;
+    if (lo..=hi).contains(&x) {
+        Ok(())
+    } else {
+        Err(v.err(
+            key,
+            &format!(
+                "{} is outside the plausible range [{}, {}]: {why}",
+                num(x),
+                num(lo),
+                num(hi)
+            ),
+        ))
+    }
+}
+
+/// The cylinder's keys, their ranges and why.
+fn cylinder_ranges(step_ms: f64) -> [(&'static str, (f64, f64), &'static str); 13] {
+    [
+        ("bore_mm", (1.0, 200.0), "a pneumatic cylinder's bore"),
+        ("rod_mm", (0.5, 150.0), "a cylinder's rod"),
+        ("mass_kg", (1e-3, 100.0), "the moving mass of one leg"),
+        ("viscous_n_s_per_m", (0.0, 1e4), "a leg's viscous friction"),
+        ("coulomb_friction_n", (0.0, 1e3), "a leg's sliding friction"),
+        (
+            "friction_velocity_scale_mm_per_s",
+            (1e-3, 1e4),
+            "the speed over which friction builds up",
+        ),
+        ("static_friction_n", (0.0, 1e3), "a leg's stiction"),
+        (
+            "stribeck_velocity_mm_per_s",
+            (1e-3, 1e4),
+            "the speed over which stiction fades",
+        ),
+        (
+            "pressure_time_constant_ms",
+            (step_ms, 1e4),
+            "shorter than one integration step (control.sample_period_ms / \
+             control.plant_substeps) it cannot be resolved, longer than 10 s it is no valve",
+        ),
+        (
+            "pressure_gain_kpa_per_v",
+            (1e-3, 1e5),
+            "a valve's pressure gain",
+        ),
+        (
+            "velocity_length_mm",
+            (0.1, 1e4),
+            "the chamber length of the velocity term",
+        ),
+        ("supply_pressure_kpa", (10.0, 5000.0), "a pneumatic supply"),
+        (
+            "operating_pressure_kpa",
+            (1.0, 5000.0),
+            "a chamber's operating pressure",
+        ),
+    ]
+}
+
+/// The value of `key` in `[plant]` and in `[nominal]` (where given).
+fn cylinder_values(f: &ScenarioFile, key: &str) -> (f64, Option<f64>) {
+    let (p, n) = (&f.plant, &f.nominal);
+    match key {
+        "bore_mm" => (p.bore_mm, n.bore_mm),
+        "rod_mm" => (p.rod_mm, n.rod_mm),
+        "mass_kg" => (p.mass_kg, n.mass_kg),
+        "viscous_n_s_per_m" => (p.viscous_n_s_per_m, n.viscous_n_s_per_m),
+        "coulomb_friction_n" => (p.coulomb_friction_n, n.coulomb_friction_n),
+        "friction_velocity_scale_mm_per_s" => (
+            p.friction_velocity_scale_mm_per_s,
+            n.friction_velocity_scale_mm_per_s,
+        ),
+        "static_friction_n" => (p.static_friction_n, n.static_friction_n),
+        "stribeck_velocity_mm_per_s" => {
+            (p.stribeck_velocity_mm_per_s, n.stribeck_velocity_mm_per_s)
+        }
+        "pressure_time_constant_ms" => (p.pressure_time_constant_ms, n.pressure_time_constant_ms),
+        "pressure_gain_kpa_per_v" => (p.pressure_gain_kpa_per_v, n.pressure_gain_kpa_per_v),
+        "velocity_length_mm" => (p.velocity_length_mm, n.velocity_length_mm),
+        "supply_pressure_kpa" => (p.supply_pressure_kpa, n.supply_pressure_kpa),
+        _ => (p.operating_pressure_kpa, n.operating_pressure_kpa),
+    }
+}
+
+/// The run's length in control ticks: neither too few to mean anything
+/// nor more than [`MAX_TICKS`].
+fn check_ticks(v: &Validator, f: &ScenarioFile) -> Result<(), ScenarioError> {
+    let period_s = f.control.sample_period_ms * 1e-3;
+    let ticks = f.duration_s / period_s;
+    if ticks > MAX_TICKS {
+        return Err(v.err(
+            "duration_s",
+            &format!(
+                "{} s at a {} ms period is {} control ticks (CSV rows): at most {} are run \
+                 (1e5 s at the default 10 ms)",
+                num(f.duration_s),
+                num(f.control.sample_period_ms),
+                num(ticks.round()),
+                num(MAX_TICKS)
+            ),
+        ));
+    }
+    if ticks < MIN_TICKS {
+        return Err(v.err(
+            "duration_s",
+            &format!(
+                "{} s is {} control ticks of {} ms: a run needs at least {MIN_TICKS}",
+                num(f.duration_s),
+                num(ticks),
+                num(f.control.sample_period_ms)
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// A motion's period (`key`, s) must span [`MIN_MOTION_TICKS`] ticks.
+fn check_motion_period(
+    v: &Validator,
+    key: &str,
+    period_s: f64,
+    tick_s: f64,
+) -> Result<(), ScenarioError> {
+    if period_s < MIN_MOTION_TICKS * tick_s {
+        return Err(v.err(
+            key,
+            &format!(
+                "{} s is fewer than {MIN_MOTION_TICKS} control ticks of {} ms: the sampled \
+                 motion would alias into another (or none)",
+                num(period_s),
+                num(tick_s * 1e3)
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// Every plausible-range check of a parsed file (after the per-section
+/// checks have made sure the values are finite and of the right sign).
+pub(super) fn check_plausible(v: &Validator, f: &ScenarioFile) -> Result<(), ScenarioError> {
+    check_ticks(v, f)?;
+    let c = &f.control;
+    let tick_ms = c.sample_period_ms;
+    let step_ms = tick_ms / c.plant_substeps.max(1) as f64;
+    for (key, range, why) in cylinder_ranges(step_ms) {
+        let (plant, nominal) = cylinder_values(f, key);
+        within(v, &format!("plant.{key}"), plant, range, why)?;
+        if let Some(x) = nominal {
+            within(v, &format!("nominal.{key}"), x, range, why)?;
+        }
+    }
+    within(
+        v,
+        "control.observer_time_constant_ms",
+        c.observer_time_constant_ms,
+        (0.1 * tick_ms, 1e4),
+        "an observer ten times faster than the control period only passes the sensors' \
+         noise, one slower than 10 s never follows the force",
+    )?;
+    within(
+        v,
+        "control.force_time_constant_ms",
+        c.force_time_constant_ms,
+        (0.1 * tick_ms, 1e4),
+        "a force filter ten times faster than the control period is no filter, one slower \
+         than 10 s never follows the force",
+    )?;
+    let nyquist_rad_per_s = std::f64::consts::PI / (tick_ms * 1e-3);
+    for (i, p) in c.reference_poles_rad_per_s.iter().enumerate() {
+        within(
+            v,
+            &format!("control.reference_poles_rad_per_s[{i}]"),
+            *p,
+            (1e-3, nyquist_rad_per_s),
+            "a pole beyond the control loop's Nyquist rate (pi / sample period) cannot be placed",
+        )?;
+    }
+    let o = &f.operator;
+    within(
+        v,
+        "operator.coupling_stiffness_n_per_mm",
+        o.coupling_stiffness_n_per_mm,
+        (0.0, MAX_COUPLING_N_PER_MM),
+        "a fingertip pad is about 1 N/mm; stiffer, the press force vanishes into the coupling",
+    )?;
+    within(
+        v,
+        "operator.coupling_damping_n_s_per_m",
+        o.coupling_damping_n_s_per_m,
+        (0.0, 1e3),
+        "a fingertip's damping is a few N s/m; more freezes the platform",
+    )?;
+    within(
+        v,
+        "operator.ramp_s",
+        o.ramp_s,
+        (0.0, f.duration_s),
+        "the press force must reach its value within the run",
+    )?;
+    let tick_s = tick_ms * 1e-3;
+    match &o.motion {
+        MotionSection::Hold => {}
+        MotionSection::Reciprocate { period_s, .. } => {
+            check_motion_period(v, "operator.motion.period_s", *period_s, tick_s)?;
+        }
+        MotionSection::Raster { pass_s, .. } => {
+            check_motion_period(v, "operator.motion.pass_s", *pass_s, tick_s)?;
+        }
+        MotionSection::Random { interval_s, .. } => {
+            check_motion_period(v, "operator.motion.interval_s", *interval_s, tick_s)?;
+        }
+    }
+    check_stiffness(v, f)
+}
+
+/// The displayed field's entries and bumps.
+fn check_stiffness(v: &Validator, f: &ScenarioFile) -> Result<(), ScenarioError> {
+    let s = &f.stiffness;
+    let wall = "a rigid wall for a fingertip is about 10 N/mm";
+    let translational = (0.0, MAX_STIFFNESS_N_PER_MM);
+    if s.matrix_si.is_none() {
+        within(v, "stiffness.x_n_per_mm", s.x_n_per_mm, translational, wall)?;
+        within(v, "stiffness.y_n_per_mm", s.y_n_per_mm, translational, wall)?;
+        within(v, "stiffness.z_n_per_mm", s.z_n_per_mm, translational, wall)?;
+        within(
+            v,
+            "stiffness.rotational_n_m_per_rad",
+            s.rotational_n_m_per_rad,
+            (0.0, MAX_ROTATIONAL_N_M_PER_RAD),
+            "far stiffer than a fingertip can twist",
+        )?;
+    }
+    if let Some(m) = &s.matrix_si {
+        let most = MAX_STIFFNESS_N_PER_MM * 1e3;
+        for (r, row) in m.iter().enumerate() {
+            for (c, x) in row.iter().enumerate() {
+                within(
+                    v,
+                    &format!("stiffness.matrix_si[{r}][{c}]"),
+                    *x,
+                    (-most, most),
+                    "an entry beyond 1e6 (N/m, N/rad, N m/m or N m/rad) is no displayable field",
+                )?;
+            }
+        }
+    }
+    for (i, b) in s.bump.iter().enumerate() {
+        if let Some(a) = b.amplitude_n_per_mm {
+            let key = format!("stiffness.bump[{i}].amplitude_n_per_mm");
+            let most = MAX_STIFFNESS_N_PER_MM;
+            within(v, &key, a, (-most, most), wall)?;
+        }
+        if let Some(a) = b.amplitude_n_m_per_rad {
+            let key = format!("stiffness.bump[{i}].amplitude_n_m_per_rad");
+            let most = MAX_ROTATIONAL_N_M_PER_RAD;
+            within(
+                v,
+                &key,
+                a,
+                (-most, most),
+                "far stiffer than a fingertip can twist",
+            )?;
+        }
+    }
+    Ok(())
+}
+
+/// What a validated scenario may run but should not be trusted for, one
+/// line each: a motion reaching beyond half the legs' stroke along an axis
+/// (the platform tilts and stops short of the target: a 40 mm sweep on a
+/// 50 mm stroke reached 31.8 mm with 160 % stiffness error).
+pub fn warnings(s: &super::Scenario) -> Vec<String> {
+    let mut out = Vec::new();
+    let half_mm = 0.5 * s.geometry.stroke_m * 1e3;
+    if let Some(reach) = s.operator.motion.reach_m() {
+        for (k, axis) in ["x", "y", "z"].iter().enumerate() {
+            let r_mm = reach[k] * 1e3;
+            if r_mm > half_mm {
+                out.push(format!(
+                    "operator.motion reaches {} mm along {axis}, beyond half the legs' stroke \
+                     ({} mm of geometry.stroke_mm): the platform may stop short of the target \
+                     and the numbers may not describe the display",
+                    num(r_mm),
+                    num(half_mm)
+                ));
+            }
+        }
+    }
+    out
+}
+
+/// Arrays whose length serde does not check (extra values were dropped):
+/// dotted key and length.
+const ARRAYS: [(&str, usize); 5] = [
+    ("control.reference_poles_rad_per_s", 3),
+    ("operator.centre_mm", 3),
+    ("operator.press_force_n", 3),
+    ("operator.press_torque_n_m", 3),
+    ("operator.motion.half_extent_mm", 3),
+];
+
+/// The value at dotted `key` in `table`.
+fn at<'a>(table: &'a toml::Table, key: &str) -> Option<&'a toml::Value> {
+    let mut parts = key.split('.');
+    let mut value = table.get(parts.next()?)?;
+    for p in parts {
+        value = value.as_table()?.get(p)?;
+    }
+    Some(value)
+}
+
+/// `value` must be an array of `len` items.
+fn check_len(
+    v: &Validator,
+    key: &str,
+    value: &toml::Value,
+    len: usize,
+) -> Result<(), ScenarioError> {
+    match value.as_array() {
+        Some(a) if a.len() != len => Err(v.err(
+            key,
+            &format!("has {} values; it takes exactly {len}", a.len()),
+        )),
+        _ => Ok(()),
+    }
+}
+
+/// The file's shape as written (`text` already parsed once by serde):
+/// array lengths, and keys that contradict each other.
+pub(super) fn check_shape(v: &Validator, text: &str) -> Result<(), ScenarioError> {
+    let Ok(table) = text.parse::<toml::Table>() else {
+        return Ok(());
+    };
+    for (key, len) in ARRAYS {
+        if let Some(value) = at(&table, key) {
+            check_len(v, key, value, len)?;
+        }
+    }
+    if let Some(m) = at(&table, "stiffness.matrix_si") {
+        check_len(v, "stiffness.matrix_si", m, 6)?;
+        for (r, row) in m.as_array().into_iter().flatten().enumerate() {
+            check_len(v, &format!("stiffness.matrix_si[{r}]"), row, 6)?;
+        }
+        // A key at its default is what a fully written file holds
+        // (`ScenarioFile::to_toml_string`); another value would be ignored.
+        let d = super::StiffnessSection::default();
+        for (k, default) in [
+            ("x_n_per_mm", d.x_n_per_mm),
+            ("y_n_per_mm", d.y_n_per_mm),
+            ("z_n_per_mm", d.z_n_per_mm),
+            ("rotational_n_m_per_rad", d.rotational_n_m_per_rad),
+        ] {
+            let given = at(&table, &format!("stiffness.{k}"))
+                .and_then(|x| x.as_float().or_else(|| x.as_integer().map(|i| i as f64)));
+            if let Some(x) = given.filter(|x| *x != default) {
+                return Err(v.err(
+                    &format!("stiffness.{k}"),
+                    &format!(
+                        "{} given together with matrix_si, which replaces it (the value would \
+                         be ignored): remove one of them",
+                        num(x)
+                    ),
+                ));
+            }
+        }
+    }
+    let bumps = at(&table, "stiffness.bump").and_then(toml::Value::as_array);
+    for (i, b) in bumps.into_iter().flatten().enumerate() {
+        if let Some(c) = b.get("centre_mm") {
+            check_len(v, &format!("stiffness.bump[{i}].centre_mm"), c, 3)?;
+        }
+    }
+    if let Some(motion) = at(&table, "operator.motion").and_then(toml::Value::as_table)
+        && motion.get("kind").and_then(toml::Value::as_str) == Some("hold")
+        && let Some(extra) = motion.keys().find(|k| k.as_str() != "kind")
+    {
+        return Err(v.err(
+            &format!("operator.motion.{}", crate::text::escape(extra)),
+            "kind = \"hold\" takes no other key (a leftover of another motion?): remove it",
+        ));
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::{BUILT_INS, Scenario};
+
+    fn fig7() -> &'static str {
+        BUILT_INS
+            .iter()
+            .find(|(n, _)| *n == "fig7")
+            .expect("fig7")
+            .1
+    }
+
+    /// fig7 with `old` replaced by `new`, loaded: the error's text.
+    fn refused(old: &str, new: &str) -> String {
+        let text = fig7().replacen(old, new, 1);
+        assert_ne!(text, fig7(), "{old} not in fig7");
+        Scenario::from_toml_str(&text, "t.toml")
+            .expect_err(new)
+            .to_string()
+    }
+
+    #[test]
+    fn implausible_values_are_refused_with_the_reason() {
+        for (old, new, key) in [
+            (
+                "coupling_stiffness_n_per_mm = 1.0",
+                "coupling_stiffness_n_per_mm = 450.0",
+                "operator.coupling_stiffness_n_per_mm",
+            ),
+            (
+                "coupling_damping_n_s_per_m = 5.0",
+                "coupling_damping_n_s_per_m = 3e5",
+                "operator.coupling_damping_n_s_per_m",
+            ),
+            (
+                "observer_time_constant_ms = 30.0",
+                "observer_time_constant_ms = 8e-5",
+                "control.observer_time_constant_ms",
+            ),
+            (
+                "observer_time_constant_ms = 30.0",
+                "observer_time_constant_ms = 6e6",
+                "control.observer_time_constant_ms",
+            ),
+            (
+                "z_n_per_mm = 0.5",
+                "z_n_per_mm = 4e5",
+                "stiffness.z_n_per_mm",
+            ),
+            (
+                "amplitude_n_per_mm = 1.0",
+                "amplitude_n_per_mm = 2.5e4",
+                "stiffness.bump[0].amplitude_n_per_mm",
+            ),
+            ("mass_kg = 0.3", "mass_kg = 2e290", "plant.mass_kg"),
+        ] {
+            let e = refused(old, new);
+            assert!(e.contains(key) && e.contains("plausible"), "{new}: {e}");
+            assert!(e.len() < 400, "{new}: {} characters", e.len());
+        }
+        // The nominal model's keys meet the plant's bounds.
+        let e = refused(
+            "# [nominal] is empty",
+            "[nominal]\npressure_time_constant_ms = 3e-7\n#",
+        );
+        assert!(e.contains("nominal.pressure_time_constant_ms"), "{e}");
+        assert!(e.contains("3e-7") && !e.contains("0.0000003"), "{e}");
+    }
+
+    #[test]
+    fn runs_too_long_too_short_or_aliased_are_refused() {
+        let long = fig7()
+            .replacen("duration_s = 100.0", "duration_s = 9000.0", 1)
+            .replacen("sample_period_ms = 10.0", "sample_period_ms = 0.5", 1)
+            .replacen("plant_substeps = 5", "plant_substeps = 1", 1);
+        let e = Scenario::from_toml_str(&long, "t.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("ticks") && e.contains("18000000"), "{e}");
+        let short = fig7()
+            .replacen("duration_s = 100.0", "duration_s = 0.06", 1)
+            .replacen("settle_s = 5.0", "settle_s = 0.0", 1);
+        let e = Scenario::from_toml_str(&short, "t.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("ticks"), "{e}");
+        let e = refused("period_s = 40.0", "period_s = 0.05");
+        assert!(
+            e.contains("operator.motion.period_s") && e.contains("alias"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn wrong_lengths_and_contradicting_keys_are_refused() {
+        for (old, new, needle) in [
+            (
+                "reference_poles_rad_per_s = [30.0, 30.0, 30.0]",
+                "reference_poles_rad_per_s = [20.0, 20.0, 20.0, 20.0]",
+                "4 values",
+            ),
+            (
+                "centre_mm = [0.0, 0.0, 0.0]\n\n[operator.motion]",
+                "centre_mm = [1.0, 0.0, 0.0, 0.0, 0.0]\n\n[operator.motion]",
+                "5 values",
+            ),
+            (
+                "press_force_n = [0.0, 0.0, -2.0]",
+                "press_force_n = [0.0, 0.0, -2.0, 0.5]",
+                "operator.press_force_n",
+            ),
+            ("kind = \"reciprocate\"", "kind = \"hold\"", "hold"),
+        ] {
+            let e = refused(old, new);
+            assert!(e.contains(needle), "{new}: {e}");
+        }
+        let row = |r: usize, n: usize| {
+            let cells: Vec<&str> = (0..n)
+                .map(|c| if c == r { "80.0" } else { "0.0" })
+                .collect();
+            format!("[{}]", cells.join(", "))
+        };
+        let matrix = |n: usize| (0..6).map(|r| row(r, n)).collect::<Vec<_>>().join(", ");
+        let e = refused(
+            "z_n_per_mm = 0.5\nrotational_n_m_per_rad = 50.0",
+            &format!(
+                "z_n_per_mm = 0.8\nrotational_n_m_per_rad = 50.0\nmatrix_si = [{}]",
+                matrix(6)
+            ),
+        );
+        assert!(
+            e.contains("stiffness.z_n_per_mm") && e.contains("matrix_si"),
+            "{e}"
+        );
+        let seven = fig7()
+            .replacen("x_n_per_mm = 0.1\n", "", 1)
+            .replacen("y_n_per_mm = 0.1\n", "", 1)
+            .replacen("z_n_per_mm = 0.5\n", "", 1)
+            .replacen(
+                "rotational_n_m_per_rad = 50.0",
+                &format!("matrix_si = [{}]", matrix(7)),
+                1,
+            );
+        let e = Scenario::from_toml_str(&seven, "t.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("matrix_si[0]") && e.contains("7 values"), "{e}");
+    }
+
+    #[test]
+    fn a_motion_beyond_half_the_stroke_is_warned_of() {
+        let wide = fig7().replacen("amplitude_mm = 13.2", "amplitude_mm = 31.0", 1);
+        let s = Scenario::from_toml_str(&wide, "t.toml").expect("runs");
+        let w = super::warnings(&s);
+        assert_eq!(w.len(), 1, "{w:?}");
+        assert!(w[0].contains("31 mm along y"), "{w:?}");
+        for (name, text) in BUILT_INS {
+            let s = Scenario::from_toml_str(text, name).expect("built-in");
+            assert!(super::warnings(&s).is_empty(), "{name}");
+        }
+    }
+}
