@@ -3,6 +3,8 @@
 //! `record` command (GIF, APNG or MP4 by the file's extension).
 
 use std::path::Path;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{SyncSender, sync_channel};
 use std::thread::JoinHandle;
 
@@ -16,6 +18,9 @@ pub const APP_RECORD_FPS: u32 = 30;
 /// A recording in progress.
 pub struct AppRecording {
     sender: Option<SyncSender<Vec<u8>>>,
+    /// Set when the recording is dropped unfinished: the worker then drops
+    /// its recorder (removing the temporary file) instead of finishing it.
+    abandoned: Arc<AtomicBool>,
     worker: Option<JoinHandle<Result<Finished>>>,
     /// Frame size (px); the 3D view is held at this size while recording.
     pub size: (u32, u32),
@@ -28,16 +33,25 @@ impl AppRecording {
     pub fn start(path: &Path, size: (u32, u32)) -> Result<Self> {
         let mut recorder = Recorder::create(path, size.0, size.1, APP_RECORD_FPS)?;
         let (sender, frames) = sync_channel::<Vec<u8>>(4);
+        let abandoned = Arc::new(AtomicBool::new(false));
+        let gone = abandoned.clone();
         let worker = std::thread::Builder::new()
             .name("app-recorder".into())
             .spawn(move || -> Result<Finished> {
                 for frame in frames {
+                    if gone.load(Ordering::SeqCst) {
+                        break;
+                    }
                     recorder.push(&frame)?;
+                }
+                if gone.load(Ordering::SeqCst) {
+                    bail!("the recording was abandoned; nothing written");
                 }
                 Ok(recorder.finish()?)
             })?;
         Ok(Self {
             sender: Some(sender),
+            abandoned,
             worker: Some(worker),
             size,
             frames: 0,
@@ -89,9 +103,10 @@ impl AppRecording {
 
 impl Drop for AppRecording {
     fn drop(&mut self) {
-        // An abandoned recording still closes its worker (the file is kept only
-        // when finished; an error here has nobody left to tell).
+        // Dropped without `stop` (an error, a signal, the window closed): the
+        // worker drops its recorder, so no file and no temporary file remain.
         if self.worker.is_some() {
+            self.abandoned.store(true, Ordering::SeqCst);
             let _ = self.join();
         }
     }
@@ -123,6 +138,17 @@ mod tests {
         .unwrap();
         use image::AnimationDecoder;
         assert_eq!(frames.into_frames().count(), 3);
+    }
+
+    #[test]
+    fn a_dropped_recording_leaves_no_file() {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let path = dir.path().join("dropped.gif");
+        let mut rec = AppRecording::start(&path, (6, 6)).expect("starts");
+        rec.push(image::RgbaImage::new(6, 6)).expect("frame");
+        drop(rec);
+        let left: Vec<_> = std::fs::read_dir(dir.path()).unwrap().collect();
+        assert!(left.is_empty(), "{left:?}");
     }
 
     #[test]

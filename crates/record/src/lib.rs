@@ -32,6 +32,7 @@
 
 mod apng;
 mod atomic;
+pub mod cancel;
 mod changed;
 mod error;
 mod format;
