@@ -4,18 +4,35 @@
 use anyhow::{Result, bail};
 
 use super::GuiOptions;
+use crate::output::{Named, check_paths, scenario_input};
 use compliance_record::Format;
 
 /// Largest window accepted (px per side): beyond it X servers and GPUs
 /// refuse the surface with errors of their own.
 pub const MAX_WINDOW_SIDE_PX: u32 = 3840;
+/// Smallest window accepted (px): the side panels, plots and the 3D view
+/// need this much; a window of 64 px height ended in an X11 GetImage error.
+pub const MIN_WINDOW_PX: (u32, u32) = (640, 400);
+/// Most scripted frames of `--frames` (an hour at 60 frames/s).
+pub const MAX_FRAMES: u64 = 216_000;
 
 /// Checks `opts`: window size, screenshot and recording extensions, and
 /// that `--record` comes with `--frames`.
 pub fn check(opts: &GuiOptions) -> Result<()> {
     let (w, h) = opts.size;
-    if w > MAX_WINDOW_SIDE_PX || h > MAX_WINDOW_SIDE_PX || w < 64 || h < 64 {
-        bail!("--size {w}x{h}: the window must be 64..{MAX_WINDOW_SIDE_PX} pixels wide and high");
+    let (min_w, min_h) = MIN_WINDOW_PX;
+    if w > MAX_WINDOW_SIDE_PX || h > MAX_WINDOW_SIDE_PX || w < min_w || h < min_h {
+        bail!(
+            "--size {w}x{h}: the window must be {min_w}..{MAX_WINDOW_SIDE_PX} pixels wide and \
+             {min_h}..{MAX_WINDOW_SIDE_PX} high"
+        );
+    }
+    if let Some(n) = opts.frames
+        && !(1..=MAX_FRAMES).contains(&n)
+    {
+        bail!(
+            "--frames {n}: must be 1..{MAX_FRAMES} (an hour of scripted frames at 60 per second)"
+        );
     }
     if let Some(path) = &opts.screenshot
         && opts.frames.is_some()
@@ -35,6 +52,25 @@ pub fn check(opts: &GuiOptions) -> Result<()> {
         }
         Format::from_path(path)?;
     }
+    let mut inputs: Vec<Named> = opts
+        .scenario
+        .as_deref()
+        .and_then(scenario_input)
+        .map(|p| Named::new("--scenario", p))
+        .into_iter()
+        .collect();
+    inputs.extend(opts.replay.as_ref().map(|p| Named::new("--replay", p)));
+    inputs.extend(opts.compare.as_ref().map(|p| Named::new("--compare", p)));
+    let mut outputs = Vec::new();
+    if opts.frames.is_some() {
+        outputs.extend(
+            opts.screenshot
+                .as_ref()
+                .map(|p| Named::new("--screenshot", p)),
+        );
+    }
+    outputs.extend(opts.record.as_ref().map(|p| Named::new("--record", p)));
+    check_paths(&inputs, &outputs, None)?;
     Ok(())
 }
 
@@ -57,6 +93,16 @@ mod tests {
         };
         assert!(with(&|o| o.size = (4000, 3000)).is_err());
         assert!(with(&|o| o.size = (10, 10)).is_err());
+        assert!(with(&|o| o.size = (2000, 100)).is_err());
+        assert!(with(&|o| o.frames = Some(1 << 40)).is_err());
+        assert!(with(&|o| o.frames = Some(0)).is_err());
+        // One path as both outputs.
+        let both = with(&|o| {
+            o.record = Some(PathBuf::from("/tmp/cd-same.png"));
+            o.screenshot = Some(PathBuf::from("/tmp/./cd-same.png"));
+        })
+        .unwrap_err();
+        assert!(both.to_string().contains("--screenshot"), "{both}");
         let jpg = with(&|o| o.screenshot = Some(PathBuf::from("x.jpg"))).unwrap_err();
         assert!(jpg.to_string().contains(".png"), "{jpg}");
         assert!(with(&|o| o.screenshot = Some(PathBuf::from("x.PNG"))).is_ok());

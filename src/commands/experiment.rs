@@ -67,10 +67,14 @@ fn progress(duration_s: f64) -> indicatif::ProgressBar {
 /// Runs `scenario_arg` and writes `<out>/<name>.csv` and `<out>/<name>.png`.
 pub fn run(scenario_arg: &str, out: &Path, identified: bool) -> Result<()> {
     let scenario = load(scenario_arg, identified)?;
+    let warnings = compliance_sim::scenario::ranges::warnings(&scenario);
+    for w in &warnings {
+        crate::output::stdio::warning_line(w);
+    }
     ensure_dir(out)?;
     let (run, paths, wall) = simulate_and_write(scenario_arg, &scenario, out)?;
     print_summary(&scenario, &run, &paths, wall);
-    verdict(&scenario, &run)
+    verdict(&scenario, &run, &warnings)
 }
 
 /// The scenario, with the identified nominal model when asked for (refused
@@ -118,15 +122,24 @@ fn simulate_and_write(
 )> {
     let csv_path = out.join(format!("{}.csv", scenario.name));
     let png_path = out.join(format!("{}.png", scenario.name));
-    for path in [&csv_path, &png_path] {
-        crate::output::refuse_overwriting_input(scenario_arg, path)?;
-    }
+    let inputs: Vec<_> = crate::output::scenario_input(scenario_arg)
+        .map(|p| crate::output::Named::new("scenario", p))
+        .into_iter()
+        .collect();
+    crate::output::check_paths(
+        &inputs,
+        &[
+            crate::output::Named::new("CSV", &csv_path),
+            crate::output::Named::new("figure", &png_path),
+        ],
+        None,
+    )?;
     // The output set lands together: both files are written to temporary
     // files first and renamed into place only when both succeeded. Samples
     // stream into the CSV as they are made, so memory stays flat however
     // long the run.
     let started = Instant::now();
-    let interrupted = super::interrupt::catch_interrupts();
+    let interrupted = crate::output::interrupt::catch_interrupts();
     let mut csv = AtomicFile::create(&csv_path)?;
     let mut sink = CsvSink::new(std::io::BufWriter::new(csv.writer()))?;
     let bar = progress(scenario.duration_s);
@@ -136,7 +149,7 @@ fn simulate_and_write(
         ticks += 1;
         if ticks.is_multiple_of(1000) {
             bar.set_position((ticks as f64 * period_s) as u64);
-            if super::interrupt::is_set(&interrupted) {
+            if crate::output::interrupt::is_set(&interrupted) {
                 anyhow::bail!(
                     "interrupted at t = {:.1} s; nothing written to {}",
                     s.t_s,
@@ -266,8 +279,17 @@ fn print_summary(
 }
 
 /// Ok for a valid run, [`InvalidRun`] otherwise (after saying why).
-fn verdict(scenario: &Scenario, run: &experiment::Run) -> Result<()> {
-    if run.problems.is_empty() {
+fn verdict(scenario: &Scenario, run: &experiment::Run, warnings: &[String]) -> Result<()> {
+    for w in warnings {
+        println!("run WARNING         {w}");
+    }
+    if run.problems.is_empty() && !warnings.is_empty() {
+        println!(
+            "run                 no divergence, limits, oscillation or frozen plant, but see the \
+             warning above"
+        );
+        Ok(())
+    } else if run.problems.is_empty() {
         println!("run                 valid (no divergence, limits, oscillation or frozen plant)");
         Ok(())
     } else {

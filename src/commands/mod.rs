@@ -2,13 +2,12 @@
 //! layout of ripgrep's and cargo's command folders). `main` parses the
 //! command line and calls exactly one `run`.
 //!
-//! Commands may use [`crate::output`], [`headless`], [`interrupt`] and [`view`]; they never use each
+//! Commands may use [`crate::output`], [`headless`] and [`view`]; they never use each
 //! other, and none of them uses the desktop app.
 
 pub mod experiment;
 pub mod headless;
 pub mod identify;
-pub mod interrupt;
 pub mod record;
 pub mod render;
 pub mod soak;

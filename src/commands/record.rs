@@ -21,8 +21,9 @@ use compliance_sim::{Scenario, Simulation};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use super::headless::{open_gpu, sample_count};
-use super::interrupt::is_set;
 use super::view::ViewArgs;
+use crate::output::interrupt::is_set;
+use crate::output::{Named, check_paths};
 
 /// What `record` was asked to do.
 #[derive(Debug, Clone)]
@@ -89,7 +90,7 @@ fn ms_per(d: Duration, n: u64) -> f64 {
 pub fn run(args: &RecordArgs) -> Result<()> {
     let started = Instant::now();
     // First, so that no Ctrl-C can leave the temporary file behind.
-    let interrupted = super::interrupt::catch_interrupts();
+    let interrupted = crate::output::interrupt::catch_interrupts();
     let plan = Plan::new(args)?;
     let frames_dir = match &args.frames_dir {
         Some(dir) => Some(FramesDir::prepare(dir)?),
@@ -177,15 +178,21 @@ impl Plan {
         check_fps(args.fps)?;
         check_size(args.size)?;
         compliance_record::Format::from_path(&args.out)?;
-        if let Some(s) = &args.scenario {
-            crate::output::refuse_overwriting_input(s, &args.out)?;
-        }
+        let mut inputs: Vec<Named> = args
+            .scenario
+            .as_deref()
+            .and_then(crate::output::scenario_input)
+            .map(|p| Named::new("--scenario", p))
+            .into_iter()
+            .collect();
+        inputs.extend(args.replay.as_ref().map(|p| Named::new("--replay", p)));
+        let frames = args.frames_dir.as_ref().map(|d| Named::new("--frames", d));
+        check_paths(&inputs, &[Named::new("--out", &args.out)], frames.as_ref())?;
         if let Some(d) = args.duration_s {
             check_duration(d)?;
         }
         let (source, duration_s) = match &args.replay {
             Some(csv) => {
-                crate::output::refuse_overwriting_input(&csv.display().to_string(), &args.out)?;
                 let run = LoggedRun::open(csv, args.scenario.as_deref())?;
                 let (t0, t1) = run.span_s();
                 let logged_s = t1 - t0.min(0.0) + run.scenario.control.sample_period_s;

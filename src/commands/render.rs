@@ -8,7 +8,7 @@ use compliance_sim::{Scenario, Simulation};
 
 use super::headless::{open_gpu, png_bytes, sample_count};
 use super::view::ViewArgs;
-use crate::output::write_atomic;
+use crate::output::{Named, check_paths, write_atomic};
 
 /// Longest simulated time `render` accepts (s): beyond it the run would take minutes.
 pub const MAX_TIME_S: f64 = 36_000.0;
@@ -37,6 +37,15 @@ pub fn run(
 ) -> Result<()> {
     check_time(time_s)?;
     if out
+        .file_name()
+        .is_some_and(|n| n.eq_ignore_ascii_case(".png"))
+    {
+        bail!(
+            "{}: --out names no file, only the extension: give a name, e.g. frame.png",
+            compliance_sim::text::path(out)
+        );
+    }
+    if out
         .extension()
         .and_then(|e| e.to_str())
         .map(|e| e.eq_ignore_ascii_case("png"))
@@ -44,12 +53,15 @@ pub fn run(
     {
         bail!("{}: --out must end in .png", out.display());
     }
-    if let Some(s) = scenario {
-        crate::output::refuse_overwriting_input(s, out)?;
-    }
+    let mut inputs: Vec<Named> = scenario
+        .and_then(crate::output::scenario_input)
+        .map(|p| Named::new("--scenario", p))
+        .into_iter()
+        .collect();
+    inputs.extend(replay.map(|p| Named::new("--replay", p)));
+    check_paths(&inputs, &[Named::new("--out", out)], None)?;
     let snapshot = match replay {
         Some(csv) => {
-            crate::output::refuse_overwriting_input(&csv.display().to_string(), out)?;
             let run = LoggedRun::open(csv, scenario)?;
             let (t0, t1) = run.span_s();
             if time_s < t0 - 1e-9 || time_s > t1 + 1e-9 {
@@ -62,7 +74,16 @@ pub fn run(
                 .ok_or_else(|| anyhow::anyhow!("{}: no row at {time_s} s", csv.display()))?
         }
         None => {
-            let mut sim = Simulation::new(Scenario::load(scenario.unwrap_or("fig7"))?);
+            let loaded = Scenario::load(scenario.unwrap_or("fig7"))?;
+            if time_s > loaded.duration_s {
+                bail!(
+                    "--time {} s is past the end of {} ({} s); choose a time within the run",
+                    compliance_sim::text::num(time_s),
+                    loaded.name,
+                    compliance_sim::text::num(loaded.duration_s)
+                );
+            }
+            let mut sim = Simulation::new(loaded);
             sim.run_until(time_s);
             sim.snapshot()
         }

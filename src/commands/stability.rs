@@ -4,7 +4,7 @@
 
 use std::path::Path;
 
-use anyhow::{Result, anyhow, bail};
+use anyhow::{Context, Result, anyhow, bail};
 use compliance_sim::study::stability::{
     EdgeCheck, LoopModel, MAP_OBSERVER_S as OBSERVER_S, MAP_PERIODS_S as PERIODS_S, MapPoint,
     design_point_checks, stability_map,
@@ -12,14 +12,32 @@ use compliance_sim::study::stability::{
 use compliance_sim::{Axis, Scenario};
 use plotters::prelude::*;
 
-use crate::output::{AtomicFile, ensure_dir, write_atomic};
+use crate::output::{AtomicFile, Named, check_paths, ensure_dir, write_atomic};
 
 /// Writes `<out>/stability.csv` and `<out>/stability.png`.
 pub fn run(scenario: &str, out: &Path, coupling_n_per_mm: f64) -> Result<()> {
-    if !coupling_n_per_mm.is_finite() || coupling_n_per_mm < 0.0 {
-        bail!("--coupling-n-per-mm must be a finite, non-negative number, got {coupling_n_per_mm}");
+    let most = compliance_sim::scenario::ranges::MAX_COUPLING_N_PER_MM;
+    if !(0.0..=most).contains(&coupling_n_per_mm) {
+        bail!(
+            "--coupling-n-per-mm must lie in [0, {most}] (a fingertip pad is about 1 N/mm), got {}",
+            compliance_sim::text::num(coupling_n_per_mm)
+        );
     }
     let s = Scenario::load(scenario)?;
+    let csv_path = out.join("stability.csv");
+    let png_path = out.join("stability.png");
+    let inputs: Vec<_> = crate::output::scenario_input(scenario)
+        .map(|p| Named::new("--scenario", p))
+        .into_iter()
+        .collect();
+    check_paths(
+        &inputs,
+        &[
+            Named::new("map CSV", &csv_path),
+            Named::new("map figure", &png_path),
+        ],
+        None,
+    )?;
     ensure_dir(out)?;
     let axis = if s.displayed_axis.is_translation() {
         s.displayed_axis
@@ -32,13 +50,20 @@ pub fn run(scenario: &str, out: &Path, coupling_n_per_mm: f64) -> Result<()> {
     let map = stability_map(&base, axis, &PERIODS_S, &OBSERVER_S, 40);
     let map_s = started.elapsed().as_secs_f64();
 
-    let csv_path = out.join("stability.csv");
-    write_csv(&csv_path, &map)?;
-
     let (design, checks) = design_point_checks(&s, &map, &base, axis, coupling);
+    let finite = design.k_min_n_per_mm.is_finite()
+        && (design.open_above || design.k_max_n_per_mm.is_finite());
+    if !finite {
+        bail!(
+            "{}: the loop model gives no finite stable range at the design point (NaN): \
+             nothing written; check the plant's and the coupling's values",
+            s.name
+        );
+    }
+    write_csv(&csv_path, &map)?;
     let png = plot(&map, axis, coupling_n_per_mm, &s, &checks)?;
-    let png_path = out.join("stability.png");
-    write_atomic(&png_path, &png)?;
+    write_atomic(&png_path, &png)
+        .with_context(|| format!("{}: cannot write", compliance_sim::text::path(&png_path)))?;
 
     report(&s, axis, coupling_n_per_mm, &map, map_s, &design, &checks);
     println!("wrote {} and {}", csv_path.display(), png_path.display());
@@ -83,6 +108,12 @@ fn agree(checks: &[EdgeCheck]) -> Result<()> {
 
 /// Writes the map as CSV (through a temporary file).
 fn write_csv(csv_path: &Path, map: &[MapPoint]) -> Result<()> {
+    write_csv_unnamed(csv_path, map)
+        .with_context(|| format!("{}: cannot write", compliance_sim::text::path(csv_path)))
+}
+
+/// [`write_csv`] without the file's name on its errors.
+fn write_csv_unnamed(csv_path: &Path, map: &[MapPoint]) -> Result<()> {
     let mut f = AtomicFile::create(csv_path)?;
     {
         let mut w = csv::Writer::from_writer(f.writer());

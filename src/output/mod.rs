@@ -7,6 +7,10 @@
 
 pub mod atomic;
 pub mod csv;
+pub mod interrupt;
+pub mod paths;
 pub mod plot;
+pub mod stdio;
 
-pub use atomic::{AtomicFile, ensure_dir, refuse_overwriting_input, write_atomic};
+pub use atomic::{AtomicFile, ensure_dir, write_atomic};
+pub use paths::{Named, check_paths, scenario_input};
