@@ -12,7 +12,16 @@ use commands::{experiment, identify, record, render, soak, stability};
 
 fn main() -> ExitCode {
     env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn")).init();
+    output::stdio::guard();
     let cli = cli::Cli::parse();
+    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| dispatch(cli))) {
+        Ok(code) => code,
+        Err(payload) => output::stdio::outcome(payload),
+    }
+}
+
+/// Runs the one command `cli` names; its exit status.
+fn dispatch(cli: cli::Cli) -> ExitCode {
     let result = match cli.command {
         Some(cli::Command::Experiment {
             scenario,
@@ -87,7 +96,7 @@ fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            output::stdio::error_line(&format!("{e:#}"));
             if e.downcast_ref::<experiment::InvalidRun>().is_some() {
                 ExitCode::from(experiment::EXIT_INVALID_RUN)
             } else {
