@@ -93,6 +93,11 @@ impl Default for GuiOptions {
     }
 }
 
+/// One warning line on stderr ([`crate::output::stdio::warning_line`]).
+pub fn warn(text: &str) {
+    crate::output::stdio::warning_line(text);
+}
+
 /// Opens the app and runs it until the window closes (or the scripted frames end).
 pub fn run(opts: GuiOptions) -> Result<()> {
     let mut model = match &opts.replay {
@@ -118,9 +123,16 @@ pub fn run(opts: GuiOptions) -> Result<()> {
             && saved.last_scenario != model.scenario_source
         {
             model.load_scenario(&saved.last_scenario);
-            model.messages.scenario = None;
+            if let Some(Msg::Error(e)) = model.messages.scenario.take() {
+                warn(&format!(
+                    "the last scenario cannot be loaded; starting with {}: {e}",
+                    model.scenario_source
+                ));
+            }
         }
-        model.restore(&saved);
+        for w in model.restore(&saved) {
+            warn(&format!("settings file: {w}"));
+        }
     }
     if let Some(csv) = &opts.compare {
         model.load_compare(&csv.display().to_string());
@@ -210,6 +222,9 @@ struct App {
     profile: Profile,
     /// When egui wants the next frame while paused.
     next_repaint: Option<Instant>,
+    /// Set by Ctrl-C, SIGTERM or SIGHUP: the next frame ends the app (a
+    /// recording in progress is abandoned, leaving no file).
+    interrupted: Arc<std::sync::atomic::AtomicBool>,
 }
 
 impl App {
@@ -230,6 +245,7 @@ impl App {
             next_frame_due: None,
             profile: Profile::default(),
             next_repaint: None,
+            interrupted: crate::output::interrupt::catch_interrupts(),
         }
     }
 
@@ -243,7 +259,10 @@ impl App {
         let attrs = Window::default_attributes()
             .with_title("Compliance display — pneumatic Stewart platform")
             .with_inner_size(PhysicalSize::new(w, h))
-            .with_min_inner_size(PhysicalSize::new(640, 400));
+            .with_min_inner_size(PhysicalSize::new(
+                options::MIN_WINDOW_PX.0,
+                options::MIN_WINDOW_PX.1,
+            ));
         let window = Arc::new(
             event_loop
                 .create_window(attrs)
@@ -297,6 +316,20 @@ impl App {
         let Some(r) = self.running.as_mut() else {
             return;
         };
+        if crate::output::interrupt::is_set(&self.interrupted) {
+            let was_recording = self.model.recording.take().is_some();
+            let e = anyhow!(
+                "interrupted after {} frames{}",
+                self.frame_index,
+                if was_recording {
+                    "; the recording was abandoned, nothing written"
+                } else {
+                    ""
+                }
+            );
+            self.fail(event_loop, e);
+            return;
+        }
         let started = *self.started.get_or_insert_with(Instant::now);
         let m = &mut self.model;
         let wall_dt = m.stats.tick();

@@ -259,7 +259,9 @@ impl Model {
     }
 
     /// Applies saved settings (the scenario is the caller's: it is loaded first).
-    pub fn restore(&mut self, s: &super::settings::Settings) {
+    /// Returns a warning for each saved value out of range (dropped or clamped).
+    pub fn restore(&mut self, s: &super::settings::Settings) -> Vec<String> {
+        let mut warnings = Vec::new();
         if let Some(c) = s.camera.camera() {
             self.camera = c;
         }
@@ -270,14 +272,29 @@ impl Model {
             .all(|v| v.is_finite() && *v > 10.0 && *v < 5000.0)
         {
             self.panel_sizes_pt = Some(sizes);
+        } else {
+            warnings.push(format!(
+                "layout panel sizes {} pt ignored: each must lie in (10, 5000)",
+                sizes
+                    .map(|v| compliance_sim::text::num(v as f64))
+                    .join(", ")
+            ));
         }
         if l.render_scale.is_finite() {
             self.render_scale = l.render_scale.clamp(0.5, 1.0);
+        }
+        if !(0.5..=1.0).contains(&l.render_scale) {
+            warnings.push(format!(
+                "layout.render_scale {} out of 0.5..1 (now {})",
+                compliance_sim::text::num(l.render_scale as f64),
+                self.render_scale
+            ));
         }
         self.hud_numbers = l.hud_numbers;
         if !s.output_folder.trim().is_empty() {
             self.screenshot_dir = s.output_folder.clone();
         }
+        warnings
     }
 
     /// Loads the logged run at `path` (drawn with the running scenario when

@@ -98,6 +98,9 @@ pub struct Settings {
     pub output_folder: String,
 }
 
+/// Largest settings file read (bytes): a real one is under 1 kB.
+pub const MAX_SETTINGS_BYTES: u64 = 64 << 10;
+
 /// `settings.toml` in the user's config folder, `None` where there is none
 /// (no home directory).
 pub fn default_path() -> Option<PathBuf> {
@@ -109,9 +112,10 @@ impl Settings {
     /// Reads `path`: `Ok(None)` when there is no file, `Err(reason)` when it
     /// cannot be used (the caller prints one warning line and starts fresh).
     pub fn load(path: &Path) -> Result<Option<Self>, String> {
-        let text = match std::fs::read_to_string(path) {
+        use compliance_sim::input::{ReadError, read_text_bounded};
+        let text = match read_text_bounded(path, MAX_SETTINGS_BYTES) {
             Ok(t) => t,
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+            Err(ReadError::Io(e)) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
             Err(e) => return Err(format!("cannot read it ({e})")),
         };
         let s: Settings = toml::from_str(&text).map_err(|e| {
@@ -146,10 +150,10 @@ impl Settings {
         match Self::load(path) {
             Ok(s) => s,
             Err(reason) => {
-                eprintln!(
-                    "warning: ignoring settings file {}: {reason}",
-                    path.display()
-                );
+                super::warn(&format!(
+                    "ignoring settings file {}: {reason}",
+                    compliance_sim::text::path(path)
+                ));
                 None
             }
         }

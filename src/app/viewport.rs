@@ -14,11 +14,8 @@ use super::painter::UiPainter;
 /// lavapipe (where 4x costs about four times the frame time); `COMPLIANCE_MSAA`
 /// (1 or 4) overrides.
 pub fn default_sample_count(adapter: &wgpu::Adapter) -> u32 {
-    match std::env::var("COMPLIANCE_MSAA")
-        .ok()
-        .and_then(|v| v.trim().parse::<u32>().ok())
-    {
-        Some(n @ (1 | 4)) => n,
+    match compliance_render::gpu::msaa_from_env() {
+        Some(n) => n,
         _ if adapter.get_info().device_type == wgpu::DeviceType::Cpu => 1,
         _ => 4,
     }

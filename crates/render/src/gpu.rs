@@ -281,13 +281,7 @@ impl Gpu {
     /// CLI's `render` and `record` and the Python bindings use it, so they
     /// draw the same pixels.
     pub fn sample_count_from_env(&self) -> u32 {
-        match std::env::var("COMPLIANCE_MSAA")
-            .ok()
-            .and_then(|v| v.trim().parse::<u32>().ok())
-        {
-            Some(n @ (1 | 4)) => n,
-            _ => self.recommended_sample_count(),
-        }
+        msaa_from_env().unwrap_or_else(|| self.recommended_sample_count())
     }
 
     /// A renderer for off-screen frames ([`OFFSCREEN_FORMAT`]).
@@ -440,5 +434,31 @@ mod tests {
         let err = adapter_order(&found, Some("radeon")).unwrap_err();
         assert!(err.contains("llvmpipe") && err.contains("RTX"), "{err}");
         assert_eq!(adapter_order(&[], None), Ok(vec![]));
+    }
+}
+
+/// `COMPLIANCE_MSAA` when it is 1 or 4; any other value set is ignored with
+/// a warning on stderr naming it (once per process), `None` when unset.
+pub fn msaa_from_env() -> Option<u32> {
+    let raw = std::env::var_os("COMPLIANCE_MSAA")?;
+    let text = raw.to_string_lossy();
+    match text.trim().parse::<u32>() {
+        Ok(n @ (1 | 4)) => Some(n),
+        _ => {
+            static WARNED: std::sync::Once = std::sync::Once::new();
+            WARNED.call_once(|| {
+                let shown: String = text.chars().take(40).collect();
+                // A closed or full stderr is no reason to stop.
+                let _ = std::io::Write::write_all(
+                    &mut std::io::stderr(),
+                    format!(
+                        "warning: COMPLIANCE_MSAA={} ignored: it must be 1 or 4\n",
+                        compliance_sim::text::escape(&shown)
+                    )
+                    .as_bytes(),
+                );
+            });
+            None
+        }
     }
 }

@@ -340,21 +340,34 @@ impl CameraChoice {
                 "camera '{text}' is not AZIMUTH_DEG,ELEVATION_DEG,DISTANCE_MM, e.g. -35,30,200"
             ));
         };
+        let text = compliance_sim::text::escape(text);
         let num = |s: &str, what: &str| -> Result<f32, String> {
-            let v: f32 = s
+            let s = compliance_sim::text::escape(s);
+            let v: f64 = s
                 .parse()
                 .map_err(|_| format!("camera '{text}': {what} '{s}' is not a number"))?;
-            if v.is_finite() {
-                Ok(v)
-            } else {
-                Err(format!("camera '{text}': {what} must be finite"))
+            if !v.is_finite() {
+                return Err(format!("camera '{text}': {what} must be finite, got {s}"));
             }
+            // Beyond f32 (and any sensible angle or distance) before the cast.
+            if v.abs() > 1e6 {
+                return Err(format!(
+                    "camera '{text}': {what} {} is out of range",
+                    compliance_sim::text::num(v)
+                ));
+            }
+            Ok(v as f32)
         };
         let (azimuth_deg, elevation_deg, distance_mm) = (
             num(az, "azimuth")?,
             num(el, "elevation")?,
             num(d, "distance")?,
         );
+        if !(-360.0..=360.0).contains(&azimuth_deg) {
+            return Err(format!(
+                "camera '{text}': azimuth must be within -360..360 deg, got {azimuth_deg}"
+            ));
+        }
         if !(-89.0..=89.0).contains(&elevation_deg) {
             return Err(format!(
                 "camera '{text}': elevation must be within -89..89 deg, got {elevation_deg}"
@@ -527,5 +540,9 @@ mod tests {
         for bad in ["1,2", "a,2,3", "0,95,200", "0,0,1e9", "0,nan,100", "0,0,0"] {
             assert!(CameraChoice::parse_orbit(bad).is_err(), "{bad}");
         }
+        // A huge azimuth is named, not called infinite (it is beyond f32).
+        let e = CameraChoice::parse_orbit("4e200,10,150").unwrap_err();
+        assert!(e.contains("4e200") && !e.contains("inf"), "{e}");
+        assert!(CameraChoice::parse_orbit("361,10,150").is_err());
     }
 }
