@@ -283,17 +283,19 @@ fn fig7_variant(dir: &Path, old: &str, new: &str) -> std::path::PathBuf {
 #[test]
 fn invalid_runs_exit_3_keep_their_csv_and_never_print_nan() {
     let dir = tempfile::tempdir().unwrap();
+    // Within the plausible ranges (scenario/ranges.rs) but still not a
+    // display: 1e308 kg rods, 1e9 N s/m and 1e6 rad/s poles are refused at
+    // load now (below).
     for (old, new, why) in [
-        ("mass_kg = 0.3", "mass_kg = 1e308", "non-finite"),
         ("z_n_per_mm = 0.5", "z_n_per_mm = 1e-9", "end stop"),
         (
             "viscous_n_s_per_m = 3.0",
-            "viscous_n_s_per_m = 1e9",
-            "never moved",
+            "viscous_n_s_per_m = 1e4",
+            "chamber pressure",
         ),
         (
             "reference_poles_rad_per_s = [30.0, 30.0, 30.0]",
-            "reference_poles_rad_per_s = [1e6, 1e6, 1e6]",
+            "reference_poles_rad_per_s = [250.0, 250.0, 250.0]",
             "oscillates",
         ),
     ] {
@@ -322,6 +324,25 @@ fn invalid_runs_exit_3_keep_their_csv_and_never_print_nan() {
         assert!(
             out_dir.join("case.csv").exists(),
             "{new}: CSV kept for inspection"
+        );
+    }
+    for (old, new, key) in [
+        ("mass_kg = 0.3", "mass_kg = 1e308", "plant.mass_kg"),
+        (
+            "viscous_n_s_per_m = 3.0",
+            "viscous_n_s_per_m = 1e9",
+            "plant.viscous_n_s_per_m",
+        ),
+        (
+            "reference_poles_rad_per_s = [30.0, 30.0, 30.0]",
+            "reference_poles_rad_per_s = [1e6, 1e6, 1e6]",
+            "Nyquist",
+        ),
+    ] {
+        let scenario = fig7_variant(dir.path(), old, new);
+        fails_with(
+            &["experiment", scenario.to_str().unwrap(), "--out", "/tmp"],
+            &[key, "plausible"],
         );
     }
     // Certain nonsense is refused at load, naming the key.
