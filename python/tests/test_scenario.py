@@ -24,6 +24,13 @@ BAD = [
     ("experiment_displayed_axis", "w", "experiment.displayed_axis"),  # not one of the names
     ("operator_centre_mm", [0.0, 0.0, 500.0], "operator"),  # unreachable pose
     ("plant_mas_kg", 0.3, "plant.mas_kg"),  # unknown key in a known section
+    # Issue 29: implausible physical values, the same checks as the CLI's
+    # (crates/sim/src/scenario/ranges.rs).
+    ("operator_coupling_stiffness_n_per_mm", 640.0, "operator.coupling_stiffness_n_per_mm"),
+    ("control_observer_time_constant_ms", 4e-8, "control.observer_time_constant_ms"),
+    ("control_reference_poles_rad_per_s", [30.0, 30.0, 30.0, 30.0],
+     "control.reference_poles_rad_per_s"),  # too many values
+    ("operator_motion_period_s", 0.04, "operator.motion.period_s"),  # aliases
 ]
 
 

@@ -358,6 +358,9 @@ impl ParamsForm {
                 "the model mass is not positive, so no mass factor gives a valid plant".into(),
             );
         }
+        // The scenario files' plausible ranges (crates/sim/src/scenario/ranges.rs).
+        compliance_sim::scenario::ranges::check_edited(&s, "the parameters")
+            .map_err(|e| format!("{}: {}", e.key, e.reason))?;
         Ok(s)
     }
 
@@ -525,6 +528,16 @@ mod tests {
         assert!((t.control.reference_velocity_filter_s - 0.1).abs() < 1e-12);
         form.reference_feedforward_ms = -1.0;
         assert!(form.apply_to(&s).is_err());
+        form.reference_feedforward_ms = 0.0;
+        // The scenario files' ranges hold here too: a pole beyond Nyquist
+        // (pi / 5 ms = 628 rad/s), an observer far below a tick.
+        form.poles_rad_per_s[0] = 900.0;
+        let e = form.apply_to(&s).unwrap_err();
+        assert!(e.contains("reference_poles_rad_per_s[0]"), "{e}");
+        form.poles_rad_per_s[0] = 30.0;
+        form.observer_ms = 0.2;
+        let e = form.apply_to(&s).unwrap_err();
+        assert!(e.contains("observer_time_constant_ms"), "{e}");
     }
 
     #[test]

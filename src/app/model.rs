@@ -323,7 +323,15 @@ impl Model {
             self.messages.field = Some(m);
             return;
         }
-        match self.field_form.to_field() {
+        // The field form's own checks, then the scenario files' ranges.
+        let checked = self.field_form.to_field().and_then(|f| {
+            let mut s = self.driver.sim.scenario.clone();
+            s.field = f.clone();
+            compliance_sim::scenario::ranges::check_edited(&s, "the field")
+                .map(|()| f)
+                .map_err(|e| format!("{}: {}", e.key, e.reason))
+        });
+        match checked {
             Ok(f) => {
                 self.driver.sim.set_field(f);
                 self.messages.field = Some(Msg::Info("field applied".into()));

@@ -193,46 +193,18 @@ pub(super) fn check_plausible(v: &Validator, f: &ScenarioFile) -> Result<(), Sce
             within(v, &format!("nominal.{key}"), x, range, why)?;
         }
     }
-    within(
-        v,
-        "control.observer_time_constant_ms",
-        c.observer_time_constant_ms,
-        (0.1 * tick_ms, 1e4),
-        "an observer ten times faster than the control period only passes the sensors' \
-         noise, one slower than 10 s never follows the force",
-    )?;
-    within(
-        v,
-        "control.force_time_constant_ms",
-        c.force_time_constant_ms,
-        (0.1 * tick_ms, 1e4),
-        "a force filter ten times faster than the control period is no filter, one slower \
-         than 10 s never follows the force",
-    )?;
-    let nyquist_rad_per_s = std::f64::consts::PI / (tick_ms * 1e-3);
-    for (i, p) in c.reference_poles_rad_per_s.iter().enumerate() {
-        within(
-            v,
-            &format!("control.reference_poles_rad_per_s[{i}]"),
-            *p,
-            (1e-3, nyquist_rad_per_s),
-            "a pole beyond the control loop's Nyquist rate (pi / sample period) cannot be placed",
-        )?;
-    }
     let o = &f.operator;
-    within(
+    check_loop(
         v,
-        "operator.coupling_stiffness_n_per_mm",
-        o.coupling_stiffness_n_per_mm,
-        (0.0, MAX_COUPLING_N_PER_MM),
-        "a fingertip pad is about 1 N/mm; stiffer, the press force vanishes into the coupling",
+        tick_ms,
+        c.observer_time_constant_ms,
+        c.force_time_constant_ms,
+        &c.reference_poles_rad_per_s,
     )?;
-    within(
+    check_fingertip(
         v,
-        "operator.coupling_damping_n_s_per_m",
+        o.coupling_stiffness_n_per_mm,
         o.coupling_damping_n_s_per_m,
-        (0.0, 1e3),
-        "a fingertip's damping is a few N s/m; more freezes the platform",
     )?;
     within(
         v,
@@ -255,6 +227,139 @@ pub(super) fn check_plausible(v: &Validator, f: &ScenarioFile) -> Result<(), Sce
         }
     }
     check_stiffness(v, f)
+}
+
+/// The control loop's time constants and poles at a `tick_ms` period.
+fn check_loop(
+    v: &Validator,
+    tick_ms: f64,
+    observer_ms: f64,
+    force_ms: f64,
+    poles_rad_per_s: &[f64; 3],
+) -> Result<(), ScenarioError> {
+    within(
+        v,
+        "control.observer_time_constant_ms",
+        observer_ms,
+        (0.1 * tick_ms, 1e4),
+        "an observer ten times faster than the control period only passes the sensors' \
+         noise, one slower than 10 s never follows the force",
+    )?;
+    within(
+        v,
+        "control.force_time_constant_ms",
+        force_ms,
+        (0.1 * tick_ms, 1e4),
+        "a force filter ten times faster than the control period is no filter, one slower \
+         than 10 s never follows the force",
+    )?;
+    let nyquist_rad_per_s = std::f64::consts::PI / (tick_ms * 1e-3);
+    for (i, p) in poles_rad_per_s.iter().enumerate() {
+        within(
+            v,
+            &format!("control.reference_poles_rad_per_s[{i}]"),
+            *p,
+            (1e-3, nyquist_rad_per_s),
+            "a pole beyond the control loop's Nyquist rate (pi / sample period) cannot be placed",
+        )?;
+    }
+    Ok(())
+}
+
+/// The fingertip's coupling to the platform.
+fn check_fingertip(
+    v: &Validator,
+    stiffness_n_per_mm: f64,
+    damping_n_s_per_m: f64,
+) -> Result<(), ScenarioError> {
+    within(
+        v,
+        "operator.coupling_stiffness_n_per_mm",
+        stiffness_n_per_mm,
+        (0.0, MAX_COUPLING_N_PER_MM),
+        "a fingertip pad is about 1 N/mm; stiffer, the press force vanishes into the coupling",
+    )?;
+    within(
+        v,
+        "operator.coupling_damping_n_s_per_m",
+        damping_n_s_per_m,
+        (0.0, 1e3),
+        "a fingertip's damping is a few N s/m; more freezes the platform",
+    )
+}
+
+/// The same ranges for a scenario already validated and then edited (the
+/// app's setup panels): its loop, fingertip, plant friction and mass, and
+/// its field's diagonal and bumps. `who` names the editor in the message.
+pub fn check_edited(s: &super::Scenario, who: &str) -> Result<(), ScenarioError> {
+    let v = Validator { file: who };
+    let c = &s.control;
+    let tick_ms = c.sample_period_s * 1e3;
+    check_loop(
+        &v,
+        tick_ms,
+        c.observer_time_constant_s * 1e3,
+        c.force_time_constant_s * 1e3,
+        &c.reference_poles_rad_per_s,
+    )?;
+    let o = &s.operator;
+    check_fingertip(
+        &v,
+        o.coupling_stiffness_n_per_m * 1e-3,
+        o.coupling_damping_n_s_per_m,
+    )?;
+    let step_ms = tick_ms / s.plant_substeps.max(1) as f64;
+    let p = &s.plant;
+    for (key, range, why) in cylinder_ranges(step_ms) {
+        let x = match key {
+            "mass_kg" => p.mass_kg,
+            "viscous_n_s_per_m" => p.viscous_n_s_per_m,
+            "coulomb_friction_n" => p.coulomb_friction_n,
+            _ => continue,
+        };
+        within(&v, &format!("plant.{key}"), x, range, why)?;
+    }
+    let k = &s.field.base_si;
+    for (i, axis) in ["x", "y", "z"].iter().enumerate() {
+        let key = format!("stiffness.{axis}_n_per_mm");
+        let range = (0.0, MAX_STIFFNESS_N_PER_MM);
+        within(
+            &v,
+            &key,
+            k[(i, i)] * 1e-3,
+            range,
+            "a rigid wall for a fingertip is about 10 N/mm",
+        )?;
+    }
+    for i in 3..6 {
+        let range = (0.0, MAX_ROTATIONAL_N_M_PER_RAD);
+        let why = "far stiffer than a fingertip can twist";
+        within(
+            &v,
+            "stiffness.rotational_n_m_per_rad",
+            k[(i, i)],
+            range,
+            why,
+        )?;
+    }
+    for (i, b) in s.field.bumps.iter().enumerate() {
+        let (key, x, most) = if b.axis.is_translation() {
+            (
+                "amplitude_n_per_mm",
+                b.amplitude_si * 1e-3,
+                MAX_STIFFNESS_N_PER_MM,
+            )
+        } else {
+            (
+                "amplitude_n_m_per_rad",
+                b.amplitude_si,
+                MAX_ROTATIONAL_N_M_PER_RAD,
+            )
+        };
+        let key = format!("stiffness.bump[{i}].{key}");
+        within(&v, &key, x, (-most, most), "beyond any displayable field")?;
+    }
+    Ok(())
 }
 
 /// The displayed field's entries and bumps.
@@ -573,6 +678,26 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("matrix_si[0]") && e.contains("7 values"), "{e}");
+    }
+
+    #[test]
+    fn edited_scenarios_meet_the_same_ranges() {
+        let s = Scenario::from_toml_str(fig7(), "fig7").expect("fig7");
+        assert!(super::check_edited(&s, "edit").is_ok());
+        let mut t = s.clone();
+        t.control.observer_time_constant_s = 2e-9;
+        let e = super::check_edited(&t, "edit").unwrap_err();
+        assert!(e.key == "control.observer_time_constant_ms", "{e}");
+        let mut t = s.clone();
+        t.field.bumps[0].amplitude_si = -6e9;
+        let e = super::check_edited(&t, "edit").unwrap_err();
+        assert!(
+            e.key.contains("bump[0]") && e.reason.contains("-6000000"),
+            "{e}"
+        );
+        let mut t = s;
+        t.operator.coupling_stiffness_n_per_m = 2.5e5;
+        assert!(super::check_edited(&t, "edit").is_err());
     }
 
     #[test]
