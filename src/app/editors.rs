@@ -359,7 +359,7 @@ impl ParamsForm {
             );
         }
         // The scenario files' plausible ranges (crates/sim/src/scenario/ranges.rs).
-        compliance_sim::scenario::ranges::check_edited(&s, "the parameters")
+        compliance_sim::scenario::edited::check_edited(&s, "the parameters")
             .map_err(|e| format!("{}: {}", e.key, e.reason))?;
         Ok(s)
     }

@@ -93,10 +93,10 @@ impl Default for GuiOptions {
     }
 }
 
-/// One warning line on stderr ([`crate::output::stdio::warning_line`]).
-pub fn warn(text: &str) {
-    crate::output::stdio::warning_line(text);
-}
+/// Smallest window accepted (px): the side panels, plots and the 3D view
+/// need this much (the window's minimum inner size); a window of 64 px
+/// height ended in an X11 GetImage error.
+pub const MIN_WINDOW_PX: (u32, u32) = (640, 400);
 
 /// Opens the app and runs it until the window closes (or the scripted frames end).
 pub fn run(opts: GuiOptions) -> Result<()> {
@@ -124,14 +124,14 @@ pub fn run(opts: GuiOptions) -> Result<()> {
         {
             model.load_scenario(&saved.last_scenario);
             if let Some(Msg::Error(e)) = model.messages.scenario.take() {
-                warn(&format!(
+                crate::output::stdio::warning_line(&format!(
                     "the last scenario cannot be loaded; starting with {}: {e}",
                     model.scenario_source
                 ));
             }
         }
         for w in model.restore(&saved) {
-            warn(&format!("settings file: {w}"));
+            crate::output::stdio::warning_line(&format!("settings file: {w}"));
         }
     }
     if let Some(csv) = &opts.compare {
@@ -259,10 +259,7 @@ impl App {
         let attrs = Window::default_attributes()
             .with_title("Compliance display — pneumatic Stewart platform")
             .with_inner_size(PhysicalSize::new(w, h))
-            .with_min_inner_size(PhysicalSize::new(
-                options::MIN_WINDOW_PX.0,
-                options::MIN_WINDOW_PX.1,
-            ));
+            .with_min_inner_size(PhysicalSize::new(MIN_WINDOW_PX.0, MIN_WINDOW_PX.1));
         let window = Arc::new(
             event_loop
                 .create_window(attrs)

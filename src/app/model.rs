@@ -327,7 +327,7 @@ impl Model {
         let checked = self.field_form.to_field().and_then(|f| {
             let mut s = self.driver.sim.scenario.clone();
             s.field = f.clone();
-            compliance_sim::scenario::ranges::check_edited(&s, "the field")
+            compliance_sim::scenario::edited::check_edited(&s, "the field")
                 .map(|()| f)
                 .map_err(|e| format!("{}: {}", e.key, e.reason))
         });

@@ -3,16 +3,13 @@
 
 use anyhow::{Result, bail};
 
-use super::GuiOptions;
+use super::{GuiOptions, MIN_WINDOW_PX};
 use crate::output::{Named, check_paths, scenario_input};
 use compliance_record::Format;
 
 /// Largest window accepted (px per side): beyond it X servers and GPUs
 /// refuse the surface with errors of their own.
 pub const MAX_WINDOW_SIDE_PX: u32 = 3840;
-/// Smallest window accepted (px): the side panels, plots and the 3D view
-/// need this much; a window of 64 px height ended in an X11 GetImage error.
-pub const MIN_WINDOW_PX: (u32, u32) = (640, 400);
 /// Most scripted frames of `--frames` (an hour at 60 frames/s).
 pub const MAX_FRAMES: u64 = 216_000;
 

@@ -150,7 +150,7 @@ impl Settings {
         match Self::load(path) {
             Ok(s) => s,
             Err(reason) => {
-                super::warn(&format!(
+                crate::output::stdio::warning_line(&format!(
                     "ignoring settings file {}: {reason}",
                     compliance_sim::text::path(path)
                 ));

@@ -67,7 +67,7 @@ fn progress(duration_s: f64) -> indicatif::ProgressBar {
 /// Runs `scenario_arg` and writes `<out>/<name>.csv` and `<out>/<name>.png`.
 pub fn run(scenario_arg: &str, out: &Path, identified: bool) -> Result<()> {
     let scenario = load(scenario_arg, identified)?;
-    let warnings = compliance_sim::scenario::ranges::warnings(&scenario);
+    let warnings = compliance_sim::scenario::edited::warnings(&scenario);
     for w in &warnings {
         crate::output::stdio::warning_line(w);
     }

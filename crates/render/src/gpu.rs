@@ -406,6 +406,32 @@ impl Gpu {
     }
 }
 
+/// `COMPLIANCE_MSAA` when it is 1 or 4; any other value set is ignored with
+/// a warning on stderr naming it (once per process), `None` when unset.
+pub fn msaa_from_env() -> Option<u32> {
+    let raw = std::env::var_os("COMPLIANCE_MSAA")?;
+    let text = raw.to_string_lossy();
+    match text.trim().parse::<u32>() {
+        Ok(n @ (1 | 4)) => Some(n),
+        _ => {
+            static WARNED: std::sync::Once = std::sync::Once::new();
+            WARNED.call_once(|| {
+                let shown: String = text.chars().take(40).collect();
+                // A closed or full stderr is no reason to stop.
+                let _ = std::io::Write::write_all(
+                    &mut std::io::stderr(),
+                    format!(
+                        "warning: COMPLIANCE_MSAA={} ignored: it must be 1 or 4\n",
+                        compliance_sim::text::escape(&shown)
+                    )
+                    .as_bytes(),
+                );
+            });
+            None
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -434,31 +460,5 @@ mod tests {
         let err = adapter_order(&found, Some("radeon")).unwrap_err();
         assert!(err.contains("llvmpipe") && err.contains("RTX"), "{err}");
         assert_eq!(adapter_order(&[], None), Ok(vec![]));
-    }
-}
-
-/// `COMPLIANCE_MSAA` when it is 1 or 4; any other value set is ignored with
-/// a warning on stderr naming it (once per process), `None` when unset.
-pub fn msaa_from_env() -> Option<u32> {
-    let raw = std::env::var_os("COMPLIANCE_MSAA")?;
-    let text = raw.to_string_lossy();
-    match text.trim().parse::<u32>() {
-        Ok(n @ (1 | 4)) => Some(n),
-        _ => {
-            static WARNED: std::sync::Once = std::sync::Once::new();
-            WARNED.call_once(|| {
-                let shown: String = text.chars().take(40).collect();
-                // A closed or full stderr is no reason to stop.
-                let _ = std::io::Write::write_all(
-                    &mut std::io::stderr(),
-                    format!(
-                        "warning: COMPLIANCE_MSAA={} ignored: it must be 1 or 4\n",
-                        compliance_sim::text::escape(&shown)
-                    )
-                    .as_bytes(),
-                );
-            });
-            None
-        }
     }
 }

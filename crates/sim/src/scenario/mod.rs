@@ -14,6 +14,7 @@
 
 mod checks;
 pub mod control;
+pub mod edited;
 pub mod experiment;
 pub mod file;
 pub mod geometry;
@@ -478,5 +479,7 @@ impl Scenario {
     }
 }
 
+#[cfg(test)]
+mod ranges_tests;
 #[cfg(test)]
 mod tests;

@@ -34,7 +34,7 @@ pub const MAX_STIFFNESS_N_PER_MM: f64 = 1000.0;
 pub const MAX_ROTATIONAL_N_M_PER_RAD: f64 = 1e5;
 
 /// A value that must lie in `[lo, hi]` because `why`.
-fn within(
+pub(super) fn within(
     v: &Validator,
     key: &str,
     x: f64,
@@ -58,7 +58,7 @@ fn within(
 }
 
 /// The cylinder's keys, their ranges and why.
-fn cylinder_ranges(step_ms: f64) -> [(&'static str, (f64, f64), &'static str); 13] {
+pub(super) fn cylinder_ranges(step_ms: f64) -> [(&'static str, (f64, f64), &'static str); 13] {
     [
         ("bore_mm", (1.0, 200.0), "a pneumatic cylinder's bore"),
         ("rod_mm", (0.5, 150.0), "a cylinder's rod"),
@@ -230,7 +230,7 @@ pub(super) fn check_plausible(v: &Validator, f: &ScenarioFile) -> Result<(), Sce
 }
 
 /// The control loop's time constants and poles at a `tick_ms` period.
-fn check_loop(
+pub(super) fn check_loop(
     v: &Validator,
     tick_ms: f64,
     observer_ms: f64,
@@ -267,7 +267,7 @@ fn check_loop(
 }
 
 /// The fingertip's coupling to the platform.
-fn check_fingertip(
+pub(super) fn check_fingertip(
     v: &Validator,
     stiffness_n_per_mm: f64,
     damping_n_s_per_m: f64,
@@ -286,80 +286,6 @@ fn check_fingertip(
         (0.0, 1e3),
         "a fingertip's damping is a few N s/m; more freezes the platform",
     )
-}
-
-/// The same ranges for a scenario already validated and then edited (the
-/// app's setup panels): its loop, fingertip, plant friction and mass, and
-/// its field's diagonal and bumps. `who` names the editor in the message.
-pub fn check_edited(s: &super::Scenario, who: &str) -> Result<(), ScenarioError> {
-    let v = Validator { file: who };
-    let c = &s.control;
-    let tick_ms = c.sample_period_s * 1e3;
-    check_loop(
-        &v,
-        tick_ms,
-        c.observer_time_constant_s * 1e3,
-        c.force_time_constant_s * 1e3,
-        &c.reference_poles_rad_per_s,
-    )?;
-    let o = &s.operator;
-    check_fingertip(
-        &v,
-        o.coupling_stiffness_n_per_m * 1e-3,
-        o.coupling_damping_n_s_per_m,
-    )?;
-    let step_ms = tick_ms / s.plant_substeps.max(1) as f64;
-    let p = &s.plant;
-    for (key, range, why) in cylinder_ranges(step_ms) {
-        let x = match key {
-            "mass_kg" => p.mass_kg,
-            "viscous_n_s_per_m" => p.viscous_n_s_per_m,
-            "coulomb_friction_n" => p.coulomb_friction_n,
-            _ => continue,
-        };
-        within(&v, &format!("plant.{key}"), x, range, why)?;
-    }
-    let k = &s.field.base_si;
-    for (i, axis) in ["x", "y", "z"].iter().enumerate() {
-        let key = format!("stiffness.{axis}_n_per_mm");
-        let range = (0.0, MAX_STIFFNESS_N_PER_MM);
-        within(
-            &v,
-            &key,
-            k[(i, i)] * 1e-3,
-            range,
-            "a rigid wall for a fingertip is about 10 N/mm",
-        )?;
-    }
-    for i in 3..6 {
-        let range = (0.0, MAX_ROTATIONAL_N_M_PER_RAD);
-        let why = "far stiffer than a fingertip can twist";
-        within(
-            &v,
-            "stiffness.rotational_n_m_per_rad",
-            k[(i, i)],
-            range,
-            why,
-        )?;
-    }
-    for (i, b) in s.field.bumps.iter().enumerate() {
-        let (key, x, most) = if b.axis.is_translation() {
-            (
-                "amplitude_n_per_mm",
-                b.amplitude_si * 1e-3,
-                MAX_STIFFNESS_N_PER_MM,
-            )
-        } else {
-            (
-                "amplitude_n_m_per_rad",
-                b.amplitude_si,
-                MAX_ROTATIONAL_N_M_PER_RAD,
-            )
-        };
-        let key = format!("stiffness.bump[{i}].{key}");
-        within(&v, &key, x, (-most, most), "beyond any displayable field")?;
-    }
-    Ok(())
 }
 
 /// The displayed field's entries and bumps.
@@ -412,30 +338,6 @@ fn check_stiffness(v: &Validator, f: &ScenarioFile) -> Result<(), ScenarioError>
         }
     }
     Ok(())
-}
-
-/// What a validated scenario may run but should not be trusted for, one
-/// line each: a motion reaching beyond half the legs' stroke along an axis
-/// (the platform tilts and stops short of the target: a 40 mm sweep on a
-/// 50 mm stroke reached 31.8 mm with 160 % stiffness error).
-pub fn warnings(s: &super::Scenario) -> Vec<String> {
-    let mut out = Vec::new();
-    let half_mm = 0.5 * s.geometry.stroke_m * 1e3;
-    if let Some(reach) = s.operator.motion.reach_m() {
-        for (k, axis) in ["x", "y", "z"].iter().enumerate() {
-            let r_mm = reach[k] * 1e3;
-            if r_mm > half_mm {
-                out.push(format!(
-                    "operator.motion reaches {} mm along {axis}, beyond half the legs' stroke \
-                     ({} mm of geometry.stroke_mm): the platform may stop short of the target \
-                     and the numbers may not describe the display",
-                    num(r_mm),
-                    num(half_mm)
-                ));
-            }
-        }
-    }
-    out
 }
 
 /// Arrays whose length serde does not check (extra values were dropped):
@@ -492,7 +394,7 @@ pub(super) fn check_shape(v: &Validator, text: &str) -> Result<(), ScenarioError
         }
         // A key at its default is what a fully written file holds
         // (`ScenarioFile::to_toml_string`); another value would be ignored.
-        let d = super::StiffnessSection::default();
+        let d = super::stiffness::StiffnessSection::default();
         for (k, default) in [
             ("x_n_per_mm", d.x_n_per_mm),
             ("y_n_per_mm", d.y_n_per_mm),
@@ -529,187 +431,4 @@ pub(super) fn check_shape(v: &Validator, text: &str) -> Result<(), ScenarioError
         ));
     }
     Ok(())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::super::{BUILT_INS, Scenario};
-
-    fn fig7() -> &'static str {
-        BUILT_INS
-            .iter()
-            .find(|(n, _)| *n == "fig7")
-            .expect("fig7")
-            .1
-    }
-
-    /// fig7 with `old` replaced by `new`, loaded: the error's text.
-    fn refused(old: &str, new: &str) -> String {
-        let text = fig7().replacen(old, new, 1);
-        assert_ne!(text, fig7(), "{old} not in fig7");
-        Scenario::from_toml_str(&text, "t.toml")
-            .expect_err(new)
-            .to_string()
-    }
-
-    #[test]
-    fn implausible_values_are_refused_with_the_reason() {
-        for (old, new, key) in [
-            (
-                "coupling_stiffness_n_per_mm = 1.0",
-                "coupling_stiffness_n_per_mm = 450.0",
-                "operator.coupling_stiffness_n_per_mm",
-            ),
-            (
-                "coupling_damping_n_s_per_m = 5.0",
-                "coupling_damping_n_s_per_m = 3e5",
-                "operator.coupling_damping_n_s_per_m",
-            ),
-            (
-                "observer_time_constant_ms = 30.0",
-                "observer_time_constant_ms = 8e-5",
-                "control.observer_time_constant_ms",
-            ),
-            (
-                "observer_time_constant_ms = 30.0",
-                "observer_time_constant_ms = 6e6",
-                "control.observer_time_constant_ms",
-            ),
-            (
-                "z_n_per_mm = 0.5",
-                "z_n_per_mm = 4e5",
-                "stiffness.z_n_per_mm",
-            ),
-            (
-                "amplitude_n_per_mm = 1.0",
-                "amplitude_n_per_mm = 2.5e4",
-                "stiffness.bump[0].amplitude_n_per_mm",
-            ),
-            ("mass_kg = 0.3", "mass_kg = 2e290", "plant.mass_kg"),
-        ] {
-            let e = refused(old, new);
-            assert!(e.contains(key) && e.contains("plausible"), "{new}: {e}");
-            assert!(e.len() < 400, "{new}: {} characters", e.len());
-        }
-        // The nominal model's keys meet the plant's bounds.
-        let e = refused(
-            "# [nominal] is empty",
-            "[nominal]\npressure_time_constant_ms = 3e-7\n#",
-        );
-        assert!(e.contains("nominal.pressure_time_constant_ms"), "{e}");
-        assert!(e.contains("3e-7") && !e.contains("0.0000003"), "{e}");
-    }
-
-    #[test]
-    fn runs_too_long_too_short_or_aliased_are_refused() {
-        let long = fig7()
-            .replacen("duration_s = 100.0", "duration_s = 9000.0", 1)
-            .replacen("sample_period_ms = 10.0", "sample_period_ms = 0.5", 1)
-            .replacen("plant_substeps = 5", "plant_substeps = 1", 1);
-        let e = Scenario::from_toml_str(&long, "t.toml")
-            .unwrap_err()
-            .to_string();
-        assert!(e.contains("ticks") && e.contains("18000000"), "{e}");
-        let short = fig7()
-            .replacen("duration_s = 100.0", "duration_s = 0.06", 1)
-            .replacen("settle_s = 5.0", "settle_s = 0.0", 1);
-        let e = Scenario::from_toml_str(&short, "t.toml")
-            .unwrap_err()
-            .to_string();
-        assert!(e.contains("ticks"), "{e}");
-        let e = refused("period_s = 40.0", "period_s = 0.05");
-        assert!(
-            e.contains("operator.motion.period_s") && e.contains("alias"),
-            "{e}"
-        );
-    }
-
-    #[test]
-    fn wrong_lengths_and_contradicting_keys_are_refused() {
-        for (old, new, needle) in [
-            (
-                "reference_poles_rad_per_s = [30.0, 30.0, 30.0]",
-                "reference_poles_rad_per_s = [20.0, 20.0, 20.0, 20.0]",
-                "4 values",
-            ),
-            (
-                "centre_mm = [0.0, 0.0, 0.0]\n\n[operator.motion]",
-                "centre_mm = [1.0, 0.0, 0.0, 0.0, 0.0]\n\n[operator.motion]",
-                "5 values",
-            ),
-            (
-                "press_force_n = [0.0, 0.0, -2.0]",
-                "press_force_n = [0.0, 0.0, -2.0, 0.5]",
-                "operator.press_force_n",
-            ),
-            ("kind = \"reciprocate\"", "kind = \"hold\"", "hold"),
-        ] {
-            let e = refused(old, new);
-            assert!(e.contains(needle), "{new}: {e}");
-        }
-        let row = |r: usize, n: usize| {
-            let cells: Vec<&str> = (0..n)
-                .map(|c| if c == r { "80.0" } else { "0.0" })
-                .collect();
-            format!("[{}]", cells.join(", "))
-        };
-        let matrix = |n: usize| (0..6).map(|r| row(r, n)).collect::<Vec<_>>().join(", ");
-        let e = refused(
-            "z_n_per_mm = 0.5\nrotational_n_m_per_rad = 50.0",
-            &format!(
-                "z_n_per_mm = 0.8\nrotational_n_m_per_rad = 50.0\nmatrix_si = [{}]",
-                matrix(6)
-            ),
-        );
-        assert!(
-            e.contains("stiffness.z_n_per_mm") && e.contains("matrix_si"),
-            "{e}"
-        );
-        let seven = fig7()
-            .replacen("x_n_per_mm = 0.1\n", "", 1)
-            .replacen("y_n_per_mm = 0.1\n", "", 1)
-            .replacen("z_n_per_mm = 0.5\n", "", 1)
-            .replacen(
-                "rotational_n_m_per_rad = 50.0",
-                &format!("matrix_si = [{}]", matrix(7)),
-                1,
-            );
-        let e = Scenario::from_toml_str(&seven, "t.toml")
-            .unwrap_err()
-            .to_string();
-        assert!(e.contains("matrix_si[0]") && e.contains("7 values"), "{e}");
-    }
-
-    #[test]
-    fn edited_scenarios_meet_the_same_ranges() {
-        let s = Scenario::from_toml_str(fig7(), "fig7").expect("fig7");
-        assert!(super::check_edited(&s, "edit").is_ok());
-        let mut t = s.clone();
-        t.control.observer_time_constant_s = 2e-9;
-        let e = super::check_edited(&t, "edit").unwrap_err();
-        assert!(e.key == "control.observer_time_constant_ms", "{e}");
-        let mut t = s.clone();
-        t.field.bumps[0].amplitude_si = -6e9;
-        let e = super::check_edited(&t, "edit").unwrap_err();
-        assert!(
-            e.key.contains("bump[0]") && e.reason.contains("-6000000"),
-            "{e}"
-        );
-        let mut t = s;
-        t.operator.coupling_stiffness_n_per_m = 2.5e5;
-        assert!(super::check_edited(&t, "edit").is_err());
-    }
-
-    #[test]
-    fn a_motion_beyond_half_the_stroke_is_warned_of() {
-        let wide = fig7().replacen("amplitude_mm = 13.2", "amplitude_mm = 31.0", 1);
-        let s = Scenario::from_toml_str(&wide, "t.toml").expect("runs");
-        let w = super::warnings(&s);
-        assert_eq!(w.len(), 1, "{w:?}");
-        assert!(w[0].contains("31 mm along y"), "{w:?}");
-        for (name, text) in BUILT_INS {
-            let s = Scenario::from_toml_str(text, name).expect("built-in");
-            assert!(super::warnings(&s).is_empty(), "{name}");
-        }
-    }
 }
