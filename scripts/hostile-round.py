@@ -389,6 +389,8 @@ if "pass_s" in RASTER:
               RASTER), "refused", ["pass_s", "alias"])
     toml_case(C6, "raster pass 2e-280 s", re.sub(r"pass_s = [0-9.e+-]+", "pass_s = 2e-280",
               RASTER), "refused", ["pass_s", "2e-280"])
+toml_case(C6, "displayed_axis phi without a torque", short(variant(FIG7, {
+          "experiment.displayed_axis": '"phi"'})), "warned", ["no torque"])
 case(C6, "stability --coupling-n-per-mm 7e250", ["stability", "--coupling-n-per-mm",
      "7e250", "--out", "o"], "refused", ["7e250"])
 case(C6, "stability --coupling-n-per-mm 250", ["stability", "--coupling-n-per-mm",

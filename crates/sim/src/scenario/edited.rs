@@ -16,6 +16,14 @@ use crate::text::num;
 /// 50 mm stroke reached 31.8 mm with 160 % stiffness error).
 pub fn warnings(s: &Scenario) -> Vec<String> {
     let mut out = Vec::new();
+    let axis = s.displayed_axis;
+    if !axis.is_translation() && s.operator.press_torque_n_m[axis.index() - 3] == 0.0 {
+        out.push(format!(
+            "experiment.displayed_axis = \"{}\" but operator.press_torque_n_m applies no torque \
+             about it: the platform never turns that way and its stiffness error measures nothing",
+            axis.name()
+        ));
+    }
     let half_mm = 0.5 * s.geometry.stroke_m * 1e3;
     if let Some(reach) = s.operator.motion.reach_m() {
         for (k, axis) in ["x", "y", "z"].iter().enumerate() {

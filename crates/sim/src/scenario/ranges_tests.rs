@@ -175,6 +175,11 @@ fn a_motion_beyond_half_the_stroke_is_warned_of() {
     let w = edited::warnings(&s);
     assert_eq!(w.len(), 1, "{w:?}");
     assert!(w[0].contains("31 mm along y"), "{w:?}");
+    // A rotation displayed that the fingertip never applies a torque about.
+    let idle = fig7().replacen("displayed_axis = \"z\"", "displayed_axis = \"theta\"", 1);
+    let s = Scenario::from_toml_str(&idle, "t.toml").expect("runs");
+    let w = edited::warnings(&s);
+    assert!(w.len() == 1 && w[0].contains("theta"), "{w:?}");
     for (name, text) in BUILT_INS {
         let s = Scenario::from_toml_str(text, name).expect("built-in");
         assert!(edited::warnings(&s).is_empty(), "{name}");
