@@ -87,7 +87,28 @@ pub fn run(hours: f64, seed: u64) -> Result<()> {
         mib(rss_end)
     );
     if !report.healthy() {
-        bail!("soak failed: bounds violated");
+        // Name each failed condition (a fault detected or a numerical reset
+        // fails the soak although every printed bound holds).
+        let mut why = Vec::new();
+        if report.non_finite {
+            why.push("a state became non-finite".to_string());
+        }
+        if report.numerical_resets > 0 {
+            why.push(format!(
+                "{} numerical resets (0 allowed)",
+                report.numerical_resets
+            ));
+        }
+        if report.fault_ticks > 0 {
+            why.push(format!(
+                "the fault detector fired on {} ticks with no fault injected (0 allowed)",
+                report.fault_ticks
+            ));
+        }
+        if report.max_pressure_pa > report.pressure_bound_pa + 1e-9 {
+            why.push("a pressure beyond its bound".to_string());
+        }
+        bail!("soak failed: {}", why.join("; "));
     }
     // Flat memory: what the run holds is fixed-size (trail, history), so
     // from 10 % of the run to its end the resident set may grow by at most
