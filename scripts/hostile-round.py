@@ -3,6 +3,7 @@
 classes, with values of its own), and the count handled well.
 
 usage: scripts/hostile-round.py [--only SUBSTRING] [--list]
+       HOSTILE_BIN=path/to/compliance-display scripts/hostile-round.py
 
 Each case runs the binary (target/release/compliance-display; gui cases
 under xvfb-run) in a fresh folder and is handled well when:
@@ -30,7 +31,8 @@ import tempfile
 import time
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
-BIN = ROOT / "target" / "release" / "compliance-display"
+# HOSTILE_BIN: another build to hold to the same cases (e.g. the base branch's).
+BIN = pathlib.Path(os.environ.get("HOSTILE_BIN", ROOT / "target" / "release" / "compliance-display"))
 FIG7 = (ROOT / "assets" / "scenarios" / "fig7.toml").read_text()
 EXPLORE = (ROOT / "assets" / "scenarios" / "explore.toml").read_text()
 
