@@ -103,6 +103,11 @@ impl Default for GuiOptions {
     }
 }
 
+/// Smallest window accepted (px): the side panels, plots and the 3D view
+/// need this much (the window's minimum inner size); a window of 64 px
+/// height ended in an X11 GetImage error.
+pub const MIN_WINDOW_PX: (u32, u32) = (640, 400);
+
 /// Opens the app and runs it until the window closes (or the scripted frames end).
 pub fn run(mut opts: GuiOptions) -> Result<()> {
     let mut model = match &opts.replay {
@@ -128,9 +133,16 @@ pub fn run(mut opts: GuiOptions) -> Result<()> {
             && saved.last_scenario != model.scenario_source
         {
             model.load_scenario(&saved.last_scenario);
-            model.messages.scenario = None;
+            if let Some(Msg::Error(e)) = model.messages.scenario.take() {
+                crate::output::stdio::warning_line(&format!(
+                    "the last scenario cannot be loaded; starting with {}: {e}",
+                    model.scenario_source
+                ));
+            }
         }
-        model.restore(&saved);
+        for w in model.restore(&saved) {
+            crate::output::stdio::warning_line(&format!("settings file: {w}"));
+        }
         // The saved window size, unless --size asked for another.
         if let Some(size) = model.window_px
             && opts.size == GuiOptions::default().size
@@ -226,6 +238,9 @@ struct App {
     profile: Profile,
     /// When egui wants the next frame while paused.
     next_repaint: Option<Instant>,
+    /// Set by Ctrl-C, SIGTERM or SIGHUP: the next frame ends the app (a
+    /// recording in progress is abandoned, leaving no file).
+    interrupted: Arc<std::sync::atomic::AtomicBool>,
 }
 
 impl App {
@@ -246,6 +261,7 @@ impl App {
             next_frame_due: None,
             profile: Profile::default(),
             next_repaint: None,
+            interrupted: crate::output::interrupt::catch_interrupts(),
         }
     }
 
@@ -259,7 +275,7 @@ impl App {
         let attrs = Window::default_attributes()
             .with_title("Compliance display — pneumatic Stewart platform")
             .with_inner_size(PhysicalSize::new(w, h))
-            .with_min_inner_size(PhysicalSize::new(640, 400));
+            .with_min_inner_size(PhysicalSize::new(MIN_WINDOW_PX.0, MIN_WINDOW_PX.1));
         let window = Arc::new(
             event_loop
                 .create_window(attrs)
@@ -313,6 +329,20 @@ impl App {
         let Some(r) = self.running.as_mut() else {
             return;
         };
+        if crate::output::interrupt::is_set(&self.interrupted) {
+            let was_recording = self.model.recording.take().is_some();
+            let e = anyhow!(
+                "interrupted after {} frames{}",
+                self.frame_index,
+                if was_recording {
+                    "; the recording was abandoned, nothing written"
+                } else {
+                    ""
+                }
+            );
+            self.fail(event_loop, e);
+            return;
+        }
         let started = *self.started.get_or_insert_with(Instant::now);
         let m = &mut self.model;
         let wall_dt = m.stats.tick();

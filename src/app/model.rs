@@ -286,7 +286,9 @@ impl Model {
     }
 
     /// Applies saved settings (the scenario is the caller's: it is loaded first).
-    pub fn restore(&mut self, s: &super::settings::Settings) {
+    /// Returns a warning for each saved value out of range (dropped or clamped).
+    pub fn restore(&mut self, s: &super::settings::Settings) -> Vec<String> {
+        let mut warnings = Vec::new();
         if let Some(mut c) = s.camera.camera() {
             // A camera saved before the limits existed may be lost: brought back.
             c.keep_in_scene();
@@ -300,9 +302,23 @@ impl Model {
         {
             // Clamped against the window every frame (`layout::fit`).
             self.layout.wish.sizes_pt = Some(sizes);
+        } else {
+            warnings.push(format!(
+                "layout panel sizes {} pt ignored: each must lie in (10, 5000)",
+                sizes
+                    .map(|v| compliance_sim::text::num(v as f64))
+                    .join(", ")
+            ));
         }
         if l.render_scale.is_finite() {
             self.render_scale = l.render_scale.clamp(0.5, 1.0);
+        }
+        if !(0.5..=1.0).contains(&l.render_scale) {
+            warnings.push(format!(
+                "layout.render_scale {} out of 0.5..1 (now {})",
+                compliance_sim::text::num(l.render_scale as f64),
+                self.render_scale
+            ));
         }
         self.hud_numbers = l.hud_numbers;
         if let Some([w, h]) = l.window_px {
@@ -315,6 +331,7 @@ impl Model {
         if !s.output_folder.trim().is_empty() {
             self.screenshot_dir = s.output_folder.clone();
         }
+        warnings
     }
 
     /// Loads the logged run at `path` (drawn with the running scenario when
@@ -343,7 +360,15 @@ impl Model {
             self.messages.field = Some(m);
             return;
         }
-        match self.field_form.to_field() {
+        // The field form's own checks, then the scenario files' ranges.
+        let checked = self.field_form.to_field().and_then(|f| {
+            let mut s = self.driver.sim.scenario.clone();
+            s.field = f.clone();
+            compliance_sim::scenario::edited::check_edited(&s, "the field")
+                .map(|()| f)
+                .map_err(|e| format!("{}: {}", e.key, e.reason))
+        });
+        match checked {
             Ok(f) => {
                 self.driver.sim.set_field(f);
                 self.messages.field = Some(Msg::Info("field applied".into()));

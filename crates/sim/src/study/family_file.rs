@@ -6,7 +6,6 @@
 //! The merge is on the TOML values, so a variant may set any key a scenario
 //! accepts and is checked by the same validation as a scenario file.
 
-use std::io::Read;
 use std::path::{Path, PathBuf};
 
 use toml::{Table, Value};
@@ -43,28 +42,11 @@ fn err(file: &str, key: &str, reason: impl Into<String>) -> ScenarioError {
     }
 }
 
-/// Reads at most [`MAX_SCENARIO_BYTES`] of a regular file.
+/// Reads at most [`MAX_SCENARIO_BYTES`] of a regular file (the crate's one
+/// bounded reader).
 fn read_bounded(path: &Path) -> Result<String, ScenarioError> {
-    let file = path.display().to_string();
-    let meta = std::fs::metadata(path).map_err(|e| err(&file, "-", format!("cannot read: {e}")))?;
-    if !meta.is_file() {
-        return Err(err(&file, "-", "not a regular file"));
-    }
-    let mut text = String::new();
-    std::fs::File::open(path)
-        .and_then(|f| {
-            f.take(MAX_SCENARIO_BYTES as u64 + 1)
-                .read_to_string(&mut text)
-        })
-        .map_err(|e| err(&file, "-", format!("cannot read: {e}")))?;
-    if text.len() > MAX_SCENARIO_BYTES {
-        return Err(err(
-            &file,
-            "-",
-            format!("a family or scenario file may hold at most {MAX_SCENARIO_BYTES} bytes"),
-        ));
-    }
-    Ok(text)
+    crate::input::read_text_bounded(path, MAX_SCENARIO_BYTES as u64)
+        .map_err(|e| err(&path.display().to_string(), "-", e.to_string()))
 }
 
 /// `over`'s keys written into `base`, tables merged key by key.
