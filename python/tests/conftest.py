@@ -25,6 +25,17 @@ def run_cli(cli, *args, cwd=None):
     return p.stdout
 
 
+def require(present, what):
+    """A tool or module the test command installs (ffmpeg, dask) is missing:
+    the test fails, unless ALLOW_MISSING_TOOLS=1 says to skip it (a skip
+    must not pass CI silently)."""
+    if present:
+        return
+    if os.environ.get("ALLOW_MISSING_TOOLS") == "1":
+        pytest.skip(f"{what} is not installed (ALLOW_MISSING_TOOLS=1)")
+    pytest.fail(f"{what} is not installed; the test command installs it (ALLOW_MISSING_TOOLS=1 skips)")
+
+
 def gpu_or_skip(err):
     """A missing adapter fails the test unless ALLOW_NO_GPU=1 (as the Rust GPU tests)."""
     if os.environ.get("ALLOW_NO_GPU") == "1":

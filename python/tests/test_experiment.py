@@ -83,7 +83,8 @@ def test_step_run_and_steering():
     sim.set_press_n(0.0, 0.0, -3.0)
     sim.set_target_mm(0.0, 0.0, 0.0)
     log = sim.run(3.0)
-    assert abs(log["fz_true_n"][-1] - 3.0) < 0.5 or abs(log["fz_true_n"][-1] + 3.0) < 0.5
+    # The fingertip's force on the platform, as it presses: -3 N along z.
+    assert abs(log["fz_true_n"][-1] + 3.0) < 0.5, log["fz_true_n"][-1]
     snap = sim.snapshot()
     assert snap["time_s"] == sim.time_s and snap["force_true_n"].shape == (3,)
     assert dict(snap).keys() == snap.to_dict().keys()

@@ -15,7 +15,7 @@ from PIL import Image
 
 import compliance_display as cd
 
-from conftest import gpu_or_skip, run_cli
+from conftest import gpu_or_skip, require, run_cli
 
 SIZE = (320, 180)
 FPS = 10
@@ -115,8 +115,8 @@ def test_replay_equals_the_cli_replay(cli, tmp_path):
     assert not (tmp_path / "long.gif").exists()
 
 
-@pytest.mark.skipif(shutil.which("ffmpeg") is None, reason="ffmpeg is not installed")
 def test_mp4_through_ffmpeg(tmp_path):
+    require(shutil.which("ffmpeg") is not None, "ffmpeg")
     out = tmp_path / "r.mp4"
     result = recorded("fig7", out, 0.5, fps=FPS, size=(321, 181))  # odd: padded to even
     assert result["format"] == "mp4" and result["frames"] == 5

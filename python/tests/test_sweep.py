@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 import compliance_display as cd
+from conftest import require
 
 EXAMPLES = pathlib.Path(__file__).resolve().parents[1] / "examples"
 
@@ -50,7 +51,10 @@ def test_python_threads_run_simulations_side_by_side():
 
 
 def test_dask_example_on_a_local_cluster():
-    pytest.importorskip("dask.distributed")
+    import importlib.util
+
+    require(importlib.util.find_spec("dask") is not None
+            and importlib.util.find_spec("dask.distributed") is not None, "dask.distributed")
     # The workers import the example module by name (its functions travel by
     # reference): they inherit this sys.path.
     sys.path.insert(0, str(EXAMPLES))
