@@ -299,13 +299,16 @@ mod tests {
         }
     }
 
+    /// The first snapshot of a built-in scenario.
+    fn snapshot_of(name: &str) -> Snapshot {
+        compliance_sim::Simulation::new(compliance_sim::Scenario::load(name).expect("built-in"))
+            .snapshot()
+    }
+
     #[test]
     fn wheel_zooms_and_ctrl_wheel_presses() {
         let ctx = egui::Context::default();
-        let snap = compliance_sim::Simulation::new(
-            compliance_sim::Scenario::load("free").expect("built-in"),
-        )
-        .snapshot();
+        let snap = snapshot_of("free");
         let mut it = Interaction::default();
         let mut cam = OrbitCamera::default();
         let d0 = cam.distance_m;
@@ -323,10 +326,7 @@ mod tests {
     #[test]
     fn left_drag_on_the_platform_moves_the_target() {
         let ctx = egui::Context::default();
-        let snap = compliance_sim::Simulation::new(
-            compliance_sim::Scenario::load("free").expect("built-in"),
-        )
-        .snapshot();
+        let snap = snapshot_of("free");
         let mut it = Interaction::default();
         let mut cam = OrbitCamera::default();
         let on_platform = |cam: &OrbitCamera, x: f32, y: f32| {
@@ -407,10 +407,7 @@ mod tests {
     fn the_mouse_cannot_lose_the_camera() {
         use compliance_render::camera::{GROUND_Z_M, SCENE_BOX_M, ZOOM_RANGE_M};
         let ctx = egui::Context::default();
-        let snap = compliance_sim::Simulation::new(
-            compliance_sim::Scenario::load("fig7").expect("built-in"),
-        )
-        .snapshot();
+        let snap = snapshot_of("fig7");
         let mut it = Interaction::default();
         let mut cam = compliance_render::View::Iso.camera(&snap);
         let centre = egui::pos2(400.0, 250.0);
@@ -475,10 +472,7 @@ mod tests {
     #[test]
     fn in_a_replay_a_left_drag_on_the_platform_orbits() {
         let ctx = egui::Context::default();
-        let snap = compliance_sim::Simulation::new(
-            compliance_sim::Scenario::load("free").expect("built-in"),
-        )
-        .snapshot();
+        let snap = snapshot_of("free");
         let mut it = Interaction::default();
         let mut cam = OrbitCamera::default();
         let p = cam
