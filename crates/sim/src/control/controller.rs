@@ -27,6 +27,23 @@ const MIN_SUPPLY_COMPENSATION: f64 = 0.2;
 /// 100 and 200 ms tried; 20 ms made fig8 oscillate), never on the family.
 pub const REFERENCE_VELOCITY_FILTER_S: f64 = 0.1;
 
+/// Default poles of Eq. (5) about the rotational axes (rad/s,
+/// [`ControlParams::rotation_poles_rad_per_s`]), with the ramp observer and
+/// T_q = 30 ms. Chosen in the loop model and the nonlinear simulation
+/// (`examples/axis_design.rs`, `examples/torque_ramp.rs`) on fig7's device
+/// with a 0.2 N m torque ramped in over 1 s at 50 N m/rad, and on
+/// fig7-mismatch with its true model (Coulomb friction 0.8 N compensated):
+/// 45 rad/s lets yaw swing to 8.8 mrad; 55 rad/s and above sets the
+/// friction-compensated rods into a rotational limit cycle (18.7 %
+/// stiffness error, 4.4 % at 50); 60 rad/s with T_q 45 ms swings yaw least
+/// on the frictionless device (7.3 mrad) but shares that limit cycle.
+pub const ROTATION_POLES_RAD_PER_S: [f64; 3] = [50.0; 3];
+/// Default T_q about the rotational axes (s,
+/// [`ControlParams::rotation_observer_time_constant_s`]): the yaw swing
+/// grows with T_q^2 (8.2 mrad at 35 ms), the scatter at rest with 1/T_q
+/// (0.33 mrad at 25 ms).
+pub const ROTATION_OBSERVER_TIME_CONSTANT_S: f64 = 0.030;
+
 /// Controller settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ControlParams {
@@ -49,6 +66,24 @@ pub struct ControlParams {
     /// smallest stable displayed stiffness rises (0.105 -> 0.161 N/mm at
     /// fig7's design point).
     pub reference_velocity_filter_s: f64,
+    /// Real poles of Eq. (5) about the rotational axes phi, theta, psi
+    /// (rad/s). The position loop runs in the platform's pose coordinates
+    /// (`J^-1` of the link quantities), each axis with its own gains: a rod's
+    /// leverage about yaw is 11 mm/rad, so at the translations' 30 rad/s the
+    /// loop holds yaw with only 0.08 N m/rad ([`ROTATION_POLES_RAD_PER_S`]).
+    /// Equal to [`Self::reference_poles_rad_per_s`], with the same T_q and no
+    /// ramp observer, it is the paper's loop, one per link.
+    pub rotation_poles_rad_per_s: [f64; 3],
+    /// T_q of the observer about the rotational axes (s).
+    pub rotation_observer_time_constant_s: f64,
+    /// About the rotational axes the observer's estimate is fed forward
+    /// with its rate, so that `f_c` follows a ramped torque without lag: the
+    /// feed-forward is `f_e_hat + (T_q + 1/alpha) f_e_hat_rate`, which turns
+    /// the observer's `1 / (T_q s + 1)` into `(2 T_q s + 1) / (T_q s + 1)^2`
+    /// and makes up the force loop's own lag `1/alpha` (`alpha = A - b/m`).
+    /// The estimate itself (the wrench shown, the compliance's input) stays
+    /// the paper's. Off: the paper's feed-forward.
+    pub rotation_ramp_observer: bool,
 }
 
 impl Default for ControlParams {
@@ -61,6 +96,9 @@ impl Default for ControlParams {
             compliance_enabled: true,
             feedforward_enabled: true,
             reference_velocity_filter_s: 0.0,
+            rotation_poles_rad_per_s: ROTATION_POLES_RAD_PER_S,
+            rotation_observer_time_constant_s: ROTATION_OBSERVER_TIME_CONSTANT_S,
+            rotation_ramp_observer: true,
         }
     }
 }
@@ -68,9 +106,54 @@ impl Default for ControlParams {
 impl ControlParams {
     /// Coefficients `(A, B, C)` of `s^3 + A s^2 + B s + C` from the poles.
     pub fn reference_coefficients(&self) -> (f64, f64, f64) {
-        let [p1, p2, p3] = self.reference_poles_rad_per_s;
-        (p1 + p2 + p3, p1 * p2 + p2 * p3 + p1 * p3, p1 * p2 * p3)
+        poly_coefficients(self.reference_poles_rad_per_s)
     }
+
+    /// Poles of Eq. (5) on hand axis `k` (0..6).
+    pub fn axis_poles_rad_per_s(&self, k: usize) -> [f64; 3] {
+        if k < 3 {
+            self.reference_poles_rad_per_s
+        } else {
+            self.rotation_poles_rad_per_s
+        }
+    }
+
+    /// T_q on hand axis `k` (s).
+    pub fn axis_observer_time_constant_s(&self, k: usize) -> f64 {
+        if k < 3 {
+            self.observer_time_constant_s
+        } else {
+            self.rotation_observer_time_constant_s
+        }
+    }
+
+    /// Whether the observer on hand axis `k` follows ramps
+    /// ([`Self::rotation_ramp_observer`]; never on the translations).
+    pub fn axis_ramp_observer(&self, k: usize) -> bool {
+        k >= 3 && self.rotation_ramp_observer
+    }
+
+    /// True when every axis has the translations' poles and T_q and no ramp
+    /// observer: the paper's loop, one per link.
+    pub fn is_per_link(&self) -> bool {
+        self.rotation_poles_rad_per_s == self.reference_poles_rad_per_s
+            && self.rotation_observer_time_constant_s == self.observer_time_constant_s
+            && !self.rotation_ramp_observer
+    }
+
+    /// These settings with the paper's loop on every axis: the rotations
+    /// with the translations' poles and T_q, no ramp observer.
+    pub fn per_link(mut self) -> Self {
+        self.rotation_poles_rad_per_s = self.reference_poles_rad_per_s;
+        self.rotation_observer_time_constant_s = self.observer_time_constant_s;
+        self.rotation_ramp_observer = false;
+        self
+    }
+}
+
+/// `(A, B, C)` of `(s + p1)(s + p2)(s + p3)`.
+fn poly_coefficients([p1, p2, p3]: [f64; 3]) -> (f64, f64, f64) {
+    (p1 + p2 + p3, p1 * p2 + p2 * p3 + p1 * p3, p1 * p2 * p3)
 }
 
 /// The static loads on the rods the nominal model knows of: the atmosphere's
@@ -132,10 +215,18 @@ pub struct PositionGains {
 impl PositionGains {
     /// Matches the closed loop to `s^3 + A s^2 + B s + C` for nominal `m`, `b`, `T_pn`.
     pub fn design(control: &ControlParams, nominal: &CylinderParams) -> Self {
-        let (a, b_coef, c) = control.reference_coefficients();
+        Self::design_for(
+            control.reference_poles_rad_per_s,
+            control.force_time_constant_s,
+            nominal,
+        )
+    }
+
+    /// The same for poles `poles` and force-loop time constant `t`.
+    pub fn design_for(poles: [f64; 3], t: f64, nominal: &CylinderParams) -> Self {
+        let (a, b_coef, c) = poly_coefficients(poles);
         let m = nominal.mass_kg;
         let b = nominal.viscous_n_s_per_m;
-        let t = control.force_time_constant_s;
         let k3 = (a - b / m) * t - 1.0;
         let k2 = b_coef * t * m - b * (1.0 + k3);
         let k1 = c * t * m;
@@ -144,6 +235,68 @@ impl PositionGains {
             k2_n_s_per_m: k2,
             k3,
         }
+    }
+}
+
+/// The position and force loops' gains on each hand axis, for the loop in
+/// pose coordinates: a link-space error `e` acts through `J diag(g) J^-1 e`.
+/// With the nominal rods' mass `m` (the platform's own inertia is not in the
+/// nominal model), `J^-1` of the rod forces drives each hand axis like one
+/// rod, `m h_k'' + b h_k' = (J^-1 f)_k`, so each axis gets Eq. (5) from the
+/// one-rod design with its own poles.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AxisGains {
+    /// Per hand axis.
+    pub position: [PositionGains; 6],
+    /// Per hand axis: the observer's T_q (s).
+    pub observer_time_constant_s: [f64; 6],
+    /// Per hand axis: how far ahead the feed-forward reads the estimate
+    /// along its rate (s). With the ramp observer `T_q + 1/alpha`: `T_q`
+    /// turns the estimate's first-order filter into `Q_2`, which follows a
+    /// ramp without lag, and `1/alpha = T_pn / (1 + k3)` is the lag with
+    /// which `f_c` follows the feed-forward; `1/alpha` alone when the
+    /// nominal model compensates friction. 0 without the ramp observer.
+    pub lead_s: [f64; 6],
+}
+
+impl AxisGains {
+    /// The gains of every axis from `control` for nominal model `nominal`.
+    pub fn design(control: &ControlParams, nominal: &CylinderParams) -> Self {
+        let t = control.force_time_constant_s;
+        let position: [PositionGains; 6] = std::array::from_fn(|k| {
+            PositionGains::design_for(control.axis_poles_rad_per_s(k), t, nominal)
+        });
+        Self {
+            position,
+            observer_time_constant_s: std::array::from_fn(|k| {
+                control.axis_observer_time_constant_s(k)
+            }),
+            lead_s: std::array::from_fn(|k| {
+                if !control.axis_ramp_observer(k) {
+                    0.0
+                } else if nominal.coulomb_friction_n > 0.0 || nominal.stiction_excess_n() > 0.0 {
+                    // A friction-compensated model: the estimate jumps where
+                    // the friction's speed estimate changes sign, and read
+                    // T_q ahead those jumps set the rods stick-slipping
+                    // (tune-sharp's force error 0.082 -> 0.199 N, smooth-0.1's
+                    // 0.133 -> 0.545 N with the true model): only the force
+                    // loop's lag is made up.
+                    t / (1.0 + position[k].k3)
+                } else {
+                    control.axis_observer_time_constant_s(k) + t / (1.0 + position[k].k3)
+                }
+            }),
+        }
+    }
+
+    /// The hand-space stiffness the position loop alone holds the platform
+    /// with, once `f_c` has settled: `J^T J diag(k1 / (1 + k3))` (N/m,
+    /// N m/rad; the observer's feed-forward aside).
+    pub fn stiffness(&self, j: &Matrix6<f64>) -> Matrix6<f64> {
+        let d = Matrix6::from_diagonal(&Hand::from_fn(|k, _| {
+            self.position[k].k1_n_per_m / (1.0 + self.position[k].k3)
+        }));
+        j.transpose() * j * d
     }
 }
 
@@ -201,11 +354,17 @@ pub struct Controller {
     /// The static loads the nominal model adds to the generated force
     /// (`None`: the paper's Eq. (4) as it stands, no weight, no atmosphere).
     pub static_load: Option<StaticLoadModel>,
-    /// Position-loop gains.
+    /// Position-loop gains (the translations', and every link's when the
+    /// loop runs per link).
     pub gains: PositionGains,
+    /// The gains of each hand axis (the loop in pose coordinates).
+    pub axis_gains: AxisGains,
     /// Unloaded posture h_0.
     pub home: Hand,
     observers: [DisturbanceObserver; 6],
+    axis_observers: [DisturbanceObserver; 6],
+    axis_smoothed_n: Links,
+    observers_in_pose: bool,
     last_valid: Measurement,
     previous_displacement_m: Option<Links>,
     /// Estimated pose from FK of the measured links.
@@ -269,8 +428,12 @@ impl Controller {
             nominal,
             static_load: None,
             gains,
+            axis_gains: AxisGains::design(&params, &nominal),
             home: Hand::zeros(),
             observers: Default::default(),
+            axis_observers: Default::default(),
+            axis_smoothed_n: Links::zeros(),
+            observers_in_pose: false,
             last_valid: zero,
             previous_displacement_m: None,
             pose_estimate: Hand::zeros(),
@@ -345,6 +508,7 @@ impl Controller {
     pub fn set_nominal(&mut self, nominal: CylinderParams) {
         self.nominal = nominal;
         self.gains = PositionGains::design(&self.params, &nominal);
+        self.axis_gains = AxisGains::design(&self.params, &nominal);
         self.velocity_filter = None;
     }
 
@@ -455,8 +619,6 @@ impl Controller {
         let friction = self.friction_velocity_m_per_s.map(|vf| n.friction(vf));
         self.friction_model_n = friction;
 
-        // Disturbance observer per link.
-        let alpha = (-ts / self.params.observer_time_constant_s).exp();
         let f_c = Links::from_fn(|i, _| n.generated_force(m.p1_pa[i], m.p2_pa[i]));
         // The force the rods get from the air and the static loads together:
         // what Eq. (4)'s f_c is on a device with weight and an atmosphere.
@@ -465,15 +627,78 @@ impl Controller {
             None => Links::zeros(),
         };
         let f_eff = f_c + self.static_load_model_n;
-        for i in 0..6 {
-            self.link_load_estimate_n[i] = self.observers[i].update(
-                f_eff[i],
-                v[i],
-                friction[i],
-                &n,
-                self.params.observer_time_constant_s,
-                alpha,
-            );
+        // The loops in pose coordinates, `J^-1` of the link quantities, when
+        // the axes differ; `None` (one loop per link, the paper's) when they
+        // do not or J cannot be inverted.
+        let axes = if self.params.is_per_link() {
+            None
+        } else {
+            let lu = j.lu();
+            let pivots = lu.u().diagonal();
+            (pivots.amin() > 1e-6 * pivots.amax()).then_some(lu)
+        };
+        let ag = self.axis_gains;
+        let mut lead = Links::zeros();
+        if let Some(lu) = &axes {
+            // Disturbance observer per hand axis on `J^-1 f_c`, `J^-1 l'`.
+            let z = |x: &Links| lu.solve(x).unwrap_or_else(Links::zeros);
+            if !self.observers_in_pose {
+                // Carry the per-link filters' state over.
+                let (f, v) = (
+                    z(&Links::from_fn(|i, _| self.observers[i].filtered_force_n)),
+                    z(&Links::from_fn(|i, _| {
+                        self.observers[i].filtered_velocity_m_per_s
+                    })),
+                );
+                let e = z(&self.link_load_estimate_n);
+                for k in 0..6 {
+                    self.axis_observers[k].filtered_force_n = f[k];
+                    self.axis_observers[k].filtered_velocity_m_per_s = v[k];
+                    self.axis_smoothed_n[k] = e[k];
+                }
+            }
+            let (fz, vz, frz) = (z(&f_eff), z(&v), z(&friction));
+            let mut est = Links::zeros();
+            let mut lead_z = Links::zeros();
+            for k in 0..6 {
+                let tq = ag.observer_time_constant_s[k];
+                let a = (-ts / tq).exp();
+                let e1 = self.axis_observers[k].update(fz[k], vz[k], frz[k], &n, tq, a);
+                // The estimate's rate from it and a filtered copy of it
+                // (`Q^2` of the raw estimate's rate): the feed-forward reads
+                // the estimate that far ahead ([`AxisGains::lead_s`]).
+                let e2 = a * self.axis_smoothed_n[k] + (1.0 - a) * e1;
+                self.axis_smoothed_n[k] = e2;
+                est[k] = e1;
+                lead_z[k] = ag.lead_s[k] * (e1 - e2) / tq;
+            }
+            lead = j * lead_z;
+            self.link_load_estimate_n = j * est;
+            self.observers_in_pose = true;
+        } else {
+            if self.observers_in_pose {
+                let (f, v) = (
+                    j * Links::from_fn(|k, _| self.axis_observers[k].filtered_force_n),
+                    j * Links::from_fn(|k, _| self.axis_observers[k].filtered_velocity_m_per_s),
+                );
+                for i in 0..6 {
+                    self.observers[i].filtered_force_n = f[i];
+                    self.observers[i].filtered_velocity_m_per_s = v[i];
+                }
+            }
+            // Disturbance observer per link.
+            let alpha = (-ts / self.params.observer_time_constant_s).exp();
+            for i in 0..6 {
+                self.link_load_estimate_n[i] = self.observers[i].update(
+                    f_eff[i],
+                    v[i],
+                    friction[i],
+                    &n,
+                    self.params.observer_time_constant_s,
+                    alpha,
+                );
+            }
+            self.observers_in_pose = false;
         }
         // Eq. (1) with the sign of the paper's D = -F_e: the fingertip wrench.
         self.wrench_estimate = -(j.transpose() * self.link_load_estimate_n);
@@ -532,21 +757,39 @@ impl Controller {
         // Position loop and force-generation loop.
         let g = self.gains;
         let area = n.area_head_m2 + n.area_rod_m2;
+        let ff = if self.params.feedforward_enabled {
+            self.link_load_estimate_n + friction + lead
+        } else {
+            Links::zeros()
+        };
+        match &axes {
+            None => {
+                for i in 0..6 {
+                    self.force_reference_n[i] = g.k1_n_per_m * (l_r[i] - l[i])
+                        - g.k2_n_s_per_m * (v[i] - self.reference_velocity_m_per_s[i])
+                        - g.k3 * (f_eff[i] - ff[i])
+                        + ff[i];
+                }
+            }
+            Some(lu) => {
+                // The same law on each hand axis, with that axis' gains.
+                let z = |x: &Links| lu.solve(x).unwrap_or_else(Links::zeros);
+                let (ez, vz, fz) = (
+                    z(&(l_r - l)),
+                    z(&(v - self.reference_velocity_m_per_s)),
+                    z(&(f_eff - ff)),
+                );
+                let pz = Links::from_fn(|k, _| {
+                    let p = ag.position[k];
+                    p.k1_n_per_m * ez[k] - p.k2_n_s_per_m * vz[k] - p.k3 * fz[k]
+                });
+                self.force_reference_n = j * pz + ff;
+            }
+        }
+        let push = (self.force_reference_n - f_eff)
+            * (n.pressure_time_constant_s / self.params.force_time_constant_s);
         for i in 0..6 {
-            let ff = if self.params.feedforward_enabled {
-                self.link_load_estimate_n[i] + friction[i]
-            } else {
-                0.0
-            };
-            let f_ref = g.k1_n_per_m * (l_r[i] - l[i])
-                - g.k2_n_s_per_m * (v[i] - self.reference_velocity_m_per_s[i])
-                - g.k3 * (f_eff[i] - ff)
-                + ff;
-            self.force_reference_n[i] = f_ref;
-            let u = ((n.pressure_time_constant_s / self.params.force_time_constant_s)
-                * (f_ref - f_eff[i])
-                + f_c[i]
-                + n.velocity_coefficient_pa_s_per_m * area * v[i])
+            let u = (push[i] + f_c[i] + n.velocity_coefficient_pa_s_per_m * area * v[i])
                 / (n.pressure_gain_pa_per_v * area);
             // A low supply (measured) weakens the valve's pressure gain.
             let compensation = if supply_fraction < 0.9 {
@@ -771,5 +1014,53 @@ mod tests {
         // A pose well inside: nothing clamped, nothing flagged.
         let c = reference_for_home(Hand::from_column_slice(&[0.0, 0.0, 0.005, 0.0, 0.0, 0.0]));
         assert_eq!(c.flags.reference_clamped, [false; 6]);
+    }
+
+    /// The cause of the yaw swing in numbers, by hand: a rod's lever about
+    /// yaw is `r_p r_b sin(45 - 15 deg) / L = 0.030 x 0.050 x 0.5 / 0.066347
+    /// = 11.304 mm` per rad, so a position loop of `k1 / (1 + k3)` per rod
+    /// holds yaw with `6 x 0.011304^2 = 7.667e-4 m^2` times that: 101.25 N/m
+    /// (30 rad/s: k1 = C T_pn m = 162 N/m, k3 = 0.6) give 0.0776 N m/rad,
+    /// 640 times softer than a displayed 50 N m/rad; the rotations' 50 rad/s
+    /// (k1 = 750 N/m, k3 = 1.8: 267.9 N/m) 0.2054 N m/rad.
+    #[test]
+    fn the_loops_stiffness_about_yaw_is_the_rods_leverage_squared() {
+        use crate::device::kinematics::GeometryParams;
+        let g = Geometry::new(&GeometryParams::default());
+        let j = g.jacobian(&Hand::zeros());
+        for i in 0..6 {
+            assert!((j[(i, 5)].abs() - 0.011304).abs() < 1e-6, "leg {i}");
+        }
+        let nominal = CylinderParams::design();
+        let paper = AxisGains::design(&ControlParams::default().per_link(), &nominal);
+        assert!((paper.stiffness(&j)[(5, 5)] - 0.07763).abs() < 1e-5);
+        assert_eq!(paper.lead_s, [0.0; 6]);
+        let ours = AxisGains::design(&ControlParams::default(), &nominal);
+        assert!((ours.stiffness(&j)[(5, 5)] - 0.20537).abs() < 1e-5);
+        // The translations keep the paper's gains; the rotations' feed-forward
+        // reads T_q + T_pn / (1 + k3) = 30 + 20 / 2.8 = 37.14 ms ahead.
+        let translation = PositionGains::design(&ControlParams::default(), &nominal);
+        for k in 0..3 {
+            assert_eq!(ours.position[k], translation);
+            assert_eq!(ours.lead_s[k], 0.0);
+        }
+        for k in 3..6 {
+            assert!((ours.position[k].k1_n_per_m - 750.0).abs() < 1e-9);
+            assert!((ours.position[k].k3 - 1.8).abs() < 1e-12);
+            assert!((ours.lead_s[k] - 0.037143).abs() < 1e-6);
+        }
+    }
+
+    /// `per_link` is the paper's loop: the rotations take the translations'
+    /// poles and T_q and the ramp feed-forward goes.
+    #[test]
+    fn per_link_settings_give_every_axis_the_same_gains() {
+        let c = ControlParams::default();
+        assert!(!c.is_per_link());
+        let p = c.per_link();
+        assert!(p.is_per_link());
+        let g = AxisGains::design(&p, &CylinderParams::design());
+        assert!(g.position.iter().all(|x| *x == g.position[0]));
+        assert!(g.observer_time_constant_s.iter().all(|t| *t == 0.030));
     }
 }

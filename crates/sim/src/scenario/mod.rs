@@ -362,6 +362,13 @@ impl Scenario {
         for (i, p) in c.reference_poles_rad_per_s.iter().enumerate() {
             v.pos(&format!("control.reference_poles_rad_per_s[{i}]"), *p)?;
         }
+        for (i, p) in c.rotation_poles_rad_per_s.iter().enumerate() {
+            v.pos(&format!("control.rotation_poles_rad_per_s[{i}]"), *p)?;
+        }
+        v.pos(
+            "control.rotation_observer_time_constant_ms",
+            c.rotation_observer_time_constant_ms,
+        )?;
         v.range(
             "control.reference_velocity_filter_ms",
             c.reference_velocity_filter_ms,
@@ -385,6 +392,9 @@ impl Scenario {
             compliance_enabled: true,
             feedforward_enabled: true,
             reference_velocity_filter_s: c.reference_velocity_filter_ms * 1e-3,
+            rotation_poles_rad_per_s: c.rotation_poles_rad_per_s,
+            rotation_observer_time_constant_s: c.rotation_observer_time_constant_ms * 1e-3,
+            rotation_ramp_observer: c.rotation_ramp_observer,
         };
 
         let field = field_from(&v, &f.stiffness)?;

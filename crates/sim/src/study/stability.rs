@@ -6,7 +6,7 @@
 
 use nalgebra::{DMatrix, Matrix6};
 
-use crate::control::controller::{ControlParams, PositionGains};
+use crate::control::controller::{AxisGains, ControlParams};
 use crate::device::kinematics::{Geometry, GeometryParams, Hand};
 use crate::device::plant::PlatformInertia;
 use crate::device::pneumatics::CylinderParams;
@@ -27,36 +27,49 @@ pub struct LoopModel {
     pub platform: PlatformInertia,
     /// Displayed stiffness matrix (SI).
     pub stiffness_si: Matrix6<f64>,
-    /// Fingertip coupling spring on each translation axis (N/m).
-    pub coupling_stiffness_n_per_m: [f64; 3],
-    /// Fingertip coupling damping on each translation axis (N s/m).
-    pub coupling_damping_n_s_per_m: [f64; 3],
+    /// Fingertip coupling spring on each hand axis (N/m, N m/rad).
+    pub coupling_stiffness_si: [f64; 6],
+    /// Fingertip coupling damping on each hand axis (N s/m, N m s/rad).
+    pub coupling_damping_si: [f64; 6],
     /// Control periods between a reading and the command computed from it
     /// reaching the valves (`[control] computation_delay_samples`): six more
     /// states per period of delay, the commands on their way.
     pub computation_delay_samples: u32,
 }
 
-/// Number of states: plant (h, h', f_c) and controller (l_prev, F, V);
-/// with the reference-velocity feed-forward also (l_r_prev, l_r' filtered).
+/// Number of states: plant (h, h', f_c) and controller (l_prev, F, V, the
+/// observers' filters in pose coordinates); with the reference-velocity
+/// feed-forward also (l_r_prev, l_r' filtered); with the rotations' ramp
+/// observer last its second stage (E2, six more).
 const N: usize = 36;
 const N_FEEDFORWARD: usize = 48;
+const N_RAMP_OBSERVER: usize = 6;
 
 impl LoopModel {
     /// The one-period state map `X[k+1] = Phi X[k]`.
     pub fn state_map(&self) -> DMatrix<f64> {
+        self.state_map_with_wrench().0
+    }
+
+    /// The state map and how a fingertip wrench held over the period enters
+    /// it: `X[k+1] = Phi X[k] + Gamma_w w[k]` (`Gamma_w`: states x 6).
+    pub fn state_map_with_wrench(&self) -> (DMatrix<f64>, DMatrix<f64>) {
         let g = Geometry::new(&self.geometry);
         let j = g.jacobian(&Hand::zeros());
         let (p, n, c) = (&self.plant, &self.nominal, &self.control);
         let ts = c.sample_period_s;
         let tau_r = c.reference_velocity_filter_s;
-        let base = if tau_r > 0.0 { N_FEEDFORWARD } else { N };
+        let rated = (0..6).any(|k| c.axis_ramp_observer(k));
+        let e2_at = if tau_r > 0.0 { N_FEEDFORWARD } else { N };
+        // The commands on their way (computation delay) after the ramp
+        // observer's states.
+        let base = e2_at + if rated { N_RAMP_OBSERVER } else { 0 };
         let delay = self.computation_delay_samples as usize;
         let n_states = base + 6 * delay;
         let area_p = p.area_head_m2 + p.area_rod_m2;
         let area_n = n.area_head_m2 + n.area_rod_m2;
 
-        // Continuous plant: x = [h, h', f_c], input u (6).
+        // Continuous plant: x = [h, h', f_c], inputs u (6) and w (6).
         let mut mass = j.transpose() * j * p.mass_kg;
         for k in 0..6 {
             mass[(k, k)] += if k < 3 {
@@ -68,11 +81,12 @@ impl LoopModel {
         let m_inv = mass.try_inverse().unwrap_or_else(Matrix6::zeros);
         let mut kc = Matrix6::zeros();
         let mut cc = Matrix6::zeros();
-        for k in 0..3 {
-            kc[(k, k)] = self.coupling_stiffness_n_per_m[k];
-            cc[(k, k)] = self.coupling_damping_n_s_per_m[k];
+        for k in 0..6 {
+            kc[(k, k)] = self.coupling_stiffness_si[k];
+            cc[(k, k)] = self.coupling_damping_si[k];
         }
-        let mut a = DMatrix::<f64>::zeros(18 + 6, 18 + 6); // augmented with u for the ZOH
+        // Augmented with u and w for the zero-order hold.
+        let mut a = DMatrix::<f64>::zeros(18 + 12, 18 + 12);
         set(&mut a, 0, 6, &Matrix6::identity());
         set(&mut a, 6, 0, &(-m_inv * kc));
         set(
@@ -82,6 +96,7 @@ impl LoopModel {
             &(-m_inv * (j.transpose() * j * p.viscous_n_s_per_m + cc)),
         );
         set(&mut a, 6, 12, &(m_inv * j.transpose()));
+        set(&mut a, 6, 24, &m_inv);
         set(
             &mut a,
             12,
@@ -104,9 +119,12 @@ impl LoopModel {
         let e = (a * ts).exp();
         let phi = e.view((0, 0), (18, 18)).into_owned();
         let gamma = e.view((0, 18), (18, 6)).into_owned();
+        let gamma_w = e.view((0, 24), (18, 6)).into_owned();
 
         // Controller as linear maps of X = [h, h', f_c, l_prev, F, V] (and
-        // with the feed-forward [.., l_r_prev, R]).
+        // with the feed-forward [.., l_r_prev, R]). F and V are the
+        // observer's filters in pose coordinates (J^-1 of the link ones: with
+        // one T_q on every axis the same loop as one per link).
         let block = |r: usize| {
             let mut m = DMatrix::<f64>::zeros(6, n_states);
             for i in 0..6 {
@@ -120,13 +138,37 @@ impl LoopModel {
         let f_state = block(24);
         let v_state = block(30);
         let jd = to_d(&j);
+        let j_inv = to_d(&j.try_inverse().unwrap_or_else(Matrix6::zeros));
+        let gains = AxisGains::design(c, n);
+        // `J diag(d) J^-1`: a gain per hand axis acting on link quantities.
+        let per_axis = |d: &dyn Fn(usize) -> f64| {
+            let mut m = DMatrix::<f64>::zeros(6, 6);
+            for k in 0..6 {
+                m[(k, k)] = d(k);
+            }
+            &jd * m * &j_inv
+        };
+        let diag = |d: &dyn Fn(usize) -> f64| {
+            DMatrix::<f64>::from_diagonal(&nalgebra::DVector::from_fn(6, |k, _| d(k)))
+        };
         let l = &jd * &h;
         let v = (&l - &l_prev) / ts;
-        let alpha = (-ts / c.observer_time_constant_s).exp();
-        let f_new = &f_state * alpha + (&f_c - &v * n.viscous_n_s_per_m) * (1.0 - alpha);
-        let v_new = &v_state * alpha + &v * (1.0 - alpha);
-        let gq = n.mass_kg / c.observer_time_constant_s;
-        let f_hat = &f_new - &v * gq + &v_new * gq;
+        let alpha = |k: usize| (-ts / gains.observer_time_constant_s[k]).exp();
+        let gq = |k: usize| n.mass_kg / gains.observer_time_constant_s[k];
+        let f_new = diag(&alpha) * &f_state
+            + diag(&|k| 1.0 - alpha(k)) * &j_inv * (&f_c - &v * n.viscous_n_s_per_m);
+        let v_new = diag(&alpha) * &v_state + diag(&|k| 1.0 - alpha(k)) * &j_inv * &v;
+        let e1 = &f_new - diag(&gq) * &j_inv * &v + diag(&gq) * &v_new;
+        // The ramp observer's filtered copy E2 of the estimate, and the rate
+        // the feed-forward reads the estimate ahead along.
+        let e2_new = if rated {
+            diag(&alpha) * &block(e2_at) + diag(&|k| 1.0 - alpha(k)) * &e1
+        } else {
+            DMatrix::zeros(6, n_states)
+        };
+        let rate = diag(&|k| 1.0 / gains.observer_time_constant_s[k]) * (&e1 - &e2_new);
+        let f_hat = &jd * &e1;
+        let lead = &jd * diag(&|k| gains.lead_s[k]) * &rate;
         let k_inv = to_d(
             &self
                 .stiffness_si
@@ -138,9 +180,8 @@ impl LoopModel {
         } else {
             DMatrix::zeros(6, n_states)
         };
-        let gains = PositionGains::design(c, n);
         let ff = if c.feedforward_enabled {
-            f_hat.clone()
+            &f_hat + &lead
         } else {
             DMatrix::zeros(6, n_states)
         };
@@ -151,10 +192,10 @@ impl LoopModel {
         } else {
             DMatrix::zeros(6, n_states)
         };
-        let f_ref = (&l_r - &l) * gains.k1_n_per_m
-            - (&v - &r_new) * gains.k2_n_s_per_m
-            - (&f_c - &ff) * gains.k3
-            + &ff;
+        let k1 = per_axis(&|k| gains.position[k].k1_n_per_m);
+        let k2 = per_axis(&|k| gains.position[k].k2_n_s_per_m);
+        let k3 = per_axis(&|k| gains.position[k].k3);
+        let f_ref = &k1 * (&l_r - &l) - &k2 * (&v - &r_new) - &k3 * (&f_c - &ff) + &ff;
         let u = ((&f_ref - &f_c) * (n.pressure_time_constant_s / c.force_time_constant_s)
             + &f_c
             + &v * (n.velocity_coefficient_pa_s_per_m * area_n))
@@ -184,7 +225,32 @@ impl LoopModel {
             map.rows_mut(36, 6).copy_from(&l_r);
             map.rows_mut(42, 6).copy_from(&r_new);
         }
-        map
+        if rated {
+            map.rows_mut(e2_at, 6).copy_from(&e2_new);
+        }
+        let mut wrench_in = DMatrix::<f64>::zeros(n_states, 6);
+        wrench_in.rows_mut(0, 18).copy_from(&gamma_w);
+        (map, wrench_in)
+    }
+
+    /// The pose every period (from rest at the standard posture) under the
+    /// fingertip wrench `wrench(t)`, held over each period at its value at
+    /// the period's middle: the linear model's answer to a push or a twist
+    /// (on top of the fingertip coupling, if any).
+    pub fn wrench_response(&self, wrench: &dyn Fn(f64) -> Hand, duration_s: f64) -> Vec<Hand> {
+        let (map, input) = self.state_map_with_wrench();
+        let ts = self.control.sample_period_s;
+        let mut x = nalgebra::DVector::<f64>::zeros(map.nrows());
+        let steps = (duration_s / ts).round() as usize;
+        let mut out = Vec::with_capacity(steps + 1);
+        out.push(Hand::zeros());
+        for k in 0..steps {
+            let w = wrench((k as f64 + 0.5) * ts);
+            let wd = nalgebra::DVector::from_column_slice(w.as_slice());
+            x = &map * &x + &input * wd;
+            out.push(Hand::from_fn(|i, _| x[i]));
+        }
+        out
     }
 
     /// Largest eigenvalue magnitude of the one-period map, as
@@ -313,8 +379,8 @@ impl LoopModel {
     /// linearised at mid-stroke, with the scenario's computation delay), with a fingertip
     /// coupled to the platform on `axis` by `coupling_n_per_m` and 5 N s/m.
     pub fn from_scenario(s: &crate::scenario::Scenario, axis: Axis, coupling_n_per_m: f64) -> Self {
-        let mut k = [0.0; 3];
-        let mut c = [0.0; 3];
+        let mut k = [0.0; 6];
+        let mut c = [0.0; 6];
         k[axis.index().min(2)] = coupling_n_per_m;
         c[axis.index().min(2)] = 5.0;
         // A physical plant enters the loop model as its own linearisation at
@@ -333,8 +399,8 @@ impl LoopModel {
             control: s.control,
             platform: PlatformInertia::default(),
             stiffness_si: s.field.matrix_at(&Hand::zeros()),
-            coupling_stiffness_n_per_m: k,
-            coupling_damping_n_s_per_m: c,
+            coupling_stiffness_si: k,
+            coupling_damping_si: c,
             computation_delay_samples: s.computation_delay_samples,
         }
     }
@@ -588,12 +654,16 @@ mod tests {
     /// the same delay agrees either side of it, for one and two periods.
     #[test]
     fn computation_delay_edge_agrees_with_simulation() {
-        let undelayed = stable_range(&model_from(&Scenario::load("fig7").unwrap()), Axis::Z, 30);
+        let undelayed_model = model_from(&Scenario::load("fig7").unwrap());
+        let undelayed = stable_range(&undelayed_model, Axis::Z, 30);
         for delay in [1u32, 2] {
             let mut s = Scenario::load("fig7").unwrap();
             s.computation_delay_samples = delay;
             let m = model_from(&s);
-            assert_eq!(m.state_map().nrows(), 36 + 6 * delay as usize);
+            assert_eq!(
+                m.state_map().nrows(),
+                undelayed_model.state_map().nrows() + 6 * delay as usize
+            );
             let r = stable_range(&m, Axis::Z, 30);
             eprintln!("delay {delay}: {r:?} (none: {undelayed:?})");
             assert!(
@@ -619,7 +689,16 @@ mod tests {
         s.control.reference_velocity_filter_s =
             crate::control::controller::REFERENCE_VELOCITY_FILTER_S;
         let m = model_from(&s);
-        assert_eq!(m.state_map().nrows(), N_FEEDFORWARD);
+        assert_eq!(m.state_map().nrows(), N_FEEDFORWARD + N_RAMP_OBSERVER);
+        assert_eq!(
+            LoopModel {
+                control: m.control.per_link(),
+                ..m.clone()
+            }
+            .state_map()
+            .nrows(),
+            N_FEEDFORWARD
+        );
         let r = stable_range(&m, Axis::Z, 30);
         eprintln!("{r:?}");
         // Measured 0.161 N/mm (without the feed-forward 0.105 N/mm).
@@ -628,5 +707,106 @@ mod tests {
         let outside = simulate_point(&s, Axis::Z, 1000.0, r.k_min_n_per_mm * 0.7);
         assert!(inside < 0.01, "inside: peak {inside} m/s");
         assert!(outside > 0.05, "outside: peak {outside} m/s");
+    }
+
+    /// A 0.2 N m torque ramped in over 1 s about yaw at 50 N m/rad: the
+    /// linear model's swing is the nonlinear simulation's, for the paper's
+    /// per-link loop (155 / 157 mrad measured) and for the default
+    /// rotations (6.7 / 7.0 mrad).
+    #[test]
+    fn a_torque_ramp_swings_the_model_as_it_swings_the_simulation() {
+        use crate::world::operator::{Motion, OperatorParams};
+        let smooth = |t: f64| {
+            let x = t.clamp(0.0, 1.0);
+            x * x * (3.0 - 2.0 * x)
+        };
+        let fig7 = Scenario::load("fig7").unwrap();
+        for (control, lo, hi) in [
+            (fig7.control.per_link(), 0.13, 0.18),
+            (fig7.control, 0.005, 0.008),
+        ] {
+            let mut s = fig7.clone();
+            s.control = control;
+            s.field = crate::world::field::StiffnessField::diagonal([
+                100.0, 100.0, 500.0, 50.0, 50.0, 50.0,
+            ]);
+            let mut m = model_from(&s);
+            m.stiffness_si = s.field.base_si;
+            let model = m
+                .wrench_response(
+                    &|t| Hand::new(0.0, 0.0, 0.0, 0.0, 0.0, 0.2 * smooth(t)),
+                    3.0,
+                )
+                .iter()
+                .map(|h| h[5].abs())
+                .fold(0.0, f64::max);
+            s.operator = OperatorParams {
+                press_torque_n_m: nalgebra::Vector3::new(0.0, 0.0, 0.2),
+                ramp_s: 1.0,
+                motion: Motion::Hold,
+                ..Default::default()
+            };
+            let mut sim = crate::run::simulation::Simulation::new(s);
+            let mut simulated = 0.0f64;
+            while sim.time_s() < 3.0 {
+                sim.tick();
+                simulated = simulated.max(sim.pose()[5].abs());
+            }
+            eprintln!(
+                "per link {}: yaw peak {:.2} mrad in the model, {:.2} simulated",
+                control.is_per_link(),
+                model * 1e3,
+                simulated * 1e3
+            );
+            assert!((lo..hi).contains(&model), "model {model}");
+            assert!(
+                (simulated / model - 1.0).abs() < 0.1,
+                "model {model}, simulated {simulated}"
+            );
+        }
+    }
+
+    /// The rotations' faster loop keeps the margins the paper's loop has at
+    /// fig7's design point: with the plant's valve gain, rod mass or
+    /// pressure time constant off the nominal it is stable wherever the
+    /// per-link loop is (both lose stability at twice the valve gain).
+    #[test]
+    fn the_rotations_design_keeps_the_per_link_loops_margins() {
+        let s = Scenario::load("fig7").unwrap();
+        let ours = model_from(&s);
+        let paper = LoopModel {
+            control: s.control.per_link(),
+            ..ours.clone()
+        };
+        for (what, factor) in [
+            ("k_p", 0.5),
+            ("k_p", 1.5),
+            ("m", 0.67),
+            ("m", 1.5),
+            ("m", 2.0),
+            ("T_p", 0.67),
+            ("T_p", 1.5),
+        ] {
+            let varied = |m: &LoopModel| {
+                let mut m = m.clone();
+                match what {
+                    "k_p" => m.plant.pressure_gain_pa_per_v *= factor,
+                    "m" => m.plant.mass_kg *= factor,
+                    _ => m.plant.pressure_time_constant_s *= factor,
+                }
+                m.spectral_radius()
+            };
+            let (r_ours, r_paper) = (varied(&ours), varied(&paper));
+            eprintln!("{what} x {factor}: radius {r_ours:.4} (per link {r_paper:.4})");
+            assert!(r_paper < 1.0, "{what} x {factor}: per link {r_paper}");
+            // At least half the per-link loop's distance from instability
+            // (measured: the same to 0.002 where the translations' modes set
+            // the radius; rods at 0.67 of the nominal mass leave the
+            // rotations less damped, 0.906 against 0.891).
+            assert!(
+                1.0 - r_ours > 0.5 * (1.0 - r_paper),
+                "{what} x {factor}: {r_ours} (per link {r_paper})"
+            );
+        }
     }
 }
