@@ -211,7 +211,16 @@ fn the_controller_sees_only_its_measurements() {
 
 #[test]
 fn vent_latches_until_reset() {
-    let text = compliance_sim::scenario::BUILT_INS[0].1;
+    // fig7 pressing 1 N instead of 2: vented, the platform is still sinking
+    // when the latch is checked at 13 s. At 2 N it reaches the joint limits
+    // by 12 s and rattles there, and the position-noise evidence that
+    // rattling gives comes and goes (from 13.25 s with the paper's per-link
+    // loop, from 12.5 s with the rotations' stiffer one).
+    let text = compliance_sim::scenario::BUILT_INS[0].1.replacen(
+        "press_force_n = [0.0, 0.0, -2.0]",
+        "press_force_n = [0.0, 0.0, -1.0]",
+        1,
+    );
     let toml = format!(
         "{text}\n[[fault]]\nkind = \"valve_saturation\"\nleg = 2\nstart_s = 10.0\nend_s = 12.0\n"
     );

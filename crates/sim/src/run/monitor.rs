@@ -314,7 +314,13 @@ mod tests {
         heavy.plant.mass_kg = 1e308;
         let p = run_scenario(heavy, 5.0);
         assert!(!p.is_empty(), "1e308 kg rods: {p:?}");
-        let low_k = fig7().replacen("z_n_per_mm = 0.5", "z_n_per_mm = 1e-9", 1);
+        // Without fig7's ridge, so that nowhere along the sweep does the
+        // field hold the 2 N press: with it (1 N/mm at y = 0) the platform
+        // leaves the stops each time the sweep crosses the ridge, and the
+        // legs' 2 s on a stop came or not by how they rattled there.
+        let low_k = fig7()
+            .replacen("z_n_per_mm = 0.5", "z_n_per_mm = 1e-9", 1)
+            .replacen("amplitude_n_per_mm = 1.0", "amplitude_n_per_mm = 0.0", 1);
         let p = run(&low_k, 20.0);
         assert!(!p.is_empty(), "K_z = 1e-9 N/mm: {p:?}");
     }

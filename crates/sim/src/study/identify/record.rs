@@ -115,6 +115,10 @@ pub fn record(scenario: &Scenario, excitation: Excitation) -> Recording {
     // The identification runs on the healthy device: the scenario's scripted
     // faults belong to its experiment, not to the excitation.
     s.faults.clear();
+    // The rods are driven by the paper's loop, one per link: the rotations'
+    // stiffer loop is there to render torques, and on the multi-sine its
+    // response to the rods' friction would change what the fit sees.
+    s.control = s.control.per_link();
     let mut sim = Simulation::new(s);
     sim.controller.params.compliance_enabled = false;
     // Its multi-sine pushes the valves and pressures hard on purpose: with
