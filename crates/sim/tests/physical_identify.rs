@@ -109,6 +109,8 @@ fn recorded_commands_are_delayed_as_the_plant_applies_them() {
         let mut c = s.clone();
         c.operator = Default::default();
         c.faults.clear();
+        // The recording drives the rods with the paper's per-link loop.
+        c.control = c.control.per_link();
         c
     });
     sim.controller.params.compliance_enabled = false;

@@ -38,6 +38,7 @@ pub const REFERENCE_VELOCITY_FILTER_S: f64 = 0.1;
 /// stiffness error, 4.4 % at 50); 60 rad/s with T_q 45 ms swings yaw least
 /// on the frictionless device (7.3 mrad) but shares that limit cycle.
 pub const ROTATION_POLES_RAD_PER_S: [f64; 3] = [50.0; 3];
+
 /// Default T_q about the rotational axes (s,
 /// [`ControlParams::rotation_observer_time_constant_s`]): the yaw swing
 /// grows with T_q^2 (8.2 mrad at 35 ms), the scatter at rest with 1/T_q

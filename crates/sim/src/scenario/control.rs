@@ -27,8 +27,9 @@ pub struct ControlSection {
     pub fault_detection: bool,
     /// Poles of Eq. (5) about phi, theta, psi (rad/s): the position loop in
     /// pose coordinates, each rotation with these instead of the
-    /// translations' `reference_poles_rad_per_s`.
-    pub rotation_poles_rad_per_s: [f64; 3],
+    /// translations' `reference_poles_rad_per_s`; left out, they follow the
+    /// computation delay (`default_rotation_poles_rad_per_s`).
+    pub rotation_poles_rad_per_s: Option<[f64; 3]>,
     /// The observer's T_q about the rotations (ms).
     pub rotation_observer_time_constant_ms: f64,
     /// About the rotations the observer follows a ramp without lag (a
@@ -48,7 +49,7 @@ impl Default for ControlSection {
             reference_velocity_filter_ms: 0.0,
             computation_delay_samples: None,
             fault_detection: true,
-            rotation_poles_rad_per_s: crate::control::controller::ROTATION_POLES_RAD_PER_S,
+            rotation_poles_rad_per_s: None,
             rotation_observer_time_constant_ms:
                 crate::control::controller::ROTATION_OBSERVER_TIME_CONSTANT_S * 1e3,
             rotation_ramp_observer: true,

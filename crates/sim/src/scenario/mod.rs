@@ -18,6 +18,7 @@ pub mod edited;
 pub mod experiment;
 pub mod file;
 pub mod geometry;
+pub mod loop_model;
 pub mod nominal;
 pub mod operator;
 pub mod plant;
@@ -362,13 +363,6 @@ impl Scenario {
         for (i, p) in c.reference_poles_rad_per_s.iter().enumerate() {
             v.pos(&format!("control.reference_poles_rad_per_s[{i}]"), *p)?;
         }
-        for (i, p) in c.rotation_poles_rad_per_s.iter().enumerate() {
-            v.pos(&format!("control.rotation_poles_rad_per_s[{i}]"), *p)?;
-        }
-        v.pos(
-            "control.rotation_observer_time_constant_ms",
-            c.rotation_observer_time_constant_ms,
-        )?;
         v.range(
             "control.reference_velocity_filter_ms",
             c.reference_velocity_filter_ms,
@@ -392,7 +386,11 @@ impl Scenario {
             compliance_enabled: true,
             feedforward_enabled: true,
             reference_velocity_filter_s: c.reference_velocity_filter_ms * 1e-3,
-            rotation_poles_rad_per_s: c.rotation_poles_rad_per_s,
+            // Left out, the controller designs them from its nominal model
+            // once the scenario is whole (`loop_model::design_rotation_loop`).
+            rotation_poles_rad_per_s: c
+                .rotation_poles_rad_per_s
+                .unwrap_or(crate::control::controller::ROTATION_POLES_RAD_PER_S),
             rotation_observer_time_constant_s: c.rotation_observer_time_constant_ms * 1e-3,
             rotation_ramp_observer: c.rotation_ramp_observer,
         };
@@ -408,7 +406,7 @@ impl Scenario {
             .map_err(|(key, reason)| v.err(&key, &reason))?;
 
         ranges::check_plausible(&v, &f)?;
-        let scenario = Scenario {
+        let mut scenario = Scenario {
             name: f.name.clone(),
             description: f.description.clone(),
             duration_s: f.duration_s,
@@ -442,6 +440,9 @@ impl Scenario {
             faults,
         };
         scenario.check_reachable(&v)?;
+        if c.rotation_poles_rad_per_s.is_none() {
+            scenario.control = loop_model::design_rotation_loop(&scenario);
+        }
         Ok(scenario)
     }
 

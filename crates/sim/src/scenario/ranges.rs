@@ -201,6 +201,12 @@ pub(super) fn check_plausible(v: &Validator, f: &ScenarioFile) -> Result<(), Sce
         c.force_time_constant_ms,
         &c.reference_poles_rad_per_s,
     )?;
+    check_rotation_loop(
+        v,
+        tick_ms,
+        c.rotation_observer_time_constant_ms,
+        c.rotation_poles_rad_per_s.as_ref(),
+    )?;
     check_fingertip(
         v,
         o.coupling_stiffness_n_per_mm,
@@ -237,14 +243,7 @@ pub(super) fn check_loop(
     force_ms: f64,
     poles_rad_per_s: &[f64; 3],
 ) -> Result<(), ScenarioError> {
-    within(
-        v,
-        "control.observer_time_constant_ms",
-        observer_ms,
-        (0.1 * tick_ms, 1e4),
-        "an observer ten times faster than the control period only passes the sensors' \
-         noise, one slower than 10 s never follows the force",
-    )?;
+    check_observer(v, "control.observer_time_constant_ms", tick_ms, observer_ms)?;
     within(
         v,
         "control.force_time_constant_ms",
@@ -253,11 +252,65 @@ pub(super) fn check_loop(
         "a force filter ten times faster than the control period is no filter, one slower \
          than 10 s never follows the force",
     )?;
+    check_poles(
+        v,
+        "control.reference_poles_rad_per_s",
+        tick_ms,
+        poles_rad_per_s,
+    )
+}
+
+/// The rotations' own poles and observer time constant (the loop in pose
+/// coordinates), held to the same bounds as the translations' (the poles
+/// when given: their default follows the loop, see
+/// `control::controller::default_rotation_poles_rad_per_s`).
+pub(super) fn check_rotation_loop(
+    v: &Validator,
+    tick_ms: f64,
+    observer_ms: f64,
+    poles_rad_per_s: Option<&[f64; 3]>,
+) -> Result<(), ScenarioError> {
+    check_observer(
+        v,
+        "control.rotation_observer_time_constant_ms",
+        tick_ms,
+        observer_ms,
+    )?;
+    match poles_rad_per_s {
+        Some(p) => check_poles(v, "control.rotation_poles_rad_per_s", tick_ms, p),
+        None => Ok(()),
+    }
+}
+
+/// An observer's time constant `observer_ms` at dotted `key`.
+fn check_observer(
+    v: &Validator,
+    key: &str,
+    tick_ms: f64,
+    observer_ms: f64,
+) -> Result<(), ScenarioError> {
+    within(
+        v,
+        key,
+        observer_ms,
+        (0.1 * tick_ms, 1e4),
+        "an observer ten times faster than the control period only passes the sensors' \
+         noise, one slower than 10 s never follows the force",
+    )
+}
+
+/// Three poles of Eq. (5) at dotted `key` (`key[i]` in messages).
+fn check_poles(
+    v: &Validator,
+    key: &str,
+    tick_ms: f64,
+    poles_rad_per_s: &[f64; 3],
+) -> Result<(), ScenarioError> {
     let nyquist_rad_per_s = std::f64::consts::PI / (tick_ms * 1e-3);
     for (i, p) in poles_rad_per_s.iter().enumerate() {
         within(
             v,
-            &format!("control.reference_poles_rad_per_s[{i}]"),
+            &format!("{key}[{i}]"),
             *p,
             (1e-3, nyquist_rad_per_s),
             "a pole beyond the control loop's Nyquist rate (pi / sample period) cannot be placed",
@@ -342,8 +395,9 @@ fn check_stiffness(v: &Validator, f: &ScenarioFile) -> Result<(), ScenarioError>
 
 /// Arrays whose length serde does not check (extra values were dropped):
 /// dotted key and length.
-const ARRAYS: [(&str, usize); 5] = [
+const ARRAYS: [(&str, usize); 6] = [
     ("control.reference_poles_rad_per_s", 3),
+    ("control.rotation_poles_rad_per_s", 3),
     ("operator.centre_mm", 3),
     ("operator.press_force_n", 3),
     ("operator.press_torque_n_m", 3),
