@@ -90,6 +90,10 @@ pub enum Command {
         /// Stiffness of the fingertip's coupling to the platform (N/mm).
         #[arg(long, default_value_t = 1.0)]
         coupling_n_per_mm: f64,
+        /// Instead of the map: the renderable range of every axis (Z-width),
+        /// axes.csv and axes.png.
+        #[arg(long)]
+        axes: bool,
     },
     /// Long run with a seeded random fingertip: bounds, NaN and memory.
     Soak {

@@ -8,7 +8,7 @@ mod output;
 use std::process::ExitCode;
 
 use clap::Parser;
-use commands::{experiment, family, identify, record, render, soak, stability};
+use commands::{experiment, family, identify, record, render, soak, stability, stability_axes};
 
 fn main() -> ExitCode {
     env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn")).init();
@@ -64,7 +64,14 @@ fn dispatch(cli: cli::Cli) -> ExitCode {
             scenario,
             out,
             coupling_n_per_mm,
-        }) => stability::run(&scenario, &out, coupling_n_per_mm),
+            axes,
+        }) => {
+            if axes {
+                stability_axes::run(&scenario, &out, coupling_n_per_mm)
+            } else {
+                stability::run(&scenario, &out, coupling_n_per_mm)
+            }
+        }
         Some(cli::Command::Soak { hours, seed }) => soak::run(hours, seed),
         Some(cli::Command::Record {
             scenario,

@@ -13,4 +13,5 @@ pub mod record;
 pub mod render;
 pub mod soak;
 pub mod stability;
+pub mod stability_axes;
 pub mod view;

@@ -16,13 +16,7 @@ use crate::output::{AtomicFile, Named, check_paths, ensure_dir, write_atomic};
 
 /// Writes `<out>/stability.csv` and `<out>/stability.png`.
 pub fn run(scenario: &str, out: &Path, coupling_n_per_mm: f64) -> Result<()> {
-    let most = compliance_sim::scenario::ranges::MAX_COUPLING_N_PER_MM;
-    if !(0.0..=most).contains(&coupling_n_per_mm) {
-        bail!(
-            "--coupling-n-per-mm must lie in [0, {most}] (a fingertip pad is about 1 N/mm), got {}",
-            compliance_sim::text::num(coupling_n_per_mm)
-        );
-    }
+    check_coupling(coupling_n_per_mm)?;
     let s = Scenario::load(scenario)?;
     let csv_path = out.join("stability.csv");
     let png_path = out.join("stability.png");
@@ -68,6 +62,18 @@ pub fn run(scenario: &str, out: &Path, coupling_n_per_mm: f64) -> Result<()> {
     report(&s, axis, coupling_n_per_mm, &map, map_s, &design, &checks);
     println!("wrote {} and {}", csv_path.display(), png_path.display());
     agree(&checks)
+}
+
+/// `--coupling-n-per-mm` within the plausible range.
+pub(crate) fn check_coupling(coupling_n_per_mm: f64) -> Result<()> {
+    let most = compliance_sim::scenario::ranges::MAX_COUPLING_N_PER_MM;
+    if !(0.0..=most).contains(&coupling_n_per_mm) {
+        bail!(
+            "--coupling-n-per-mm must lie in [0, {most}] (a fingertip pad is about 1 N/mm), got {}",
+            compliance_sim::text::num(coupling_n_per_mm)
+        );
+    }
+    Ok(())
 }
 
 /// An error when a simulated check disagrees with the linear prediction.

@@ -4,6 +4,7 @@
 //! [`experiment`] runs a scenario to its end and measures it (Fig. 7, 8);
 //! [`identify`] fits the nominal model from readings and commands;
 //! [`stability`] maps the stable stiffness range from the linearised loop;
+//! [`zwidth`] gives each axis' renderable range from the same model;
 //! [`soak`] runs for hours of simulated time; [`plant_family`] is the held-out
 //! family of true plants and the tuning set.
 //!
@@ -17,3 +18,4 @@ pub mod plant_family;
 pub mod sensor_study;
 pub mod soak;
 pub mod stability;
+pub mod zwidth;
