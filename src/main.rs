@@ -122,6 +122,8 @@ fn dispatch(cli: cli::Cli) -> ExitCode {
             output::stdio::error_line(&format!("{e:#}"));
             if e.downcast_ref::<experiment::InvalidRun>().is_some() {
                 ExitCode::from(experiment::EXIT_INVALID_RUN)
+            } else if e.downcast_ref::<experiment::AxisNotRendered>().is_some() {
+                ExitCode::from(experiment::EXIT_AXIS_NOT_RENDERED)
             } else {
                 ExitCode::FAILURE
             }

@@ -51,8 +51,10 @@ fn printed(args: &[&str]) -> Vec<f64> {
         .output()
         .unwrap();
     let stdout = String::from_utf8_lossy(&o.stdout).to_string();
+    // 0, or 4 (EXIT_AXIS_NOT_RENDERED: a valid run whose numbers still
+    // describe it, e.g. fig7-mismatch's 23 %).
     assert!(
-        o.status.success(),
+        matches!(o.status.code(), Some(0 | 4)),
         "{args:?}: {stdout}{}",
         String::from_utf8_lossy(&o.stderr)
     );

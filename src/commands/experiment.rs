@@ -40,6 +40,48 @@ impl std::fmt::Display for InvalidRun {
 
 impl std::error::Error for InvalidRun {}
 
+/// Exit status of an `experiment` whose run is valid but whose displayed
+/// axes miss one JND: the RMS pose error on an axis the run displays is
+/// more than 15 % of the model's displacement `K^-1 f` there.
+pub const EXIT_AXIS_NOT_RENDERED: u8 = 4;
+
+/// The error of a valid run with an axis not rendered; `main` exits with
+/// [`EXIT_AXIS_NOT_RENDERED`] on it.
+#[derive(Debug)]
+pub struct AxisNotRendered {
+    /// The scenario's name.
+    pub scenario: String,
+    /// Each axis missed, with its relative RMS error.
+    pub axes: Vec<String>,
+}
+
+impl std::fmt::Display for AxisNotRendered {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{} does not render every axis it displays: {}",
+            self.scenario,
+            self.axes.join("; ")
+        )
+    }
+}
+
+impl std::error::Error for AxisNotRendered {}
+
+/// The axes' names, x .. psi.
+const AXIS_NAMES: [&str; 6] = ["x", "y", "z", "phi", "theta", "psi"];
+
+/// An axis' error as "z 1.8 % (peak 0.080 mm)".
+fn axis_text(m: &experiment::Metrics, a: usize, rel: f64) -> String {
+    let (scale, unit) = if a < 3 { (1e3, " mm") } else { (1e3, " mrad") };
+    format!(
+        "{} {} (peak {})",
+        AXIS_NAMES[a],
+        num(100.0 * rel, 1, " %", "not finite"),
+        num(m.axis_error_peak_si[a] * scale, 3, unit, "not finite")
+    )
+}
+
 /// `value` with `decimals` and `unit`, or why there is none (a summary
 /// never prints NaN or inf).
 fn num(value: f64, decimals: usize, unit: &str, why_missing: &str) -> String {
@@ -262,6 +304,16 @@ fn print_summary(
             m.rotation_samples
         );
     }
+    let shown = m.displayed_axes(scenario.min_displacement_m);
+    if shown.is_empty() {
+        println!("axes                - (no axis displaced by the model beyond the minimum)");
+    } else {
+        let parts: Vec<String> = shown.iter().map(|&(a, e)| axis_text(&m, a, e)).collect();
+        println!(
+            "axes                {} (RMS pose error / RMS K^-1 f per displayed axis)",
+            parts.join(", ")
+        );
+    }
     let (lo, hi) = scenario.field.felt_range(scenario.displayed_axis);
     let levels = compliance_sim::world::perception::distinguishable_levels(
         lo,
@@ -290,6 +342,23 @@ fn print_summary(
 fn verdict(scenario: &Scenario, run: &experiment::Run, warnings: &[String]) -> Result<()> {
     for w in warnings {
         println!("run WARNING         {w}");
+    }
+    let missed = run.metrics.axes_not_rendered(scenario.min_displacement_m);
+    if run.problems.is_empty() && !missed.is_empty() {
+        let axes: Vec<String> = missed
+            .iter()
+            .map(|&(a, e)| axis_text(&run.metrics, a, e))
+            .collect();
+        println!(
+            "axes NOT RENDERED   {} (more than {} % RMS of K^-1 f: one JND)",
+            axes.join(", "),
+            100.0 * experiment::AXIS_RENDERED_FRACTION
+        );
+        return Err(AxisNotRendered {
+            scenario: scenario.name.clone(),
+            axes,
+        }
+        .into());
     }
     if run.problems.is_empty() && !warnings.is_empty() {
         println!(

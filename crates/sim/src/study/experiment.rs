@@ -50,6 +50,46 @@ pub struct Metrics {
     pub defined_fraction: f64,
     /// Number of samples measured.
     pub samples: usize,
+    /// Per hand axis (x, y, z, phi, theta, psi): RMS of the pose error
+    /// `h - K(h)^-1 w` (m, rad, true wrench `w`).
+    pub axis_error_rms_si: [f64; 6],
+    /// Per hand axis: the largest `|h - K(h)^-1 w|` (m, rad).
+    pub axis_error_peak_si: [f64; 6],
+    /// Per hand axis: RMS of the model's `K(h)^-1 w` itself (m, rad), what
+    /// the error is relative to.
+    pub axis_model_rms_si: [f64; 6],
+}
+
+/// One JND of stiffness: a displayed axis whose RMS pose error exceeds this
+/// fraction of its model displacement is not rendered.
+pub const AXIS_RENDERED_FRACTION: f64 = 0.15;
+
+impl Metrics {
+    /// The axes the run displays (the model's RMS displacement at least the
+    /// scenario's `min_displacement_mm`, or [`MIN_ROTATION_RAD`]) with their
+    /// RMS pose error relative to it: `(axis index, relative error)`.
+    pub fn displayed_axes(&self, min_displacement_m: f64) -> Vec<(usize, f64)> {
+        (0..6)
+            .filter(|&a| {
+                let min = if a < 3 {
+                    min_displacement_m
+                } else {
+                    MIN_ROTATION_RAD
+                };
+                self.axis_model_rms_si[a].is_finite() && self.axis_model_rms_si[a] >= min
+            })
+            .map(|a| (a, self.axis_error_rms_si[a] / self.axis_model_rms_si[a]))
+            .collect()
+    }
+
+    /// The displayed axes whose relative RMS error misses
+    /// [`AXIS_RENDERED_FRACTION`] (or is not finite).
+    pub fn axes_not_rendered(&self, min_displacement_m: f64) -> Vec<(usize, f64)> {
+        self.displayed_axes(min_displacement_m)
+            .into_iter()
+            .filter(|(_, e)| !(e.is_finite() && *e <= AXIS_RENDERED_FRACTION))
+            .collect()
+    }
 }
 
 /// A finished run.
@@ -182,6 +222,9 @@ pub struct MetricsAcc {
     k_min: f64,
     k_max: f64,
     kept: usize,
+    /// Per axis: sum of squared pose errors, the peak, sum of squared model
+    /// displacements.
+    axis_error: [(f64, f64, f64); 6],
 }
 
 impl MetricsAcc {
@@ -201,6 +244,7 @@ impl MetricsAcc {
             k_min: f64::INFINITY,
             k_max: f64::NEG_INFINITY,
             kept: 0,
+            axis_error: [(0.0, 0.0, 0.0); 6],
         }
     }
 
@@ -236,6 +280,16 @@ impl MetricsAcc {
         // posture) against the model's K(h)^-1 w.
         let h = Hand::from(s.pose);
         let model = model_displacement(&self.field, &h, &Hand::from(s.wrench_true()));
+        for (a, acc) in self.axis_error.iter_mut().enumerate() {
+            let e = h[a] - model[a];
+            acc.0 += e * e;
+            acc.1 = acc.1.max(if e.is_finite() {
+                e.abs()
+            } else {
+                f64::INFINITY
+            });
+            acc.2 += model[a] * model[a];
+        }
         let halves = [(0, self.min_displacement_m), (3, MIN_ROTATION_RAD)];
         for (acc, (first, min)) in self.compliance.iter_mut().zip(halves) {
             let m = model.fixed_rows::<3>(first).into_owned();
@@ -280,6 +334,11 @@ impl MetricsAcc {
                 self.e_true.1 as f64 / self.kept as f64
             },
             samples: self.kept,
+            axis_error_rms_si: self.axis_error.map(|a| rms((a.0, self.kept))),
+            axis_error_peak_si: self
+                .axis_error
+                .map(|a| if self.kept == 0 { f64::NAN } else { a.1 }),
+            axis_model_rms_si: self.axis_error.map(|a| rms((a.2, self.kept))),
         }
     }
 }
