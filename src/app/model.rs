@@ -205,6 +205,12 @@ impl Model {
         let mut s = self.driver.sim.scenario.clone();
         s.field = self.driver.sim.field().clone();
         self.stability_warnings = compliance_sim::study::stability::scenario_warnings(&s);
+        // The renderable range of the axes the scenario uses (issue 27).
+        self.stability_warnings
+            .extend(compliance_sim::study::zwidth::range_warnings(
+                &s,
+                compliance_sim::study::stability::FINGER_STIFFNESS_N_PER_M,
+            ));
     }
 
     fn with_stability_checked(mut self) -> Self {

@@ -109,7 +109,11 @@ fn progress(duration_s: f64) -> indicatif::ProgressBar {
 /// Runs `scenario_arg` and writes `<out>/<name>.csv` and `<out>/<name>.png`.
 pub fn run(scenario_arg: &str, out: &Path, identified: bool) -> Result<()> {
     let scenario = load(scenario_arg, identified)?;
-    let warnings = compliance_sim::scenario::edited::warnings(&scenario);
+    let mut warnings = compliance_sim::scenario::edited::warnings(&scenario);
+    warnings.extend(compliance_sim::study::zwidth::range_warnings(
+        &scenario,
+        compliance_sim::study::stability::FINGER_STIFFNESS_N_PER_M,
+    ));
     for w in &warnings {
         crate::output::stdio::warning_line(w);
     }

@@ -51,7 +51,8 @@ pub struct Metrics {
     /// Number of samples measured.
     pub samples: usize,
     /// Per hand axis (x, y, z, phi, theta, psi): RMS of the pose error
-    /// `h - K(h)^-1 w` (m, rad, true wrench `w`).
+    /// `h - K(h)^-1 w` (m, rad, true wrench `w`), over the samples before
+    /// the first detected fault (its reaction holds the platform rigid).
     pub axis_error_rms_si: [f64; 6],
     /// Per hand axis: the largest `|h - K(h)^-1 w|` (m, rad).
     pub axis_error_peak_si: [f64; 6],
@@ -225,6 +226,10 @@ pub struct MetricsAcc {
     /// Per axis: sum of squared pose errors, the peak, sum of squared model
     /// displacements.
     axis_error: [(f64, f64, f64); 6],
+    /// Samples the per-axis errors are over (none after a detected fault).
+    axis_kept: usize,
+    /// A fault was detected at or before the last sample pushed.
+    faulted: bool,
 }
 
 impl MetricsAcc {
@@ -245,6 +250,8 @@ impl MetricsAcc {
             k_max: f64::NEG_INFINITY,
             kept: 0,
             axis_error: [(0.0, 0.0, 0.0); 6],
+            axis_kept: 0,
+            faulted: false,
         }
     }
 
@@ -280,7 +287,19 @@ impl MetricsAcc {
         // posture) against the model's K(h)^-1 w.
         let h = Hand::from(s.pose);
         let model = model_displacement(&self.field, &h, &Hand::from(s.wrench_true()));
-        for (a, acc) in self.axis_error.iter_mut().enumerate() {
+        // Once the controller reacts to a fault it holds the pose and
+        // ramps to rigid on purpose: K no longer applies, and after the
+        // reaction clears the fingertip's spring, stretched meanwhile, asks
+        // for displacements beyond the stroke. The per-axis errors stop at
+        // the first detected fault.
+        self.faulted |= s.fault_detected.is_some();
+        let axes = if self.faulted {
+            &mut []
+        } else {
+            &mut self.axis_error[..]
+        };
+        self.axis_kept += usize::from(!self.faulted);
+        for (a, acc) in axes.iter_mut().enumerate() {
             let e = h[a] - model[a];
             acc.0 += e * e;
             acc.1 = acc.1.max(if e.is_finite() {
@@ -334,11 +353,11 @@ impl MetricsAcc {
                 self.e_true.1 as f64 / self.kept as f64
             },
             samples: self.kept,
-            axis_error_rms_si: self.axis_error.map(|a| rms((a.0, self.kept))),
+            axis_error_rms_si: self.axis_error.map(|a| rms((a.0, self.axis_kept))),
             axis_error_peak_si: self
                 .axis_error
-                .map(|a| if self.kept == 0 { f64::NAN } else { a.1 }),
-            axis_model_rms_si: self.axis_error.map(|a| rms((a.2, self.kept))),
+                .map(|a| if self.axis_kept == 0 { f64::NAN } else { a.1 }),
+            axis_model_rms_si: self.axis_error.map(|a| rms((a.2, self.axis_kept))),
         }
     }
 }

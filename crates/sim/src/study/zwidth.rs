@@ -289,3 +289,59 @@ pub fn simulate_error(s: &Scenario, axis: Axis, k_si: f64, f_hz: f64) -> f64 {
     }
     (xw / ww * k_si - Complex::new(1.0, 0.0)).norm()
 }
+
+/// The axes a scenario uses: its displayed axis, the translations its
+/// fingertip is coupled on, and the rotations it presses a torque about.
+pub fn used_axes(s: &Scenario) -> Vec<Axis> {
+    Axis::ALL
+        .into_iter()
+        .filter(|&a| {
+            let i = a.index();
+            a == s.displayed_axis
+                || (i < 3 && s.operator.coupled[i])
+                || (i >= 3 && s.operator.press_torque_n_m[i - 3] != 0.0)
+        })
+        .collect()
+}
+
+/// A warning for each used axis ([`used_axes`]) whose field asks for a
+/// stiffness outside the range this device renders within one JND (or
+/// outside its stable range), naming the axis and the range.
+pub fn range_warnings(s: &Scenario, coupling_n_per_m: f64) -> Vec<String> {
+    let mut out = Vec::new();
+    for axis in used_axes(s) {
+        let r = axis_range(s, axis, coupling_n_per_m);
+        let (unit, f) = display_unit(axis);
+        let (lo, hi) = s.field.axis_range(axis);
+        let text = |b: &Band| {
+            format!(
+                "{}{:.3}-{:.3}{}",
+                if b.open_below { "<" } else { "" },
+                b.lo_si * f,
+                b.hi_si * f,
+                if b.open_above { "+" } else { "" }
+            )
+        };
+        let name = axis.name();
+        match r.within_jnd {
+            None => out.push(format!(
+                "K_{name}: this device renders no stiffness within 15 % about {name} at {EXPLORE_HZ} Hz \
+                 (stability --axes)"
+            )),
+            Some(b) => {
+                let below = lo < b.lo_si * (1.0 - 1e-9) && !b.open_below;
+                let above = hi > b.hi_si * (1.0 + 1e-9) && !b.open_above;
+                if below || above {
+                    out.push(format!(
+                        "K_{name} spans {:.3}-{:.3} {unit}, outside {} {unit}, the range this device \
+                         renders within 15 % (one JND) at {EXPLORE_HZ} Hz (stability --axes)",
+                        lo * f,
+                        hi * f,
+                        text(&b)
+                    ));
+                }
+            }
+        }
+    }
+    out
+}
