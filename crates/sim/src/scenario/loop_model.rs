@@ -6,7 +6,6 @@
 
 use nalgebra::{DMatrix, Matrix6};
 
-use super::Scenario;
 use crate::control::controller::{AxisGains, ControlParams};
 use crate::device::kinematics::{Geometry, GeometryParams, Hand};
 use crate::device::plant::PlatformInertia;
@@ -304,38 +303,6 @@ fn to_d(m: &Matrix6<f64>) -> DMatrix<f64> {
     DMatrix::from_fn(6, 6, |r, c| m[(r, c)])
 }
 
-impl LoopModel {
-    /// The model of a scenario's device and controller (a physical plant
-    /// linearised at mid-stroke, with the scenario's computation delay), with a fingertip
-    /// coupled to the platform on `axis` by `coupling_n_per_m` and 5 N s/m.
-    pub fn from_scenario(s: &Scenario, axis: Axis, coupling_n_per_m: f64) -> Self {
-        let mut k = [0.0; 6];
-        let mut c = [0.0; 6];
-        k[axis.index().min(2)] = coupling_n_per_m;
-        c[axis.index().min(2)] = 5.0;
-        // A physical plant enters the loop model as its own linearisation at
-        // mid-stroke (docs/PLANT.md), not as the linear keys of [plant].
-        let mut plant = s.plant;
-        if let Some(ph) = &s.plant_physics {
-            let (t_p, k_p, k_v) = ph.linearised_mid(&plant);
-            plant.pressure_time_constant_s = t_p;
-            plant.pressure_gain_pa_per_v = k_p / plant.valve_limit_v;
-            plant.velocity_coefficient_pa_s_per_m = k_v;
-        }
-        LoopModel {
-            geometry: s.geometry,
-            plant,
-            nominal: s.nominal,
-            control: s.control,
-            platform: PlatformInertia::default(),
-            stiffness_si: s.field.matrix_at(&Hand::zeros()),
-            coupling_stiffness_si: k,
-            coupling_damping_si: c,
-            computation_delay_samples: s.computation_delay_samples,
-        }
-    }
-}
-
 /// The rotations' poles a controller may choose, fastest first (rad/s).
 /// 50 rad/s is the ceiling: from 55 rad/s the friction-compensated rods of
 /// fig7-mismatch's true model fall into a rotational limit cycle
@@ -355,16 +322,35 @@ pub const DESIGN_SPECTRAL_RADIUS: f64 = 0.95;
 /// 1 N/mm fingertip on z), decays at least as fast as
 /// [`DESIGN_SPECTRAL_RADIUS`] or the per-link loop, whichever is slower.
 /// None does: the paper's per-link loop ([`ControlParams::per_link`]).
-/// Returns the scenario's control settings with those rotations. On fig7's device this is 50 rad/s
-/// undelayed; a delay or a nominal model with less of the air's velocity
+/// Returns `control` with those rotations. On fig7's device this is
+/// 50 rad/s undelayed; a delay or a nominal model with less of the air's velocity
 /// damping (`k_v`: the physical plant's linearisation has a sixth of the
 /// design's) gets slower rotations instead of an oscillation (issue 27).
-pub fn design_rotation_loop(s: &Scenario) -> ControlParams {
-    let mut model = LoopModel::from_scenario(s, Axis::Z, 1000.0);
-    // The controller's belief, never the true plant.
-    model.plant = s.nominal;
+pub fn design_rotation_loop(
+    geometry: &GeometryParams,
+    nominal: &CylinderParams,
+    control: &ControlParams,
+    stiffness_si: Matrix6<f64>,
+    computation_delay_samples: u32,
+) -> ControlParams {
+    let mut k = [0.0; 6];
+    let mut c = [0.0; 6];
+    k[Axis::Z.index()] = 1000.0;
+    c[Axis::Z.index()] = 5.0;
+    // The controller's belief as the plant, never the true plant.
+    let model = LoopModel {
+        geometry: *geometry,
+        plant: *nominal,
+        nominal: *nominal,
+        control: *control,
+        platform: PlatformInertia::default(),
+        stiffness_si,
+        coupling_stiffness_si: k,
+        coupling_damping_si: c,
+        computation_delay_samples,
+    };
     let per_link = LoopModel {
-        control: s.control.per_link(),
+        control: control.per_link(),
         ..model.clone()
     }
     .spectral_radius();
@@ -377,5 +363,5 @@ pub fn design_rotation_loop(s: &Scenario) -> ControlParams {
             return m.control;
         }
     }
-    s.control.per_link()
+    control.per_link()
 }

@@ -441,7 +441,13 @@ impl Scenario {
         };
         scenario.check_reachable(&v)?;
         if c.rotation_poles_rad_per_s.is_none() {
-            scenario.control = loop_model::design_rotation_loop(&scenario);
+            scenario.control = loop_model::design_rotation_loop(
+                &scenario.geometry,
+                &scenario.nominal,
+                &scenario.control,
+                scenario.field.matrix_at(&Hand::zeros()),
+                scenario.computation_delay_samples,
+            );
         }
         Ok(scenario)
     }

@@ -4,8 +4,56 @@
 //! time constant, and its points checked in the nonlinear simulation.
 
 use crate::device::kinematics::Hand;
+use crate::device::plant::PlatformInertia;
 pub use crate::scenario::loop_model::LoopModel;
 use crate::world::field::Axis;
+
+impl LoopModel {
+    /// The model of a scenario's device and controller (a physical plant
+    /// linearised at mid-stroke, with the scenario's computation delay), with a fingertip
+    /// coupled to the platform on `axis` by `coupling_n_per_m` and 5 N s/m.
+    pub fn from_scenario(s: &crate::scenario::Scenario, axis: Axis, coupling_n_per_m: f64) -> Self {
+        let mut k = [0.0; 6];
+        let mut c = [0.0; 6];
+        k[axis.index().min(2)] = coupling_n_per_m;
+        c[axis.index().min(2)] = 5.0;
+        // A physical plant enters the loop model as its own linearisation at
+        // mid-stroke (docs/PLANT.md), not as the linear keys of [plant].
+        let mut plant = s.plant;
+        if let Some(ph) = &s.plant_physics {
+            let (t_p, k_p, k_v) = ph.linearised_mid(&plant);
+            plant.pressure_time_constant_s = t_p;
+            plant.pressure_gain_pa_per_v = k_p / plant.valve_limit_v;
+            plant.velocity_coefficient_pa_s_per_m = k_v;
+        }
+        LoopModel {
+            geometry: s.geometry,
+            plant,
+            nominal: s.nominal,
+            control: s.control,
+            platform: PlatformInertia::default(),
+            stiffness_si: s.field.matrix_at(&Hand::zeros()),
+            coupling_stiffness_si: k,
+            coupling_damping_si: c,
+            computation_delay_samples: s.computation_delay_samples,
+        }
+    }
+}
+
+/// The rotations' loop the controller designs for `s`'s device, delay and
+/// field ([`crate::scenario::loop_model::design_rotation_loop`]): for a
+/// scenario changed after loading (its delay, say).
+pub fn redesign_rotation_loop(
+    s: &crate::scenario::Scenario,
+) -> crate::control::controller::ControlParams {
+    crate::scenario::loop_model::design_rotation_loop(
+        &s.geometry,
+        &s.nominal,
+        &s.control,
+        s.field.matrix_at(&Hand::zeros()),
+        s.computation_delay_samples,
+    )
+}
 
 /// The stable range of displayed stiffness on one axis (N/mm), from a log scan.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
@@ -332,7 +380,7 @@ mod tests {
         for delay in [1u32, 2] {
             let mut s = Scenario::load("fig7").unwrap();
             s.computation_delay_samples = delay;
-            s.control = crate::scenario::loop_model::design_rotation_loop(&s);
+            s.control = redesign_rotation_loop(&s);
             let m = model_from(&s);
             assert_eq!(
                 m.state_map().nrows(),
