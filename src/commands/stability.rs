@@ -17,22 +17,7 @@ use crate::output::{AtomicFile, Named, check_paths, ensure_dir, write_atomic};
 /// Writes `<out>/stability.csv` and `<out>/stability.png`.
 pub fn run(scenario: &str, out: &Path, coupling_n_per_mm: f64) -> Result<()> {
     check_coupling(coupling_n_per_mm)?;
-    let s = Scenario::load(scenario)?;
-    let csv_path = out.join("stability.csv");
-    let png_path = out.join("stability.png");
-    let inputs: Vec<_> = crate::output::scenario_input(scenario)
-        .map(|p| Named::new("--scenario", p))
-        .into_iter()
-        .collect();
-    check_paths(
-        &inputs,
-        &[
-            Named::new("map CSV", &csv_path),
-            Named::new("map figure", &png_path),
-        ],
-        None,
-    )?;
-    ensure_dir(out)?;
+    let (s, csv_path, png_path) = prepare(scenario, out, "stability", "map")?;
     let axis = if s.displayed_axis.is_translation() {
         s.displayed_axis
     } else {
@@ -62,6 +47,33 @@ pub fn run(scenario: &str, out: &Path, coupling_n_per_mm: f64) -> Result<()> {
     report(&s, axis, coupling_n_per_mm, &map, map_s, &design, &checks);
     println!("wrote {} and {}", csv_path.display(), png_path.display());
     agree(&checks)
+}
+
+/// The scenario and `<out>/<stem>.csv`, `<out>/<stem>.png`, checked against
+/// the inputs and with the folder made (`what` names them in messages).
+pub(crate) fn prepare(
+    scenario: &str,
+    out: &Path,
+    stem: &str,
+    what: &str,
+) -> Result<(Scenario, std::path::PathBuf, std::path::PathBuf)> {
+    let s = Scenario::load(scenario)?;
+    let csv_path = out.join(format!("{stem}.csv"));
+    let png_path = out.join(format!("{stem}.png"));
+    let inputs: Vec<_> = crate::output::scenario_input(scenario)
+        .map(|p| Named::new("--scenario", p))
+        .into_iter()
+        .collect();
+    check_paths(
+        &inputs,
+        &[
+            Named::new(&format!("{what} CSV"), &csv_path),
+            Named::new(&format!("{what} figure"), &png_path),
+        ],
+        None,
+    )?;
+    ensure_dir(out)?;
+    Ok((s, csv_path, png_path))
 }
 
 /// `--coupling-n-per-mm` within the plausible range.

@@ -11,7 +11,7 @@ use compliance_sim::study::zwidth::{
 use compliance_sim::{Axis, Scenario};
 use plotters::prelude::*;
 
-use crate::output::{Named, check_paths, ensure_dir, write_atomic};
+use crate::output::write_atomic;
 
 /// One nonlinear check: axis, stiffness (SI), the model's and the
 /// simulation's error.
@@ -25,22 +25,7 @@ struct Check {
 /// Writes `<out>/axes.csv` and `<out>/axes.png` and prints the table.
 pub fn run(scenario: &str, out: &Path, coupling_n_per_mm: f64) -> Result<()> {
     super::stability::check_coupling(coupling_n_per_mm)?;
-    let s = Scenario::load(scenario)?;
-    let csv_path = out.join("axes.csv");
-    let png_path = out.join("axes.png");
-    let inputs: Vec<_> = crate::output::scenario_input(scenario)
-        .map(|p| Named::new("--scenario", p))
-        .into_iter()
-        .collect();
-    check_paths(
-        &inputs,
-        &[
-            Named::new("axes CSV", &csv_path),
-            Named::new("axes figure", &png_path),
-        ],
-        None,
-    )?;
-    ensure_dir(out)?;
+    let (s, csv_path, png_path) = super::stability::prepare(scenario, out, "axes", "axes")?;
     let ranges = zwidth::all_axes(&s, coupling_n_per_mm * 1e3);
     let mut checks = Vec::new();
     for r in &ranges {
