@@ -14,7 +14,9 @@ paths, the items of `a::{B, c::D}` groups each, and re-exported names
 Each crate listed in ROOMS is held to its rooms: top-level folders in a
 fixed order, each using only the ones before it (the sim crate: device,
 world, control, scenario, run, study; the render crate: foundations, scene,
-pipelines, overlay, then targets, renderer, gpu); FORBIDDEN_EDGES are edges no module
+pipelines, overlay, then targets, renderer, gpu; the binary: output, cli,
+then commands and app side by side, then serve, the browser shell over
+both); FORBIDDEN_EDGES are edges no module
 may take (the controller never uses the true plant, the true fingertip or
 what is injected).
 
@@ -43,7 +45,7 @@ ROOMS = {
     "crates/sim": [["device"], ["world"], ["control"], ["scenario"], ["run"], ["study"]],
     "crates/render": [["colormap", "error", "shaders"], ["scene"], ["pipelines"], ["overlay"],
                       ["targets"], ["renderer"], ["gpu"]],
-    "src": [["output"], ["cli"], ["commands", "app"]],
+    "src": [["output"], ["cli"], ["commands", "app"], ["serve"]],
 }
 # Edges no module may take even where the rooms allow them: the controller
 # never reaches the true plant, the true fingertip or what is injected.

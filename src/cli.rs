@@ -133,6 +133,27 @@ pub enum Command {
         #[command(flatten)]
         view: ViewOpts,
     },
+    /// Serve the app to browsers: the same UI streamed over a WebSocket, with input (docs/SERVE.md).
+    Serve {
+        /// Built-in scenario name or TOML path.
+        #[arg(long, default_value = "free")]
+        scenario: String,
+        /// Port to listen on (0: any free one; the URL is printed).
+        #[arg(long, default_value_t = 8080)]
+        port: u16,
+        /// Address to listen on; any other than loopback requires the printed token.
+        #[arg(long, default_value = "127.0.0.1")]
+        host: String,
+        /// Frame size, WIDTHxHEIGHT (at least 640x400).
+        #[arg(long, value_parser = parse_size, default_value = "1280x720")]
+        size: (u32, u32),
+        /// Browsers at most at once (1..=64); beyond, the answer is 503.
+        #[arg(long, default_value_t = 8)]
+        max_clients: usize,
+        /// Frames per second at most (1..=60).
+        #[arg(long, default_value_t = 30)]
+        fps: u32,
+    },
     /// Open the desktop app (the default); with --frames, run a scripted drag and exit.
     Gui {
         /// Run this many frames with a scripted drag (deterministic, 1/60 s each), then exit.

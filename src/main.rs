@@ -4,6 +4,7 @@ mod app;
 mod cli;
 mod commands;
 mod output;
+mod serve;
 
 use std::process::ExitCode;
 
@@ -65,6 +66,21 @@ fn dispatch(cli: cli::Cli) -> ExitCode {
             out,
             coupling_n_per_mm,
         }) => stability::run(&scenario, &out, coupling_n_per_mm),
+        Some(cli::Command::Serve {
+            scenario,
+            port,
+            host,
+            size,
+            max_clients,
+            fps,
+        }) => serve::run(&serve::ServeArgs {
+            scenario,
+            host,
+            port,
+            size_px: size,
+            max_clients,
+            fps,
+        }),
         Some(cli::Command::Soak { hours, seed }) => soak::run(hours, seed),
         Some(cli::Command::Record {
             scenario,

@@ -20,6 +20,7 @@ mod layout;
 mod layout_check;
 mod lean_painter;
 mod model;
+pub mod offscreen;
 pub mod options;
 mod painter;
 mod panels;
@@ -38,6 +39,7 @@ mod timeline_bar;
 mod toasts;
 mod toolbar;
 mod ui_draws;
+mod ui_frame;
 #[cfg(test)]
 mod ui_texts;
 mod viewport;
@@ -61,6 +63,7 @@ use painter::UiPainter;
 use panels::ViewportSlot;
 use present::Acquired;
 use script::{FRAME_DT_S, Script};
+use ui_frame::PaintedUi;
 use viewport::Viewport;
 
 /// Background behind the panels: the panels are drawn without a fill of their
@@ -396,12 +399,7 @@ impl App {
             wanted_px: r.viewport.size(),
             rect: None,
         };
-        let full = r.egui_ctx.run_ui(raw, |ui| {
-            keys::shortcuts(ui, m, &snapshot);
-            panels::build(ui, m, &snapshot, &mut slot);
-            keys::help_overlay(ui.ctx(), m);
-            confirm::dialog(ui.ctx(), m);
-        });
+        let full = ui_frame::layout(&r.egui_ctx, raw, m, &snapshot, &mut slot);
         self.last_viewport_rect = slot.rect;
         let delay = full
             .viewport_output
@@ -448,12 +446,12 @@ impl App {
 
         let ppp = full.pixels_per_point;
         let jobs = r.egui_ctx.tessellate(full.shapes, ppp);
-        for (id, deltas) in &full.textures_delta.set {
-            for delta in deltas {
-                r.painter
-                    .update_texture(&r.gpu.device, &r.gpu.queue, *id, delta);
-            }
-        }
+        ui_frame::upload_textures(
+            &mut r.painter,
+            &r.gpu.device,
+            &r.gpu.queue,
+            &full.textures_delta,
+        );
         self.profile.ui_s += t1.elapsed().as_secs_f64();
         let ui = PaintedUi { jobs: &jobs, ppp };
         let drawn = draw(
@@ -536,13 +534,6 @@ impl App {
     }
 }
 
-/// This frame's tessellated UI.
-#[derive(Clone, Copy)]
-struct PaintedUi<'a> {
-    jobs: &'a [egui::ClippedPrimitive],
-    ppp: f32,
-}
-
 /// Draws the scene and the UI into the next surface texture and presents it;
 /// `capture_to` also saves the frame as PNG. Returns whether a frame was presented.
 fn draw(
@@ -554,7 +545,6 @@ fn draw(
     profile: &mut Profile,
 ) -> Result<bool> {
     let PaintedUi { jobs, ppp } = ui;
-    let camera = &m.camera;
     let t0 = Instant::now();
     let acquired = r.gpu.presenter.acquire(&r.gpu.device);
     let t_acquired = Instant::now();
@@ -570,33 +560,25 @@ fn draw(
     let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
         label: Some("app frame"),
     });
-    // The numbers block is drawn in the 3D view when asked for, and always
-    // into recordings (which have no panels beside them).
-    // The map inset likewise: the app shows the map in its readouts panel.
-    let hud = compliance_render::hud::HudParts {
-        status_box: m.hud_numbers || m.recording.is_some(),
-        map_inset: m.recording.is_some(),
-    };
-    if let Err(e) = r
-        .viewport
-        .encode(device, queue, &mut encoder, snapshot, camera, hud)
-    {
-        log::error!("{e:#}");
-    }
     let size = r.gpu.presenter.size_px();
     let size_px = [size.0, size.1];
     let format = r.gpu.presenter.format();
-    let mut commands = r
-        .painter
-        .prepare(device, queue, &mut encoder, jobs, size_px, ppp);
-    r.painter.paint(
+    let g = ui_frame::FrameGpu {
+        device,
+        queue,
+        viewport: &mut r.viewport,
+        painter: &mut r.painter,
+    };
+    let mut commands = ui_frame::encode(
+        g,
         &mut encoder,
+        m,
+        snapshot,
+        ui,
         &frame.texture,
         &view,
+        size,
         CLEAR,
-        jobs,
-        size_px,
-        ppp,
     );
     let recorded = match m.recording {
         Some(_) => Some(Readback::record(
