@@ -11,6 +11,10 @@ ldconfig -p 2>/dev/null | grep -q 'libvulkan.so.1' || need+=(libvulkan1)
 command -v xvfb-run >/dev/null 2>&1 || need+=(xvfb xauth)
 # The MP4 recorder pipes frames to ffmpeg: install it so that path is tested.
 command -v ffmpeg >/dev/null 2>&1 || need+=(ffmpeg)
+# The browser test of `serve` (python/tests/test_browser.py): Debian's
+# chromium and its chromedriver, driven by Selenium (pip, below).
+command -v chromium >/dev/null 2>&1 || need+=(chromium)
+[ -x /usr/bin/chromedriver ] || need+=(chromium-driver)
 if [ ${#need[@]} -gt 0 ]; then
   echo "installing: ${need[*]}"
   SUDO=""
@@ -43,7 +47,7 @@ cargo test --release --workspace --locked
 # into it by maturin (reusing target/, so wgpu is not built a second time),
 # then its tests (pytest), which compare with the release binary.
 python3 -m venv .venv
-.venv/bin/python -m pip install -q --disable-pip-version-check maturin numpy pytest pillow matplotlib "dask[distributed]"
+.venv/bin/python -m pip install -q --disable-pip-version-check maturin numpy pytest pillow matplotlib "dask[distributed]" selenium
 cargo build --release --locked --bin compliance-display
 VIRTUAL_ENV="$PWD/.venv" CARGO_TARGET_DIR="$PWD/target" \
   .venv/bin/maturin develop --release --locked -q -m crates/python/Cargo.toml

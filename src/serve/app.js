@@ -12,7 +12,7 @@
   ws.binaryType = "arraybuffer";
   let you = null, n = 0, frames = 0, rateFrames = 0, rateStart = performance.now();
   // For tests and curious users: the last frame's header numbers.
-  const shown = window.complianceDisplay = { frames: 0, frame: 0, input: 0, t_s: 0, you: null, driver: null };
+  const shown = window.complianceDisplay = { frames: 0, frame: 0, input: 0, t_s: 0, you: null, driver: null, drivers: [] };
 
   function send(msg) { if (ws.readyState === WebSocket.OPEN) ws.send(JSON.stringify(msg)); }
   function showError(text) { $("error").textContent = text; }
@@ -57,6 +57,7 @@
 
   function showDriver(driver) {
     shown.driver = driver;
+    if (driver !== null && !shown.drivers.includes(driver)) shown.drivers.push(driver);
     const el = $("drive");
     if (driver === null) { el.textContent = "nobody drives: press on the view to drive"; el.className = ""; }
     else if (driver === you) { el.textContent = "you drive"; el.className = "drive-you"; }
