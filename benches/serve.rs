@@ -21,7 +21,10 @@ use serve_client::{Got, Server, next, send};
 const BIN: &str = env!("CARGO_BIN_EXE_compliance-display");
 
 fn env_f64(name: &str, default: f64) -> f64 {
-    std::env::var(name).ok().and_then(|v| v.parse().ok()).unwrap_or(default)
+    std::env::var(name)
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(default)
 }
 
 fn percentile(sorted: &[f64], p: f64) -> f64 {
@@ -67,7 +70,9 @@ async fn client(server: &Server, secs: f64, drive: bool, size: (u32, u32)) -> Se
             next_input += Duration::from_millis(100);
         }
         let wait = if drive {
-            next_input.saturating_duration_since(Instant::now()).max(Duration::from_millis(1))
+            next_input
+                .saturating_duration_since(Instant::now())
+                .max(Duration::from_millis(1))
         } else {
             end.saturating_duration_since(Instant::now())
         };
@@ -107,9 +112,16 @@ async fn main() {
     let size = std::env::var("BENCH_SIZE").unwrap_or_else(|_| "1280x720".into());
     let (w, h) = size.split_once('x').expect("WxH");
     let size_px: (u32, u32) = (w.parse().expect("width"), h.parse().expect("height"));
-    let server = Server::start(BIN, &["--size", &size, "--fps", &fps, "--max-clients", "16"]);
-    println!("serve bench: {size}, --fps {fps}, {secs} s per client count (the first second left out)");
-    println!("| clients | fps per client (min / mean) | kB per frame | latency p50 / p95 (ms, client 1 driving) | real-time factor | RSS (MB) |");
+    let server = Server::start(
+        BIN,
+        &["--size", &size, "--fps", &fps, "--max-clients", "16"],
+    );
+    println!(
+        "serve bench: {size}, --fps {fps}, {secs} s per client count (the first second left out)"
+    );
+    println!(
+        "| clients | fps per client (min / mean) | kB per frame | latency p50 / p95 (ms, client 1 driving) | real-time factor | RSS (MB) |"
+    );
     println!("|---|---|---|---|---|---|");
     for count in [1usize, 4, 8] {
         let t0_state = server.state();
@@ -169,10 +181,13 @@ async fn main() {
             let stay = 2.0 + rand(7) as f64;
             let url = format!("ws://{addr}/ws");
             handles.push(tokio::spawn(async move {
-                let Ok(mut ws) = serve_client::connect(&url, None).await else { return };
+                let Ok(mut ws) = serve_client::connect(&url, None).await else {
+                    return;
+                };
                 let end = Instant::now() + Duration::from_secs_f64(stay);
                 while Instant::now() < end {
-                    if let Some(Got::Closed) = next(&mut ws, Duration::from_millis(500), true).await {
+                    if let Some(Got::Closed) = next(&mut ws, Duration::from_millis(500), true).await
+                    {
                         break;
                     }
                 }
@@ -181,7 +196,12 @@ async fn main() {
         if Instant::now() >= next_sample {
             let mb = server.rss_kb().unwrap_or(0) as f64 / 1024.0;
             let state = server.state();
-            println!("{:.0}, {}, {mb:.1}, {:.1}", start.elapsed().as_secs_f64(), state["clients"], state["t_s"]);
+            println!(
+                "{:.0}, {}, {mb:.1}, {:.1}",
+                start.elapsed().as_secs_f64(),
+                state["clients"],
+                state["t_s"]
+            );
             rss.push(mb);
             next_sample += Duration::from_secs(15);
         }

@@ -8,28 +8,24 @@
 #[path = "support/serve_client.rs"]
 mod serve_client;
 
-use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
 use futures_util::SinkExt;
 use serve_client::{Got, Server, connect, count_frames, next, next_frame, send};
+use tokio::sync::Mutex;
 use tokio_tungstenite::tungstenite::Message;
 
 const BIN: &str = env!("CARGO_BIN_EXE_compliance-display");
 
 /// One server at a time: each renders on the CPU, and the frame-rate test
 /// must not share the cores with another test's server.
-static ONE_AT_A_TIME: Mutex<()> = Mutex::new(());
-
-fn serial() -> std::sync::MutexGuard<'static, ()> {
-    ONE_AT_A_TIME.lock().unwrap_or_else(|p| p.into_inner())
-}
+static ONE_AT_A_TIME: Mutex<()> = Mutex::const_new(());
 
 const FRAME_WAIT: Duration = Duration::from_secs(60);
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn frames_decode_and_an_input_number_comes_back_in_a_later_frame() {
-    let _one = serial();
+    let _one = ONE_AT_A_TIME.lock().await;
     let server = Server::start(BIN, &["--size", "640x400", "--fps", "15"]);
     let mut ws = server.connect().await;
     let first = next_frame(&mut ws, FRAME_WAIT).await;
@@ -81,8 +77,40 @@ async fn frames_decode_and_an_input_number_comes_back_in_a_later_frame() {
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_key_pauses_the_app_and_the_still_picture_comes_as_png() {
+    let _one = ONE_AT_A_TIME.lock().await;
+    let server = Server::start(BIN, &["--size", "640x400", "--fps", "15"]);
+    let mut ws = server.connect().await;
+    let moving = next_frame(&mut ws, FRAME_WAIT).await;
+    assert!(!moving.png, "JPEG while the simulation runs");
+    // Space is the app's play / pause key.
+    for (n, down) in [(1, true), (2, false)] {
+        send(
+            &mut ws,
+            &serde_json::json!({"type": "key", "n": n, "key": " ", "down": down}),
+        )
+        .await;
+    }
+    let deadline = Instant::now() + FRAME_WAIT;
+    let still = loop {
+        let f = next_frame(&mut ws, FRAME_WAIT).await;
+        if f.png && f.input >= 2 {
+            break f;
+        }
+        assert!(Instant::now() < deadline, "no PNG after pausing");
+    };
+    let img =
+        image::load_from_memory_with_format(&still.image, image::ImageFormat::Png).expect("a PNG");
+    assert_eq!((img.width(), img.height()), (640, 400));
+    let t0 = server.state()["t_s"].as_f64().expect("t_s");
+    tokio::time::sleep(Duration::from_millis(600)).await;
+    let t1 = server.state()["t_s"].as_f64().expect("t_s");
+    assert_eq!(t0, t1, "paused: simulated time stands");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_client_that_never_reads_does_not_slow_another_and_is_dropped() {
-    let _one = serial();
+    let _one = ONE_AT_A_TIME.lock().await;
     // A rate the machine keeps even when loaded: what is measured is
     // whether the silent client takes frames from the reading one.
     let server = Server::start(BIN, &["--size", "640x400", "--fps", "8"]);
@@ -132,7 +160,7 @@ async fn a_client_that_never_reads_does_not_slow_another_and_is_dropped() {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn bad_messages_wrong_token_origin_and_a_client_too_many_are_refused() {
-    let _one = serial();
+    let _one = ONE_AT_A_TIME.lock().await;
     let server = Server::start(
         BIN,
         &[
@@ -273,7 +301,7 @@ async fn bad_messages_wrong_token_origin_and_a_client_too_many_are_refused() {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn sigterm_ends_the_session_and_tells_the_clients() {
-    let _one = serial();
+    let _one = ONE_AT_A_TIME.lock().await;
     let mut server = Server::start(BIN, &["--size", "640x400", "--fps", "10"]);
     let mut ws = server.connect().await;
     next_frame(&mut ws, FRAME_WAIT).await;

@@ -213,7 +213,7 @@ struct Profile {
 }
 
 /// Longest wait between two frames while paused.
-const IDLE_REPAINT: Duration = Duration::from_secs(1);
+pub(crate) const IDLE_REPAINT: Duration = Duration::from_secs(1);
 
 /// Frames left out of the steady-state frame rate (shader compilation, first layout).
 const WARM_UP_FRAMES: u64 = 10;

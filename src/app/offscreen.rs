@@ -69,6 +69,8 @@ pub struct Offscreen {
     started: Instant,
     last_step: Option<Instant>,
     snapshot: Snapshot,
+    /// When egui wants the next frame while the simulation is paused.
+    next_repaint: Instant,
 }
 
 impl Offscreen {
@@ -114,6 +116,7 @@ impl Offscreen {
             started: Instant::now(),
             last_step: None,
             snapshot,
+            next_repaint: Instant::now(),
         })
     }
 
@@ -142,6 +145,13 @@ impl Offscreen {
         AppState::of(&self.snapshot, self.model.driver.rates().real_time_factor)
     }
 
+    /// Whether a frame would show anything new without input: the
+    /// simulation runs, or egui asked to repaint (an animation, a toast,
+    /// at least once a second while paused, as the window does).
+    pub fn wants_frame(&self) -> bool {
+        !self.model.driver.is_idle() || Instant::now() >= self.next_repaint
+    }
+
     /// Lays out the UI with `events` (points are pixels) and draws the frame.
     pub fn frame(&mut self, events: Vec<egui::Event>) -> Result<image::RgbaImage> {
         let size = self.target.size;
@@ -164,6 +174,13 @@ impl Offscreen {
             rect: None,
         };
         let full = ui_frame::layout(&self.ctx, raw, m, &self.snapshot, &mut slot);
+        let delay = full
+            .viewport_output
+            .get(&egui::ViewportId::ROOT)
+            .map_or(super::IDLE_REPAINT, |v| {
+                v.repaint_delay.min(super::IDLE_REPAINT)
+            });
+        self.next_repaint = Instant::now() + delay;
         if m.recording.is_none() {
             self.viewport.ensure_size(
                 &self.device,

@@ -19,6 +19,10 @@ use super::hub::{Frame, Hub};
 use super::protocol::ImageKind;
 use crate::app::offscreen::Offscreen;
 
+/// No new frame drawn for this long: the picture is still, and the last
+/// frame goes out once more as a lossless PNG.
+const STILL_AFTER: Duration = Duration::from_millis(300);
+
 /// JPEG quality of the moving frames (1..=100).
 const JPEG_QUALITY: u8 = 80;
 
@@ -131,13 +135,17 @@ fn app_loop(app: &mut Offscreen, hub: &Hub, handover: &Handover, fps: u32) -> Re
     let interval = Duration::from_secs_f64(1.0 / f64::from(fps.max(1)));
     let mut next = Instant::now();
     let mut number = 0u64;
+    let mut window = StageTimes::new("drawn (layout, 3D view, UI, read-back)");
     while !hub.stopping() {
         let (events, applied) = hub.take_input(Instant::now());
         app.advance();
         let state = app.state();
         hub.set_state(state);
-        if hub.clients() > 0 {
+        // Paused and untouched: the last frame stands (and goes out as PNG).
+        if hub.clients() > 0 && (!events.is_empty() || app.wants_frame()) {
+            let t0 = Instant::now();
             let image = app.frame(events).context("drawing a served frame failed")?;
+            window.add(t0.elapsed());
             number += 1;
             let job = Job {
                 number,
@@ -167,41 +175,59 @@ fn app_loop(app: &mut Offscreen, hub: &Hub, handover: &Handover, fps: u32) -> Re
 
 /// Encodes each frame handed over and publishes it to the clients.
 fn encoder_loop(hub: &Hub, handover: &Handover) {
-    let mut previous: Option<image::RgbaImage> = None;
+    // The last frame encoded, kept to go out again as PNG once still.
+    let mut previous: Option<Job> = None;
     let mut still_sent = false;
+    let mut window = StageTimes::new("encoded");
     loop {
         let job = {
             let mut slot = handover.job.lock().unwrap_or_else(|p| p.into_inner());
+            let waiting_since = Instant::now();
             loop {
                 if hub.stopping() {
                     return;
                 }
                 if let Some(job) = slot.take() {
-                    break job;
+                    break Some(job);
+                }
+                if !still_sent && previous.is_some() && waiting_since.elapsed() >= STILL_AFTER {
+                    break None; // nothing new drawn: the picture is still
                 }
                 slot = handover
                     .ready
-                    .wait_timeout(slot, Duration::from_millis(200))
+                    .wait_timeout(slot, Duration::from_millis(50))
                     .unwrap_or_else(|p| p.into_inner())
                     .0;
             }
         };
-        let still = previous
-            .as_ref()
-            .is_some_and(|p| p.as_raw() == job.image.as_raw());
+        let (job, still) = match job {
+            Some(job) => {
+                let still = previous
+                    .as_ref()
+                    .is_some_and(|p| p.image.as_raw() == job.image.as_raw());
+                (job, still)
+            }
+            None => match previous.take() {
+                Some(job) => (job, true),
+                None => continue,
+            },
+        };
         let same_inputs = hub
             .frames
             .borrow()
             .as_ref()
             .is_some_and(|f| f.applied == job.applied);
         if still && still_sent && same_inputs {
+            previous = Some(job);
             continue; // nothing new to show
         }
+        let t0 = Instant::now();
         let encoded = if still {
             encode_png(&job.image).map(|b| (ImageKind::Png, b))
         } else {
             encode_jpeg(&job.image).map(|b| (ImageKind::Jpeg, b))
         };
+        window.add(t0.elapsed());
         match encoded {
             Ok((kind, image)) => {
                 still_sent = still;
@@ -210,12 +236,50 @@ fn encoder_loop(hub: &Hub, handover: &Handover) {
                     t_s: job.t_s,
                     kind,
                     image,
-                    applied: job.applied,
+                    applied: job.applied.clone(),
                 })));
             }
             Err(e) => log::error!("encoding frame {} failed: {e:#}", job.number),
         }
-        previous = Some(job.image);
+        previous = Some(job);
+    }
+}
+
+/// Mean time of a stage over windows of [`StageTimes::WINDOW`], logged
+/// (`RUST_LOG=info`) at the end of each.
+struct StageTimes {
+    what: &'static str,
+    start: Instant,
+    n: u32,
+    total: Duration,
+}
+
+impl StageTimes {
+    const WINDOW: Duration = Duration::from_secs(10);
+
+    fn new(what: &'static str) -> Self {
+        Self {
+            what,
+            start: Instant::now(),
+            n: 0,
+            total: Duration::ZERO,
+        }
+    }
+
+    fn add(&mut self, took: Duration) {
+        self.n += 1;
+        self.total += took;
+        let wall = self.start.elapsed();
+        if wall >= Self::WINDOW {
+            log::info!(
+                "serve: {} frames {} in {:.1} s, {:.1} ms each",
+                self.n,
+                self.what,
+                wall.as_secs_f64(),
+                self.total.as_secs_f64() * 1e3 / f64::from(self.n)
+            );
+            *self = Self::new(self.what);
+        }
     }
 }
 

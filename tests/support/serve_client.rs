@@ -48,9 +48,11 @@ impl Server {
         let deadline = Instant::now() + Duration::from_secs(120);
         loop {
             let left = deadline.saturating_duration_since(Instant::now());
-            let line = rx
-                .recv_timeout(left)
-                .expect("serve printed its URL within 120 s");
+            let Ok(line) = rx.recv_timeout(left) else {
+                let _ = child.kill();
+                let _ = child.wait();
+                panic!("serve printed no URL within 120 s");
+            };
             if let Some(url) = line.strip_prefix("serve: http://") {
                 let (addr, rest) = url.split_once('/').expect("URL with a path");
                 let token = rest.strip_prefix("?token=").map(str::to_string);
