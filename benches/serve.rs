@@ -7,6 +7,7 @@
 //!
 //! BENCH_SECONDS (default 15) is each client count's window,
 //! BENCH_CHURN_SECONDS (default 600) the joining-and-leaving phase,
+//! BENCH_IDLE_SECONDS (default 90) the no-client baseline before it,
 //! BENCH_FPS (default 30) the server's frame cap, BENCH_SIZE (1280x720).
 //! Not a test: it prints a table (docs/PERFORMANCE.md, "Serving to browsers").
 
@@ -25,6 +26,21 @@ fn env_f64(name: &str, default: f64) -> f64 {
         .ok()
         .and_then(|v| v.parse().ok())
         .unwrap_or(default)
+}
+
+/// Least-squares slope of (x, y) pairs.
+fn slope(points: &[(f64, f64)]) -> f64 {
+    let n = points.len() as f64;
+    if n < 2.0 {
+        return f64::NAN;
+    }
+    let (mx, my) = points
+        .iter()
+        .fold((0.0, 0.0), |(a, b), (x, y)| (a + x / n, b + y / n));
+    let (num, den) = points.iter().fold((0.0, 0.0), |(a, b), (x, y)| {
+        (a + (x - mx) * (y - my), b + (x - mx) * (x - mx))
+    });
+    num / den
 }
 
 fn percentile(sorted: &[f64], p: f64) -> f64 {
@@ -115,7 +131,8 @@ async fn main() {
     let server = Server::start(
         BIN,
         &["--size", &size, "--fps", &fps, "--max-clients", "16"],
-    );
+    )
+    .expect("a GPU adapter");
     println!(
         "serve bench: {size}, --fps {fps}, {secs} s per client count (the first second left out)"
     );
@@ -156,6 +173,27 @@ async fn main() {
     if churn_s <= 0.0 {
         return;
     }
+    // The baseline: no client at all (the simulation runs, nothing is drawn).
+    // The app's timeline keeps every tick of the session (up to 66 min, as in
+    // the window), so resident memory grows with simulated time by design;
+    // what clients add is the churn's slope minus this one.
+    let idle_s = env_f64("BENCH_IDLE_SECONDS", 90.0);
+    tokio::time::sleep(Duration::from_secs(6)).await; // the last clients leave
+    let idle_start = Instant::now();
+    let mut idle = Vec::new();
+    while idle_start.elapsed().as_secs_f64() < idle_s {
+        idle.push((
+            idle_start.elapsed().as_secs_f64(),
+            server.rss_kb().unwrap_or(0) as f64 / 1024.0,
+        ));
+        tokio::time::sleep(Duration::from_secs(5)).await;
+    }
+    println!(
+        "\nno clients for {idle_s:.0} s: RSS {:.1} -> {:.1} MB, slope {:.1} kB/s",
+        idle.first().map_or(0.0, |v| v.1),
+        idle.last().map_or(0.0, |v| v.1),
+        slope(&idle) * 1024.0
+    );
     // Joining and leaving: every 3 s a few clients come or go (1 to 8 at
     // once), each reading for 2 to 8 s; RSS sampled every 15 s.
     println!("\njoining and leaving for {churn_s:.0} s: elapsed s, clients, RSS MB, t_s");
@@ -202,7 +240,7 @@ async fn main() {
                 state["clients"],
                 state["t_s"]
             );
-            rss.push(mb);
+            rss.push((start.elapsed().as_secs_f64(), mb));
             next_sample += Duration::from_secs(15);
         }
         tokio::time::sleep(Duration::from_secs(3)).await;
@@ -211,14 +249,14 @@ async fn main() {
         let _ = h.await;
     }
     if let (Some(first), Some(last)) = (rss.first(), rss.last()) {
-        let max = rss.iter().copied().fold(0.0, f64::max);
-        let n = rss.len();
-        let half = n / 2;
-        let mean = |s: &[f64]| s.iter().sum::<f64>() / s.len().max(1) as f64;
+        let max = rss.iter().map(|v| v.1).fold(0.0, f64::max);
         println!(
-            "RSS over {churn_s:.0} s of joining and leaving: first {first:.1} MB, last {last:.1} MB, max {max:.1} MB; mean of the first half {:.1} MB, of the second half {:.1} MB ({n} samples)",
-            mean(&rss[..half.max(1)]),
-            mean(&rss[half..])
+            "RSS over {churn_s:.0} s of joining and leaving: first {:.1} MB, last {:.1} MB, max {max:.1} MB; slope {:.1} kB/s ({} samples; without clients: {:.1} kB/s)",
+            first.1,
+            last.1,
+            slope(&rss) * 1024.0,
+            rss.len(),
+            slope(&idle) * 1024.0
         );
     }
 }

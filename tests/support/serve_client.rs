@@ -26,17 +26,20 @@ pub struct Server {
 }
 
 impl Server {
-    /// Starts `serve --port 0` with `args`, waiting (up to 120 s) for its URL.
-    pub fn start(bin: &str, args: &[&str]) -> Server {
+    /// Starts `serve --port 0` with `args`, waiting (up to 120 s) for its
+    /// URL. `None` when there is no GPU adapter and `ALLOW_NO_GPU=1` (as the
+    /// other GPU tests); without it a missing adapter fails.
+    pub fn start(bin: &str, args: &[&str]) -> Option<Server> {
         let mut child = Command::new(bin)
             .arg("serve")
             .args(["--port", "0"])
             .args(args)
             .stdout(Stdio::piped())
-            .stderr(Stdio::inherit())
+            .stderr(Stdio::piped())
             .spawn()
             .expect("serve starts");
         let stdout = child.stdout.take().expect("piped");
+        let stderr = child.stderr.take().expect("piped");
         let (tx, rx) = std::sync::mpsc::channel();
         std::thread::spawn(move || {
             for line in BufReader::new(stdout).lines().map_while(Result::ok) {
@@ -45,25 +48,46 @@ impl Server {
                 }
             }
         });
+        // The server's stderr, passed on and kept for the reason it failed.
+        let errors = std::sync::Arc::new(std::sync::Mutex::new(String::new()));
+        {
+            let errors = errors.clone();
+            std::thread::spawn(move || {
+                for line in BufReader::new(stderr).lines().map_while(Result::ok) {
+                    eprintln!("[serve] {line}");
+                    let mut e = errors.lock().unwrap_or_else(|p| p.into_inner());
+                    e.push_str(&line);
+                    e.push('\n');
+                }
+            });
+        }
         let deadline = Instant::now() + Duration::from_secs(120);
         loop {
             let left = deadline.saturating_duration_since(Instant::now());
             let Ok(line) = rx.recv_timeout(left) else {
                 let _ = child.kill();
                 let _ = child.wait();
-                panic!("serve printed no URL within 120 s");
+                std::thread::sleep(Duration::from_millis(200));
+                let why = errors.lock().unwrap_or_else(|p| p.into_inner()).clone();
+                if why.contains("no GPU adapter")
+                    && std::env::var("ALLOW_NO_GPU").as_deref() == Ok("1")
+                {
+                    eprintln!("WARNING: serve test SKIPPED: no GPU adapter (ALLOW_NO_GPU=1)");
+                    return None;
+                }
+                panic!("serve printed no URL within 120 s: {why}");
             };
             if let Some(url) = line.strip_prefix("serve: http://") {
                 let (addr, rest) = url.split_once('/').expect("URL with a path");
                 let token = rest.strip_prefix("?token=").map(str::to_string);
                 // 0.0.0.0 listens everywhere; connect through loopback.
                 let addr = addr.replace("0.0.0.0", "127.0.0.1");
-                return Server {
+                return Some(Server {
                     child,
                     addr,
                     token,
                     output: rx,
-                };
+                });
             }
         }
     }
@@ -227,25 +251,45 @@ pub async fn send(ws: &mut Ws, v: &serde_json::Value) {
         .expect("sends");
 }
 
-/// Counts frames (acknowledging each) for `secs`: their number and the
-/// frame numbers seen first and last.
-pub async fn count_frames(ws: &mut Ws, secs: f64) -> (u64, u64, u64) {
+/// Frames one client received in a window.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Counted {
+    /// Frames received.
+    pub frames: u64,
+    /// Frame numbers of the first and the last.
+    pub first: u64,
+    pub last: u64,
+    /// Frames per second between the first and the last one's arrival
+    /// (free of the window's edges).
+    pub fps: f64,
+}
+
+/// Counts frames (acknowledging each) for `secs`.
+pub async fn count_frames(ws: &mut Ws, secs: f64) -> Counted {
     let end = Instant::now() + Duration::from_secs_f64(secs);
-    let (mut n, mut first, mut last) = (0, 0, 0);
+    let mut c = Counted::default();
+    let (mut t_first, mut t_last) = (None, None);
     while Instant::now() < end {
         let left = end.saturating_duration_since(Instant::now());
         match next(ws, left, true).await {
             Some(Got::Frame(f)) => {
-                n += 1;
-                if first == 0 {
-                    first = f.number;
+                c.frames += 1;
+                if c.first == 0 {
+                    c.first = f.number;
+                    t_first = Some(f.received);
                 }
-                last = f.number;
+                c.last = f.number;
+                t_last = Some(f.received);
             }
             Some(Got::Text(_)) => {}
             Some(Got::Closed) => panic!("the connection closed"),
             None => break,
         }
     }
-    (n, first, last)
+    if let (Some(a), Some(b)) = (t_first, t_last)
+        && c.frames > 1
+    {
+        c.fps = (c.frames - 1) as f64 / (b - a).as_secs_f64().max(1e-9);
+    }
+    c
 }
