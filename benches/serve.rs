@@ -5,7 +5,8 @@
 //! reflects it) p50/p95, the simulation's real-time factor, and the
 //! server's resident memory while clients join and leave.
 //!
-//! BENCH_SECONDS (default 15) is each client count's window,
+//! BENCH_CLIENTS (default 1,4,8) the client counts, BENCH_SECONDS
+//! (default 15) each count's window,
 //! BENCH_CHURN_SECONDS (default 600) the joining-and-leaving phase,
 //! BENCH_IDLE_SECONDS (default 90) the no-client baseline before it,
 //! BENCH_FPS (default 30) the server's frame cap, BENCH_SIZE (1280x720).
@@ -137,11 +138,17 @@ async fn main() {
         "serve bench: {size}, --fps {fps}, {secs} s per client count (the first second left out)"
     );
     println!(
-        "| clients | fps per client (min / mean) | kB per frame | latency p50 / p95 (ms, client 1 driving) | real-time factor | RSS (MB) |"
+        "| clients | fps per client (min / mean) | kB per frame | latency p50 / p95 (ms, client 1 driving) | real-time factor | RSS at start -> end (MB) |"
     );
     println!("|---|---|---|---|---|---|");
-    for count in [1usize, 4, 8] {
+    let counts: Vec<usize> = std::env::var("BENCH_CLIENTS")
+        .unwrap_or_else(|_| "1,4,8".into())
+        .split(',')
+        .filter_map(|c| c.trim().parse().ok())
+        .collect();
+    for count in counts {
         let t0_state = server.state();
+        let rss0 = server.rss_kb().unwrap_or(0) as f64 / 1024.0;
         let wall0 = Instant::now();
         let tasks: Vec<_> = (0..count)
             .map(|i| {
@@ -162,7 +169,7 @@ async fn main() {
         let mut lat = seen[0].latencies_ms.clone();
         lat.sort_by(f64::total_cmp);
         println!(
-            "| {count} | {min:.1} / {mean:.1} | {kb:.0} | {:.0} / {:.0} ({} inputs) | {rtf:.3} | {:.0} |",
+            "| {count} | {min:.1} / {mean:.1} | {kb:.0} | {:.0} / {:.0} ({} inputs) | {rtf:.3} | {rss0:.1} -> {:.1} |",
             percentile(&lat, 0.5),
             percentile(&lat, 0.95),
             lat.len(),
