@@ -113,6 +113,34 @@ async fn a_key_pauses_the_app_and_the_still_picture_comes_as_png() {
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_client_that_never_acknowledges_gets_two_frames_then_is_dropped_after_5_s() {
+    let _one = ONE_AT_A_TIME.lock().await;
+    let Some(server) = Server::start(BIN, &["--size", "640x400", "--fps", "15"]) else {
+        return;
+    };
+    let mut ws = server.connect().await;
+    let start = Instant::now();
+    let (mut frames, mut error, mut closed) = (0, None, None);
+    while start.elapsed() < Duration::from_secs(20) && closed.is_none() {
+        match next(&mut ws, Duration::from_secs(20), false).await {
+            Some(Got::Frame(_)) => frames += 1,
+            Some(Got::Text(v)) if v["type"] == "error" => error = Some(v["message"].to_string()),
+            Some(Got::Text(_)) => {}
+            Some(Got::Closed) | None => closed = Some(start.elapsed()),
+        }
+    }
+    assert_eq!(frames, 2, "at most two unacknowledged frames");
+    let closed = closed.expect("the stalled client was dropped");
+    assert!(
+        closed >= Duration::from_secs(5) && closed < Duration::from_secs(9),
+        "dropped 5 s after its first unacknowledged frame: {closed:?}"
+    );
+    let error = error.expect("told why");
+    assert!(error.contains("no frame acknowledged"), "{error}");
+    assert_eq!(server.state()["clients"], 0);
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_client_that_never_reads_does_not_slow_another_and_is_dropped() {
     let _one = ONE_AT_A_TIME.lock().await;
     // A rate the machine keeps even when loaded: what is measured is

@@ -126,6 +126,7 @@ def test_the_page_streams_the_app_takes_a_drag_and_two_windows_share_it(server, 
     during = state(server)
     d.switch_to.window(second)
     watcher = shown(d)
+    watcher_bar = d.find_element(By.ID, "drive").text
     d.switch_to.window(main)
     ActionChains(d).release().perform()
     me = shown(d)
@@ -138,6 +139,7 @@ def test_the_page_streams_the_app_takes_a_drag_and_two_windows_share_it(server, 
     # The watching window saw the same session: who drove, and the same clock.
     assert me["you"] in watcher["drivers"], f"the second window saw the first drive: {watcher}"
     assert watcher["you"] != me["you"]
+    assert watcher_bar == f"client {me['you']} drives (you watch)", f"the page says who drives: {watcher_bar!r}"
     assert abs(watcher["t_s"] - me["t_s"]) < 5.0, f"one session, one clock: {watcher['t_s']} vs {me['t_s']}"
     time.sleep(1.0)
     out = ROOT / "screenshots" / "browser.png"
