@@ -110,6 +110,16 @@ async fn a_key_pauses_the_app_and_the_still_picture_comes_as_png() {
     tokio::time::sleep(Duration::from_millis(600)).await;
     let t1 = server.state()["t_s"].as_f64().expect("t_s");
     assert_eq!(t0, t1, "paused: simulated time stands");
+    // A window opened on the paused session gets the standing picture at
+    // once, not at the next repaint a second later.
+    let mut late = server.connect().await;
+    let opened = Instant::now();
+    next_frame(&mut late, FRAME_WAIT).await;
+    assert!(
+        opened.elapsed() < Duration::from_millis(500),
+        "the latest frame at once: {:?}",
+        opened.elapsed()
+    );
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]

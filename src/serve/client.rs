@@ -26,6 +26,8 @@ pub const RATE_PER_S: u32 = 250;
 pub async fn run(mut socket: WebSocket, hub: Arc<Hub>, slot: ClientSlot) {
     let id = slot.id;
     let mut frames = hub.frames.subscribe();
+    // The latest frame at once: a paused session may draw no new one at all.
+    frames.mark_changed();
     let mut stop = hub.stop.subscribe();
     let mut unacked: VecDeque<(u64, Instant)> = VecDeque::new();
     let mut limit = protocol::RateLimit::new(RATE_PER_S);
