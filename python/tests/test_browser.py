@@ -3,7 +3,7 @@ headless by its chromedriver through Selenium (the test command installs
 both; no browser is downloaded). Opens the page, waits for frames, drags on
 the 3D view and sees /api/state's fingertip move, checks that a second
 window watches the same session (and sees who drives), and saves the
-screenshot as screenshots/browser.png."""
+screenshot (as screenshots/browser.png with UPDATE_SCREENSHOTS=1)."""
 
 import json
 import math
@@ -28,9 +28,10 @@ SIZE = (1280, 720)
 
 
 @pytest.fixture
-def server(cli):
+def server(cli, tmp_path):
+    errors = open(tmp_path / "serve.stderr", "w+")
     p = subprocess.Popen([str(cli), "serve", "--port", "0", "--size", f"{SIZE[0]}x{SIZE[1]}", "--fps", "20"],
-                         stdout=subprocess.PIPE, text=True)
+                         stdout=subprocess.PIPE, stderr=errors, text=True)
     url = None
     deadline = time.time() + 120
     while time.time() < deadline:
@@ -42,17 +43,20 @@ def server(cli):
             break
     if url is None:
         p.kill()
-        out = p.communicate()[0]
-        from conftest import gpu_or_skip
-        gpu_or_skip(out)
-        pytest.fail(f"serve printed no URL: {out}")
+        p.wait()
+        errors.seek(0)
+        why = errors.read()
+        if "no GPU adapter" in why and os.environ.get("ALLOW_NO_GPU") == "1":
+            pytest.skip(f"no GPU adapter: {why}")
+        pytest.fail(f"serve printed no URL: {why}")
     yield url
     p.terminate()
     try:
-        p.wait(timeout=10)
-    except subprocess.TimeoutExpired:
-        p.kill()
-        raise
+        assert p.wait(timeout=10) == 0, "serve exits 0 after SIGTERM"
+    finally:
+        if p.poll() is None:
+            p.kill()
+        errors.close()
 
 
 def state(url):
@@ -94,7 +98,7 @@ def wait_frames(d, at_least, timeout=90):
     pytest.fail(f"fewer than {at_least} frames within {timeout} s: {shown(d)}")
 
 
-def test_the_page_streams_the_app_takes_a_drag_and_two_windows_share_it(server, browser):
+def test_the_page_streams_the_app_takes_a_drag_and_two_windows_share_it(server, browser, tmp_path):
     from selenium.webdriver.common.action_chains import ActionChains
     from selenium.webdriver.common.by import By
 
@@ -142,7 +146,9 @@ def test_the_page_streams_the_app_takes_a_drag_and_two_windows_share_it(server, 
     assert watcher_bar == f"client {me['you']} drives (you watch)", f"the page says who drives: {watcher_bar!r}"
     assert abs(watcher["t_s"] - me["t_s"]) < 5.0, f"one session, one clock: {watcher['t_s']} vs {me['t_s']}"
     time.sleep(1.0)
-    out = ROOT / "screenshots" / "browser.png"
+    # The README's picture is rewritten only on request (as the screenshot tests' references).
+    keep = os.environ.get("UPDATE_SCREENSHOTS") == "1"
+    out = ROOT / "screenshots" / "browser.png" if keep else tmp_path / "browser.png"
     d.save_screenshot(str(out))
     assert out.stat().st_size > 50_000, "a real screenshot"
     print(f"saved {out}; {me['frames']} frames shown, t = {me['t_s']:.1f} s")
