@@ -8,6 +8,7 @@
 //! BENCH_CLIENTS (default 1,4,8) the client counts, BENCH_SECONDS
 //! (default 15) each count's window,
 //! BENCH_CHURN_SECONDS (default 600) the joining-and-leaving phase,
+//! BENCH_PAUSED_SECONDS (default 0) a phase drawing while paused,
 //! BENCH_IDLE_SECONDS (default 90) the no-client baseline before it,
 //! BENCH_FPS (default 30) the server's frame cap, BENCH_SIZE (1280x720).
 //! Not a test: it prints a table (docs/PERFORMANCE.md, "Serving to browsers").
@@ -120,6 +121,60 @@ async fn client(server: &Server, secs: f64, drive: bool, size: (u32, u32)) -> Se
     seen
 }
 
+/// Drawing without the timeline growing: one client pauses the simulation
+/// (Space) and then moves the pointer every 50 ms, so every frame is drawn
+/// but no tick is stored; RSS sampled every 5 s. Resumes at the end.
+async fn paused_drawing(server: &Server, secs: f64) {
+    let mut ws = server.connect().await;
+    serve_client::next_frame(&mut ws, Duration::from_secs(60)).await;
+    let mut n = 0;
+    for down in [true, false] {
+        n += 1;
+        send(
+            &mut ws,
+            &serde_json::json!({"type": "key", "n": n, "key": " ", "down": down}),
+        )
+        .await;
+    }
+    let start = Instant::now();
+    let (mut samples, mut frames) = (Vec::new(), 0u64);
+    let mut next_sample = start;
+    while start.elapsed().as_secs_f64() < secs {
+        n += 1;
+        let x = 300.0 + 200.0 * ((n as f64) * 0.05).sin();
+        send(
+            &mut ws,
+            &serde_json::json!({"type": "pointer", "n": n, "kind": "move", "x": x, "y": 600.0}),
+        )
+        .await;
+        if let Some(Got::Frame(_)) = next(&mut ws, Duration::from_millis(50), true).await {
+            frames += 1;
+        }
+        if Instant::now() >= next_sample {
+            samples.push((
+                start.elapsed().as_secs_f64(),
+                server.rss_kb().unwrap_or(0) as f64 / 1024.0,
+            ));
+            next_sample += Duration::from_secs(5);
+        }
+    }
+    let t = server.state()["t_s"].clone();
+    println!(
+        "\npaused, drawing for {secs:.0} s ({frames} frames, t_s {t}): RSS {:.1} -> {:.1} MB, slope {:.1} kB/s",
+        samples.first().map_or(0.0, |v| v.1),
+        samples.last().map_or(0.0, |v| v.1),
+        slope(&samples) * 1024.0
+    );
+    for down in [true, false] {
+        n += 1;
+        send(
+            &mut ws,
+            &serde_json::json!({"type": "key", "n": n, "key": " ", "down": down}),
+        )
+        .await;
+    }
+}
+
 #[tokio::main(flavor = "multi_thread", worker_threads = 4)]
 async fn main() {
     // `cargo bench` passes --bench; nothing else is taken from the command line.
@@ -176,6 +231,10 @@ async fn main() {
             server.rss_kb().unwrap_or(0) as f64 / 1024.0
         );
         tokio::time::sleep(Duration::from_millis(500)).await;
+    }
+    let paused_s = env_f64("BENCH_PAUSED_SECONDS", 0.0);
+    if paused_s > 0.0 {
+        paused_drawing(&server, paused_s).await;
     }
     if churn_s <= 0.0 {
         return;

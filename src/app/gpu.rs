@@ -160,6 +160,18 @@ impl Readback {
         encoder: &mut wgpu::CommandEncoder,
         texture: &wgpu::Texture,
     ) -> Result<Self> {
+        Self::record_reusing(device, encoder, texture, &mut None)
+    }
+
+    /// As [`Self::record`], copying into `cache`'s buffer when it has the
+    /// size needed (a buffer per frame otherwise; `serve` reads back every
+    /// frame) and leaving the buffer used there.
+    pub fn record_reusing(
+        device: &wgpu::Device,
+        encoder: &mut wgpu::CommandEncoder,
+        texture: &wgpu::Texture,
+        cache: &mut Option<wgpu::Buffer>,
+    ) -> Result<Self> {
         let (width, height) = (texture.width(), texture.height());
         let bgra = match texture.format() {
             wgpu::TextureFormat::Bgra8Unorm | wgpu::TextureFormat::Bgra8UnormSrgb => true,
@@ -169,12 +181,17 @@ impl Readback {
         let row = width * 4;
         let align = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
         let padded_row = row.div_ceil(align) * align;
-        let buffer = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("frame read-back"),
-            size: u64::from(padded_row) * u64::from(height),
-            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-            mapped_at_creation: false,
-        });
+        let size = u64::from(padded_row) * u64::from(height);
+        let buffer = match cache.take().filter(|b| b.size() == size) {
+            Some(b) => b,
+            None => device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("frame read-back"),
+                size,
+                usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+                mapped_at_creation: false,
+            }),
+        };
+        *cache = Some(buffer.clone());
         encoder.copy_texture_to_buffer(
             wgpu::TexelCopyTextureInfo {
                 texture,

@@ -71,6 +71,8 @@ pub struct Offscreen {
     snapshot: Snapshot,
     /// When egui wants the next frame while the simulation is paused.
     next_repaint: Instant,
+    /// The read-back buffer, kept from frame to frame.
+    readback: Option<wgpu::Buffer>,
 }
 
 impl Offscreen {
@@ -117,6 +119,7 @@ impl Offscreen {
             last_step: None,
             snapshot,
             next_repaint: Instant::now(),
+            readback: None,
         })
     }
 
@@ -230,7 +233,12 @@ impl Offscreen {
             )?),
             None => None,
         };
-        let readback = Readback::record(&self.device, &mut encoder, &self.target.texture)?;
+        let readback = Readback::record_reusing(
+            &self.device,
+            &mut encoder,
+            &self.target.texture,
+            &mut self.readback,
+        )?;
         commands.push(encoder.finish());
         self.queue.submit(commands);
         for id in &full.textures_delta.free {
