@@ -2,8 +2,11 @@
 //! within its stated latency, none in healthy runs, and the detector reads
 //! nothing but the measurements.
 
-use compliance_sim::control::controller::Controller;
+mod common;
+
+use compliance_sim::control::controller::{Controller, Measurement};
 use compliance_sim::control::detect::stated_latency_s;
+use compliance_sim::device::sensors::Quantizer;
 use compliance_sim::device::sensors::SensorFault;
 use compliance_sim::run::simulation::SensorKind;
 use compliance_sim::study::plant_family::plant_family;
@@ -187,23 +190,90 @@ fn an_injection_flag_with_no_effect_on_the_readings_is_not_a_fault() {
     assert_eq!(sim.sample(), twin.sample());
 }
 
+/// True when `x` is one of `adc`'s codes (or NaN, a dropped-out channel):
+/// a reading, not a true value, which lies on no code but by chance.
+fn on_codes(x: f64, adc: &Quantizer) -> bool {
+    let k = (x - adc.min) / adc.step();
+    x.is_nan() || ((k - k.round()).abs() < 1e-6 && (adc.min..=adc.max).contains(&x))
+}
+
+/// Fails where `blind` and `seen` (two controllers' states) first differ,
+/// showing that part only.
+fn same(blind: &str, seen: &str, when: &str) {
+    if let Some(i) = blind.bytes().zip(seen.bytes()).position(|(a, b)| a != b) {
+        let at = |s: &str| s[i.saturating_sub(150)..(i + 80).min(s.len())].to_string();
+        panic!(
+            "{when}: blind ...{}...\n    seen ...{}...",
+            at(blind),
+            at(seen)
+        );
+    }
+    assert_eq!(blind.len(), seen.len(), "{when}");
+}
+
 #[test]
 fn the_controller_sees_only_its_measurements() {
-    // Replaying a faulty run's measurements into a fresh controller gives
-    // the same commands and the same detections, tick for tick: the
-    // controller depends on nothing the simulation knows besides them.
-    let mut sim = scripted("fig7", FaultKind::PositionStuck, 2, None);
-    let s = &sim.scenario;
-    let mut replay = Controller::new(s.control, s.nominal, s.sensors.dac_bits);
-    replay.set_sensor_steps(sim.controller.sensor_steps());
-    replay.enable_detection(*sim.controller.detector_config().unwrap());
-    let (geometry, field) = (sim.geometry.clone(), sim.field().clone());
+    // The device differs from the nominal model in every cylinder
+    // parameter, its joints and its sensors' noise; a fingertip presses and
+    // leg 2's position sensor sticks at 10 s. A blind controller, built the
+    // same way from the scenario with all of that removed, is fed the
+    // simulation's measurements: its whole state (not only the command:
+    // the estimates, the forward-kinematics warm start, the detector's
+    // windows, its configuration) must equal the simulation's controller's
+    // after every tick. So nothing the simulation knows reaches its
+    // controller but the measurements, the nominal geometry and the field,
+    // at construction (shared configuration) or later.
+    let base = scripted("fig7", FaultKind::PositionStuck, 2, None).scenario;
+    let s = common::unlike_scenario(base);
+    assert!(!s.faults.is_empty() && s.operator.press_force_n.norm() > 0.0);
+    let blind_scenario = common::blind(&s);
+    let mut sim = Simulation::new(s);
+    let mut replay = Simulation::new(blind_scenario.clone()).controller;
+    let state = |c: &Controller| format!("{c:?}");
+    same(&state(&replay), &state(&sim.controller), "at construction");
+    // The geometry the controller is given is the nominal one, not the
+    // device's as built.
+    let nominal_geometry = compliance_sim::Geometry::new(&blind_scenario.geometry);
+    assert_eq!(
+        format!("{:?}", sim.nominal_geometry),
+        format!("{nominal_geometry:?}")
+    );
+    assert_ne!(
+        format!("{:?}", sim.geometry),
+        format!("{nominal_geometry:?}")
+    );
+    let config = *replay.detector_config().unwrap();
+    let field = blind_scenario.field.clone();
     let mut saw_fault = false;
     for _ in 0..3000 {
         sim.tick();
-        let u = replay.tick(&geometry, &field, sim.last_measurement());
-        assert_eq!(u, sim.controller.valve_command_v, "t = {}", sim.time_s());
-        assert_eq!(replay.faults, sim.controller.faults, "t = {}", sim.time_s());
+        // The measurement is four kinds of reading and nothing else (a
+        // field added to it breaks this destructuring), each on its A/D's
+        // codes.
+        let m = *sim.last_measurement();
+        let Measurement {
+            displacement_m,
+            p1_pa,
+            p2_pa,
+            supply_pa,
+        } = m;
+        let t = sim.time_s();
+        for i in 0..6 {
+            assert!(
+                on_codes(displacement_m[i], &config.position_adc),
+                "t = {t}, leg {i}"
+            );
+            assert!(on_codes(p1_pa[i], &config.pressure_adc), "t = {t}, leg {i}");
+            assert!(on_codes(p2_pa[i], &config.pressure_adc), "t = {t}, leg {i}");
+        }
+        assert!(on_codes(supply_pa, &config.supply_adc), "t = {t}");
+        let u = replay.tick(&nominal_geometry, &field, &m);
+        assert_eq!(u, sim.controller.valve_command_v, "t = {t}");
+        same(
+            &state(&replay),
+            &state(&sim.controller),
+            &format!("t = {t}"),
+        );
         saw_fault |= !replay.faults.is_empty();
     }
     assert!(saw_fault, "the replay saw the stuck sensor too");

@@ -177,7 +177,11 @@ impl Simulation {
             max: geometry.stroke_max_m,
             bits: s.position_bits,
         };
-        let (p_lo, p_hi) = plant.pressure_bounds();
+        // The pressure sensors' range is fixed when the device is designed:
+        // the nominal cylinder's bounds, not the plant's (the controller
+        // knows its converters' ranges, so the plant's supply and operating
+        // pressure would reach it through them).
+        let (p_lo, p_hi) = scenario.nominal.pressure_bounds();
         let p_adc = Quantizer {
             min: p_lo,
             max: p_hi,
