@@ -2,6 +2,8 @@
 //! plants the identifier was not tuned on, the held-out check, and that the
 //! identifier sees nothing but the readings and commands.
 
+mod common;
+
 use compliance_sim::Scenario;
 use compliance_sim::device::pneumatics::CylinderParams;
 use compliance_sim::study::experiment::run;
@@ -171,30 +173,132 @@ fn identification_finds_no_friction_where_there_is_none() {
     assert!((fit.mass_kg / s.plant.mass_kg - 1.0).abs() < 0.1, "{fit:?}");
 }
 
+/// True when `x` is one of `adc`'s codes: a reading, not a true value.
+fn on_codes(x: f64, adc: &compliance_sim::device::sensors::Quantizer) -> bool {
+    let k = (x - adc.min) / adc.step();
+    (k - k.round()).abs() < 1e-6 && (adc.min..=adc.max).contains(&x)
+}
+
 #[test]
 fn the_identifier_sees_only_readings_and_commands() {
-    // identify() must equal a fit on the recording alone, made with a
-    // scenario whose true plant has been replaced: nothing but the readings,
-    // the commands and the nominal model can reach the fit.
-    let v = variant("heavy");
-    let rec = record::record(&v.scenario, Excitation::Training);
-    let slow = record::record(&v.scenario, Excitation::Slow);
-    let mut blind = v.scenario.clone();
-    blind.plant = CylinderParams::design();
+    use compliance_sim::control::controller::Measurement;
+    use compliance_sim::study::identify::Recording;
+    use compliance_sim::{Geometry, Links, Simulation};
+    // A device unlike heavy's nominal model in every cylinder parameter,
+    // its joints and its sensors' noise, with a computation delay, a
+    // fingertip pressing and a scripted sensor fault.
+    let mut s = common::unlike_scenario(variant("heavy").scenario);
+    s.computation_delay_samples = 1;
+    // Valves that deliver at most 0.2 V: the excitation's commands reach
+    // 0.24 V (measured; 0.19 V at the 99th percentile), so the valves clip
+    // some and what they got differs from what was commanded.
+    s.plant.valve_limit_v = 0.2;
+    let stuck = compliance_sim::world::fault_script::FaultKind::PositionStuck;
+    s.faults = vec![compliance_sim::world::fault_script::ScriptedFault {
+        kind: stuck,
+        leg: 1,
+        start_s: 5.0,
+        end_s: None,
+        magnitude_si: stuck.default_magnitude_si(),
+    }];
+    s.operator = Scenario::load("fig7").unwrap().operator;
+    let rec = record::record(&s, Excitation::Training);
+    // The recording is readings, commands, the model's static loads and
+    // what the controller knows of its converters (a field added to it
+    // breaks this destructuring).
+    let Recording {
+        sample_period_s,
+        displacement_m,
+        p1_pa,
+        p2_pa,
+        valve_v,
+        static_load_n,
+        skip: _,
+        sensor_steps,
+    } = &rec;
+    // Replayed into a blind controller (built from the scenario without the
+    // device, the fingertip or the fault) under the same excitation, the
+    // recorded readings give exactly the recorded commands and static
+    // loads, delayed as the controller knows; each reading is on its A/D's
+    // codes. So record() keeps what the controller saw and sent, not the
+    // plant's state, the valves' (clipped at the plant's 0.2 V) or the truth.
+    let b = common::blind(&s);
+    let built = Simulation::new(b.clone()).controller;
+    let config = *built.detector_config().unwrap();
+    let mut c = built;
+    c.params.compliance_enabled = false;
+    c.disable_detection();
+    assert_eq!(*sensor_steps, c.sensor_steps());
+    assert_eq!(*sample_period_s, b.control.sample_period_s);
+    let geometry = Geometry::new(&b.geometry);
+    let mut in_flight = std::collections::VecDeque::new();
+    for k in 0..rec.len() {
+        c.home = Excitation::Training.reference(k as f64 * sample_period_s);
+        let m = Measurement {
+            displacement_m: displacement_m[k],
+            p1_pa: p1_pa[k],
+            p2_pa: p2_pa[k],
+            supply_pa: b.nominal.supply_pressure_pa,
+        };
+        for i in 0..6 {
+            assert!(
+                on_codes(m.displacement_m[i], &config.position_adc),
+                "tick {k}"
+            );
+            assert!(on_codes(m.p1_pa[i], &config.pressure_adc), "tick {k}");
+            assert!(on_codes(m.p2_pa[i], &config.pressure_adc), "tick {k}");
+        }
+        in_flight.push_back(c.tick(&geometry, &b.field, &m));
+        let applied = if in_flight.len() > b.computation_delay_samples as usize {
+            in_flight.pop_front().unwrap()
+        } else {
+            Links::zeros()
+        };
+        assert_eq!(valve_v[k], applied, "tick {k}");
+        assert_eq!(static_load_n[k], c.static_load_model_n, "tick {k}");
+    }
+    // Not one recorded number is one of the device's parameters or
+    // pressure bounds (the commands would equal the plant's valve limit
+    // where the valves clip them).
+    let (lo, hi) = s.plant.pressure_bounds();
+    let mut plant: Vec<(&str, f64)> = common::parameters(&s.plant);
+    plant.extend([("pressure floor", lo), ("pressure ceiling", hi)]);
+    let recorded = [displacement_m, p1_pa, p2_pa, valve_v, static_load_n];
+    for series in recorded {
+        for x in series.iter().flat_map(|l| l.iter()) {
+            if let Some((name, _)) = plant.iter().find(|(_, v)| x.abs() == v.abs()) {
+                panic!("the plant's {name} = {x} is in the recording");
+            }
+        }
+    }
+    // The fit: identify() equals a fit on the recordings alone with the
+    // blind scenario's model: nothing but the readings, the commands and
+    // the nominal model reach it.
+    let slow = record::record(&s, Excitation::Slow);
     let from_recording = refine_friction_speeds(
-        fit_recording(&rec, &blind.nominal, &FitSettings::default()),
+        fit_recording(&rec, &b.nominal, &FitSettings::default()),
         &slow,
-        &blind.nominal,
-        &blind.control,
+        &b.nominal,
+        &b.control,
         &FitSettings::default(),
     );
-    let direct = identify(&v.scenario);
+    let direct = identify(&s);
     assert_eq!(format!("{from_recording:?}"), format!("{direct:?}"));
-    // And the fit does follow the data: another plant, another fit.
-    let other = identify(&variant("light").scenario);
+    // And the fit does follow the data: the device's rods weigh 1.31 times
+    // the nominal's, the blind scenario's (the nominal cylinder as the
+    // plant) do not.
+    let nominal_plant = identify(&b);
+    eprintln!(
+        "m fitted {:.4} kg (true {:.4}), on the nominal plant {:.4} kg (true {:.4})",
+        direct.mass_kg, s.plant.mass_kg, nominal_plant.mass_kg, b.plant.mass_kg
+    );
     assert!(
-        other.mass_kg < 0.8 * direct.mass_kg,
-        "{other:?} vs {direct:?}"
+        (direct.mass_kg / s.plant.mass_kg - 1.0).abs() < 0.1,
+        "{direct:?}"
+    );
+    assert!(
+        direct.mass_kg > 1.15 * nominal_plant.mass_kg,
+        "{nominal_plant:?} vs {direct:?}"
     );
 }
 

@@ -56,6 +56,12 @@ impl Excitation {
             s(0.03, 0.29, 1.1) + s(0.01, 2.1, 2.6),
         )
     }
+
+    /// The home pose the excitation sets at `t_s`: [`Excitation::pose`]
+    /// ramped in over the first 2 s.
+    pub fn reference(self, t_s: f64) -> Hand {
+        self.pose(t_s) * (t_s / 2.0).clamp(0.0, 1.0)
+    }
 }
 
 /// The slow excitation's pose reference at `t_s`.
@@ -122,7 +128,6 @@ pub fn record(scenario: &Scenario, excitation: Excitation) -> Recording {
     sim.controller.disable_detection();
     let ts = sim.sample_period_s();
     let n = (excitation.duration_s() / ts) as usize;
-    let ramp = |t: f64| (t / 2.0).clamp(0.0, 1.0);
     let mut rec = Recording {
         sample_period_s: ts,
         displacement_m: Vec::with_capacity(n),
@@ -138,7 +143,7 @@ pub fn record(scenario: &Scenario, excitation: Excitation) -> Recording {
     let mut in_flight = std::collections::VecDeque::with_capacity(delay + 1);
     for _ in 0..n {
         let t = sim.time_s();
-        sim.controller.home = excitation.pose(t) * ramp(t);
+        sim.controller.home = excitation.reference(t);
         sim.tick();
         // The readings this period's command was computed from, and the command.
         let m = *sim.last_measurement();
