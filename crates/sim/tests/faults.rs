@@ -11,19 +11,38 @@ fn fig7() -> Simulation {
     Simulation::new(Scenario::load("fig7").unwrap())
 }
 
-/// Runs `seconds` and checks every tick: finite state, pressures and strokes in range.
-fn run_bounded(sim: &mut Simulation, seconds: f64) -> Vec<Fault> {
-    let (lo, hi) = sim.plant.pressure_bounds();
+/// Whether a run may take the device to its physical limits.
+#[derive(Clone, Copy, PartialEq)]
+enum Limits {
+    /// No rod in its end-stop cushion, no chamber at 0 or at the supply:
+    /// what a healthy run and a held fault must keep to.
+    Avoided,
+    /// The test drives the device there on purpose.
+    Allowed,
+}
+
+/// Runs `seconds` and checks every tick: finite state, no numerical reset,
+/// and with [`Limits::Avoided`] the device off its end stops and pressure
+/// limits. (The plant clamps the pressures to its bounds and projects the
+/// rods inside their strokes, so checking those ranges could not fail;
+/// being at a limit can.)
+fn run_bounded(sim: &mut Simulation, seconds: f64, limits: Limits) -> Vec<Fault> {
     let mut seen = Vec::new();
     let end = sim.time_s() + seconds;
     while sim.time_s() < end {
         sim.tick();
         for c in sim.cylinders() {
             assert!(c.displacement_m.is_finite() && c.velocity_m_per_s.is_finite());
-            assert!(c.p1_pa >= lo && c.p1_pa <= hi && c.p2_pa >= lo && c.p2_pa <= hi);
+            assert!(c.p1_pa.is_finite() && c.p2_pa.is_finite());
+        }
+        if limits == Limits::Avoided {
+            let t = sim.time_s();
+            let stop = sim.plant_at_end_stop();
+            let pressure = sim.plant_pressure_at_limit();
+            assert!(!stop.contains(&true), "t = {t}: end stop {stop:?}");
             assert!(
-                c.displacement_m >= sim.geometry.stroke_min_m
-                    && c.displacement_m <= sim.geometry.stroke_max_m
+                !pressure.contains(&true),
+                "t = {t}: pressure limit {pressure:?}"
             );
         }
         assert!(
@@ -50,7 +69,7 @@ fn run_bounded(sim: &mut Simulation, seconds: f64) -> Vec<Fault> {
 fn healthy_runs_raise_no_fault() {
     for name in ["fig7", "fig8", "explore"] {
         let mut sim = Simulation::new(Scenario::load(name).unwrap());
-        let seen = run_bounded(&mut sim, 30.0);
+        let seen = run_bounded(&mut sim, 30.0, Limits::Avoided);
         assert!(seen.is_empty(), "{name}: {seen:?}");
     }
 }
@@ -72,7 +91,7 @@ fn against_twin(
     let (mut before_mm, mut after_mm) = (0.0f64, 0.0f64);
     let end = sim.time_s() + seconds;
     while sim.time_s() < end {
-        run_bounded(sim, sim.sample_period_s());
+        run_bounded(sim, sim.sample_period_s(), Limits::Avoided);
         twin.tick();
         match held {
             None => {
@@ -107,7 +126,7 @@ fn position_sensor_dropout_is_detected_held_and_cleared() {
     assert!(before_mm < 0.1 && after_mm < 2.0, "{before_mm} {after_mm}");
     sim.inject_sensor_fault(2, SensorKind::Position, SensorFault::None);
     // Cleared 0.5 s after the reading is back, compliance back over 3 s.
-    run_bounded(&mut sim, 4.0);
+    run_bounded(&mut sim, 4.0, Limits::Avoided);
     assert!(sim.faults().is_empty(), "{:?}", sim.faults());
     assert!(sim.injected_faults().is_empty());
     assert!(sim.controller.compliance_fraction >= 1.0, "compliance back");
@@ -130,20 +149,21 @@ fn pressure_sensor_dropout_stuck_and_noise_are_detected_and_held() {
             "{fault:?}: first {first:?}, {before_mm:.3} mm from the twin before, \
              {after_mm:.3} mm from the detected pose after"
         );
-        // Measured (fig7 from 5 s): dropout at once, 0.00 / 0.89 mm; noise
-        // after 30 ms, 0.01 / 1.14 mm. A stuck reading is caught once the
-        // true pressure moves 0.34 kPa from it; until then it is harmless
-        // (it read 0.35 mm from the twin after 5 s with no reaction at all).
-        let (leg_ok, kind_ok) = match (fault, first) {
-            (SensorFault::Dropout, Some(Fault::PressureDropout { leg })) => (leg == 0, true),
-            (SensorFault::Noisy(_), Some(Fault::PressureNoise { leg })) => (leg == 0, true),
-            (SensorFault::Stuck, Some(Fault::PressureStuck { leg })) => {
-                (leg == 0 || leg == 3, true)
-            }
-            (SensorFault::Stuck, None) => (true, before_mm < 0.5),
-            _ => (false, false),
-        };
-        assert!(leg_ok && kind_ok, "{fault:?}: {first:?}");
+        // Measured (fig7 from 5 s): dropout at once, 0.00 / 0.84 mm; noise
+        // 0.21 / 4.22 mm; stuck 0.07 / 0.66 mm. Each must be detected and
+        // named (a stuck reading that is never reported fails).
+        let named = matches!(
+            (fault, first),
+            (
+                SensorFault::Dropout,
+                Some(Fault::PressureDropout { leg: 0 })
+            ) | (SensorFault::Noisy(_), Some(Fault::PressureNoise { leg: 0 }))
+                | (
+                    SensorFault::Stuck,
+                    Some(Fault::PressureStuck { leg: 0 | 3 })
+                )
+        );
+        assert!(named, "{fault:?}: {first:?}");
         // Measured after: dropout 0.84 mm, stuck 0.66 mm, noise 4.15 mm
         // (two legs on model pressures while the drag pulls).
         assert!(
@@ -186,13 +206,13 @@ fn supply_drop_is_reported_and_bounded() {
     // Held rigid, the platform resists fig7's drag, whose spring keeps
     // stretching: at 55 % supply a chamber reaches the (lowered) supply
     // after 2.7 s (measured) and the controller vents. Look before that.
-    let seen = run_bounded(&mut sim, 2.0);
+    let seen = run_bounded(&mut sim, 2.0, Limits::Avoided);
     assert!(seen.contains(&Fault::SupplyLow), "{seen:?}");
     assert_eq!(sim.controller.reaction, Reaction::HoldRigid, "{seen:?}");
     // A supply of 55 % leaves the 2 N press well inside the capacity.
     assert!(sim.pose()[2] < -0.0005, "platform still displays the press");
     sim.set_supply_scale(f64::NAN);
-    run_bounded(&mut sim, 1.0);
+    run_bounded(&mut sim, 1.0, Limits::Avoided);
     assert!(
         !sim.faults().contains(&Fault::SupplyLow),
         "NaN supply scale is ignored"
@@ -202,17 +222,36 @@ fn supply_drop_is_reported_and_bounded() {
 #[test]
 fn valve_saturation_is_reported() {
     let mut s = Scenario::load("fig7").unwrap();
-    // The 2 N press needs ~0.06 V per valve; allow 0.02 V.
+    // The 2 N press needs ~0.06 V per valve. The controller's own D/A limited
+    // to 0.02 V: the command sits at the D/A's end (the trivial path).
     s.plant.valve_limit_v = 0.02;
     s.nominal.valve_limit_v = 0.02;
-    let mut sim = Simulation::new(s);
-    let seen = run_bounded(&mut sim, 3.0);
+    let mut sim = Simulation::new(s.clone());
+    let seen = run_bounded(&mut sim, 3.0, Limits::Avoided);
     assert!(
         seen.iter()
             .any(|f| matches!(f, Fault::ValveSaturated { .. })),
         "{seen:?}"
     );
     assert!(sim.valve_v().amax() <= 0.02 + 1e-12);
+    // Valves that deliver 0.02 V while the controller's model (and D/A)
+    // says 10 V: every command is far inside the D/A's range, so only the
+    // rods falling short of the commanded travel can tell.
+    s.nominal.valve_limit_v = 10.0;
+    let mut sim = Simulation::new(s);
+    let dac_max = sim.controller.detector_config().unwrap().dac.max;
+    let mut found = None;
+    while sim.time_s() < 3.0 && found.is_none() {
+        sim.tick();
+        assert!(sim.controller.valve_command_v.amax() < 0.5 * dac_max);
+        found = sim
+            .faults()
+            .into_iter()
+            .find(|f| matches!(f, Fault::ValveSaturated { .. }))
+            .map(|f| (sim.time_s(), f));
+    }
+    eprintln!("valve limited at 0.02 V, D/A at {dac_max} V: {found:?}");
+    assert!(found.is_some(), "not reported within 3 s");
 }
 
 #[test]
@@ -220,7 +259,7 @@ fn end_stop_is_reported() {
     let mut s = Scenario::load("fig7").unwrap();
     s.operator.press_force_n.z = -25.0; // K_z 0.5 N/mm: asks for 50 mm of travel
     let mut sim = Simulation::new(s);
-    let seen = run_bounded(&mut sim, 4.0);
+    let seen = run_bounded(&mut sim, 4.0, Limits::Allowed);
     assert!(
         seen.iter().any(|f| matches!(f, Fault::EndStop { .. })),
         "{seen:?}"
