@@ -154,6 +154,10 @@ mod tests {
     /// A rod creeping at a quarter of the position step per period: the raw
     /// difference reads 0 or 1.22 mm/s, the filter the speed itself; at
     /// 20 mm/s the fast filter keeps up, and a reversal is followed.
+    /// The data here are the filter's own model at steady state, which
+    /// holds for any valve lag: the check on the device's data (its
+    /// dynamics, friction and noise) is
+    /// `tests/control_loops.rs::the_friction_speed_estimate_resolves_creep_on_the_device`.
     #[test]
     fn resolves_creep_and_follows_speed() {
         let n = CylinderParams::design();
