@@ -223,6 +223,7 @@ impl RunMonitor {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::device::kinematics::Hand;
     use crate::scenario::{BUILT_INS, Scenario};
 
     fn run(text: &str, seconds: f64) -> Vec<Problem> {
@@ -332,5 +333,260 @@ mod tests {
         let p = run(&text, 30.0);
         assert!(!p.is_empty(), "{p:?}");
         eprintln!("{p:?}");
+    }
+
+    /// A monitor fed `sim` at each of `times_s`, `set` overwriting the
+    /// truth first (no tick: the states are made by hand).
+    fn feed(
+        sim: &mut Simulation,
+        m: &mut RunMonitor,
+        times_s: impl Iterator<Item = f64>,
+        mut set: impl FnMut(f64, crate::run::simulation::TruthForTest<'_>),
+    ) {
+        for t in times_s {
+            sim.overwrite_truth_for_test(t, |truth| set(t, truth));
+            let sample = sim.sample();
+            m.observe(sim, &sample);
+        }
+    }
+
+    fn ticks(from_s: f64, to_s: f64) -> impl Iterator<Item = f64> {
+        let n = ((to_s - from_s) / 0.01).round() as usize;
+        (0..n).map(move |k| from_s + 0.01 * k as f64)
+    }
+
+    fn fig7_sim() -> Simulation {
+        Simulation::new(Scenario::from_toml_str(fig7(), "fig7.toml").expect("valid"))
+    }
+
+    #[test]
+    fn each_problem_is_described_and_shown_with_its_start() {
+        let all = [
+            (
+                ProblemKind::NonFinite,
+                "diverged: the state became non-finite",
+            ),
+            (ProblemKind::AtEndStop, "a leg sat on its end stop"),
+            (
+                ProblemKind::PressureAtLimit,
+                "a chamber pressure sat at its limit",
+            ),
+            (ProblemKind::KinematicsFailed, "forward kinematics failed"),
+            (ProblemKind::Oscillating, "the platform oscillates"),
+            (
+                ProblemKind::Frozen,
+                "the platform never moved although pressed or dragged",
+            ),
+            (
+                ProblemKind::FaultReaction,
+                "the controller detected a fault and reacted, with no fault scripted",
+            ),
+        ];
+        for (kind, text) in all {
+            assert_eq!(kind.describe(), text);
+            let p = Problem {
+                kind,
+                since_s: 1.236,
+            };
+            assert_eq!(p.to_string(), format!("{text} (from t = 1.24 s)"));
+        }
+    }
+
+    #[test]
+    fn any_non_finite_value_is_a_problem_at_once() {
+        for which in 0..5 {
+            let mut sim = fig7_sim();
+            let mut m = RunMonitor::new();
+            assert!(m.is_valid());
+            feed(&mut sim, &mut m, ticks(0.0, 0.05), |_, _| {});
+            assert!(m.is_valid(), "{:?}", m.problems());
+            sim.overwrite_truth_for_test(0.05, |t| match which {
+                0 => t.pose[1] = f64::NAN,
+                1 => t.velocity[2] = f64::INFINITY,
+                2 => t.cylinders[3].p1_pa = f64::NAN,
+                3 => t.cylinders[4].p2_pa = f64::NAN,
+                _ => {}
+            });
+            let mut sample = sim.sample();
+            if which == 4 {
+                sample.force_est_n[1] = f64::NAN;
+            }
+            m.observe(&sim, &sample);
+            // Nothing else is judged on a non-finite state.
+            sim.controller.flags.fk_failed = true;
+            m.observe(&sim, &sample);
+            assert_eq!(
+                m.problems(),
+                &[Problem {
+                    kind: ProblemKind::NonFinite,
+                    since_s: 0.05
+                }],
+                "case {which}"
+            );
+            assert!(!m.is_valid());
+        }
+    }
+
+    #[test]
+    fn failed_kinematics_is_a_problem() {
+        let mut sim = fig7_sim();
+        let mut m = RunMonitor::new();
+        feed(&mut sim, &mut m, ticks(0.0, 0.1), |_, _| {});
+        sim.controller.flags.fk_failed = true;
+        feed(&mut sim, &mut m, ticks(0.1, 0.3), |_, _| {});
+        assert_eq!(
+            m.problems(),
+            &[Problem {
+                kind: ProblemKind::KinematicsFailed,
+                since_s: 0.1
+            }]
+        );
+    }
+
+    #[test]
+    fn a_limit_counts_after_sitting_there_for_stuck_s() {
+        for pressure in [false, true] {
+            let kind = if pressure {
+                ProblemKind::PressureAtLimit
+            } else {
+                ProblemKind::AtEndStop
+            };
+            let mut sim = fig7_sim();
+            let (p_lo, _) = sim.plant.pressure_bounds();
+            let at = move |on: bool, t: crate::run::simulation::TruthForTest<'_>| {
+                if pressure {
+                    t.cylinders[2].p1_pa = if on { p_lo } else { 0.0 };
+                } else {
+                    t.end_stop[2] = on;
+                }
+            };
+            let mut m = RunMonitor::new();
+            // At the limit from 1 s to 2.99 s, off, then again from 4 s on.
+            feed(&mut sim, &mut m, ticks(0.0, 1.0), |_, t| at(false, t));
+            feed(&mut sim, &mut m, ticks(1.0, 2.99), |_, t| at(true, t));
+            feed(&mut sim, &mut m, ticks(2.99, 4.0), |_, t| at(false, t));
+            assert!(
+                m.is_valid(),
+                "{kind:?} 1.99 s is not stuck: {:?}",
+                m.problems()
+            );
+            feed(&mut sim, &mut m, ticks(4.0, 5.99), |_, t| at(true, t));
+            assert!(m.is_valid(), "{kind:?}: {:?}", m.problems());
+            feed(&mut sim, &mut m, ticks(5.99, 6.5), |_, t| at(true, t));
+            assert_eq!(m.problems().len(), 1, "{:?}", m.problems());
+            assert_eq!(m.problems()[0].kind, kind);
+            assert!((m.problems()[0].since_s - 4.0).abs() < 1e-9);
+        }
+    }
+
+    #[test]
+    fn a_fast_hand_over_the_window_oscillates() {
+        let speed = |v: f64| {
+            move |_: f64, t: crate::run::simulation::TruthForTest<'_>| {
+                *t.velocity = Hand::new(0.6 * v, 0.0, 0.8 * v, 0.0, 0.0, 0.0);
+            }
+        };
+        let mut sim = fig7_sim();
+        let mut m = RunMonitor::new();
+        // Just under the RMS limit for two windows (the running sum must
+        // forget what left the window), then just over it.
+        let under = 0.99 * OSCILLATION_RMS_M_PER_S;
+        feed(&mut sim, &mut m, ticks(0.0, 10.0), speed(under));
+        feed(&mut sim, &mut m, ticks(10.0, 11.0), speed(0.5 * under));
+        assert!(m.is_valid(), "{:?}", m.problems());
+        // A rotation is no oscillation of the hand's position.
+        feed(&mut sim, &mut m, ticks(11.0, 17.0), |_, t| {
+            *t.velocity = Hand::new(0.0, 0.0, 0.0, 1.0, 1.0, 1.0)
+        });
+        assert!(m.is_valid(), "{:?}", m.problems());
+        // At 2.02 times the limit the window's RMS passes it once 123 of its
+        // 500 samples are fast (500 / 2.02^2 = 122.5).
+        let over = 2.02 * OSCILLATION_RMS_M_PER_S;
+        feed(&mut sim, &mut m, ticks(17.0, 18.22), speed(over));
+        assert!(m.is_valid(), "122 fast samples: {:?}", m.problems());
+        feed(&mut sim, &mut m, ticks(18.22, 18.3), speed(over));
+        let p = m.problems();
+        assert_eq!(p.len(), 1, "{p:?}");
+        assert_eq!(p[0].kind, ProblemKind::Oscillating);
+        assert!((p[0].since_s - (18.22 - WINDOW_S)).abs() < 1e-9, "{p:?}");
+    }
+
+    #[test]
+    fn a_driven_platform_that_never_moves_is_frozen() {
+        // (translation, rotation) extents over the run.
+        for (dx_m, dr_rad, frozen) in [
+            (0.5 * FROZEN_M, 0.5 * FROZEN_RAD, true),
+            (2.0 * FROZEN_M, 0.0, false),
+            (0.0, 2.0 * FROZEN_RAD, false),
+        ] {
+            let mut sim = fig7_sim();
+            let mut m = RunMonitor::new();
+            feed(&mut sim, &mut m, ticks(0.5, 1.5), |t, truth| {
+                let s = ((t - 0.5) * 3.0).sin();
+                *truth.pose = Hand::new(0.001 + dx_m * s, -0.002, 0.0, dr_rad * s, 0.1, 0.0);
+                *truth.velocity = Hand::zeros();
+            });
+            m.finish();
+            let expected: &[Problem] = if frozen {
+                &[Problem {
+                    kind: ProblemKind::Frozen,
+                    since_s: 0.5,
+                }]
+            } else {
+                &[]
+            };
+            assert_eq!(m.problems(), expected, "{dx_m} m, {dr_rad} rad");
+        }
+        // Not driven (no press, no twist, no motion): never frozen.
+        let mut s = Scenario::from_toml_str(fig7(), "fig7.toml").expect("valid");
+        s.operator = crate::world::operator::OperatorParams::default();
+        let mut sim = Simulation::new(s);
+        let mut m = RunMonitor::new();
+        feed(&mut sim, &mut m, ticks(0.0, 1.0), |_, _| {});
+        m.finish();
+        assert!(m.is_valid(), "{:?}", m.problems());
+    }
+
+    #[test]
+    fn problems_are_reported_once_in_the_order_they_began() {
+        let mut sim = fig7_sim();
+        let mut m = RunMonitor::new();
+        // Fast from 0 s (found at 4.99 s), on an end stop from 1 s
+        // (found at 3 s), kinematics failing from 2 s.
+        feed(&mut sim, &mut m, ticks(0.0, 2.0), |t, truth| {
+            *truth.velocity = Hand::new(1.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+            truth.pose[0] = t * 1e-3;
+            truth.end_stop[0] = t >= 1.0;
+        });
+        sim.controller.flags.fk_failed = true;
+        feed(&mut sim, &mut m, ticks(2.0, 6.0), |t, truth| {
+            *truth.velocity = Hand::new(1.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+            truth.pose[0] = t * 1e-3;
+            truth.end_stop[0] = true;
+        });
+        let kinds = |m: &RunMonitor| m.problems().iter().map(|p| p.kind).collect::<Vec<_>>();
+        assert_eq!(
+            kinds(&m),
+            [
+                ProblemKind::KinematicsFailed,
+                ProblemKind::AtEndStop,
+                ProblemKind::Oscillating
+            ]
+        );
+        m.finish();
+        assert_eq!(
+            kinds(&m),
+            [
+                ProblemKind::Oscillating,
+                ProblemKind::AtEndStop,
+                ProblemKind::KinematicsFailed
+            ]
+        );
+        let since: Vec<f64> = m.problems().iter().map(|p| p.since_s).collect();
+        // The oscillation is dated a window before the tick that filled it
+        // (the 500th, at 4.99 s).
+        assert!((since[0] - (4.99 - WINDOW_S)).abs() < 1e-9, "{since:?}");
+        assert!((since[1] - 1.0).abs() < 1e-9, "{since:?}");
+        assert!((since[2] - 2.0).abs() < 1e-9, "{since:?}");
     }
 }

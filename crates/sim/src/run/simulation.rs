@@ -766,6 +766,36 @@ impl Simulation {
     }
 }
 
+/// What the run monitor's tests set by hand, without a tick: the clock, the
+/// true pose and velocity, the cylinders and the end-stop flags.
+#[cfg(test)]
+pub(crate) struct TruthForTest<'a> {
+    pub pose: &'a mut Hand,
+    pub velocity: &'a mut Hand,
+    pub cylinders: &'a mut [CylinderState; 6],
+    pub end_stop: &'a mut [bool; 6],
+}
+
+#[cfg(test)]
+impl Simulation {
+    /// Sets the clock to `time_s` and lets `f` overwrite the ground truth
+    /// the run monitor reads (a test seam: the monitor's checks on states
+    /// no scenario reaches on purpose).
+    pub(crate) fn overwrite_truth_for_test(
+        &mut self,
+        time_s: f64,
+        f: impl FnOnce(TruthForTest<'_>),
+    ) {
+        self.time_s = time_s;
+        f(TruthForTest {
+            pose: &mut self.pose_true,
+            velocity: &mut self.velocity_true,
+            cylinders: &mut self.cylinders,
+            end_stop: &mut self.end_stop,
+        });
+    }
+}
+
 /// Where `operator`'s target is at `t_s` in the world frame of `geometry`,
 /// when it pulls the fingertip; shared by [`Simulation::snapshot`] and replays.
 pub fn target_world_m(geometry: &Geometry, operator: &Operator, t_s: f64) -> Option<[f32; 3]> {
