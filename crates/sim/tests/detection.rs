@@ -96,14 +96,15 @@ const CASES: [(FaultKind, u32, &str); 8] = [
 
 #[test]
 fn each_scripted_fault_is_detected_within_its_latency() {
-    // The stated latencies (detect::stated_latency_s). The stuck faults are
-    // found once the true value has moved away from the frozen one (see
-    // docs/FAULTS.md), so their latency depends on the motion.
+    // The latencies the checks' rules imply (rule_latency_s); the stated
+    // ones (detect::stated_latency_s) for the stuck faults, found once the
+    // true value has moved away from the frozen one (see docs/FAULTS.md),
+    // whose latency depends on the motion, and for the saturated valve.
     let mut failures = Vec::new();
     for base in ["fig7", "fig8"] {
         for (kind, leg, code) in CASES {
-            let limit_s = stated_latency_s(kind);
             let mut sim = scripted(base, kind, leg, None);
+            let limit_s = rule_latency_s(kind, &sim.scenario).unwrap_or(stated_latency_s(kind));
             let o = run_fault(base, &mut sim, code, limit_s, 5.0);
             let reaction = sim.controller.reaction;
             eprintln!(
@@ -113,7 +114,7 @@ fn each_scripted_fault_is_detected_within_its_latency() {
                 o.before_mm,
                 o.after_mm,
             );
-            if o.latency_s.is_none() {
+            if o.latency_s.is_none_or(|t| t > limit_s + 1e-9) {
                 failures.push(format!("{base} {code}: not detected within {limit_s} s"));
             }
             match reaction {
@@ -393,40 +394,186 @@ fn a_hold_ramps_the_compliance_to_rigid_and_back_at_the_stated_rates() {
     }
 }
 
-/// Each kind on every family plant (fig7's experiment, the nominal model:
-/// none of these plants was used to choose the detector's settings) is
-/// reported within its stated latency, and nothing is reported before it.
+/// The latency (s) a counting check's own rule implies for `kind` on
+/// scenario `s` (its sensors, converters and the fault's magnitude), where
+/// the check does not wait for the motion; None for the stuck readings and
+/// the saturated valve, which are found once the rod or the other chamber
+/// has moved far enough (their stated latency is then the limit). The
+/// first faulty reading is read on the fault's first tick, and a detection
+/// on that tick is one period (T_s) of latency.
+///
+/// - Dropout: a NaN reading is evidence on the tick it is read: 1 tick.
+/// - Supply drop to 55 %: every reading is below 90 % of the installed
+///   supply from the first (the sensor's noise is 200 Pa of 400 kPa), and
+///   the report waits for `CONFIRM_TICKS` of them in a row.
+/// - Pressure noise of std `sigma` on one chamber: the chamber sum then
+///   disagrees with its model by N(0, sigma) each tick, crossing the
+///   threshold `max(SUM_THRESHOLD_STEPS * step, 6 sqrt(2) sigma_sheet)` with
+///   chance `q = 1 - erf(thr / (sigma sqrt 2))`; reported after
+///   `CONFIRM_TICKS` crossings in a row.
+/// - Position noise of std `sigma`: a third difference of white noise has
+///   std `sqrt(20) sigma` and crosses `max(NOISE_MIN_THRESHOLD_M, 4 * 0.674
+///   * sqrt(20) sigma_sheet)` with chance `q`; the median of the last
+///   `NOISE_WINDOW_TICKS` exceeds it once `NOISE_WINDOW_TICKS / 2` noisy
+///   ones did. (The alternating-sign test on the same window is not
+///   modelled: white noise gives -2/3 against the -0.3 asked.)
+///
+/// For the two noises the limit is the first tick by which the rule has
+/// fired with chance at least 1 - 1e-6.
+fn rule_latency_s(kind: FaultKind, s: &Scenario) -> Option<f64> {
+    use compliance_sim::control::detect::{
+        CONFIRM_TICKS, NOISE_MIN_THRESHOLD_M, NOISE_WINDOW_TICKS, SUM_THRESHOLD_STEPS, erf,
+    };
+    let ts = s.control.sample_period_s;
+    let cross = |thr: f64, std: f64| 1.0 - erf(thr / (std * std::f64::consts::SQRT_2));
+    let sigma = kind.default_magnitude_si();
+    let ticks = match kind {
+        FaultKind::PositionDropout | FaultKind::PressureDropout => 1,
+        FaultKind::SupplyDrop => CONFIRM_TICKS as usize,
+        FaultKind::PressureNoise => {
+            let (lo, hi) = s.nominal.pressure_bounds();
+            let step = (hi - lo) / ((1u64 << s.sensors.pressure_bits) - 1) as f64;
+            let thr = (SUM_THRESHOLD_STEPS * step)
+                .max(6.0 * 2f64.sqrt() * s.sensors.nominal_pressure_noise_pa);
+            first_sure_tick(cross(thr, sigma), |crossed| {
+                // Chance that CONFIRM_TICKS crossings in a row happened by
+                // now: a run-length recursion over the ticks.
+                run_in_a_row(crossed, CONFIRM_TICKS as usize)
+            })
+        }
+        FaultKind::PositionNoise => {
+            let thr = NOISE_MIN_THRESHOLD_M
+                .max(4.0 * 0.674 * 20f64.sqrt() * s.sensors.nominal_position_noise_m);
+            first_sure_tick(cross(thr, 20f64.sqrt() * sigma), |crossed| {
+                at_least(crossed, NOISE_WINDOW_TICKS / 2)
+            })
+        }
+        _ => return None,
+    };
+    Some(ticks as f64 * ts)
+}
+
+/// The first tick n at which `fired(q, n)` reaches 1 - 1e-6.
+fn first_sure_tick(q: f64, fired: impl Fn(f64) -> Box<dyn Fn(usize) -> f64>) -> usize {
+    let f = fired(q);
+    (1..1000).find(|&n| f(n) >= 1.0 - 1e-6).unwrap_or(1000)
+}
+
+/// Chance of `k` successes in a row within `n` trials of chance `q`.
+fn run_in_a_row(q: f64, k: usize) -> Box<dyn Fn(usize) -> f64> {
+    Box::new(move |n| {
+        // p[j]: chance of a current run of j successes and none of k yet.
+        let mut p = vec![0.0; k];
+        p[0] = 1.0;
+        for _ in 0..n {
+            let mut next = vec![0.0; k];
+            for j in 0..k {
+                next[0] += p[j] * (1.0 - q);
+                if j + 1 < k {
+                    next[j + 1] += p[j] * q;
+                }
+            }
+            p = next;
+        }
+        1.0 - p.iter().sum::<f64>()
+    })
+}
+
+/// Chance of at least `k` successes within `n` trials of chance `q`.
+fn at_least(q: f64, k: usize) -> Box<dyn Fn(usize) -> f64> {
+    Box::new(move |n| {
+        let mut below = 0.0;
+        let mut choose = 1.0;
+        for j in 0..k.min(n + 1) {
+            if j > 0 {
+                choose *= (n + 1 - j) as f64 / j as f64;
+            }
+            below += choose * q.powi(j as i32) * (1.0 - q).powi((n - j) as i32);
+        }
+        1.0 - below
+    })
+}
+
+#[test]
+fn the_rule_latencies_follow_from_the_checks() {
+    // The derivation on fig7 (12-bit, data-sheet noise as in its file).
+    let s = Scenario::load("fig7").unwrap();
+    let ms = |k| rule_latency_s(k, &s).map(|t| (t * 1e3).round());
+    eprintln!(
+        "fig7 rule latencies: dropout {:?}, supply {:?}, pressure noise {:?}, position noise {:?} ms",
+        ms(FaultKind::PositionDropout),
+        ms(FaultKind::SupplyDrop),
+        ms(FaultKind::PressureNoise),
+        ms(FaultKind::PositionNoise)
+    );
+    // Checked by hand (a run-length recursion and a binomial sum in Python):
+    // fig7's data sheet gives no noise, so the thresholds are 3.5 pressure
+    // steps (342 Pa: q = 0.986, 12 ticks) and 0.1 mm (q = 0.964, 16 ticks).
+    assert_eq!(ms(FaultKind::PositionDropout), Some(10.0));
+    assert_eq!(ms(FaultKind::SupplyDrop), Some(30.0));
+    assert_eq!(ms(FaultKind::PressureNoise), Some(120.0));
+    assert_eq!(ms(FaultKind::PositionNoise), Some(160.0));
+    assert_eq!(rule_latency_s(FaultKind::PositionStuck, &s), None);
+    assert_eq!(rule_latency_s(FaultKind::ValveSaturation, &s), None);
+}
+
+/// Each kind on every family plant, under fig7's experiment and under
+/// fig8's motion (the nominal model: none of these plants was used to
+/// choose the detector's settings), is reported within the latency its
+/// check's rule implies ([`rule_latency_s`]; the stated one for the stuck
+/// readings and the valve), and nothing is reported before it. The fig8
+/// column of docs/FAULTS.md's family table is the second motion here.
 #[test]
 fn each_fault_is_detected_within_its_latency_on_the_family() {
     let mut failures = Vec::new();
     for v in plant_family().unwrap() {
-        for (kind, leg, code) in CASES {
-            let mut s = v.scenario.clone();
-            s.faults = vec![ScriptedFault {
-                kind,
-                leg: leg as usize - 1,
-                start_s: START_S,
-                end_s: None,
-                magnitude_si: kind.default_magnitude_si(),
-            }];
-            let limit_s = stated_latency_s(kind);
-            let mut sim = Simulation::new(s);
-            let mut latency = None;
-            while sim.time_s() < START_S + limit_s {
-                sim.tick();
-                let faults = sim.faults();
-                if sim.time_s() < START_S && !faults.is_empty() {
-                    failures.push(format!("{} {code}: {:?} before the fault", v.name, faults));
-                    break;
+        for motion in ["fig7", "fig8"] {
+            let mut base = if motion == "fig7" {
+                v.scenario.clone()
+            } else {
+                let mut s = Scenario::load(motion).unwrap();
+                s.plant = v.scenario.plant;
+                s.plant_substeps = v.scenario.plant_substeps;
+                s.nominal = v.scenario.nominal;
+                s
+            };
+            for (kind, leg, code) in CASES {
+                base.faults = vec![ScriptedFault {
+                    kind,
+                    leg: leg as usize - 1,
+                    start_s: START_S,
+                    end_s: None,
+                    magnitude_si: kind.default_magnitude_si(),
+                }];
+                let limit_s = rule_latency_s(kind, &base).unwrap_or(stated_latency_s(kind));
+                let mut sim = Simulation::new(base.clone());
+                let mut latency = None;
+                while sim.time_s() < START_S + limit_s + 1e-9 {
+                    sim.tick();
+                    let faults = sim.faults();
+                    if sim.time_s() < START_S && !faults.is_empty() {
+                        failures.push(format!(
+                            "{} {motion} {code}: {faults:?} before the fault",
+                            v.name
+                        ));
+                        break;
+                    }
+                    if faults.iter().any(|f| f.code() == code) {
+                        latency = Some(sim.time_s() - START_S);
+                        break;
+                    }
                 }
-                if faults.iter().any(|f| f.code() == code) {
-                    latency = Some(sim.time_s() - START_S);
-                    break;
+                eprintln!(
+                    "{} {motion} {code}: {latency:?} (limit {limit_s:.3} s)",
+                    v.name
+                );
+                // (The loop may run one tick past the limit: judged here.)
+                if latency.is_none_or(|t| t > limit_s + 1e-9) {
+                    failures.push(format!(
+                        "{} {motion} {code}: not within {limit_s:.3} s",
+                        v.name
+                    ));
                 }
-            }
-            eprintln!("{} {code}: {latency:?}", v.name);
-            if latency.is_none() {
-                failures.push(format!("{} {code}: not within {limit_s} s", v.name));
             }
         }
     }

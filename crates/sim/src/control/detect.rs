@@ -47,15 +47,15 @@ const FROZEN_TICKS: u32 = 3;
 /// (a healthy frozen reading hides less than one).
 const STUCK_TRAVEL_STEPS: f64 = 4.0;
 /// Ticks over which the median third difference of a position is taken.
-const NOISE_WINDOW_TICKS: usize = 20;
+pub const NOISE_WINDOW_TICKS: usize = 20;
 /// Smallest median |third difference| of a position reading that is noise
 /// (m): 8 converter steps; white noise of std s gives 0.674 sqrt(20) s.
-const NOISE_MIN_THRESHOLD_M: f64 = 0.1e-3;
+pub const NOISE_MIN_THRESHOLD_M: f64 = 0.1e-3;
 /// Second differences correlated below minus this are noise.
 const NOISE_CORRELATION: f64 = 0.3;
 /// Smallest chamber-sum disagreement that counts, in pressure converter
 /// steps (a healthy sum is within one: the converter is symmetric about 0).
-const SUM_THRESHOLD_STEPS: f64 = 3.5;
+pub const SUM_THRESHOLD_STEPS: f64 = 3.5;
 /// Time over which the chamber sum's healthy level is followed (s). Eq. (3)'s
 /// sum decays to zero; a real cylinder and valve hold it at a level set by
 /// the load and the valve's operating point (within 3.3 kPa on the physical
@@ -86,7 +86,7 @@ const FROZEN_PARTNER_SIGMAS: f64 = 8.0;
 /// that rely on the pressures (rod travel, valve delivery).
 const SUM_SUSPECT_STEPS: f64 = 1.5;
 /// Consecutive ticks of disagreement, or of a limit, before a fault is raised.
-const CONFIRM_TICKS: u32 = 3;
+pub const CONFIRM_TICKS: u32 = 3;
 /// A pressure this close to its bound (in converter steps) is at the limit.
 const LIMIT_STEPS: f64 = 2.0;
 /// Supply fraction below which the supply is low.
@@ -202,7 +202,7 @@ pub fn frozen_code_repeats(noise: f64, step: f64) -> Option<u32> {
 }
 
 /// The error function (Abramowitz and Stegun 7.1.26, |error| < 1.5e-7).
-fn erf(x: f64) -> f64 {
+pub fn erf(x: f64) -> f64 {
     let t = 1.0 / (1.0 + 0.327_591_1 * x.abs());
     let poly = t
         * (0.254_829_592
