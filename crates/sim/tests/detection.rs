@@ -412,8 +412,9 @@ fn a_hold_ramps_the_compliance_to_rigid_and_back_at_the_stated_rates() {
 ///   chance `q = 1 - erf(thr / (sigma sqrt 2))`; reported after
 ///   `CONFIRM_TICKS` crossings in a row.
 /// - Position noise of std `sigma`: a third difference of white noise has
-///   std `sqrt(20) sigma` and crosses `max(NOISE_MIN_THRESHOLD_M, 4 * 0.674
-///   * sqrt(20) sigma_sheet)` with chance `q`; the median of the last
+///   std `sqrt(20) sigma` and crosses
+///   `max(NOISE_MIN_THRESHOLD_M, 4 * 0.674 * sqrt(20) sigma_sheet)` with
+///   chance `q`; the median of the last
 ///   `NOISE_WINDOW_TICKS` exceeds it once `NOISE_WINDOW_TICKS / 2` noisy
 ///   ones did. (The alternating-sign test on the same window is not
 ///   modelled: white noise gives -2/3 against the -0.3 asked.)
