@@ -483,7 +483,8 @@ mod tests {
     fn a_fast_hand_over_the_window_oscillates() {
         let speed = |v: f64| {
             move |_: f64, t: crate::run::simulation::TruthForTest<'_>| {
-                *t.velocity = Hand::new(0.6 * v, 0.0, 0.8 * v, 0.0, 0.0, 0.0);
+                // A unit direction with all three components.
+                *t.velocity = Hand::new(0.48 * v, 0.6 * v, 0.64 * v, 0.0, 0.0, 0.0);
             }
         };
         let mut sim = fig7_sim();
@@ -588,5 +589,53 @@ mod tests {
         assert!((since[0] - (4.99 - WINDOW_S)).abs() < 1e-9, "{since:?}");
         assert!((since[1] - 1.0).abs() < 1e-9, "{since:?}");
         assert!((since[2] - 2.0).abs() < 1e-9, "{since:?}");
+    }
+
+    /// The frozen check's edges: extents of exactly [`FROZEN_M`] or
+    /// [`FROZEN_RAD`] are movement; a press, twist or motion counts as
+    /// driving only beyond its threshold, and any one of them alone does.
+    #[test]
+    fn frozen_needs_a_drive_and_less_than_the_extents() {
+        use crate::world::operator::{Motion, OperatorParams};
+        let frozen = |op: Option<OperatorParams>, dx_m: f64, dr_rad: f64| {
+            let mut s = Scenario::from_toml_str(fig7(), "fig7.toml").expect("valid");
+            if let Some(op) = op {
+                s.operator = op;
+            }
+            let mut sim = Simulation::new(s);
+            let mut m = RunMonitor::new();
+            feed(&mut sim, &mut m, ticks(0.0, 0.2), |t, truth| {
+                let far = (t * 100.0).round() as i64 % 2 == 1;
+                let k = if far { 1.0 } else { 0.0 };
+                *truth.pose = Hand::new(k * dx_m, 0.0, 0.0, 0.0, k * dr_rad, 0.0);
+            });
+            m.finish();
+            m.problems().iter().any(|p| p.kind == ProblemKind::Frozen)
+        };
+        // fig7 presses: exactly the extents is movement, just under is not.
+        assert!(!frozen(None, FROZEN_M, 0.0));
+        assert!(!frozen(None, 0.0, FROZEN_RAD));
+        assert!(frozen(None, 0.99 * FROZEN_M, 0.99 * FROZEN_RAD));
+        let op = |f_n: f64, tau_n_m: f64, motion: Motion| OperatorParams {
+            press_force_n: nalgebra::Vector3::new(0.0, 0.0, f_n),
+            press_torque_n_m: nalgebra::Vector3::new(tau_n_m, 0.0, 0.0),
+            motion,
+            ..OperatorParams::default()
+        };
+        let reciprocate = |amplitude_m: f64| Motion::Reciprocate {
+            axis: crate::world::field::Axis::X,
+            amplitude_m,
+            period_s: 2.0,
+        };
+        for (what, params, driven) in [
+            ("press at 1e-3 N", op(1e-3, 0.0, Motion::Hold), false),
+            ("press at 2e-3 N", op(2e-3, 0.0, Motion::Hold), true),
+            ("twist at 1e-4 N m", op(0.0, 1e-4, Motion::Hold), false),
+            ("twist at 2e-4 N m", op(0.0, 2e-4, Motion::Hold), true),
+            ("motion of 0 m", op(0.0, 0.0, reciprocate(0.0)), false),
+            ("motion of 1 mm", op(0.0, 0.0, reciprocate(1e-3)), true),
+        ] {
+            assert_eq!(frozen(Some(params), 0.0, 0.0), driven, "{what}");
+        }
     }
 }
