@@ -989,5 +989,8 @@ mod tests {
         // Quieter than a quarter step, or no noise: no evidence.
         assert_eq!(frozen_code_repeats(2e-6, 0.05 / 4096.0), None);
         assert_eq!(frozen_code_repeats(0.0, 1.0), None);
+        // Exactly a quarter step is noisy enough: p = erf(sqrt 2) = 0.9545,
+        // ln(1e-9) / ln(p) = 445.01 (by hand).
+        assert_eq!(frozen_code_repeats(0.25, 1.0), Some(446));
     }
 }
