@@ -177,7 +177,11 @@ impl Simulation {
             max: geometry.stroke_max_m,
             bits: s.position_bits,
         };
-        let (p_lo, p_hi) = plant.pressure_bounds();
+        // The pressure sensors' range is fixed when the device is designed:
+        // the nominal cylinder's bounds, not the plant's (the controller
+        // knows its converters' ranges, so the plant's supply and operating
+        // pressure would reach it through them).
+        let (p_lo, p_hi) = scenario.nominal.pressure_bounds();
         let p_adc = Quantizer {
             min: p_lo,
             max: p_hi,
@@ -759,6 +763,36 @@ impl Simulation {
             reaction: self.controller.reaction,
             faults_injected: self.injected_faults(),
         }
+    }
+}
+
+/// What the run monitor's tests set by hand, without a tick: the clock, the
+/// true pose and velocity, the cylinders and the end-stop flags.
+#[cfg(test)]
+pub(crate) struct TruthForTest<'a> {
+    pub pose: &'a mut Hand,
+    pub velocity: &'a mut Hand,
+    pub cylinders: &'a mut [CylinderState; 6],
+    pub end_stop: &'a mut [bool; 6],
+}
+
+#[cfg(test)]
+impl Simulation {
+    /// Sets the clock to `time_s` and lets `f` overwrite the ground truth
+    /// the run monitor reads (a test seam: the monitor's checks on states
+    /// no scenario reaches on purpose).
+    pub(crate) fn overwrite_truth_for_test(
+        &mut self,
+        time_s: f64,
+        f: impl FnOnce(TruthForTest<'_>),
+    ) {
+        self.time_s = time_s;
+        f(TruthForTest {
+            pose: &mut self.pose_true,
+            velocity: &mut self.velocity_true,
+            cylinders: &mut self.cylinders,
+            end_stop: &mut self.end_stop,
+        });
     }
 }
 
