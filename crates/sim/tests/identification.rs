@@ -222,7 +222,9 @@ fn the_identifier_sees_only_readings_and_commands() {
     // loads, delayed as the controller knows; each reading is on its A/D's
     // codes. So record() keeps what the controller saw and sent, not the
     // plant's state, the valves' (clipped at the plant's 0.2 V) or the truth.
-    let b = common::blind(&s);
+    let mut b = common::blind(&s);
+    // record() drives the rods with the paper's per-link loop (issue 27).
+    b.control = b.control.per_link();
     let built = Simulation::new(b.clone()).controller;
     let config = *built.detector_config().unwrap();
     let mut c = built;
