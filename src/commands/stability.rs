@@ -308,8 +308,5 @@ fn plot(
         .map_err(|e| anyhow!("{e}"))?;
         root.present().map_err(|e| anyhow!("{e}"))?;
     }
-    let img = image::RgbImage::from_raw(w, h, rgb).ok_or_else(|| anyhow!("plot buffer"))?;
-    let mut png = Vec::new();
-    img.write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)?;
-    Ok(png)
+    crate::output::plot::rgb_png(w, h, rgb)
 }

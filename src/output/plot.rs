@@ -30,6 +30,11 @@ pub fn experiment_png(run: &Run, width: u32, height: u32) -> Result<Vec<u8>> {
         draw(&root, run).map_err(|e| anyhow!("plot: {e}"))?;
         root.present().map_err(|e| anyhow!("plot: {e}"))?;
     }
+    rgb_png(width, height, rgb)
+}
+
+/// An RGB buffer of `width` x `height` as PNG bytes.
+pub fn rgb_png(width: u32, height: u32, rgb: Vec<u8>) -> Result<Vec<u8>> {
     let img =
         image::RgbImage::from_raw(width, height, rgb).ok_or_else(|| anyhow!("plot buffer size"))?;
     let mut png = Vec::new();

@@ -135,12 +135,28 @@ pub fn stability_map(
     observer_s: &[f64],
     steps: usize,
 ) -> Vec<MapPoint> {
+    let design = |m: &LoopModel| {
+        crate::scenario::loop_model::design_rotation_loop(
+            &m.geometry,
+            &m.nominal,
+            &m.control,
+            m.stiffness_si,
+            m.computation_delay_samples,
+        )
+    };
+    // Rotations the controller designed (not set in the file) are designed
+    // again for each period and T_q, as a controller running at it would:
+    // 50 rad/s designed for 10 ms is unstable at 20 ms.
+    let designed = design(base) == base.control;
     let mut out = Vec::new();
     for &ts in periods_s {
         for &tq in observer_s {
             let mut m = base.clone();
             m.control.sample_period_s = ts;
             m.control.observer_time_constant_s = tq;
+            if designed {
+                m.control = design(&m);
+            }
             out.push(MapPoint {
                 sample_period_s: ts,
                 observer_time_constant_s: tq,
